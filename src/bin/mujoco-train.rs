@@ -1,0 +1,3 @@
+fn main() {
+    println!("{}", deoc::mujoco::version_string());
+}

@@ -1,0 +1,5 @@
+//! Research harness for "Diversity Enriched Option-Critic": PPO, option-critic (PPOC), DEOC and
+//! TDEOC on MuJoCo 2.2 locomotion tasks, with MCAP logs.
+#![deny(missing_docs)]
+
+pub mod mujoco;
