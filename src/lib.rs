@@ -2,4 +2,6 @@
 //! TDEOC on MuJoCo 2.2 locomotion tasks, with MCAP logs.
 #![deny(missing_docs)]
 
+pub mod envs;
 pub mod mujoco;
+pub mod replay;

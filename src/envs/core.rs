@@ -1,0 +1,196 @@
+//! The mechanics shared by the locomotion tasks (locomotion-tasks.md §1): model load, frame
+//! skip, `mj_rnePostConstraint`, reset noise, time limit. Each task supplies its [`TaskRules`].
+use super::error::EnvError;
+use super::noise::Noise;
+use super::{Env, EnvSpec, RewardTerm, StepOutcome};
+use crate::mujoco::{Data, Model};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use std::path::Path;
+use std::sync::Arc;
+
+/// Episode length limit of all five tasks (Gymnasium's `max_episode_steps`).
+pub const MAX_EPISODE_STEPS: usize = 1000;
+
+/// What distinguishes one locomotion task from another.
+pub trait TaskRules: Send + 'static {
+    /// Task name as on the command line.
+    fn name(&self) -> &'static str;
+    /// The built-in MJCF text.
+    fn builtin_xml(&self) -> &'static str;
+    /// MuJoCo steps per environment step.
+    fn frame_skip(&self) -> usize;
+    /// Observation length for a model of this task.
+    fn obs_dim(&self, model: &Model) -> usize;
+    /// Checks a (possibly user-supplied) model and caches ids the task needs.
+    fn bind(&mut self, model: &Model) -> Result<(), EnvError>;
+    /// The position whose change over a step is the forward velocity (read before and after).
+    fn forward_position(&self, data: &Data) -> f64;
+    /// Writes the observation, read from `data` exactly as the last step left it.
+    fn observe(&self, data: &Data, out: &mut [f64]);
+    /// Reward terms after a step; `velocity` = forward velocity, `action` = the raw action.
+    fn reward(&self, velocity: f64, action: &[f64], data: &Data, terms: &mut Vec<RewardTerm>) -> f64;
+    /// Whether the episode ends (not healthy).
+    fn terminated(&self, data: &Data) -> bool;
+    /// Reset noise for (qpos, qvel).
+    fn reset_noise(&self) -> (Noise, Noise);
+}
+
+/// Sum of squares of the action (the control cost's core; Gym uses the raw, unclipped action).
+pub fn sum_squares(a: &[f64]) -> f64 {
+    a.iter().map(|x| x * x).sum()
+}
+
+/// A locomotion task: MuJoCo model + data + the task's rules.
+pub struct LocomotionEnv<R: TaskRules> {
+    rules: R,
+    data: Data,
+    spec: EnvSpec,
+    obs: Vec<f64>,
+    rng: ChaCha8Rng,
+    elapsed: usize,
+    needs_reset: bool,
+}
+
+impl<R: TaskRules> LocomotionEnv<R> {
+    /// Loads the task's model (built-in, or from `model_path`) and allocates its data.
+    pub fn new(mut rules: R, model_path: Option<&Path>) -> Result<Self, EnvError> {
+        let model = match model_path {
+            Some(p) => Model::from_xml_path(p)?,
+            None => Model::from_xml_str_named(rules.builtin_xml(), &format!("mjcf/{} (built-in)", rules.name()))?,
+        };
+        rules.bind(&model)?;
+        let range = model.actuator_ctrlrange();
+        let spec = EnvSpec {
+            name: rules.name().to_string(),
+            obs_dim: rules.obs_dim(&model),
+            act_dim: model.nu(),
+            action_low: range.chunks(2).map(|r| r[0]).collect(),
+            action_high: range.chunks(2).map(|r| r[1]).collect(),
+            max_episode_steps: MAX_EPISODE_STEPS,
+            dt: model.timestep() * rules.frame_skip() as f64,
+        };
+        let obs = vec![0.0; spec.obs_dim];
+        let data = Data::new(Arc::new(model))?;
+        Ok(LocomotionEnv { rules, data, spec, obs, rng: ChaCha8Rng::seed_from_u64(0), elapsed: 0, needs_reset: true })
+    }
+
+    /// The simulation data (read-only), e.g. for benchmarks and tests.
+    pub fn data(&self) -> &Data {
+        &self.data
+    }
+
+    fn finish_reset(&mut self) -> Result<&[f64], EnvError> {
+        // Gym's set_state: copy qpos/qvel, then mj_forward; the observation reads that data.
+        self.data.forward()?;
+        self.rules.observe(&self.data, &mut self.obs);
+        self.elapsed = 0;
+        self.needs_reset = false;
+        Ok(&self.obs)
+    }
+
+    fn check_action(&self, action: &[f64]) -> Result<(), EnvError> {
+        let task = || self.spec.name.clone();
+        if action.len() != self.spec.act_dim {
+            return Err(EnvError::ActionLength { task: task(), expected: self.spec.act_dim, got: action.len() });
+        }
+        if let Some((index, &value)) = action.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(EnvError::NonFiniteAction { task: task(), index, value });
+        }
+        if self.needs_reset {
+            return Err(EnvError::NeedsReset { task: task() });
+        }
+        Ok(())
+    }
+
+    fn simulate(&mut self, action: &[f64]) -> Result<(), EnvError> {
+        self.data.set_ctrl(action)?;
+        for _ in 0..self.rules.frame_skip() {
+            self.data.step()?;
+        }
+        // v4: one mj_rnePostConstraint after the frame-skip loop fills cfrc_ext.
+        self.data.rne_post_constraint()?;
+        Ok(())
+    }
+}
+
+impl<R: TaskRules> Env for LocomotionEnv<R> {
+    fn spec(&self) -> &EnvSpec {
+        &self.spec
+    }
+
+    fn reset(&mut self, seed: Option<u64>) -> Result<&[f64], EnvError> {
+        if let Some(s) = seed {
+            self.rng = ChaCha8Rng::seed_from_u64(s);
+        }
+        self.data.reset();
+        let (qpos_noise, qvel_noise) = self.rules.reset_noise();
+        // qpos noise is drawn first, then qvel noise (as Gym's reset_model); qpos0 and qvel = 0
+        // come from mj_resetData; quaternions are not renormalised.
+        qpos_noise.apply(self.data.qpos_mut(), &mut self.rng);
+        qvel_noise.apply(self.data.qvel_mut(), &mut self.rng);
+        self.finish_reset()
+    }
+
+    fn reset_exact(&mut self) -> Result<&[f64], EnvError> {
+        self.data.reset();
+        self.finish_reset()
+    }
+
+    fn step(&mut self, action: &[f64]) -> Result<StepOutcome, EnvError> {
+        self.check_action(action)?;
+        let before = self.rules.forward_position(&self.data);
+        if let Err(e) = self.simulate(action) {
+            self.needs_reset = true;
+            return Err(e);
+        }
+        let after = self.rules.forward_position(&self.data);
+        let velocity = (after - before) / self.spec.dt;
+        let mut terms = Vec::with_capacity(4);
+        let reward = self.rules.reward(velocity, action, &self.data, &mut terms);
+        let terminated = self.rules.terminated(&self.data);
+        self.rules.observe(&self.data, &mut self.obs);
+        self.elapsed += 1;
+        let truncated = self.elapsed >= self.spec.max_episode_steps;
+        self.needs_reset = terminated || truncated;
+        Ok(StepOutcome { reward, terminated, truncated, terms })
+    }
+
+    fn obs(&self) -> &[f64] {
+        &self.obs
+    }
+    fn qpos(&self) -> &[f64] {
+        self.data.qpos()
+    }
+    fn qvel(&self) -> &[f64] {
+        self.data.qvel()
+    }
+}
+
+/// Checks that a model has the sizes a task's observation and reward code index into.
+pub(crate) fn expect_sizes(task: &'static str, model: &Model, nq: usize, nv: usize, nu: usize) -> Result<(), EnvError> {
+    if (model.nq(), model.nv(), model.nu()) == (nq, nv, nu) {
+        return Ok(());
+    }
+    Err(EnvError::ModelMismatch {
+        task,
+        origin: model.origin().to_string(),
+        reason: format!("expected nq/nv/nu = {nq}/{nv}/{nu}, the model has {}/{}/{}", model.nq(), model.nv(), model.nu()),
+    })
+}
+
+/// Copies `src` into the front of `out` and returns the rest of `out`.
+pub(crate) fn put<'a>(out: &'a mut [f64], src: &[f64]) -> &'a mut [f64] {
+    let (head, tail) = out.split_at_mut(src.len());
+    head.copy_from_slice(src);
+    tail
+}
+
+/// Like [`put`], clipping each value to [−limit, limit].
+pub(crate) fn put_clipped<'a>(out: &'a mut [f64], src: &[f64], limit: f64) -> &'a mut [f64] {
+    let (head, tail) = out.split_at_mut(src.len());
+    for (h, s) in head.iter_mut().zip(src) {
+        *h = s.clamp(-limit, limit);
+    }
+    tail
+}

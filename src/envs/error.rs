@@ -1,0 +1,64 @@
+//! Typed errors of the tasks.
+use crate::mujoco::MjError;
+
+/// Everything a task can refuse or fail at.
+#[derive(Debug, thiserror::Error)]
+pub enum EnvError {
+    /// The task name is not known.
+    #[error("unknown task {name:?}; valid tasks: {valid}")]
+    UnknownTask {
+        /// The name given.
+        name: String,
+        /// The valid names, comma-separated.
+        valid: String,
+    },
+    /// An option does not apply to the task.
+    #[error("option {option} is not valid for task {task}: {reason}")]
+    BadOption {
+        /// The task.
+        task: String,
+        /// The option.
+        option: &'static str,
+        /// Why.
+        reason: &'static str,
+    },
+    /// The model does not have what the task needs (a custom MJCF file given with `--model`).
+    #[error("model {origin} does not fit task {task}: {reason}")]
+    ModelMismatch {
+        /// The task.
+        task: &'static str,
+        /// Where the model came from.
+        origin: String,
+        /// What is missing.
+        reason: String,
+    },
+    /// The action has the wrong length.
+    #[error("action has {got} values but {task} takes {expected} (one per actuator, in actuator order)")]
+    ActionLength {
+        /// The task.
+        task: String,
+        /// Expected length.
+        expected: usize,
+        /// Given length.
+        got: usize,
+    },
+    /// The action contains NaN or an infinity; it is refused, never sent to MuJoCo.
+    #[error("action[{index}] = {value} is not finite; {task} refuses NaN and infinite actions (nothing was simulated)")]
+    NonFiniteAction {
+        /// The task.
+        task: String,
+        /// First offending index.
+        index: usize,
+        /// Its value.
+        value: f64,
+    },
+    /// `step` after the episode ended (or before the first reset).
+    #[error("{task}: the episode has ended (or never started); call reset before step")]
+    NeedsReset {
+        /// The task.
+        task: String,
+    },
+    /// MuJoCo failed or warned (the episode must be reset).
+    #[error(transparent)]
+    Mujoco(#[from] MjError),
+}
