@@ -2,6 +2,8 @@
 //! TDEOC on MuJoCo 2.2 locomotion tasks, with MCAP logs.
 #![deny(missing_docs)]
 
+pub mod bench;
+pub mod cli;
 pub mod envs;
 pub mod mujoco;
 pub mod replay;

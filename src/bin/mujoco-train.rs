@@ -1,3 +1,4 @@
-fn main() {
-    println!("{}", deoc::mujoco::version_string());
+//! `mujoco-train`: the harness's command line (see `deoc::cli`).
+fn main() -> std::process::ExitCode {
+    deoc::cli::main()
 }

@@ -165,6 +165,9 @@ impl<R: TaskRules> Env for LocomotionEnv<R> {
     fn qvel(&self) -> &[f64] {
         self.data.qvel()
     }
+    fn model(&self) -> &Arc<Model> {
+        self.data.model()
+    }
 }
 
 /// Checks that a model has the sizes a task's observation and reward code index into.

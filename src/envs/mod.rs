@@ -82,6 +82,8 @@ pub trait Env: Send {
     fn qpos(&self) -> &[f64];
     /// Generalised velocities.
     fn qvel(&self) -> &[f64];
+    /// The compiled MuJoCo model.
+    fn model(&self) -> &std::sync::Arc<crate::mujoco::Model>;
 }
 
 /// Builds a task by name; an unknown name lists the valid ones.

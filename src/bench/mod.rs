@@ -1,0 +1,2 @@
+//! Benchmarks that print tables of ratios measured in one run (`mujoco-train bench ...`).
+pub mod physics;

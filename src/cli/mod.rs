@@ -1,0 +1,45 @@
+//! The `mujoco-train` command line: one subcommand per task (training), plus `replay`,
+//! `fourrooms`, `plot` and `bench-physics`.
+mod bench;
+mod replay;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Train PPO, option-critic (PPOC), DEOC and TDEOC on MuJoCo 2.2 tasks, and inspect the runs.
+#[derive(Debug, Parser)]
+#[command(name = "mujoco-train", version, about, long_about = None)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// Subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Replay an action sequence through a task and print JSON Lines (one line per step).
+    Replay(replay::ReplayArgs),
+    /// Benchmarks that print tables of ratios measured in one run.
+    Bench(bench::BenchArgs),
+}
+
+/// Runs the command line; errors are printed as one clear message.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Replay(args) => replay::run(args),
+        Command::Bench(args) => bench::run(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        // Our error messages already include their causes.
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// Boxed error for the command layer (every library error is a typed enum).
+pub type CliResult = Result<(), Box<dyn std::error::Error>>;
