@@ -2,8 +2,13 @@
 //! TDEOC on MuJoCo 2.2 locomotion tasks, with MCAP logs.
 #![deny(missing_docs)]
 
+pub mod algo;
 pub mod bench;
 pub mod cli;
 pub mod envs;
+pub mod fourrooms;
+pub mod log;
 pub mod mujoco;
+pub mod nn;
+pub mod plot;
 pub mod replay;

@@ -1,0 +1,259 @@
+//! Rollout with options (spec §3): a ~ π(·|s,o); step; R_bonus(s_{t+1}) (§4); termination
+//! drawn with β(s_{t+1}, o); on termination the deliberation cost and o' ~ π_Ω(·|s_{t+1});
+//! at an episode end: reset and o ~ π_Ω(·|s_0).
+use super::config::TrainConfig;
+use super::diversity::{diversity_bonus, DiversityParams};
+use super::error::AlgoError;
+use super::seeding::{env_seed, stream_rng, RngStream};
+use crate::envs::{Env, EnvError};
+use crate::mujoco::MjError;
+use crate::nn::{ActOutputs, NnError, ObsNormalizer, OptionCriticNet};
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+
+/// Errors during a rollout.
+#[derive(Debug, thiserror::Error)]
+pub enum RolloutError {
+    /// The task failed (other than a physics warning, which ends the episode).
+    #[error("the task failed at global step {step}: {source}")]
+    Env {
+        /// Global step.
+        step: u64,
+        /// The task's error.
+        #[source]
+        source: EnvError,
+    },
+    /// The network failed (shape errors).
+    #[error(transparent)]
+    Nn(#[from] NnError),
+    /// The diversity bonus failed (shape errors).
+    #[error(transparent)]
+    Algo(#[from] AlgoError),
+    /// The policy's outputs are no longer finite: training diverged.
+    #[error("the policy produced a non-finite action at global step {step} (training diverged; try a lower --lr)")]
+    Diverged {
+        /// Global step.
+        step: u64,
+    },
+}
+
+/// One rollout of T steps (flattened row-major arrays).
+#[derive(Debug, Clone, Default)]
+pub struct Rollout {
+    /// Raw observations s_t (T × obs_dim).
+    pub obs: Vec<f64>,
+    /// Raw next observations s_{t+1}, the final observation at episode ends (T × obs_dim).
+    pub next_obs: Vec<f64>,
+    /// Actions (T × act_dim).
+    pub actions: Vec<f64>,
+    /// Active option o_t.
+    pub options: Vec<usize>,
+    /// Unscaled task rewards r_t.
+    pub rewards: Vec<f64>,
+    /// R_bonus(s_{t+1}) (0 unless the algorithm needs it).
+    pub bonus: Vec<f64>,
+    /// The option terminated at s_{t+1} (β draw fired; never at episode ends).
+    pub switched: Vec<bool>,
+    /// Episode terminated at s_{t+1} (or a physics warning ended it).
+    pub terminated: Vec<bool>,
+    /// Episode truncated at s_{t+1} by the time limit (and not terminated).
+    pub truncated: Vec<bool>,
+    /// Q(s_t, o_t) at rollout time.
+    pub q: Vec<f64>,
+    /// Q(s_{t+1}, o_{t+1}) at rollout time (o_{t+1} after the termination draw).
+    pub next_q: Vec<f64>,
+    /// β(s_{t+1}, o_t) (0 for K = 1 and at episode ends).
+    pub beta_next: Vec<f64>,
+    /// Finished episodes: (global step at the end, unscaled return, length).
+    pub episodes: Vec<(u64, f64, u64)>,
+    /// Physics warnings that ended an episode: (global step, message).
+    pub physics_warnings: Vec<(u64, String)>,
+    /// Option changes (terminations whose new option differs).
+    pub option_changes: u64,
+    /// Number of option segments that started during the rollout (for the mean duration).
+    pub option_segments: u64,
+}
+
+impl Rollout {
+    /// Number of steps.
+    pub fn len(&self) -> usize {
+        self.options.len()
+    }
+    /// True if empty.
+    pub fn is_empty(&self) -> bool {
+        self.options.is_empty()
+    }
+    fn clear(&mut self) {
+        *self = Rollout { obs: std::mem::take(&mut self.obs), next_obs: std::mem::take(&mut self.next_obs), actions: std::mem::take(&mut self.actions), ..Default::default() };
+        self.obs.clear();
+        self.next_obs.clear();
+        self.actions.clear();
+    }
+}
+
+/// Draws an index from a discrete distribution (probabilities summing to 1).
+fn draw(probs: &[f64], rng: &mut impl Rng) -> usize {
+    let u: f64 = rng.gen();
+    let mut acc = 0.0;
+    for (i, p) in probs.iter().enumerate() {
+        acc += p;
+        if u < acc {
+            return i;
+        }
+    }
+    probs.len() - 1
+}
+
+/// Rollout state that persists across iterations (the current episode).
+pub struct Collector {
+    env: Box<dyn Env>,
+    obs_norm_buf: Vec<f64>,
+    out: ActOutputs,
+    next_out: ActOutputs,
+    action: Vec<f64>,
+    option: usize,
+    episode_return: f64,
+    episode_length: u64,
+    rng_actions: ChaCha8Rng,
+    rng_options: ChaCha8Rng,
+    rng_bonus: ChaCha8Rng,
+    needs_reset: bool,
+    first_reset_seed: Option<u64>,
+    buffer: Rollout,
+}
+
+impl Collector {
+    /// A collector on `env`, with its RNG streams derived from the root seed.
+    pub fn new(env: Box<dyn Env>, num_options: usize, root_seed: u64) -> Collector {
+        let (obs_dim, act_dim) = (env.spec().obs_dim, env.spec().act_dim);
+        Collector {
+            env,
+            obs_norm_buf: vec![0.0; obs_dim],
+            out: ActOutputs::new(num_options, act_dim),
+            next_out: ActOutputs::new(num_options, act_dim),
+            action: vec![0.0; act_dim],
+            option: 0,
+            episode_return: 0.0,
+            episode_length: 0,
+            rng_actions: stream_rng(root_seed, RngStream::Actions),
+            rng_options: stream_rng(root_seed, RngStream::Options),
+            rng_bonus: stream_rng(root_seed, RngStream::Bonus),
+            needs_reset: true,
+            first_reset_seed: Some(env_seed(root_seed)),
+            buffer: Rollout::default(),
+        }
+    }
+
+    /// The task.
+    pub fn env(&self) -> &dyn Env {
+        self.env.as_ref()
+    }
+
+    fn evaluate(net: &mut OptionCriticNet, norm: &ObsNormalizer, obs: &[f64], buf: &mut [f64], out: &mut ActOutputs) -> Result<(), NnError> {
+        norm.normalize_into(obs, buf)?;
+        net.act_outputs(buf, out)
+    }
+
+    fn reset_episode(&mut self, net: &mut OptionCriticNet, norm: &ObsNormalizer, step: u64) -> Result<(), RolloutError> {
+        let seed = self.first_reset_seed.take();
+        self.env.reset(seed).map_err(|source| RolloutError::Env { step, source })?;
+        Self::evaluate(net, norm, self.env.obs(), &mut self.obs_norm_buf, &mut self.out)?;
+        self.option = draw(&self.out.pi_omega, &mut self.rng_options);
+        self.episode_return = 0.0;
+        self.episode_length = 0;
+        self.needs_reset = false;
+        Ok(())
+    }
+
+    /// Collects `steps` transitions with the current network and normaliser.
+    pub fn collect(
+        &mut self,
+        cfg: &TrainConfig,
+        net: &mut OptionCriticNet,
+        norm: &ObsNormalizer,
+        steps: usize,
+        global_step: u64,
+    ) -> Result<&Rollout, RolloutError> {
+        let k = net.num_options();
+        let bonus_params: DiversityParams = cfg.diversity_params();
+        let needs_bonus = cfg.algorithm.needs_diversity_bonus() && k > 1;
+        self.buffer.clear();
+        let mut step = global_step;
+        if self.needs_reset {
+            self.reset_episode(net, norm, step)?;
+        } else {
+            // The weights and the normaliser changed in the last update.
+            Self::evaluate(net, norm, self.env.obs(), &mut self.obs_norm_buf, &mut self.out)?;
+        }
+        self.buffer.option_segments = 1;
+        for _ in 0..steps {
+            let o = self.option;
+            self.out.sample_action(o, &mut self.rng_actions, &mut self.action);
+            if self.action.iter().any(|a| !a.is_finite()) {
+                return Err(RolloutError::Diverged { step });
+            }
+            let b = &mut self.buffer;
+            b.obs.extend_from_slice(self.env.obs());
+            b.actions.extend_from_slice(&self.action);
+            b.options.push(o);
+            b.q.push(self.out.q[o]);
+            step += 1;
+            let (reward, terminated, truncated) = match self.env.step(&self.action) {
+                Ok(s) => (s.reward, s.terminated, s.truncated && !s.terminated),
+                // A physics warning (after which MuJoCo has reset the state itself) ends the
+                // episode; it is recorded as an event and treated as terminal: there is no
+                // meaningful state to bootstrap from.
+                Err(EnvError::Mujoco(e @ MjError::PhysicsWarning { .. })) => {
+                    b.physics_warnings.push((step, e.to_string()));
+                    (0.0, true, false)
+                }
+                Err(source) => return Err(RolloutError::Env { step, source }),
+            };
+            b.next_obs.extend_from_slice(self.env.obs());
+            b.rewards.push(reward);
+            self.episode_return += reward;
+            self.episode_length += 1;
+            Self::evaluate(net, norm, self.env.obs(), &mut self.obs_norm_buf, &mut self.next_out)?;
+            let bonus = if needs_bonus {
+                diversity_bonus(&self.next_out.mean, &self.next_out.log_std, k, self.next_out.act_dim, cfg.diversity, &bonus_params, &mut self.rng_bonus)?
+            } else {
+                0.0
+            };
+            b.bonus.push(bonus);
+            let episode_end = terminated || truncated;
+            // Termination at s_{t+1} (spec §3 / §9 item 2); not drawn at an episode end.
+            let (switched, next_option) = if k > 1 && !episode_end {
+                let beta = self.next_out.beta[o];
+                b.beta_next.push(beta);
+                if self.rng_options.gen::<f64>() < beta {
+                    (true, draw(&self.next_out.pi_omega, &mut self.rng_options))
+                } else {
+                    (false, o)
+                }
+            } else {
+                b.beta_next.push(0.0);
+                (false, o)
+            };
+            b.switched.push(switched);
+            b.terminated.push(terminated);
+            b.truncated.push(truncated);
+            b.next_q.push(self.next_out.q[next_option]);
+            if switched {
+                b.option_segments += 1;
+                if next_option != o {
+                    b.option_changes += 1;
+                }
+            }
+            if episode_end {
+                b.episodes.push((step, self.episode_return, self.episode_length));
+                self.needs_reset = true;
+                self.reset_episode(net, norm, step)?;
+                self.buffer.option_segments += 1;
+            } else {
+                self.option = next_option;
+                std::mem::swap(&mut self.out, &mut self.next_out);
+            }
+        }
+        Ok(&self.buffer)
+    }
+}

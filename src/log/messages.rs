@@ -1,0 +1,300 @@
+//! The message structs of the known topics, each next to the field table its jsonschema is
+//! generated from (spec §11 "What to log"). A test checks that struct and table agree.
+
+use serde::{Deserialize, Deserializer, Serialize};
+
+use super::schema::{FieldSpec, FieldType as T};
+use super::topic::Topic;
+
+/// A message type with a fixed topic and schema.
+pub trait LogMessage: Serialize {
+    /// The topic (channel name + schema) this message is logged on.
+    fn topic() -> Topic;
+}
+
+/// Decodes JSON `null` as NaN: serde_json writes a non-finite `f64` as `null`, so a diverged
+/// loss still reads back (the Python checker flags it, since the schema says "number").
+fn null_as_nan<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
+/// Topic name of [`IterationMetrics`].
+pub const ITERATION_TOPIC: &str = "/train/iteration";
+/// Topic name of [`EpisodeRecord`].
+pub const EPISODE_TOPIC: &str = "/train/episode";
+/// Topic name of [`Event`].
+pub const EVENT_TOPIC: &str = "/event";
+
+/// Metrics of one training iteration (one rollout + one update), spec §11.
+/// Fields that are undefined this iteration (no finished episode; no options for PPO) are `None`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct IterationMetrics {
+    /// Iteration index, from 0.
+    pub iteration: u64,
+    /// Environment steps taken so far over the whole run (after this iteration's rollout).
+    pub global_step: u64,
+    /// Seconds since the run started.
+    #[serde(deserialize_with = "null_as_nan")]
+    pub wall_time_s: f64,
+    /// Mean unscaled task return of the episodes that finished this iteration.
+    pub episode_return_mean: Option<f64>,
+    /// Mean length (steps) of the episodes that finished this iteration.
+    pub episode_length_mean: Option<f64>,
+    /// Number of episodes that finished this iteration.
+    pub episodes: u64,
+    /// Steps each option was active this iteration (length K; PPO logs K = 1).
+    pub option_steps: Vec<u64>,
+    /// Fraction of steps at which the active option terminated (β fired).
+    pub termination_rate: Option<f64>,
+    /// Number of steps at which the active option changed.
+    pub option_switches: u64,
+    /// Mean number of steps an option stayed active before terminating.
+    pub mean_option_duration: Option<f64>,
+    /// Mean diversity bonus R_bonus added to the reward (spec §5).
+    pub diversity_bonus_mean: Option<f64>,
+    /// Mean of the option-diversity measure D over the batch.
+    pub d_mean: Option<f64>,
+    /// Standard deviation of D over the batch.
+    pub d_std: Option<f64>,
+    /// Mean termination probability β(s, o) of the active option.
+    pub beta_mean: Option<f64>,
+    /// Clipped-surrogate policy loss (last epoch mean).
+    #[serde(deserialize_with = "null_as_nan")]
+    pub policy_loss: f64,
+    /// Value / option-value loss (last epoch mean).
+    #[serde(deserialize_with = "null_as_nan")]
+    pub value_loss: f64,
+    /// Policy-over-options loss π_Ω (option learners only).
+    pub omega_loss: Option<f64>,
+    /// Termination loss (option learners only).
+    pub termination_loss: Option<f64>,
+    /// Mean policy entropy.
+    #[serde(deserialize_with = "null_as_nan")]
+    pub entropy: f64,
+    /// Approximate KL divergence between old and new policy.
+    #[serde(deserialize_with = "null_as_nan")]
+    pub approx_kl: f64,
+    /// Fraction of samples whose ratio was clipped.
+    #[serde(deserialize_with = "null_as_nan")]
+    pub clip_fraction: f64,
+    /// Explained variance of the value prediction (undefined when returns have zero variance).
+    pub explained_variance: Option<f64>,
+    /// Mean log-std of each option's Gaussian policy (length K).
+    pub log_std_mean: Vec<f64>,
+    /// Environment steps per second during the rollout.
+    #[serde(deserialize_with = "null_as_nan")]
+    pub env_steps_per_s: f64,
+    /// Seconds spent in the update.
+    #[serde(deserialize_with = "null_as_nan")]
+    pub update_s: f64,
+    /// Seconds spent in the rollout.
+    #[serde(deserialize_with = "null_as_nan")]
+    pub rollout_s: f64,
+}
+
+impl IterationMetrics {
+    /// Field table of the `/train/iteration` schema (one row per struct field, same order).
+    pub const FIELDS: &'static [FieldSpec] = &[
+        FieldSpec::req("iteration", T::Integer, "Iteration index, from 0."),
+        FieldSpec::req(
+            "global_step",
+            T::Integer,
+            "Environment steps so far over the whole run.",
+        ),
+        FieldSpec::req("wall_time_s", T::Number, "Seconds since the run started."),
+        FieldSpec::req(
+            "episode_return_mean",
+            T::NullableNumber,
+            "Mean unscaled return of episodes finished this iteration; null if none.",
+        ),
+        FieldSpec::req(
+            "episode_length_mean",
+            T::NullableNumber,
+            "Mean length of episodes finished this iteration; null if none.",
+        ),
+        FieldSpec::req("episodes", T::Integer, "Episodes finished this iteration."),
+        FieldSpec::req(
+            "option_steps",
+            T::IntegerArray,
+            "Steps each option was active this iteration (length K).",
+        ),
+        FieldSpec::req(
+            "termination_rate",
+            T::NullableNumber,
+            "Fraction of steps where the active option terminated.",
+        ),
+        FieldSpec::req(
+            "option_switches",
+            T::Integer,
+            "Steps at which the active option changed.",
+        ),
+        FieldSpec::req(
+            "mean_option_duration",
+            T::NullableNumber,
+            "Mean steps an option stayed active.",
+        ),
+        FieldSpec::req(
+            "diversity_bonus_mean",
+            T::NullableNumber,
+            "Mean diversity bonus R_bonus.",
+        ),
+        FieldSpec::req(
+            "d_mean",
+            T::NullableNumber,
+            "Mean of the diversity measure D.",
+        ),
+        FieldSpec::req("d_std", T::NullableNumber, "Standard deviation of D."),
+        FieldSpec::req(
+            "beta_mean",
+            T::NullableNumber,
+            "Mean termination probability of the active option.",
+        ),
+        FieldSpec::req("policy_loss", T::Number, "Clipped-surrogate policy loss."),
+        FieldSpec::req("value_loss", T::Number, "Value / option-value loss."),
+        FieldSpec::req("omega_loss", T::NullableNumber, "Policy-over-options loss."),
+        FieldSpec::req("termination_loss", T::NullableNumber, "Termination loss."),
+        FieldSpec::req("entropy", T::Number, "Mean policy entropy."),
+        FieldSpec::req(
+            "approx_kl",
+            T::Number,
+            "Approximate KL between old and new policy.",
+        ),
+        FieldSpec::req("clip_fraction", T::Number, "Fraction of clipped ratios."),
+        FieldSpec::req(
+            "explained_variance",
+            T::NullableNumber,
+            "Explained variance of the value prediction.",
+        ),
+        FieldSpec::req(
+            "log_std_mean",
+            T::NumberArray,
+            "Mean log-std per option (length K).",
+        ),
+        FieldSpec::req(
+            "env_steps_per_s",
+            T::Number,
+            "Environment steps per second in the rollout.",
+        ),
+        FieldSpec::req("update_s", T::Number, "Seconds spent in the update."),
+        FieldSpec::req("rollout_s", T::Number, "Seconds spent in the rollout."),
+    ];
+}
+
+impl LogMessage for IterationMetrics {
+    fn topic() -> Topic {
+        Topic::from_fields(
+            ITERATION_TOPIC,
+            "deoc.IterationMetrics",
+            "Metrics of one training iteration.",
+            Self::FIELDS,
+        )
+    }
+}
+
+/// One finished episode.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeRecord {
+    /// Global environment step at which the episode ended.
+    pub global_step: u64,
+    /// Unscaled task return of the episode.
+    #[serde(deserialize_with = "null_as_nan")]
+    pub r#return: f64,
+    /// Episode length in steps.
+    pub length: u64,
+    /// Steps each option was active during the episode (length K), if recorded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub option_steps: Option<Vec<u64>>,
+}
+
+impl EpisodeRecord {
+    /// Field table of the `/train/episode` schema.
+    pub const FIELDS: &'static [FieldSpec] = &[
+        FieldSpec::req(
+            "global_step",
+            T::Integer,
+            "Global step at which the episode ended.",
+        ),
+        FieldSpec::req("return", T::Number, "Unscaled task return."),
+        FieldSpec::req("length", T::Integer, "Episode length in steps."),
+        FieldSpec::opt(
+            "option_steps",
+            T::IntegerArray,
+            "Steps each option was active in the episode.",
+        ),
+    ];
+}
+
+impl LogMessage for EpisodeRecord {
+    fn topic() -> Topic {
+        Topic::from_fields(
+            EPISODE_TOPIC,
+            "deoc.EpisodeRecord",
+            "One finished episode.",
+            Self::FIELDS,
+        )
+    }
+}
+
+/// Kinds of [`Event`] the harness emits (free strings; these are the conventional ones).
+pub mod event_kind {
+    /// First message of a run.
+    pub const RUN_START: &str = "run_start";
+    /// Last message of a completed run.
+    pub const RUN_END: &str = "run_end";
+    /// The task changed mid-run (transfer experiments).
+    pub const TASK_SWITCH: &str = "task_switch";
+    /// The run stopped early on SIGINT/SIGTERM.
+    pub const INTERRUPTED: &str = "interrupted";
+}
+
+/// Something that happened once in a run (start, end, task switch, interruption, ...).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Event {
+    /// Event kind, e.g. "run_start", "run_end", "task_switch", "interrupted".
+    pub kind: String,
+    /// Global environment step when it happened.
+    pub global_step: u64,
+    /// Iteration when it happened.
+    pub iteration: u64,
+    /// Human-readable message.
+    pub message: String,
+    /// Free JSON object with kind-specific details.
+    pub details: serde_json::Value,
+}
+
+impl Event {
+    /// An event with empty details.
+    pub fn new(kind: &str, global_step: u64, iteration: u64, message: &str) -> Self {
+        Self {
+            kind: kind.into(),
+            global_step,
+            iteration,
+            message: message.into(),
+            details: serde_json::Value::Object(serde_json::Map::new()),
+        }
+    }
+
+    /// Field table of the `/event` schema.
+    pub const FIELDS: &'static [FieldSpec] = &[
+        FieldSpec::req(
+            "kind",
+            T::String,
+            "Event kind: run_start, run_end, task_switch, interrupted, ...",
+        ),
+        FieldSpec::req("global_step", T::Integer, "Global step when it happened."),
+        FieldSpec::req("iteration", T::Integer, "Iteration when it happened."),
+        FieldSpec::req("message", T::String, "Human-readable message."),
+        FieldSpec::req("details", T::Object, "Kind-specific details."),
+    ];
+}
+
+impl LogMessage for Event {
+    fn topic() -> Topic {
+        Topic::from_fields(
+            EVENT_TOPIC,
+            "deoc.Event",
+            "A one-off event of the run.",
+            Self::FIELDS,
+        )
+    }
+}

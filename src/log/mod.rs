@@ -1,0 +1,28 @@
+//! Run logs: one MCAP file per training run (JSON messages with jsonschema schemas), readable in
+//! Foxglove or any MCAP reader. Spec: /work/shared/spec/algorithms.md §11 ("What to log").
+//!
+//! Layout of a run file:
+//! - metadata `config`: one key per top-level setting, each value the compact JSON text of that
+//!   setting (strings keep their quotes, so every value parses back with `serde_json`);
+//! - metadata `provenance`: see [`Provenance`];
+//! - channels `/train/iteration`, `/train/episode`, `/event` plus any [`Topic`] other modules add.
+
+pub mod error;
+pub mod interrupt;
+pub mod messages;
+pub mod naming;
+pub mod provenance;
+pub mod read;
+pub mod schema;
+pub mod topic;
+pub mod writer;
+
+pub use error::LogError;
+pub use interrupt::install_interrupt_handler;
+pub use messages::{EpisodeRecord, Event, IterationMetrics};
+pub use naming::{run_file_stem, unix_time_ns, utc_compact, utc_iso8601};
+pub use provenance::Provenance;
+pub use read::{read_run, RunRecord, StampedMessage};
+pub use schema::{FieldSpec, FieldType};
+pub use topic::Topic;
+pub use writer::RunLog;

@@ -1,0 +1,137 @@
+//! Where a run came from: code revision, toolchain, simulator, host, start time, seed. Written as
+//! the MCAP metadata record `provenance` (one key per field, plain string values).
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::process::Command;
+use std::time::SystemTime;
+
+use super::naming::utc_iso8601;
+
+/// Name of the MCAP metadata record holding the provenance.
+pub const PROVENANCE_METADATA: &str = "provenance";
+
+/// Provenance of one run; every field is a string so it maps 1:1 onto MCAP metadata.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Provenance {
+    /// `git rev-parse HEAD` of the crate's source tree at run time, or "unknown".
+    pub git_revision: String,
+    /// "true" if `git status --porcelain` listed changes, "false" if clean, "unknown" without git.
+    pub git_dirty: String,
+    /// Crate version (`CARGO_PKG_VERSION`).
+    pub crate_version: String,
+    /// `rustc -V` captured at build time (see [`rustc_version`]).
+    pub rustc_version: String,
+    /// MuJoCo version string, passed in by the caller (e.g. from `mj_versionString`).
+    pub mujoco_version: String,
+    /// Host name, or "unknown".
+    pub host: String,
+    /// Run start time, ISO 8601 UTC.
+    pub start_time_utc: String,
+    /// Root seed of the run.
+    pub seed: String,
+}
+
+/// The compiler version recorded at build time by `build_rustc_version.rs` (`DEOC_RUSTC_VERSION`),
+/// or "unknown" if the build script did not set it.
+pub fn rustc_version() -> String {
+    option_env!("DEOC_RUSTC_VERSION")
+        .unwrap_or("unknown")
+        .to_string()
+}
+
+/// Runs `git -C dir args...`, returning trimmed stdout on success.
+fn git(dir: &Path, args: &[&str]) -> Option<String> {
+    let out = Command::new("git")
+        .arg("-C")
+        .arg(dir)
+        .args(args)
+        .output()
+        .ok()?;
+    out.status
+        .success()
+        .then(|| String::from_utf8_lossy(&out.stdout).trim().to_string())
+}
+
+/// Host name from the kernel, then `$HOSTNAME`, else "unknown".
+fn host_name() -> String {
+    std::fs::read_to_string("/proc/sys/kernel/hostname")
+        .or_else(|_| std::fs::read_to_string("/etc/hostname"))
+        .map(|s| s.trim().to_string())
+        .ok()
+        .filter(|s| !s.is_empty())
+        .or_else(|| std::env::var("HOSTNAME").ok())
+        .unwrap_or_else(|| "unknown".to_string())
+}
+
+impl Provenance {
+    /// Collects the provenance now; git is asked about the crate's source directory.
+    pub fn collect(seed: u64, mujoco_version: &str) -> Provenance {
+        Self::collect_in(
+            Path::new(env!("CARGO_MANIFEST_DIR")),
+            seed,
+            mujoco_version,
+            SystemTime::now(),
+        )
+    }
+
+    /// Like [`Provenance::collect`] with an explicit source directory and start time.
+    pub fn collect_in(
+        src_dir: &Path,
+        seed: u64,
+        mujoco_version: &str,
+        start: SystemTime,
+    ) -> Provenance {
+        let git_revision = git(src_dir, &["rev-parse", "HEAD"]).unwrap_or_else(|| "unknown".into());
+        let git_dirty = if git_revision == "unknown" {
+            "unknown".to_string()
+        } else {
+            match git(src_dir, &["status", "--porcelain"]) {
+                Some(s) => (!s.is_empty()).to_string(),
+                None => "unknown".to_string(),
+            }
+        };
+        Provenance {
+            git_revision,
+            git_dirty,
+            crate_version: env!("CARGO_PKG_VERSION").to_string(),
+            rustc_version: rustc_version(),
+            mujoco_version: mujoco_version.to_string(),
+            host: host_name(),
+            start_time_utc: utc_iso8601(start),
+            seed: seed.to_string(),
+        }
+    }
+
+    /// The metadata map written to the MCAP file.
+    pub fn to_metadata(&self) -> BTreeMap<String, String> {
+        [
+            ("git_revision", &self.git_revision),
+            ("git_dirty", &self.git_dirty),
+            ("crate_version", &self.crate_version),
+            ("rustc_version", &self.rustc_version),
+            ("mujoco_version", &self.mujoco_version),
+            ("host", &self.host),
+            ("start_time_utc", &self.start_time_utc),
+            ("seed", &self.seed),
+        ]
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), v.clone()))
+        .collect()
+    }
+
+    /// Reads a provenance back from its metadata map; missing keys become "unknown".
+    pub fn from_metadata(m: &BTreeMap<String, String>) -> Provenance {
+        let get = |k: &str| m.get(k).cloned().unwrap_or_else(|| "unknown".to_string());
+        Provenance {
+            git_revision: get("git_revision"),
+            git_dirty: get("git_dirty"),
+            crate_version: get("crate_version"),
+            rustc_version: get("rustc_version"),
+            mujoco_version: get("mujoco_version"),
+            host: get("host"),
+            start_time_utc: get("start_time_utc"),
+            seed: get("seed"),
+        }
+    }
+}

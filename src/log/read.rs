@@ -1,0 +1,146 @@
+//! Reading a run file back: metadata plus every message of the known topics. Tolerant of
+//! truncated files (a run killed mid-way): the readable prefix is returned with `truncated`.
+
+use std::collections::{BTreeMap, HashMap};
+use std::path::{Path, PathBuf};
+
+use mcap::read::{ChunkFlattener, Options};
+use mcap::records::Record;
+use serde::de::DeserializeOwned;
+use serde_json::{Map, Value};
+
+use super::error::LogError;
+use super::messages::{
+    EpisodeRecord, Event, IterationMetrics, EPISODE_TOPIC, EVENT_TOPIC, ITERATION_TOPIC,
+};
+use super::provenance::{Provenance, PROVENANCE_METADATA};
+use super::writer::CONFIG_METADATA;
+
+/// A message of a topic this reader does not decode, kept as JSON.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StampedMessage {
+    /// MCAP log time, ns since the Unix epoch.
+    pub log_time_ns: u64,
+    /// The message's JSON.
+    pub json: Value,
+}
+
+/// Everything read from one run file.
+#[derive(Debug, Clone, Default)]
+pub struct RunRecord {
+    /// The file read.
+    pub path: PathBuf,
+    /// Every metadata record, by name.
+    pub metadata: BTreeMap<String, BTreeMap<String, String>>,
+    /// The `config` metadata parsed back into settings (a value that is not JSON stays a string).
+    pub config: Map<String, Value>,
+    /// The `provenance` metadata, if present.
+    pub provenance: Option<Provenance>,
+    /// `/train/iteration` messages in file order.
+    pub iterations: Vec<IterationMetrics>,
+    /// `/train/episode` messages in file order.
+    pub episodes: Vec<EpisodeRecord>,
+    /// `/event` messages in file order.
+    pub events: Vec<Event>,
+    /// Messages of all other topics, by topic name.
+    pub other_topics: BTreeMap<String, Vec<StampedMessage>>,
+    /// True if the file lacks its footer or end magic (killed run): only the readable prefix was returned.
+    pub truncated: bool,
+}
+
+/// Decodes one message of a known topic.
+fn decode<T: DeserializeOwned>(path: &Path, topic: &str, data: &[u8]) -> Result<T, LogError> {
+    serde_json::from_slice(data).map_err(|source| LogError::Decode {
+        path: path.to_path_buf(),
+        topic: topic.to_string(),
+        source,
+    })
+}
+
+/// Parses the `config` metadata values back into JSON.
+fn parse_config(m: &BTreeMap<String, String>) -> Map<String, Value> {
+    m.iter()
+        .map(|(k, v)| {
+            (
+                k.clone(),
+                serde_json::from_str(v).unwrap_or_else(|_| Value::String(v.clone())),
+            )
+        })
+        .collect()
+}
+
+/// Reads a run file: metadata and messages; a truncated file yields its readable prefix.
+pub fn read_run(path: &Path) -> Result<RunRecord, LogError> {
+    let buf = std::fs::read(path).map_err(|source| LogError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let mut run = RunRecord {
+        path: path.to_path_buf(),
+        ..RunRecord::default()
+    };
+    if !buf.starts_with(mcap::MAGIC) {
+        // A run killed before its first flush leaves an empty file (or a piece of the magic).
+        if mcap::MAGIC.starts_with(&buf) {
+            run.truncated = true;
+            return Ok(run);
+        }
+        return Err(LogError::NotMcap {
+            path: path.to_path_buf(),
+        });
+    }
+    let reader = ChunkFlattener::new_with_options(&buf, Options::IgnoreEndMagic.into()).map_err(
+        |source| LogError::Mcap {
+            path: path.to_path_buf(),
+            source,
+        },
+    )?;
+    let mut topics: HashMap<u16, String> = HashMap::new();
+    let mut saw_footer = false;
+    for record in reader {
+        let Ok(record) = record else { break };
+        match record {
+            Record::Channel(c) => {
+                topics.insert(c.id, c.topic);
+            }
+            Record::Metadata(m) => {
+                run.metadata.insert(m.name, m.metadata);
+            }
+            Record::Message { header, data } => {
+                let Some(topic) = topics.get(&header.channel_id) else {
+                    continue;
+                };
+                match topic.as_str() {
+                    ITERATION_TOPIC => run.iterations.push(decode(path, topic, &data)?),
+                    EPISODE_TOPIC => run.episodes.push(decode(path, topic, &data)?),
+                    EVENT_TOPIC => run.events.push(decode(path, topic, &data)?),
+                    other => {
+                        let json = decode(path, other, &data)?;
+                        let msg = StampedMessage {
+                            log_time_ns: header.log_time,
+                            json,
+                        };
+                        run.other_topics
+                            .entry(other.to_string())
+                            .or_default()
+                            .push(msg);
+                    }
+                }
+            }
+            Record::Footer(_) => {
+                saw_footer = true;
+                break;
+            }
+            _ => {}
+        }
+    }
+    run.truncated = !(saw_footer && buf.ends_with(mcap::MAGIC));
+    if let Some(m) = run.metadata.get(CONFIG_METADATA) {
+        run.config = parse_config(m);
+    }
+    run.provenance = run
+        .metadata
+        .get(PROVENANCE_METADATA)
+        .map(Provenance::from_metadata);
+    Ok(run)
+}

@@ -1,0 +1,121 @@
+//! Affine layer Y = X·Wᵀ + 1·bᵀ over a flat parameter vector (spec §2).
+//!
+//! W is out×in stored row-major at `offset` (each output unit's incoming weights contiguous,
+//! which is also the column-major storage of Wᵀ, in×out), followed by b (out).
+
+use std::ops::Range;
+
+use nalgebra::{DMatrix, DMatrixView, DMatrixViewMut, DVector};
+use rand::Rng;
+
+use super::init::normc;
+
+/// A linear layer whose parameters live in a shared flat vector.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Linear {
+    /// Input width.
+    pub in_dim: usize,
+    /// Output width.
+    pub out_dim: usize,
+    /// Start of this layer's parameters (W then b) in the flat vector.
+    pub offset: usize,
+}
+
+impl Linear {
+    /// A layer at `offset` of the flat vector.
+    pub fn new(in_dim: usize, out_dim: usize, offset: usize) -> Self {
+        Self {
+            in_dim,
+            out_dim,
+            offset,
+        }
+    }
+
+    /// Number of parameters (out·in weights + out biases).
+    pub fn num_params(&self) -> usize {
+        self.in_dim * self.out_dim + self.out_dim
+    }
+
+    /// Range of all parameters of the layer in the flat vector.
+    pub fn range(&self) -> Range<usize> {
+        self.offset..self.offset + self.num_params()
+    }
+
+    /// Range of the weights W.
+    pub fn weight_range(&self) -> Range<usize> {
+        self.offset..self.offset + self.in_dim * self.out_dim
+    }
+
+    /// Range of the biases b.
+    pub fn bias_range(&self) -> Range<usize> {
+        let s = self.offset + self.in_dim * self.out_dim;
+        s..s + self.out_dim
+    }
+
+    /// Wᵀ (in×out) as a view into the flat vector.
+    pub fn weight_t<'a>(&self, params: &'a [f64]) -> DMatrixView<'a, f64> {
+        DMatrixView::from_slice(&params[self.weight_range()], self.in_dim, self.out_dim)
+    }
+
+    /// normc-initialises W with norm `gain` per output unit and sets b = 0 (spec §2).
+    pub fn init_normc(&self, params: &mut [f64], gain: f64, rng: &mut impl Rng) {
+        normc(&mut params[self.weight_range()], self.in_dim, gain, rng);
+        params[self.bias_range()].iter_mut().for_each(|b| *b = 0.0);
+    }
+
+    /// Batched forward: `y` (resized to B×out) = x (B×in)·Wᵀ + b.
+    pub fn forward(&self, params: &[f64], x: &DMatrix<f64>, y: &mut DMatrix<f64>) {
+        ensure_shape(y, x.nrows(), self.out_dim);
+        y.gemm(1.0, x, &self.weight_t(params), 0.0);
+        let bias = &params[self.bias_range()];
+        for (j, b) in bias.iter().enumerate() {
+            y.column_mut(j).add_scalar_mut(*b);
+        }
+    }
+
+    /// Single-sample forward: `y` (resized to out) = W·x + b, allocation-free once sized.
+    pub fn forward_single(&self, params: &[f64], x: &DVector<f64>, y: &mut DVector<f64>) {
+        if y.len() != self.out_dim {
+            *y = DVector::zeros(self.out_dim);
+        }
+        y.copy_from_slice(&params[self.bias_range()]);
+        y.gemv_tr(1.0, &self.weight_t(params), x, 1.0);
+    }
+
+    /// Batched backward for dL/dY = `dy` (B×out): accumulates dL/dW and dL/db into `grad`
+    /// (flat layout) and, when `dx` is given, writes dL/dX = dy·W (B×in) into it.
+    pub fn backward(
+        &self,
+        params: &[f64],
+        x: &DMatrix<f64>,
+        dy: &DMatrix<f64>,
+        grad: &mut [f64],
+        dx: Option<&mut DMatrix<f64>>,
+    ) {
+        let b = x.nrows();
+        // dWᵀ (in×out) += Xᵀ·dY.
+        {
+            let mut gw = DMatrixViewMut::from_slice(
+                &mut grad[self.weight_range()],
+                self.in_dim,
+                self.out_dim,
+            );
+            gw.gemm_tr(1.0, x, dy, 1.0);
+        }
+        let gb = &mut grad[self.bias_range()];
+        for (j, g) in gb.iter_mut().enumerate() {
+            *g += dy.column(j).sum();
+        }
+        if let Some(dx) = dx {
+            ensure_shape(dx, b, self.in_dim);
+            dx.gemm(1.0, dy, &self.weight_t(params).transpose(), 0.0);
+        }
+    }
+}
+
+/// Resizes `m` to rows×cols (reallocating only when the shape changes).
+pub(crate) fn ensure_shape(m: &mut DMatrix<f64>, rows: usize, cols: usize) {
+    if m.shape() != (rows, cols) {
+        *m = DMatrix::zeros(rows, cols);
+    }
+}

@@ -1,0 +1,126 @@
+//! Pure curve computations: learning curves on a common step grid (mean ± 0.5 std over seeds)
+//! and option activity (thesis Fig. 4.7: dominant option vs the others).
+
+use crate::log::IterationMetrics;
+
+/// (global_step, episode_return_mean) of the iterations where at least one episode finished.
+pub fn return_points(iterations: &[IterationMetrics]) -> Vec<(f64, f64)> {
+    iterations
+        .iter()
+        .filter_map(|m| {
+            m.episode_return_mean
+                .filter(|r| r.is_finite())
+                .map(|r| (m.global_step as f64, r))
+        })
+        .collect()
+}
+
+/// Linear interpolation of a step-sorted curve at `x`; `None` outside its step range.
+pub fn interpolate(points: &[(f64, f64)], x: f64) -> Option<f64> {
+    let (first, last) = (points.first()?, points.last()?);
+    if x < first.0 || x > last.0 {
+        return None;
+    }
+    let i = points.partition_point(|p| p.0 < x);
+    let hi = points.get(i)?;
+    if hi.0 == x || i == 0 {
+        return Some(hi.1);
+    }
+    let lo = points[i - 1];
+    let w = (x - lo.0) / (hi.0 - lo.0);
+    Some(lo.1 + w * (hi.1 - lo.1))
+}
+
+/// Mean and standard deviation over seeds at each grid step.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct MeanCurve {
+    /// Grid steps (only those covered by at least one run).
+    pub steps: Vec<f64>,
+    /// Mean return over the runs covering each step.
+    pub mean: Vec<f64>,
+    /// Population standard deviation (ddof 0) over the same runs.
+    pub std: Vec<f64>,
+    /// Number of runs covering each step.
+    pub count: Vec<usize>,
+}
+
+/// Averages runs on `grid_points` evenly spaced steps from the earliest to the latest logged
+/// step. Each run is linearly interpolated and only counted inside its own step range (no
+/// extrapolation), so a truncated run contributes up to where it stopped.
+pub fn mean_curve(runs: &[Vec<(f64, f64)>], grid_points: usize) -> MeanCurve {
+    let firsts = runs.iter().filter_map(|r| r.first().map(|p| p.0));
+    let lasts = runs.iter().filter_map(|r| r.last().map(|p| p.0));
+    let (Some(lo), Some(hi)) = (firsts.reduce(f64::min), lasts.reduce(f64::max)) else {
+        return MeanCurve::default();
+    };
+    let n = grid_points.max(2);
+    let mut out = MeanCurve::default();
+    for g in 0..n {
+        let x = if hi > lo {
+            lo + (hi - lo) * g as f64 / (n - 1) as f64
+        } else {
+            lo
+        };
+        let ys: Vec<f64> = runs.iter().filter_map(|r| interpolate(r, x)).collect();
+        if ys.is_empty() {
+            continue;
+        }
+        let mean = ys.iter().sum::<f64>() / ys.len() as f64;
+        let var = ys.iter().map(|y| (y - mean).powi(2)).sum::<f64>() / ys.len() as f64;
+        out.steps.push(x);
+        out.mean.push(mean);
+        out.std.push(var.sqrt());
+        out.count.push(ys.len());
+        if hi == lo {
+            break;
+        }
+    }
+    out
+}
+
+/// The option with the most active steps over the whole run (ties: lowest index).
+pub fn dominant_option(iterations: &[IterationMetrics]) -> Option<usize> {
+    let k = iterations.iter().map(|m| m.option_steps.len()).max()?;
+    let totals: Vec<u64> = (0..k)
+        .map(|o| {
+            iterations
+                .iter()
+                .map(|m| m.option_steps.get(o).copied().unwrap_or(0))
+                .sum()
+        })
+        .collect();
+    (0..k).rev().max_by_key(|&o| totals[o])
+}
+
+/// Steps per iteration of the dominant option and of all other options together.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct OptionActivity {
+    /// Index of the dominant option.
+    pub dominant: usize,
+    /// Iteration indices.
+    pub iteration: Vec<f64>,
+    /// Steps of the dominant option in each iteration.
+    pub dominant_steps: Vec<f64>,
+    /// Steps of all other options in each iteration.
+    pub other_steps: Vec<f64>,
+}
+
+/// Option activity of a run; `None` for runs with fewer than two options (e.g. PPO).
+pub fn option_activity(iterations: &[IterationMetrics]) -> Option<OptionActivity> {
+    let dominant = dominant_option(iterations)?;
+    if iterations.iter().map(|m| m.option_steps.len()).max()? < 2 {
+        return None;
+    }
+    let mut act = OptionActivity {
+        dominant,
+        ..Default::default()
+    };
+    for m in iterations {
+        let dom = m.option_steps.get(dominant).copied().unwrap_or(0);
+        let all: u64 = m.option_steps.iter().sum();
+        act.iteration.push(m.iteration as f64);
+        act.dominant_steps.push(dom as f64);
+        act.other_steps.push((all - dom) as f64);
+    }
+    Some(act)
+}

@@ -1,0 +1,44 @@
+//! Resolves the `plot` inputs: files as given, directories searched recursively for `*.mcap`.
+
+use std::path::{Path, PathBuf};
+
+use super::error::PlotError;
+
+/// All run files named by `inputs`, sorted within each directory; explicit files are kept as is.
+pub fn collect_run_files(inputs: &[PathBuf]) -> Result<Vec<PathBuf>, PlotError> {
+    let mut files = Vec::new();
+    for input in inputs {
+        if input.is_dir() {
+            walk(input, &mut files)?;
+        } else if input.exists() {
+            files.push(input.clone());
+        } else {
+            return Err(PlotError::InputMissing {
+                path: input.clone(),
+            });
+        }
+    }
+    Ok(files)
+}
+
+/// Appends the `*.mcap` files under `dir` (recursively, sorted by path).
+fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> Result<(), PlotError> {
+    let io_err = |source| PlotError::Io {
+        path: dir.to_path_buf(),
+        source,
+    };
+    let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map_err(io_err)?
+        .map(|e| e.map(|e| e.path()))
+        .collect::<Result<_, _>>()
+        .map_err(io_err)?;
+    entries.sort();
+    for path in entries {
+        if path.is_dir() {
+            walk(&path, out)?;
+        } else if path.extension().is_some_and(|e| e == "mcap") {
+            out.push(path);
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,139 @@
+//! PPOC sample-reuse store (spec §7, §9 item 7): every branch and every boundary, with numbers.
+//! Samples are `u32` tags: 1xxx = iteration 1's samples, 2xxx = iteration 2's, and so on, so we
+//! can check WHICH samples are trained on, not only how many.
+
+use deoc::algo::reuse::{OptionStore, ReuseDecision};
+
+/// `n` samples tagged with the iteration number.
+fn batch(iteration: u32, n: usize) -> Vec<u32> {
+    (0..n as u32).map(|k| iteration * 1000 + k).collect()
+}
+
+/// A store of minimum `m` already holding `s` samples from iteration 1 (reached via the Skip
+/// branch if s < m, or via TrainNew/TrainConcatenated if s ≥ m).
+fn store_with(m: usize, s: usize) -> OptionStore<u32> {
+    let mut st = OptionStore::new(m);
+    let d = st.decide(batch(1, s));
+    assert_eq!(d.trains(), s >= m);
+    assert_eq!(st.len(), s);
+    st
+}
+
+#[test]
+fn skip_append_when_store_plus_new_below_min() {
+    // m = 160: s = 50, n = 100 → 150 < 160: append and skip.
+    let mut st = store_with(160, 50);
+    assert_eq!(st.decide(batch(2, 100)), ReuseDecision::SkipAppended);
+    assert_eq!(st.len(), 150);
+    assert_eq!(st.samples()[..50], batch(1, 50)[..]);
+    assert_eq!(st.samples()[50..], batch(2, 100)[..]);
+    // s + n = m − 1 = 159 still skips.
+    let mut st = store_with(160, 59);
+    assert_eq!(st.decide(batch(2, 100)), ReuseDecision::SkipAppended);
+    assert_eq!(st.len(), 159);
+}
+
+#[test]
+fn first_iteration_with_few_samples_is_kept_not_trained() {
+    // Empty store, n = 40 < 160: appended, skipped; n = 0: nothing changes.
+    let mut st: OptionStore<u32> = OptionStore::new(160);
+    assert!(st.is_empty());
+    assert_eq!(st.decide(batch(1, 40)), ReuseDecision::SkipAppended);
+    assert_eq!(st.len(), 40);
+    assert_eq!(st.decide(Vec::new()), ReuseDecision::SkipAppended);
+    assert_eq!(st.len(), 40);
+}
+
+#[test]
+fn train_on_concatenation_when_store_short_and_sum_reaches_min() {
+    // s = 100, n = 80: 180 ≥ 160: train on the 180 (old first, then new); store keeps them.
+    let mut st = store_with(160, 100);
+    let d = st.decide(batch(2, 80));
+    let want: Vec<u32> = batch(1, 100).into_iter().chain(batch(2, 80)).collect();
+    assert_eq!(d, ReuseDecision::TrainConcatenated(want.clone()));
+    assert_eq!(st.samples(), &want[..]);
+    // Boundary s + n = m exactly (the original's bug): 100 + 60 = 160 trains on the 160.
+    let mut st = store_with(160, 100);
+    let d = st.decide(batch(2, 60));
+    assert_eq!(d.into_samples().map(|v| v.len()), Some(160));
+}
+
+#[test]
+fn new_batch_at_or_above_min_with_short_store_trains_on_concatenation() {
+    // s = 30 < m, n = 160 = m exactly: concatenation of 190.
+    let mut st = store_with(160, 30);
+    match st.decide(batch(2, 160)) {
+        ReuseDecision::TrainConcatenated(v) => {
+            assert_eq!(v.len(), 190);
+            assert_eq!(v[0], 1000);
+            assert_eq!(v[30], 2000);
+        }
+        other => panic!("expected TrainConcatenated, got {other:?}"),
+    }
+    // Empty store, n = 500: trains on exactly the new data (concatenation with nothing).
+    let mut st: OptionStore<u32> = OptionStore::new(200);
+    assert_eq!(
+        st.decide(batch(1, 500)),
+        ReuseDecision::TrainConcatenated(batch(1, 500))
+    );
+}
+
+#[test]
+fn replace_and_skip_when_store_used_and_new_below_min() {
+    // s = 300 ≥ m (already trained on), n = 20 < 160: store := the 20 new, skip.
+    let mut st = store_with(160, 300);
+    assert_eq!(st.decide(batch(2, 20)), ReuseDecision::SkipReplaced);
+    assert_eq!(st.samples(), &batch(2, 20)[..]);
+    // Boundary s = m exactly counts as "used": replaced, skip.
+    let mut st = store_with(160, 160);
+    assert_eq!(st.decide(batch(2, 159)), ReuseDecision::SkipReplaced);
+    assert_eq!(st.samples(), &batch(2, 159)[..]);
+    // n = 0 with a used store: emptied, skip.
+    let mut st = store_with(160, 200);
+    assert_eq!(st.decide(Vec::new()), ReuseDecision::SkipReplaced);
+    assert!(st.is_empty());
+}
+
+#[test]
+fn train_on_new_only_when_both_at_or_above_min() {
+    // s = 300, n = 250 (m = 200, K ≥ 3): train on the 250 new only; store := new.
+    let mut st = store_with(200, 300);
+    assert_eq!(
+        st.decide(batch(2, 250)),
+        ReuseDecision::TrainNew(batch(2, 250))
+    );
+    assert_eq!(st.samples(), &batch(2, 250)[..]);
+    // Boundaries: n = m exactly and s = m exactly both count as "enough".
+    let mut st = store_with(200, 200);
+    assert_eq!(
+        st.decide(batch(2, 200)),
+        ReuseDecision::TrainNew(batch(2, 200))
+    );
+}
+
+#[test]
+fn multi_iteration_sequence() {
+    // m = 160, n per iteration: 70, 70, 30, 200, 10, 155.
+    let mut st: OptionStore<u32> = OptionStore::new(160);
+    assert_eq!(st.min_samples(), 160);
+    let mut trained = Vec::new();
+    for (it, n) in [70usize, 70, 30, 200, 10, 155].into_iter().enumerate() {
+        let d = st.decide(batch(it as u32 + 1, n));
+        trained.push((
+            d.trains(),
+            d.into_samples().map_or(0, |v| v.len()),
+            st.len(),
+        ));
+    }
+    assert_eq!(
+        trained,
+        vec![
+            (false, 0, 70),   // 0 + 70 < 160: append
+            (false, 0, 140),  // 70 + 70 < 160: append
+            (true, 170, 170), // 140 < 160 ≤ 170: concatenation
+            (true, 200, 200), // store used (170 ≥ 160), new 200 ≥ 160: new only
+            (false, 0, 10),   // store used, new 10 < 160: replace, skip
+            (true, 165, 165), // 10 < 160 ≤ 165: concatenation
+        ]
+    );
+}
