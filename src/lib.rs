@@ -12,3 +12,4 @@ pub mod mujoco;
 pub mod nn;
 pub mod plot;
 pub mod replay;
+pub mod train;

@@ -5,6 +5,7 @@
 pub mod config;
 pub mod diversity;
 pub mod error;
+pub mod learner;
 pub mod gae;
 pub mod presets;
 pub mod reuse;

@@ -2,6 +2,7 @@
 //! `fourrooms`, `plot` and `bench-physics`.
 mod bench;
 mod replay;
+pub mod train;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -18,6 +19,16 @@ pub struct Cli {
 /// Subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Train on HalfCheetah-v4.
+    Halfcheetah(train::TrainArgs),
+    /// Train on Hopper-v4.
+    Hopper(train::TrainArgs),
+    /// Train on Walker2d-v4.
+    Walker2d(train::TrainArgs),
+    /// Train on Ant-v4 (27-dim observation; --contact-forces for 111).
+    Ant(train::TrainArgs),
+    /// Train on Humanoid-v4.
+    Humanoid(train::TrainArgs),
     /// Replay an action sequence through a task and print JSON Lines (one line per step).
     Replay(replay::ReplayArgs),
     /// Benchmarks that print tables of ratios measured in one run.
@@ -28,6 +39,11 @@ pub enum Command {
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Halfcheetah(args) => train::run_task("halfcheetah", args),
+        Command::Hopper(args) => train::run_task("hopper", args),
+        Command::Walker2d(args) => train::run_task("walker2d", args),
+        Command::Ant(args) => train::run_task("ant", args),
+        Command::Humanoid(args) => train::run_task("humanoid", args),
         Command::Replay(args) => replay::run(args),
         Command::Bench(args) => bench::run(args),
     };

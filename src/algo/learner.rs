@@ -1,0 +1,210 @@
+//! The learner: one struct for PPO, OC (PPOC), DEOC and TDEOC — the algorithms are settings
+//! of `TrainConfig` (spec §1), K = 1 is PPO. Each `iterate` is one rollout of T steps (§3)
+//! and one update (§5–§7), and returns the iteration's metrics (§11).
+use super::config::TrainConfig;
+use super::error::ConfigError;
+use super::reuse::OptionStore;
+use super::rollout::{Collector, Rollout, RolloutError};
+use super::sample::Sample;
+use super::seeding::{stream_rng, RngStream};
+use super::update::{update, UpdateError, UpdateStats};
+use crate::envs::Env;
+use crate::log::messages::{EpisodeRecord, IterationMetrics};
+use crate::nn::{Adam, AdamConfig, AdamVariant, NnError, ObsNormalizer, ObsNormalizerConfig, OptionCriticNet};
+use rand_chacha::ChaCha8Rng;
+use std::time::Instant;
+
+/// Errors of training.
+#[derive(Debug, thiserror::Error)]
+pub enum TrainError {
+    /// The configuration is invalid.
+    #[error("invalid configuration: {0}")]
+    Config(#[from] ConfigError),
+    /// The configuration does not fit the task.
+    #[error("the configuration is for task {config} but the environment is {env}")]
+    TaskMismatch {
+        /// Task in the configuration.
+        config: String,
+        /// Task of the environment.
+        env: String,
+    },
+    /// Network construction or shapes.
+    #[error(transparent)]
+    Nn(#[from] NnError),
+    /// The rollout failed.
+    #[error(transparent)]
+    Rollout(#[from] RolloutError),
+    /// The update failed.
+    #[error(transparent)]
+    Update(#[from] UpdateError),
+}
+
+/// Everything one iteration produced.
+#[derive(Debug, Clone)]
+pub struct IterationOutput {
+    /// Metrics for `/train/iteration`.
+    pub metrics: IterationMetrics,
+    /// Finished episodes for `/train/episode`.
+    pub episodes: Vec<EpisodeRecord>,
+    /// Physics warnings that ended an episode: (global step, message).
+    pub physics_warnings: Vec<(u64, String)>,
+}
+
+/// The option-critic learner (PPO when K = 1).
+pub struct Learner {
+    cfg: TrainConfig,
+    net: OptionCriticNet,
+    norm: ObsNormalizer,
+    adam: Adam,
+    stores: Vec<OptionStore<Sample>>,
+    collector: Collector,
+    rng_minibatch: ChaCha8Rng,
+    iteration: u64,
+    global_step: u64,
+    started: Instant,
+}
+
+impl Learner {
+    /// A learner for `cfg` on `env`; validates the configuration first.
+    pub fn new(cfg: TrainConfig, env: Box<dyn Env>) -> Result<Learner, TrainError> {
+        cfg.validate()?;
+        if cfg.task != env.spec().name {
+            return Err(TrainError::TaskMismatch { config: cfg.task.clone(), env: env.spec().name.clone() });
+        }
+        let (obs_dim, act_dim, k) = (env.spec().obs_dim, env.spec().act_dim, cfg.num_options);
+        let mut init_rng = stream_rng(cfg.seed, RngStream::Init);
+        let mut net = OptionCriticNet::new(obs_dim, act_dim, k, &cfg.hidden_sizes, &mut init_rng)?;
+        apply_init_settings(&cfg, &mut net);
+        let norm = ObsNormalizer::new(
+            obs_dim,
+            ObsNormalizerConfig { init_count: cfg.obs_norm_init_count, var_floor: cfg.obs_std_floor.powi(2), clip: cfg.obs_clip },
+        );
+        let adam = Adam::new(
+            net.num_params(),
+            net.param_groups(cfg.lr, cfg.termination_lr),
+            AdamConfig { beta1: cfg.adam_beta1, beta2: cfg.adam_beta2, eps: cfg.adam_eps, variant: AdamVariant::Baselines },
+        )?;
+        let stores = (0..k).map(|_| OptionStore::new(cfg.reuse_min_samples())).collect();
+        let collector = Collector::new(env, k, cfg.seed);
+        let rng_minibatch = stream_rng(cfg.seed, RngStream::Minibatch);
+        Ok(Learner { cfg, net, norm, adam, stores, collector, rng_minibatch, iteration: 0, global_step: 0, started: Instant::now() })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &TrainConfig {
+        &self.cfg
+    }
+    /// The network (for evaluation and tests).
+    pub fn net(&self) -> &OptionCriticNet {
+        &self.net
+    }
+    /// Mutable network access (tests set weights by hand).
+    pub fn net_mut(&mut self) -> &mut OptionCriticNet {
+        &mut self.net
+    }
+    /// The observation normaliser.
+    pub fn normalizer(&self) -> &ObsNormalizer {
+        &self.norm
+    }
+    /// Environment steps taken so far.
+    pub fn global_step(&self) -> u64 {
+        self.global_step
+    }
+    /// Iterations done so far.
+    pub fn iteration(&self) -> u64 {
+        self.iteration
+    }
+    /// True when the step budget is used up.
+    pub fn done(&self) -> bool {
+        self.global_step >= self.cfg.total_steps
+    }
+
+    /// One rollout of T steps and one update.
+    pub fn iterate(&mut self) -> Result<IterationOutput, TrainError> {
+        let t0 = Instant::now();
+        let steps = self.cfg.steps_per_iteration;
+        let rollout = self.collector.collect(&self.cfg, &mut self.net, &self.norm, steps, self.global_step)?.clone();
+        let rollout_s = t0.elapsed().as_secs_f64();
+        self.global_step += rollout.len() as u64;
+        let t1 = Instant::now();
+        let progress = self.global_step as f64 / self.cfg.total_steps.max(1) as f64;
+        let stats = update(&self.cfg, &mut self.net, &mut self.norm, &mut self.adam, &mut self.stores, &rollout, &mut self.rng_minibatch, progress)?;
+        let update_s = t1.elapsed().as_secs_f64();
+        let metrics = self.metrics(&rollout, &stats, rollout_s, update_s);
+        self.iteration += 1;
+        let episodes = rollout.episodes.iter().map(|&(global_step, ret, length)| EpisodeRecord { global_step, r#return: ret, length, option_steps: None }).collect();
+        Ok(IterationOutput { metrics, episodes, physics_warnings: rollout.physics_warnings.clone() })
+    }
+
+    fn metrics(&self, r: &Rollout, u: &UpdateStats, rollout_s: f64, update_s: f64) -> IterationMetrics {
+        let k = self.cfg.num_options;
+        let options = k > 1;
+        let n = r.len();
+        let mut option_steps = vec![0u64; k];
+        for &o in &r.options {
+            option_steps[o] += 1;
+        }
+        let mean = |x: &[f64]| if x.is_empty() { None } else { Some(x.iter().sum::<f64>() / x.len() as f64) };
+        let returns: Vec<f64> = r.episodes.iter().map(|e| e.1).collect();
+        let lengths: Vec<f64> = r.episodes.iter().map(|e| e.2 as f64).collect();
+        // Termination decisions are drawn at every step that is not an episode end.
+        let decisions: Vec<usize> = (0..n).filter(|&i| !(r.terminated[i] || r.truncated[i])).collect();
+        let terminations = decisions.iter().filter(|&&i| r.switched[i]).count();
+        let betas: Vec<f64> = decisions.iter().map(|&i| r.beta_next[i]).collect();
+        let log_std = self.net.layout().log_std;
+        let ad = self.net.act_dim();
+        let log_std_mean = (0..k).map(|o| self.net.params()[log_std.start + o * ad..log_std.start + (o + 1) * ad].iter().sum::<f64>() / ad as f64).collect();
+        let bonus_used = options && self.cfg.algorithm.needs_diversity_bonus();
+        IterationMetrics {
+            iteration: self.iteration,
+            global_step: self.global_step,
+            wall_time_s: self.started.elapsed().as_secs_f64(),
+            episode_return_mean: mean(&returns),
+            episode_length_mean: mean(&lengths),
+            episodes: r.episodes.len() as u64,
+            option_steps,
+            termination_rate: if options && !decisions.is_empty() { Some(terminations as f64 / decisions.len() as f64) } else { None },
+            option_switches: r.option_changes,
+            mean_option_duration: if options { Some(n as f64 / r.option_segments.max(1) as f64) } else { None },
+            diversity_bonus_mean: if bonus_used { mean(&r.bonus) } else { None },
+            d_mean: u.d_mean_std.map(|d| d.0),
+            d_std: u.d_mean_std.map(|d| d.1),
+            beta_mean: if options { mean(&betas) } else { None },
+            policy_loss: u.loss.policy_loss,
+            value_loss: u.loss.value_loss,
+            omega_loss: options.then_some(u.loss.omega_loss),
+            termination_loss: options.then_some(u.loss.termination_loss),
+            entropy: u.loss.entropy,
+            approx_kl: u.loss.approx_kl,
+            clip_fraction: u.loss.clip_fraction,
+            explained_variance: u.explained_variance,
+            log_std_mean,
+            env_steps_per_s: n as f64 / rollout_s.max(1e-12),
+            update_s,
+            rollout_s,
+        }
+    }
+}
+
+/// Applies the configured init gains and log-std (the network is built with the spec's
+/// gains; normc with gain g is the gain-1 draw scaled by g, and biases start at 0).
+fn apply_init_settings(cfg: &TrainConfig, net: &mut OptionCriticNet) {
+    use crate::nn::option_critic::{GAIN_HIDDEN, GAIN_MEAN};
+    let l = net.layout();
+    let scale = [
+        (l.value_trunk.clone(), cfg.hidden_init_gain / GAIN_HIDDEN),
+        (l.policy_trunk.clone(), cfg.hidden_init_gain / GAIN_HIDDEN),
+        (l.q_head.clone(), cfg.head_init_gain / GAIN_HIDDEN),
+        (l.beta_head.clone(), cfg.head_init_gain / GAIN_HIDDEN),
+        (l.pi_omega_head.clone(), cfg.head_init_gain / GAIN_HIDDEN),
+        (l.mean_head.clone(), cfg.mean_head_init_gain / GAIN_MEAN),
+    ];
+    let p = net.params_mut();
+    for (range, s) in scale {
+        if s != 1.0 {
+            p[range].iter_mut().for_each(|w| *w *= s);
+        }
+    }
+    p[l.log_std].iter_mut().for_each(|w| *w = cfg.log_std_init);
+}
+

@@ -1,0 +1,174 @@
+//! `mujoco-train <task> [--algo ppo|oc|deoc|tdeoc] [--options K] [--seed S] [--steps N]
+//! [--out DIR]` plus an override for each hyper-parameter. Defaults come from the spec's
+//! tables for the task and algorithm (`TrainConfig::for_task`).
+use super::CliResult;
+use crate::algo::config::{Algo, TrainConfig};
+use crate::algo::diversity::DiversityEstimator;
+use crate::envs::EnvOptions;
+use crate::train::{run, Display};
+use clap::Args;
+use std::path::PathBuf;
+
+/// Arguments of training (the task is the subcommand).
+#[derive(Debug, Clone, Args)]
+pub struct TrainArgs {
+    /// Algorithm: ppo, oc, deoc or tdeoc.
+    #[arg(long, default_value = "tdeoc", value_parser = parse_algo)]
+    pub algo: Algo,
+    /// Number of options K (ppo: 1; option learners: ≥ 2, default 2).
+    #[arg(long)]
+    pub options: Option<usize>,
+    /// Root seed; every RNG of the run derives from it (the thesis used seeds 10..29).
+    #[arg(long, default_value_t = 10)]
+    pub seed: u64,
+    /// Environment-step budget.
+    #[arg(long, default_value_t = 1_000_000)]
+    pub steps: u64,
+    /// Directory for the MCAP log (created if missing).
+    #[arg(long, default_value = "runs")]
+    pub out: PathBuf,
+    /// Progress output: auto (bar on a terminal), lines, or quiet.
+    #[arg(long, default_value = "auto", value_parser = ["auto", "lines", "quiet"])]
+    pub progress: String,
+    /// Ant only: contact forces in the observation (obs 111) and the contact cost.
+    #[arg(long)]
+    pub contact_forces: bool,
+    /// Load the task's model from this MJCF file instead of the built-in one.
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    /// Hyper-parameter overrides.
+    #[command(flatten)]
+    pub hp: Overrides,
+}
+
+/// Overrides of single hyper-parameters (each defaults to the spec's table value).
+#[derive(Debug, Clone, Default, Args)]
+pub struct Overrides {
+    /// Main Adam learning rate.
+    #[arg(long)]
+    pub lr: Option<f64>,
+    /// Learning rate of the termination (β) parameters (default 2/3 × lr).
+    #[arg(long)]
+    pub termination_lr: Option<f64>,
+    /// Reward trade-off τ of DEOC/TDEOC: r' = (1−τ)·r + τ·R_bonus.
+    #[arg(long)]
+    pub tau: Option<f64>,
+    /// PPO clip ε.
+    #[arg(long)]
+    pub clip_eps: Option<f64>,
+    /// Discount γ.
+    #[arg(long)]
+    pub gamma: Option<f64>,
+    /// GAE λ.
+    #[arg(long)]
+    pub gae_lambda: Option<f64>,
+    /// Epochs per iteration.
+    #[arg(long)]
+    pub epochs: Option<usize>,
+    /// Minibatch size.
+    #[arg(long)]
+    pub minibatch: Option<usize>,
+    /// Environment steps per iteration.
+    #[arg(long)]
+    pub steps_per_iteration: Option<usize>,
+    /// Intra-option policy entropy coefficient.
+    #[arg(long)]
+    pub ent_coef: Option<f64>,
+    /// Critic loss weight.
+    #[arg(long)]
+    pub vf_coef: Option<f64>,
+    /// Entropy coefficient c_Ω of the policy over options.
+    #[arg(long)]
+    pub omega_ent_coef: Option<f64>,
+    /// Scale of the task reward entering learning.
+    #[arg(long)]
+    pub reward_scale: Option<f64>,
+    /// Scale of the diversity bonus R_bonus.
+    #[arg(long)]
+    pub bonus_scale: Option<f64>,
+    /// Scale of the standardised diversity signal D.
+    #[arg(long)]
+    pub d_scale: Option<f64>,
+    /// Deliberation cost subtracted at each option termination.
+    #[arg(long)]
+    pub deliberation_cost: Option<f64>,
+    /// Diversity estimator: softmax-ce or gaussian-kl.
+    #[arg(long)]
+    pub diversity: Option<String>,
+    /// Treat time-limit truncations as terminal (the original code's behaviour).
+    #[arg(long)]
+    pub no_bootstrap_truncation: bool,
+    /// Clip the gradient's global norm (default: no clipping).
+    #[arg(long)]
+    pub max_grad_norm: Option<f64>,
+    /// Hidden layer widths of each trunk, comma-separated (default 64,64).
+    #[arg(long, value_delimiter = ',')]
+    pub hidden: Option<Vec<usize>>,
+}
+
+fn parse_algo(s: &str) -> Result<Algo, String> {
+    s.parse().map_err(|e: crate::algo::error::ConfigError| e.to_string())
+}
+
+/// Builds the configuration from the task, the algorithm and the overrides.
+pub fn build_config(task: &str, args: &TrainArgs) -> Result<TrainConfig, Box<dyn std::error::Error>> {
+    let mut c = TrainConfig::for_task(task, args.algo)?;
+    c.seed = args.seed;
+    c.total_steps = args.steps;
+    if let Some(k) = args.options {
+        c.num_options = k;
+    }
+    let h = &args.hp;
+    if let Some(v) = h.lr {
+        c.lr = v;
+        // Keep the documented 2/3 ratio unless the termination lr is given too.
+        c.termination_lr = 2.0 / 3.0 * v;
+    }
+    macro_rules! set {
+        ($($field:ident <- $arg:ident),*) => { $(if let Some(v) = h.$arg.clone() { c.$field = v; })* };
+    }
+    set!(termination_lr <- termination_lr, tau <- tau, clip_eps <- clip_eps, gamma <- gamma, gae_lambda <- gae_lambda,
+         epochs <- epochs, minibatch_size <- minibatch, steps_per_iteration <- steps_per_iteration, ent_coef <- ent_coef,
+         vf_coef <- vf_coef, omega_ent_coef <- omega_ent_coef, reward_scale <- reward_scale, bonus_scale <- bonus_scale,
+         d_scale <- d_scale, deliberation_cost <- deliberation_cost, hidden_sizes <- hidden);
+    if let Some(d) = &h.diversity {
+        c.diversity = d.parse::<DiversityEstimator>()?;
+    }
+    if h.no_bootstrap_truncation {
+        c.bootstrap_truncation = false;
+    }
+    if h.max_grad_norm.is_some() {
+        c.max_grad_norm = h.max_grad_norm;
+    }
+    c.validate()?;
+    Ok(c)
+}
+
+/// Runs training for `task`.
+pub fn run_task(task: &str, args: TrainArgs) -> CliResult {
+    let cfg = build_config(task, &args)?;
+    let display = match args.progress.as_str() {
+        "lines" => Display::Lines,
+        "quiet" => Display::Quiet,
+        _ => Display::Auto,
+    };
+    let stop = crate::log::install_interrupt_handler()?;
+    let env_options = EnvOptions { contact_forces: args.contact_forces, model_path: args.model.clone() };
+    eprintln!(
+        "training {} on {} with K = {}, seed {}, {} steps (lr {:e}, tau {}); log directory {}",
+        cfg.algorithm,
+        cfg.task,
+        cfg.num_options,
+        cfg.seed,
+        cfg.total_steps,
+        cfg.lr,
+        cfg.tau,
+        args.out.display()
+    );
+    let summary = run(cfg, &env_options, &args.out, display, &stop)?;
+    if summary.interrupted {
+        eprintln!("interrupted after {} steps; the log is complete up to there", summary.global_step);
+    }
+    println!("log: {}", summary.log.display());
+    Ok(())
+}
