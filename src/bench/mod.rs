@@ -1,2 +1,3 @@
 //! Benchmarks that print tables of ratios measured in one run (`mujoco-train bench ...`).
 pub mod physics;
+pub mod train;

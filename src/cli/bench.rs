@@ -27,6 +27,28 @@ pub enum BenchKind {
         #[arg(long, default_value_t = 0)]
         seed: u64,
     },
+    /// Training steps/s of PPO and TDEOC vs pure physics, update vs rollout time, peak RSS.
+    Train {
+        /// Task.
+        #[arg(default_value = "hopper")]
+        task: String,
+        /// Training iterations (2048 steps each) per algorithm.
+        #[arg(long, default_value_t = 10)]
+        iterations: u64,
+        /// Algorithms to measure, comma-separated.
+        #[arg(long, default_value = "ppo,tdeoc", value_delimiter = ',')]
+        algos: Vec<String>,
+    },
+    /// One measurement of `bench train`, run in a child process (prints one JSON line).
+    #[command(hide = true)]
+    TrainOne {
+        /// Task.
+        task: String,
+        /// "physics" or an algorithm.
+        what: String,
+        /// Iterations (training) or iterations' worth of steps (physics).
+        iterations: u64,
+    },
 }
 
 /// Runs `bench`.
@@ -35,6 +57,26 @@ pub fn run(args: BenchArgs) -> CliResult {
         BenchKind::Physics { tasks, steps, rounds, seed } => {
             let rows = crate::bench::physics::run(&tasks, steps, rounds, seed)?;
             print!("{}", crate::bench::physics::table(&rows));
+        }
+        BenchKind::Train { task, iterations, algos } => {
+            let exe = std::env::current_exe()?;
+            let mut rows = Vec::new();
+            for what in std::iter::once("physics".to_string()).chain(algos) {
+                let out = std::process::Command::new(&exe).args(["bench", "train-one", &task, &what, &iterations.to_string()]).output()?;
+                if !out.status.success() {
+                    return Err(format!("bench train-one {task} {what} failed: {}", String::from_utf8_lossy(&out.stderr)).into());
+                }
+                rows.push(serde_json::from_slice::<crate::bench::train::TrainMeasurement>(&out.stdout)?);
+            }
+            print!("{}", crate::bench::train::table(&task, &rows));
+        }
+        BenchKind::TrainOne { task, what, iterations } => {
+            let m = if what == "physics" {
+                crate::bench::train::physics(&task, (iterations * 2048) as usize, 0)?
+            } else {
+                crate::bench::train::training(&task, what.parse()?, iterations, 10)?
+            };
+            println!("{}", serde_json::to_string(&m)?);
         }
     }
     Ok(())
