@@ -1,6 +1,8 @@
 //! The `mujoco-train` command line: one subcommand per task (training), plus `replay`,
 //! `fourrooms`, `plot` and `bench-physics`.
 mod bench;
+mod fourrooms;
+mod plot;
 mod replay;
 pub mod train;
 
@@ -31,6 +33,10 @@ pub enum Command {
     Humanoid(train::TrainArgs),
     /// Replay an action sequence through a task and print JSON Lines (one line per step).
     Replay(replay::ReplayArgs),
+    /// The tabular four-rooms OC vs TDEOC transfer experiment (thesis Fig. 4.1, 4.2).
+    Fourrooms(fourrooms::FourRoomsArgs),
+    /// Learning curves, option activity and a tidy CSV from MCAP run logs.
+    Plot(plot::PlotArgs),
     /// Benchmarks that print tables of ratios measured in one run.
     Bench(bench::BenchArgs),
 }
@@ -46,6 +52,8 @@ pub fn main() -> ExitCode {
         Command::Humanoid(args) => train::run_task("humanoid", args),
         Command::Replay(args) => replay::run(args),
         Command::Bench(args) => bench::run(args),
+        Command::Fourrooms(args) => fourrooms::run(args),
+        Command::Plot(args) => plot::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

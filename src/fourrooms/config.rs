@@ -8,7 +8,8 @@ use super::env::{BOTTOM_RIGHT_ROOM, DEFAULT_GOAL};
 use super::error::FourRoomsError;
 
 /// Which learner: option-critic or termination-DEOC (spec section 1 table).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Algorithm {
     /// Option-critic: terminations follow the option advantage.
     Oc,
@@ -53,7 +54,8 @@ impl FromStr for Algorithm {
 
 /// How the option pairs of the tabular R_bonus are chosen when there are more pairs than
 /// `AgentConfig::bonus_pairs` (thesis A.1.2: "6 random pairs" for more than 3 options).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum PairSampling {
     /// Harness default: `min(bonus_pairs, K(K−1)/2)` distinct pairs drawn without replacement;
     /// when that is every pair (K ≤ 4 with 6 pairs) all pairs are used and no RNG is consumed.
@@ -63,7 +65,7 @@ pub enum PairSampling {
 }
 
 /// The tabular agent's hyper-parameters (spec section 10 / Table A.1).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct AgentConfig {
     /// Number of options K.
     pub num_options: usize,
@@ -157,7 +159,7 @@ impl AgentConfig {
 }
 
 /// Environment settings (spec section 10).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct EnvConfig {
     /// Probability of the second, random move after a successful move.
     pub slip_probability: f64,
@@ -181,7 +183,7 @@ impl Default for EnvConfig {
 }
 
 /// The experiment: runs × episodes for each algorithm (spec section 10).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct ExperimentConfig {
     /// Algorithms to run.
     pub algorithms: Vec<Algorithm>,

@@ -7,5 +7,6 @@ pub mod env;
 pub mod episode;
 pub mod error;
 pub mod experiment;
+pub mod outputs;
 pub mod softmax;
 pub mod summary;

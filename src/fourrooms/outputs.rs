@@ -1,0 +1,160 @@
+//! What a four-rooms experiment leaves behind: the MCAP log (per-run steps per episode and
+//! termination maps), Fig. 4.2 and Fig. 4.1 (PNG and SVG), and the summary table.
+use super::config::{Algorithm, ExperimentConfig};
+use super::experiment::ExperimentResult;
+use super::summary::{mean_termination_map, moving_average_segments, oc_minus_tdeoc, steps_mean_std, window_table};
+use crate::log::messages::{event_kind, Event};
+use crate::log::naming::unix_time_ns;
+use crate::log::{LogError, Provenance, RunLog, Topic};
+use crate::plot::fourrooms::{write_steps_figure, write_termination_figure, StepsCurve, StepsFigure, TerminationFigure};
+use crate::plot::error::PlotError;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use std::time::SystemTime;
+
+/// Topic of the per-run records.
+pub const RUN_TOPIC: &str = "/fourrooms/run";
+
+/// One run's record on [`RUN_TOPIC`].
+#[derive(Debug, Serialize)]
+pub struct RunMessage<'a> {
+    /// Algorithm name (oc, tdeoc).
+    pub algo: &'a str,
+    /// Run index.
+    pub run: usize,
+    /// Where the goal moved (free-cell index), if it moved.
+    pub moved_goal: Option<usize>,
+    /// Steps of every episode.
+    pub steps_per_episode: &'a [u32],
+    /// β(s, o) as [option][free cell] after the snapshot episode count (1000).
+    pub termination_at_snapshot: &'a [Vec<f64>],
+    /// β(s, o) as [option][free cell] at the end of the run.
+    pub termination_final: &'a [Vec<f64>],
+}
+
+fn run_topic() -> Topic {
+    let schema = serde_json::json!({
+        "type": "object",
+        "title": "deoc.FourRoomsRun",
+        "description": "One four-rooms run: steps per episode and per-option termination probabilities.",
+        "properties": {
+            "algo": {"type": "string", "description": "oc or tdeoc"},
+            "run": {"type": "integer", "description": "Run index."},
+            "moved_goal": {"type": ["integer", "null"], "description": "Free-cell index the goal moved to."},
+            "steps_per_episode": {"type": "array", "items": {"type": "integer"}, "description": "Steps of every episode."},
+            "termination_at_snapshot": {"type": "array", "items": {"type": "array", "items": {"type": "number"}}, "description": "beta[option][cell] after 1000 episodes."},
+            "termination_final": {"type": "array", "items": {"type": "array", "items": {"type": "number"}}, "description": "beta[option][cell] at the end."}
+        },
+        "required": ["algo", "run", "moved_goal", "steps_per_episode", "termination_at_snapshot", "termination_final"]
+    });
+    Topic::new(RUN_TOPIC, "deoc.FourRoomsRun", &schema.to_string())
+}
+
+/// Writes the experiment's MCAP log into `dir`; returns its path.
+pub fn write_log(result: &ExperimentResult, dir: &Path, wall_time_s: f64) -> Result<PathBuf, LogError> {
+    let cfg = &result.config;
+    let algos: Vec<&str> = cfg.algorithms.iter().map(|a| a.name()).collect();
+    let stem = format!("fourrooms-{}-s{}-{}", algos.join("+"), cfg.root_seed, crate::log::utc_compact(SystemTime::now()));
+    let mut log = RunLog::create(dir, &stem)?;
+    log.write_config(cfg)?;
+    log.write_provenance(&Provenance::collect(cfg.root_seed, "n/a (tabular)"))?;
+    let t = unix_time_ns(SystemTime::now());
+    log.log_message(t, &Event::new(event_kind::RUN_START, 0, 0, "four-rooms experiment"))?;
+    let topic = run_topic();
+    for a in &result.algorithms {
+        for (i, r) in a.runs.iter().enumerate() {
+            let msg = RunMessage {
+                algo: a.algorithm.name(),
+                run: i,
+                moved_goal: r.moved_goal,
+                steps_per_episode: &r.steps_per_episode,
+                termination_at_snapshot: &r.termination_at_snapshot,
+                termination_final: &r.termination_final,
+            };
+            log.log(&topic, t, &msg)?;
+        }
+    }
+    let mut end = Event::new(event_kind::RUN_END, 0, 0, "all runs finished");
+    end.details = serde_json::json!({ "wall_time_s": wall_time_s });
+    log.log_message(t, &end)?;
+    log.finish()?;
+    Ok(log.path().to_path_buf())
+}
+
+/// The episode windows of the summary table.
+pub const WINDOWS: [(usize, usize); 4] = [(900, 1000), (1000, 1100), (1100, 1200), (1900, 2000)];
+
+/// The summary table: mean steps per episode ± standard error per window, and OC − TDEOC.
+pub fn summary_table(result: &ExperimentResult) -> String {
+    let episodes = result.config.episodes;
+    let windows: Vec<(usize, usize)> = WINDOWS.iter().copied().filter(|w| w.1 <= episodes).collect();
+    let names: Vec<String> = result.algorithms.iter().map(|a| a.algorithm.name().to_uppercase()).collect();
+    let mut s = format!("| episodes | {} | OC − TDEOC |\n|---|{}---|\n", names.join(" | "), "---|".repeat(names.len()));
+    for (w, row) in windows.iter().zip(window_table(result, &windows)) {
+        let cells: Vec<String> = row.iter().map(|(_, m)| format!("{:.1} ± {:.1}", m.mean, m.std_error)).collect();
+        let gap = oc_minus_tdeoc(result, w.0, w.1).map_or("—".into(), |g| format!("{g:.1}"));
+        s += &format!("| {}–{} | {} | {gap} |\n", w.0, w.1, cells.join(" | "));
+    }
+    s
+}
+
+/// Writes Fig. 4.2 (steps per episode) and Fig. 4.1 (termination maps) into `dir`.
+pub fn write_figures(result: &ExperimentResult, dir: &Path, smooth_half_width: usize) -> Result<Vec<PathBuf>, PlotError> {
+    let cfg: &ExperimentConfig = &result.config;
+    std::fs::create_dir_all(dir).map_err(|source| PlotError::Io { path: dir.to_path_buf(), source })?;
+    let breaks: Vec<usize> = cfg.goal_move_episode.into_iter().collect();
+    let curves = result
+        .algorithms
+        .iter()
+        .map(|a| {
+            let (mean, std) = steps_mean_std(&a.runs);
+            StepsCurve {
+                label: a.algorithm.name().to_uppercase(),
+                mean: moving_average_segments(&mean, smooth_half_width, &breaks),
+                std: moving_average_segments(&std, smooth_half_width, &breaks),
+            }
+        })
+        .collect();
+    let fig = StepsFigure {
+        title: format!("Four-rooms: goal moves at episode {} ({} runs)", cfg.goal_move_episode.unwrap_or(0), cfg.runs),
+        curves,
+        goal_move_episode: cfg.goal_move_episode,
+        y_max: 500.0,
+        band_std: 0.5,
+        x_caption: format!(
+            "episode (mean ± 0.5 std over runs, centred moving average of {} episodes, not across the goal move)",
+            2 * smooth_half_width + 1
+        ),
+    };
+    let mut files = Vec::new();
+    let mut write = |name: &str, f: &dyn Fn(&Path, &Path) -> Result<(), PlotError>| -> Result<(), PlotError> {
+        let (png, svg) = (dir.join(format!("{name}.png")), dir.join(format!("{name}.svg")));
+        f(&png, &svg)?;
+        files.extend([png, svg]);
+        Ok(())
+    };
+    write("fig4_2_steps", &|png, svg| write_steps_figure(&fig, png, svg))?;
+    for a in &result.algorithms {
+        let name = a.algorithm.name();
+        let mean = TerminationFigure {
+            title: format!("{}: mean termination probability over {} runs after {} episodes", name.to_uppercase(), cfg.runs, cfg.snapshot_after_episodes),
+            beta: mean_termination_map(&a.runs, true),
+            normalise_per_panel: true,
+            goal: Some(cfg.env.initial_goal),
+        };
+        write(&format!("fig4_1_{name}"), &|png, svg| write_termination_figure(&mean, png, svg))?;
+        let run0 = TerminationFigure {
+            title: format!("{}: termination probability after {} episodes (run 0)", name.to_uppercase(), cfg.snapshot_after_episodes),
+            beta: a.runs[0].termination_at_snapshot.clone(),
+            normalise_per_panel: true,
+            goal: Some(cfg.env.initial_goal),
+        };
+        write(&format!("fig4_1_{name}_run0"), &|png, svg| write_termination_figure(&run0, png, svg))?;
+    }
+    Ok(files)
+}
+
+/// The algorithm list from names (for the CLI).
+pub fn parse_algorithms(names: &[String]) -> Result<Vec<Algorithm>, super::error::FourRoomsError> {
+    names.iter().map(|n| n.parse()).collect()
+}
