@@ -11,6 +11,9 @@ use deoc::log::{
 };
 use serde_json::json;
 
+mod mcap_check;
+use mcap_check::check_with_python;
+
 /// Synthetic metrics of iteration `i` (K = 2 options), with distinct values per field.
 fn metrics(i: u64) -> IterationMetrics {
     let x = i as f64;
@@ -171,22 +174,6 @@ fn python_mcap_reader_validates_every_channel_schema_and_metadata() {
     }
     assert_eq!(summary["metadata"]["config"]["task"], "\"hopper\"");
     assert_eq!(summary["metadata"]["provenance"]["mujoco_version"], "2.2.2");
-}
-
-/// Runs scripts/check_mcap.py on `path`; fails (never skips) if python3 or `mcap` is missing.
-pub fn check_with_python(path: &Path) -> serde_json::Value {
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/check_mcap.py");
-    let out = Command::new("python3").arg(&script).arg(path).output().unwrap_or_else(|e| {
-        panic!("cannot run python3 ({e}): install Python 3 and then `pip install mcap` to run this test")
-    });
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_ne!(
-        out.status.code(),
-        Some(3),
-        "Python package `mcap` missing: run `pip install mcap` ({stderr})"
-    );
-    serde_json::from_slice(&out.stdout)
-        .unwrap_or_else(|e| panic!("check_mcap.py printed no JSON ({e}); stderr: {stderr}"))
 }
 
 /// A fresh directory under the target dir for one test.

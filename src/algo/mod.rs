@@ -12,6 +12,7 @@ pub mod reuse;
 pub mod reward;
 pub mod rollout;
 pub mod sample;
+pub mod termination;
 pub mod seeding;
 pub mod update;
 mod validate;

@@ -1,0 +1,134 @@
+//! Training runs end to end: the MCAP log read back by our reader and by the independent
+//! Python reader, determinism, refusal of an unwritable log directory, and a learning smoke test.
+use deoc::algo::config::{Algo, TrainConfig};
+use deoc::algo::learner::Learner;
+use deoc::envs::{make, EnvOptions};
+use deoc::log::{read_run, IterationMetrics};
+use deoc::train::{run, Display, RunError};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+
+mod mcap_check;
+use mcap_check::check_with_python;
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("train_run_{name}"));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn small(task: &str, algo: Algo, seed: u64, steps: u64) -> TrainConfig {
+    let mut c = TrainConfig::for_task(task, algo).unwrap();
+    c.seed = seed;
+    c.total_steps = steps;
+    c.steps_per_iteration = 512;
+    c.epochs = 2;
+    c
+}
+
+fn train(cfg: TrainConfig, dir: &Path) -> PathBuf {
+    run(cfg, &EnvOptions::default(), dir, Display::Quiet, &AtomicBool::new(false)).unwrap().log
+}
+
+/// The metrics without the wall-clock fields.
+fn deterministic_part(m: &IterationMetrics) -> IterationMetrics {
+    IterationMetrics { wall_time_s: 0.0, env_steps_per_s: 0.0, update_s: 0.0, rollout_s: 0.0, ..m.clone() }
+}
+
+#[test]
+fn tdeoc_run_log_has_every_channel_schema_and_metadata() {
+    let dir = tmp("channels");
+    let path = train(small("hopper", Algo::Tdeoc, 3, 1536), &dir);
+    let name = path.file_name().unwrap().to_string_lossy().to_string();
+    assert!(name.starts_with("hopper-tdeoc-s3-") && name.ends_with("Z.mcap"), "{name}");
+
+    let run = read_run(&path).unwrap();
+    assert!(!run.truncated);
+    assert_eq!(run.iterations.len(), 3);
+    let last = run.iterations.last().unwrap();
+    assert_eq!(last.global_step, 1536);
+    assert_eq!(last.option_steps.len(), 2);
+    assert_eq!(last.option_steps.iter().sum::<u64>(), 512, "every step is attributed to one option");
+    assert!(last.diversity_bonus_mean.unwrap() > 0.0 && last.d_std.unwrap() > 0.0 && last.beta_mean.is_some());
+    let episodes: u64 = run.iterations.iter().map(|m| m.episodes).sum();
+    assert_eq!(run.episodes.len() as u64, episodes, "one /train/episode message per finished episode");
+    let kinds: Vec<&str> = run.events.iter().map(|e| e.kind.as_str()).collect();
+    assert_eq!(kinds, ["run_start", "run_end"]);
+    assert_eq!(run.config["algorithm"], "tdeoc");
+    assert_eq!(run.config["num_options"], 2);
+    assert_eq!(run.config["tau"], 0.2);
+    let prov = run.provenance.unwrap();
+    assert_eq!(prov.mujoco_version, "2.2.2");
+    assert_eq!(prov.seed, "3");
+    assert!(prov.rustc_version.starts_with("rustc "), "{}", prov.rustc_version);
+    assert_eq!(run.metadata["rng"]["root_seed"], "3");
+    assert_eq!(run.metadata["task"]["obs_dim"], "11");
+
+    let py = check_with_python(&path);
+    assert_eq!(py["errors"], serde_json::json!([]), "{py}");
+    assert_eq!(py["truncated"], false);
+    for (topic, schema, n) in [("/train/iteration", "deoc.IterationMetrics", 3), ("/event", "deoc.Event", 2)] {
+        assert_eq!(py["channels"][topic]["messages"], n, "{py}");
+        assert_eq!(py["channels"][topic]["schema"], schema);
+        assert_eq!(py["channels"][topic]["invalid"], 0);
+        assert_eq!(py["schemas"][schema]["encoding"], "jsonschema");
+    }
+    assert_eq!(py["channels"]["/train/episode"]["messages"], episodes);
+    for record in ["config", "provenance", "rng", "task"] {
+        assert!(py["metadata"][record].is_object(), "metadata {record} missing: {py}");
+    }
+    assert_eq!(py["metadata"]["provenance"]["seed"], "3");
+}
+
+#[test]
+fn same_seed_and_config_give_identical_metrics() {
+    for algo in [Algo::Ppo, Algo::Oc, Algo::Tdeoc] {
+        let a = read_run(&train(small("hopper", algo, 5, 1024), &tmp(&format!("det_a_{algo}")))).unwrap();
+        let b = read_run(&train(small("hopper", algo, 5, 1024), &tmp(&format!("det_b_{algo}")))).unwrap();
+        let c = read_run(&train(small("hopper", algo, 6, 1024), &tmp(&format!("det_c_{algo}")))).unwrap();
+        let strip = |r: &deoc::log::RunRecord| r.iterations.iter().map(deterministic_part).collect::<Vec<_>>();
+        assert_eq!(strip(&a), strip(&b), "{algo}: same seed must reproduce every metric");
+        assert_eq!(a.episodes, b.episodes, "{algo}: episodes");
+        assert_ne!(strip(&a), strip(&c), "{algo}: another seed gives another run");
+    }
+}
+
+#[test]
+fn unwritable_log_directory_fails_before_training() {
+    let dir = tmp("unwritable");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("a-file");
+    std::fs::write(&file, b"x").unwrap();
+    let err = run(small("hopper", Algo::Ppo, 1, 512), &EnvOptions::default(), &file.join("runs"), Display::Quiet, &AtomicBool::new(false)).unwrap_err();
+    assert!(matches!(err, RunError::Log(_)), "{err}");
+    assert!(err.to_string().contains("a-file"), "{err}");
+}
+
+#[test]
+fn a_stop_request_ends_the_file_cleanly() {
+    let dir = tmp("stop");
+    let stop = AtomicBool::new(true);
+    let summary = run(small("hopper", Algo::Ppo, 1, 4096), &EnvOptions::default(), &dir, Display::Quiet, &stop).unwrap();
+    assert!(summary.interrupted);
+    let r = read_run(&summary.log).unwrap();
+    assert!(!r.truncated, "the file was finished");
+    assert_eq!(r.events.last().unwrap().kind, "interrupted");
+}
+
+/// PPO on Hopper, 12 iterations of the default 2048 steps: the mean return of the last two
+/// iterations is clearly above the first iteration's (random-policy hops of ~15–20).
+#[test]
+fn ppo_learns_to_hop_on_a_small_budget() {
+    let mut cfg = TrainConfig::for_task("hopper", Algo::Ppo).unwrap();
+    cfg.total_steps = 12 * 2048;
+    let mut learner = Learner::new(cfg, make("hopper", &EnvOptions::default()).unwrap()).unwrap();
+    let mut returns = Vec::new();
+    while !learner.done() {
+        returns.push(learner.iterate().unwrap().metrics.episode_return_mean.unwrap());
+    }
+    let first = returns[0];
+    let last = (returns[returns.len() - 1] + returns[returns.len() - 2]) / 2.0;
+    eprintln!("PPO hopper returns per iteration: {returns:.1?}");
+    assert!(first < 60.0, "a random policy falls at once: {first}");
+    assert!(last > 2.5 * first && last > 120.0, "no clear improvement: {first} -> {last}");
+}
