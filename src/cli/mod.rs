@@ -37,6 +37,8 @@ pub enum Command {
     Fourrooms(fourrooms::FourRoomsArgs),
     /// Learning curves, option activity and a tidy CSV from MCAP run logs.
     Plot(plot::PlotArgs),
+    /// Table of final returns (mean ± std over seeds) and option activity from MCAP run logs.
+    Summarize(plot::SummarizeArgs),
     /// Benchmarks that print tables of ratios measured in one run.
     Bench(bench::BenchArgs),
 }
@@ -54,6 +56,7 @@ pub fn main() -> ExitCode {
         Command::Bench(args) => bench::run(args),
         Command::Fourrooms(args) => fourrooms::run(args),
         Command::Plot(args) => plot::run(args),
+        Command::Summarize(args) => plot::summarize(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -31,3 +31,21 @@ pub fn run(args: PlotArgs) -> CliResult {
     println!("csv: {}", report.csv.display());
     Ok(())
 }
+
+/// Arguments of `summarize`.
+#[derive(Debug, Args)]
+pub struct SummarizeArgs {
+    /// MCAP run logs, or directories searched recursively for *.mcap.
+    #[arg(required = true)]
+    pub inputs: Vec<PathBuf>,
+}
+
+/// Runs `summarize`: prints the learning-check table.
+pub fn summarize(args: SummarizeArgs) -> CliResult {
+    let (runs, report) = crate::plot::load_runs(&args.inputs)?;
+    for (path, why) in &report.skipped {
+        eprintln!("skipped {}: {why}", path.display());
+    }
+    print!("{}", crate::plot::summary::summary_table(&runs));
+    Ok(())
+}

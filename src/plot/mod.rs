@@ -18,6 +18,7 @@ pub mod learning;
 pub mod render;
 pub mod report;
 pub mod runs;
+pub mod summary;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -44,23 +45,8 @@ pub fn plot_runs(inputs: &[PathBuf], out_dir: &Path) -> Result<PlotReport, PlotE
         path: out_dir.to_path_buf(),
         source,
     })?;
-    let mut report = PlotReport {
-        csv: out_dir.join("metrics.csv"),
-        ..PlotReport::default()
-    };
-    let mut runs = Vec::new();
-    for path in inputs::collect_run_files(inputs)? {
-        match read_run(&path) {
-            Ok(record) => {
-                if record.truncated {
-                    report.truncated.push(path.clone());
-                }
-                report.used.push(path.clone());
-                runs.push(RunSeries::from_record(&path, record));
-            }
-            Err(e) => report.skipped.push((path, e.to_string())),
-        }
-    }
+    let (runs, mut report) = load_runs(inputs)?;
+    report.csv = out_dir.join("metrics.csv");
     csv::write_metrics_csv(&report.csv, &runs)?;
     report.figures.extend(learning_curves(&runs, out_dir)?);
     for run in &runs {
@@ -74,6 +60,26 @@ pub fn plot_runs(inputs: &[PathBuf], out_dir: &Path) -> Result<PlotReport, PlotE
         }
     }
     Ok(report)
+}
+
+/// Reads every run under `inputs`; unreadable files go to `skipped`, truncated ones are used
+/// (their readable prefix) and listed in `truncated`.
+pub fn load_runs(inputs: &[PathBuf]) -> Result<(Vec<RunSeries>, PlotReport), PlotError> {
+    let mut report = PlotReport::default();
+    let mut runs = Vec::new();
+    for path in inputs::collect_run_files(inputs)? {
+        match read_run(&path) {
+            Ok(record) => {
+                if record.truncated {
+                    report.truncated.push(path.clone());
+                }
+                report.used.push(path.clone());
+                runs.push(RunSeries::from_record(&path, record));
+            }
+            Err(e) => report.skipped.push((path, e.to_string())),
+        }
+    }
+    Ok((runs, report))
 }
 
 /// Per algorithm, each seed's (global_step, return) points.

@@ -73,7 +73,7 @@ impl RunSeries {
             .unwrap_or_else(unknown);
         RunSeries {
             task: pick("task", 0).unwrap_or_else(unknown),
-            algo: pick("algo", 1).unwrap_or_else(unknown),
+            algo: pick("algorithm", 1).or_else(|| pick("algo", 1)).unwrap_or_else(unknown),
             seed,
             name,
             path: path.to_path_buf(),

@@ -1,0 +1,64 @@
+//! The learning-check table: per (task, algorithm), the final mean return (mean ± std over
+//! seeds) and option activity (share of steps of the dominant option), from MCAP runs.
+use super::runs::RunSeries;
+use std::collections::BTreeMap;
+
+/// Fraction of a run's last iterations whose episode returns make its "final" return.
+pub const FINAL_FRACTION: f64 = 0.1;
+
+/// One run's summary numbers.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunSummaryRow {
+    /// Final mean return: mean of `episode_return_mean` over the last 10% of iterations.
+    pub final_return: Option<f64>,
+    /// Steps of the dominant option / all steps, over the whole run.
+    pub dominant_share: f64,
+    /// Steps done.
+    pub global_step: u64,
+}
+
+/// Summarises one run.
+pub fn summarize_run(run: &RunSeries) -> RunSummaryRow {
+    let n = run.iterations.len();
+    let tail = ((n as f64 * FINAL_FRACTION).ceil() as usize).max(1).min(n);
+    let finals: Vec<f64> = run.iterations[n - tail..].iter().filter_map(|m| m.episode_return_mean).collect();
+    let final_return = (!finals.is_empty()).then(|| finals.iter().sum::<f64>() / finals.len() as f64);
+    let mut totals: Vec<u64> = Vec::new();
+    for m in &run.iterations {
+        if totals.len() < m.option_steps.len() {
+            totals.resize(m.option_steps.len(), 0);
+        }
+        for (t, s) in totals.iter_mut().zip(&m.option_steps) {
+            *t += s;
+        }
+    }
+    let all: u64 = totals.iter().sum();
+    let dominant_share = if all == 0 { 1.0 } else { *totals.iter().max().unwrap_or(&0) as f64 / all as f64 };
+    RunSummaryRow { final_return, dominant_share, global_step: run.iterations.last().map_or(0, |m| m.global_step) }
+}
+
+fn mean_std(x: &[f64]) -> (f64, f64) {
+    let n = x.len() as f64;
+    let m = x.iter().sum::<f64>() / n;
+    let var = if x.len() > 1 { x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (n - 1.0) } else { 0.0 };
+    (m, var.sqrt())
+}
+
+/// The Markdown table over all runs, grouped by (task, algorithm); std is the sample std over seeds.
+pub fn summary_table(runs: &[RunSeries]) -> String {
+    let mut groups: BTreeMap<(&str, &str), Vec<(String, RunSummaryRow)>> = BTreeMap::new();
+    for r in runs {
+        groups.entry((&r.task, &r.algo)).or_default().push((r.seed.clone(), summarize_run(r)));
+    }
+    let mut s = String::from("| task | algo | seeds | steps | final return (mean ± std) | per seed | dominant option share (mean ± std) |\n|---|---|---|---|---|---|---|\n");
+    for ((task, algo), rows) in groups {
+        let finals: Vec<f64> = rows.iter().filter_map(|(_, r)| r.final_return).collect();
+        let shares: Vec<f64> = rows.iter().map(|(_, r)| r.dominant_share).collect();
+        let (fm, fs) = mean_std(&finals);
+        let (sm, ss) = mean_std(&shares);
+        let per_seed: Vec<String> = rows.iter().map(|(seed, r)| format!("s{seed}: {}", r.final_return.map_or("—".into(), |v| format!("{v:.0}")))).collect();
+        let steps = rows.iter().map(|(_, r)| r.global_step).min().unwrap_or(0);
+        s += &format!("| {task} | {algo} | {} | {steps} | {fm:.1} ± {fs:.1} | {} | {:.3} ± {:.3} |\n", rows.len(), per_seed.join(", "), sm, ss);
+    }
+    s
+}
