@@ -2,7 +2,6 @@
 //! `mcap` reader (scripts/check_mcap.py), and compares values.
 
 use std::path::Path;
-use std::process::Command;
 
 use deoc::log::messages::event_kind;
 use deoc::log::{

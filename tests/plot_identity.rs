@@ -8,7 +8,7 @@ use serde_json::json;
 
 #[test]
 fn identity_comes_from_config_first() {
-    let config = json!({"task": "ant", "algo": "tdeoc", "seed": 4})
+    let config = json!({"task": "ant", "algorithm": "tdeoc", "seed": 4})
         .as_object()
         .unwrap()
         .clone();

@@ -31,7 +31,7 @@ fn write_run(dir: &Path, algo: &str, seed: u64, kill_after: Option<u64>) {
     let stem = format!("hopper-{algo}-s{seed}-20261213T154300Z");
     let scratch = dir.join("scratch");
     let mut log = RunLog::create(if kill_after.is_some() { &scratch } else { dir }, &stem).unwrap();
-    log.write_config(&json!({"task": "hopper", "algo": algo, "seed": seed}))
+    log.write_config(&json!({"task": "hopper", "algorithm": algo, "seed": seed}))
         .unwrap();
     for i in 0..10 {
         log.log_message(i, &metrics(algo, seed, i)).unwrap();

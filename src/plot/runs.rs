@@ -15,7 +15,7 @@ pub struct RunSeries {
     pub path: PathBuf,
     /// Task name (config key `task`).
     pub task: String,
-    /// Algorithm name (config key `algo`).
+    /// Algorithm name (config key `algorithm`).
     pub algo: String,
     /// Seed (config key `seed`, else provenance), as text.
     pub seed: String,
@@ -42,7 +42,7 @@ fn parse_stem(stem: &str) -> Option<(String, String, String)> {
 }
 
 impl RunSeries {
-    /// Identity from the `config` metadata (keys `task`, `algo`, `seed`), falling back to the
+    /// Identity from the `config` metadata (keys `task`, `algorithm`, `seed`), falling back to the
     /// provenance seed and to the file-name convention of `run_file_stem`, else "unknown".
     pub fn from_record(path: &Path, record: RunRecord) -> RunSeries {
         let name = path
@@ -73,7 +73,7 @@ impl RunSeries {
             .unwrap_or_else(unknown);
         RunSeries {
             task: pick("task", 0).unwrap_or_else(unknown),
-            algo: pick("algorithm", 1).or_else(|| pick("algo", 1)).unwrap_or_else(unknown),
+            algo: pick("algorithm", 1).unwrap_or_else(unknown),
             seed,
             name,
             path: path.to_path_buf(),
