@@ -2,10 +2,12 @@
 //! readable MCAP prefix for our reader and for the Python `mcap` streaming reader.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use deoc::log::{read_run, IterationMetrics, RunLog};
 use serde_json::json;
+
+mod mcap_check;
+use mcap_check::check_with_python;
 
 /// Minimal iteration message number `i`.
 fn metrics(i: u64) -> IterationMetrics {
@@ -25,22 +27,6 @@ fn tempdir(name: &str) -> PathBuf {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     dir
-}
-
-/// Runs scripts/check_mcap.py; fails with install instructions if python3/mcap are missing.
-fn check_with_python(path: &Path) -> serde_json::Value {
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/check_mcap.py");
-    let out = Command::new("python3").arg(&script).arg(path).output().unwrap_or_else(|e| {
-        panic!("cannot run python3 ({e}): install Python 3 and then `pip install mcap` to run this test")
-    });
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_ne!(
-        out.status.code(),
-        Some(3),
-        "Python package `mcap` missing: run `pip install mcap` ({stderr})"
-    );
-    serde_json::from_slice(&out.stdout)
-        .unwrap_or_else(|e| panic!("no JSON from check_mcap.py ({e}): {stderr}"))
 }
 
 #[test]

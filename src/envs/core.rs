@@ -197,3 +197,18 @@ pub(crate) fn put_clipped<'a>(out: &'a mut [f64], src: &[f64], limit: f64) -> &'
     }
     tail
 }
+
+/// Observation of the planar tasks (HalfCheetah, Hopper, Walker2d): [qpos[1:], qvel], the
+/// velocities clipped to ±`qvel_clip` when given. Its length is nq − 1 + nv.
+pub(crate) fn planar_observe(data: &Data, out: &mut [f64], qvel_clip: Option<f64>) {
+    let rest = put(out, &data.qpos()[1..]);
+    match qvel_clip {
+        Some(limit) => put_clipped(rest, data.qvel(), limit),
+        None => put(rest, data.qvel()),
+    };
+}
+
+/// Length of [`planar_observe`]'s observation.
+pub(crate) fn planar_obs_dim(model: &Model) -> usize {
+    model.nq() - 1 + model.nv()
+}

@@ -1,5 +1,5 @@
 //! HalfCheetah-v4 (locomotion-tasks.md §2.1): run forward; never terminates.
-use super::core::{expect_sizes, put, sum_squares, TaskRules};
+use super::core::{expect_sizes, planar_obs_dim, planar_observe, sum_squares, TaskRules};
 use super::{EnvError, Noise, RewardTerm};
 use crate::mujoco::{Data, Model};
 
@@ -22,7 +22,7 @@ impl TaskRules for HalfCheetah {
         5
     }
     fn obs_dim(&self, model: &Model) -> usize {
-        model.nq() - 1 + model.nv()
+        planar_obs_dim(model)
     }
     fn bind(&mut self, model: &Model) -> Result<(), EnvError> {
         expect_sizes("halfcheetah", model, 9, 9, 6)
@@ -32,8 +32,7 @@ impl TaskRules for HalfCheetah {
     }
     /// obs = [qpos[1:], qvel] (17), no clipping.
     fn observe(&self, data: &Data, out: &mut [f64]) {
-        let rest = put(out, &data.qpos()[1..]);
-        put(rest, data.qvel());
+        planar_observe(data, out, None);
     }
     /// reward = v_x − 0.1·Σa².
     fn reward(&self, velocity: f64, action: &[f64], _data: &Data, terms: &mut Vec<RewardTerm>) -> f64 {

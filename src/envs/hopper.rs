@@ -1,5 +1,5 @@
 //! Hopper-v4 (locomotion-tasks.md §2.2): hop forward while healthy.
-use super::core::{expect_sizes, put, put_clipped, sum_squares, TaskRules};
+use super::core::{expect_sizes, planar_obs_dim, planar_observe, sum_squares, TaskRules};
 use super::{EnvError, Noise, RewardTerm};
 use crate::mujoco::{Data, Model};
 
@@ -28,7 +28,7 @@ impl TaskRules for Hopper {
         4
     }
     fn obs_dim(&self, model: &Model) -> usize {
-        model.nq() - 1 + model.nv()
+        planar_obs_dim(model)
     }
     fn bind(&mut self, model: &Model) -> Result<(), EnvError> {
         expect_sizes("hopper", model, 6, 6, 3)
@@ -38,8 +38,7 @@ impl TaskRules for Hopper {
     }
     /// obs = [qpos[1:], clip(qvel, −10, 10)] (11).
     fn observe(&self, data: &Data, out: &mut [f64]) {
-        let rest = put(out, &data.qpos()[1..]);
-        put_clipped(rest, data.qvel(), QVEL_CLIP);
+        planar_observe(data, out, Some(QVEL_CLIP));
     }
     /// reward = v_x + 1 − 1e-3·Σa² (the healthy reward is paid on every step, v4).
     fn reward(&self, velocity: f64, action: &[f64], _data: &Data, terms: &mut Vec<RewardTerm>) -> f64 {

@@ -1,5 +1,5 @@
 //! Walker2d-v4 (locomotion-tasks.md §2.3): walk forward while healthy.
-use super::core::{expect_sizes, put, put_clipped, sum_squares, TaskRules};
+use super::core::{expect_sizes, planar_obs_dim, planar_observe, sum_squares, TaskRules};
 use super::{EnvError, Noise, RewardTerm};
 use crate::mujoco::{Data, Model};
 
@@ -25,7 +25,7 @@ impl TaskRules for Walker2d {
         4
     }
     fn obs_dim(&self, model: &Model) -> usize {
-        model.nq() - 1 + model.nv()
+        planar_obs_dim(model)
     }
     fn bind(&mut self, model: &Model) -> Result<(), EnvError> {
         expect_sizes("walker2d", model, 9, 9, 6)
@@ -35,8 +35,7 @@ impl TaskRules for Walker2d {
     }
     /// obs = [qpos[1:], clip(qvel, −10, 10)] (17).
     fn observe(&self, data: &Data, out: &mut [f64]) {
-        let rest = put(out, &data.qpos()[1..]);
-        put_clipped(rest, data.qvel(), QVEL_CLIP);
+        planar_observe(data, out, Some(QVEL_CLIP));
     }
     /// reward = v_x + 1 − 1e-3·Σa².
     fn reward(&self, velocity: f64, action: &[f64], _data: &Data, terms: &mut Vec<RewardTerm>) -> f64 {
