@@ -1,5 +1,5 @@
 //! Ant-v4 (locomotion-tasks.md §2.4): walk forward in x; optional contact forces.
-use super::core::{expect_sizes, put, put_clipped, sum_squares, TaskRules};
+use super::core::{alive_reward, expect_sizes, put, put_clipped, sum_squares, TaskRules};
 use super::{EnvError, Noise, RewardTerm};
 use crate::mujoco::{Data, Model, ObjKind};
 
@@ -61,9 +61,7 @@ impl TaskRules for Ant {
     }
     /// reward = v_x + 1 − 0.5·Σa² (− 5e-4·Σclip(cfrc_ext)² with contact forces).
     fn reward(&self, velocity: f64, action: &[f64], data: &Data, terms: &mut Vec<RewardTerm>) -> f64 {
-        let ctrl = CTRL_COST_WEIGHT * sum_squares(action);
-        terms.extend([("forward", velocity), ("healthy", HEALTHY_REWARD), ("ctrl_cost", ctrl)]);
-        let mut reward = velocity + HEALTHY_REWARD - ctrl;
+        let mut reward = alive_reward(velocity, HEALTHY_REWARD, CTRL_COST_WEIGHT * sum_squares(action), terms);
         if self.contact_forces {
             let contact: f64 = data.cfrc_ext().iter().map(|f| f.clamp(-CONTACT_FORCE_CLIP, CONTACT_FORCE_CLIP).powi(2)).sum();
             let cost = CONTACT_COST_WEIGHT * contact;

@@ -41,6 +41,13 @@ pub fn sum_squares(a: &[f64]) -> f64 {
     a.iter().map(|x| x * x).sum()
 }
 
+/// reward = forward + healthy − ctrl_cost (Hopper, Walker2d, Ant, Humanoid v4: the healthy
+/// reward is paid on every step), recording the three terms.
+pub fn alive_reward(forward: f64, healthy: f64, ctrl_cost: f64, terms: &mut Vec<RewardTerm>) -> f64 {
+    terms.extend([("forward", forward), ("healthy", healthy), ("ctrl_cost", ctrl_cost)]);
+    forward + healthy - ctrl_cost
+}
+
 /// A locomotion task: MuJoCo model + data + the task's rules.
 pub struct LocomotionEnv<R: TaskRules> {
     rules: R,

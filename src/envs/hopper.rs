@@ -1,5 +1,5 @@
 //! Hopper-v4 (locomotion-tasks.md §2.2): hop forward while healthy.
-use super::core::{expect_sizes, planar_obs_dim, planar_observe, sum_squares, TaskRules};
+use super::core::{alive_reward, expect_sizes, planar_obs_dim, planar_observe, sum_squares, TaskRules};
 use super::{EnvError, Noise, RewardTerm};
 use crate::mujoco::{Data, Model};
 
@@ -42,9 +42,7 @@ impl TaskRules for Hopper {
     }
     /// reward = v_x + 1 − 1e-3·Σa² (the healthy reward is paid on every step, v4).
     fn reward(&self, velocity: f64, action: &[f64], _data: &Data, terms: &mut Vec<RewardTerm>) -> f64 {
-        let ctrl = CTRL_COST_WEIGHT * sum_squares(action);
-        terms.extend([("forward", velocity), ("healthy", HEALTHY_REWARD), ("ctrl_cost", ctrl)]);
-        velocity + HEALTHY_REWARD - ctrl
+        alive_reward(velocity, HEALTHY_REWARD, CTRL_COST_WEIGHT * sum_squares(action), terms)
     }
     /// Not healthy: any |[qpos[2:], qvel]| ≥ 100, z ≤ 0.7, |pitch| ≥ 0.2, or a NaN.
     fn terminated(&self, data: &Data) -> bool {

@@ -1,5 +1,5 @@
 //! Humanoid-v4 (locomotion-tasks.md §2.5): walk forward (centre of mass) while upright.
-use super::core::{expect_sizes, put, sum_squares, TaskRules};
+use super::core::{alive_reward, expect_sizes, put, sum_squares, TaskRules};
 use super::{EnvError, Noise, RewardTerm};
 use crate::mujoco::{Data, Model};
 
@@ -46,10 +46,7 @@ impl TaskRules for Humanoid {
     }
     /// reward = 1.25·v_com,x + 5 − 0.1·Σctrl² (ctrl = the raw action; v4 has no contact cost).
     fn reward(&self, velocity: f64, _action: &[f64], data: &Data, terms: &mut Vec<RewardTerm>) -> f64 {
-        let forward = FORWARD_REWARD_WEIGHT * velocity;
-        let ctrl = CTRL_COST_WEIGHT * sum_squares(data.ctrl());
-        terms.extend([("forward", forward), ("healthy", HEALTHY_REWARD), ("ctrl_cost", ctrl)]);
-        forward + HEALTHY_REWARD - ctrl
+        alive_reward(FORWARD_REWARD_WEIGHT * velocity, HEALTHY_REWARD, CTRL_COST_WEIGHT * sum_squares(data.ctrl()), terms)
     }
     /// Not healthy: torso z ∉ (1, 2).
     fn terminated(&self, data: &Data) -> bool {

@@ -1,5 +1,5 @@
 //! Walker2d-v4 (locomotion-tasks.md §2.3): walk forward while healthy.
-use super::core::{expect_sizes, planar_obs_dim, planar_observe, sum_squares, TaskRules};
+use super::core::{alive_reward, expect_sizes, planar_obs_dim, planar_observe, sum_squares, TaskRules};
 use super::{EnvError, Noise, RewardTerm};
 use crate::mujoco::{Data, Model};
 
@@ -39,9 +39,7 @@ impl TaskRules for Walker2d {
     }
     /// reward = v_x + 1 − 1e-3·Σa².
     fn reward(&self, velocity: f64, action: &[f64], _data: &Data, terms: &mut Vec<RewardTerm>) -> f64 {
-        let ctrl = CTRL_COST_WEIGHT * sum_squares(action);
-        terms.extend([("forward", velocity), ("healthy", HEALTHY_REWARD), ("ctrl_cost", ctrl)]);
-        velocity + HEALTHY_REWARD - ctrl
+        alive_reward(velocity, HEALTHY_REWARD, CTRL_COST_WEIGHT * sum_squares(action), terms)
     }
     /// Not healthy: z ∉ (0.8, 2.0) or pitch ∉ (−1, 1) (no state-range or finiteness check, v4).
     fn terminated(&self, data: &Data) -> bool {
