@@ -91,10 +91,8 @@ fn header_version(text: &str) -> Option<u32> {
 }
 
 fn has_library(dir: &Path) -> bool {
-    ["libmujoco.so", "libmujoco.so.2.2.2"].iter().any(|f| dir.join(f).exists())
-        || std::fs::read_dir(dir).map_or(false, |rd| {
-            rd.flatten().any(|e| e.file_name().to_string_lossy().starts_with("libmujoco.so"))
-        })
+    std::fs::read_dir(dir)
+        .is_ok_and(|rd| rd.flatten().any(|e| e.file_name().to_string_lossy().starts_with("libmujoco.so")))
 }
 
 fn rustc_version() -> Option<String> {
