@@ -65,7 +65,7 @@ pub fn run(args: FourRoomsArgs) -> CliResult {
             let f = done * w / total.max(1);
             let _ = write!(err, "\r[{}{}] {done}/{total} runs, {:.1} s", "#".repeat(f), "-".repeat(w - f), started.elapsed().as_secs_f64());
             let _ = err.flush();
-        } else if done % 50 == 0 || done == total {
+        } else if done.is_multiple_of(50) || done == total {
             let _ = writeln!(err, "{done}/{total} runs, {:.1} s", started.elapsed().as_secs_f64());
         }
     };
