@@ -345,3 +345,14 @@ fn validation_errors() {
     c.num_options = 5;
     assert_eq!(c.validate(), Ok(()));
 }
+
+#[test]
+fn reuse_minimum_below_the_minibatch_is_refused() {
+    let mut c = TrainConfig::for_task("hopper", Algo::Tdeoc).unwrap();
+    c.minibatch_size = 200;
+    assert!(matches!(c.validate(), Err(ConfigError::ReuseBelowMinibatch { min_samples: 160, minibatch: 200 })));
+    // PPO has no reuse store.
+    let mut p = TrainConfig::for_task("hopper", Algo::Ppo).unwrap();
+    p.minibatch_size = 200;
+    p.validate().unwrap();
+}

@@ -118,4 +118,12 @@ pub enum ConfigError {
         /// The steps per iteration.
         steps: usize,
     },
+    /// The sample-reuse minimum is below the minibatch size (spec §7).
+    #[error("the sample-reuse minimum {min_samples} is below minibatch_size {minibatch}; an option trained on fewer samples than one minibatch would be dropped")]
+    ReuseBelowMinibatch {
+        /// The reuse minimum for this K.
+        min_samples: usize,
+        /// The minibatch size.
+        minibatch: usize,
+    },
 }

@@ -125,9 +125,11 @@ impl Learner {
         let steps = self.cfg.steps_per_iteration;
         let rollout = self.collector.collect(&self.cfg, &mut self.net, &self.norm, steps, self.global_step)?.clone();
         let rollout_s = t0.elapsed().as_secs_f64();
+        // Share of the budget used before this iteration (ppo1's timesteps_so_far): the first
+        // update runs at the full lr under a linear schedule.
+        let progress = self.global_step as f64 / self.cfg.total_steps.max(1) as f64;
         self.global_step += rollout.len() as u64;
         let t1 = Instant::now();
-        let progress = self.global_step as f64 / self.cfg.total_steps.max(1) as f64;
         let stats = update(&self.cfg, &mut self.net, &mut self.norm, &mut self.adam, &mut self.stores, &rollout, &mut self.rng_minibatch, progress)?;
         let update_s = t1.elapsed().as_secs_f64();
         let metrics = self.metrics(&rollout, &stats, rollout_s, update_s);

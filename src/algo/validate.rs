@@ -22,6 +22,10 @@ impl TrainConfig {
                 steps: self.steps_per_iteration,
             });
         }
+        // A reuse store released with fewer samples than one minibatch would be dropped untrained.
+        if self.num_options > 1 && self.reuse_min_samples() < self.minibatch_size {
+            return Err(ConfigError::ReuseBelowMinibatch { min_samples: self.reuse_min_samples(), minibatch: self.minibatch_size });
+        }
         open_unit("clip_eps", self.clip_eps)?;
         closed_unit("gamma", self.gamma)?;
         closed_unit("gae_lambda", self.gae_lambda)?;
