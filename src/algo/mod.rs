@@ -1,18 +1,40 @@
-//! Pure, environment-free pieces of the learners (spec: algorithms.md §1, §3–§9):
-//! GAE over option values, the diversity bonus and D signal, PPOC's sample-reuse store,
-//! and the training configuration.
+//! The learners (spec: algorithms.md §1–§9): one option-critic learner whose settings give PPO
+//! (K = 1), OC (PPOC), DEOC and TDEOC — `learner.rs` drives `rollout.rs` (§3) and `update.rs`
+//! (§5–§7); the pure pieces (GAE, the diversity bonus and D, the reuse store, the termination
+//! weight, the reward) are in their own files and tested against hand computations.
+//!
+//! Decisions the spec leaves open, and where the harness differs from the original code
+//! (besides §9, which the code follows):
+//! - Terminal next states carry no termination decision: their termination weight is 0 (§6).
+//! - At a time-limit truncation no termination is drawn; the bootstrap value is the expected
+//!   continuation (1 − β(s',o))·Q(s',o) + β(s',o)·V(s') at the final observation.
+//! - With `bootstrap_truncation = false` a truncated s' counts as terminal for the termination
+//!   loss too.
+//! - Reuse store (§7): an option with fewer than `min` samples in the first iteration waits in
+//!   the store (the original trained on whatever the first batch held). PPO (K = 1) has no
+//!   store: it trains on each batch.
+//! - The PPO ratio's π_old is the network at the start of the update with the normaliser
+//!   already updated (baselines ppo1 copies the obs filter into oldpi), so old log-probs are
+//!   recomputed then, not stored during the rollout.
+//! - A MuJoCo physics warning ends the episode as terminal with reward 0 and is logged as an
+//!   event (MuJoCo has reset the state itself).
+//! - For K > 4 the 6 pairs of the diversity bonus are drawn without replacement.
+//! - Budgets: the CLI default is 1M steps; the thesis used 2M (Ch. 3), 4M (Ch. 4) and 10M on
+//!   Humanoid — pass `--steps`. A budget is rounded up to whole iterations.
+//! - Checkpoints (weights, normaliser, optimiser) are not written yet; the normaliser and Adam
+//!   are serialisable for when they are.
 
 pub mod config;
 pub mod diversity;
 pub mod error;
-pub mod learner;
 pub mod gae;
+pub mod learner;
 pub mod presets;
 pub mod reuse;
 pub mod reward;
 pub mod rollout;
 pub mod sample;
-pub mod termination;
 pub mod seeding;
+pub mod termination;
 pub mod update;
 mod validate;
