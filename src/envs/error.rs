@@ -22,6 +22,18 @@ pub enum EnvError {
         /// Why.
         reason: &'static str,
     },
+    /// An option's value is out of range.
+    #[error("option {option} = {value} is not valid for task {task}: expected {expected}")]
+    BadOptionValue {
+        /// The task.
+        task: String,
+        /// The option.
+        option: &'static str,
+        /// The value given.
+        value: f64,
+        /// What is accepted.
+        expected: &'static str,
+    },
     /// The model does not have what the task needs (a custom MJCF file given with `--model`).
     #[error("model {origin} does not fit task {task}: {reason}")]
     ModelMismatch {

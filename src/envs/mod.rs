@@ -1,5 +1,5 @@
-//! Tasks: the five locomotion tasks with Gymnasium v4 semantics (locomotion-tasks.md), behind
-//! one [`Env`] interface.
+//! Tasks: the five locomotion tasks with Gymnasium v4 semantics (locomotion-tasks.md), the two
+//! obstacle transfer tasks and the TMaze (transfer-tasks.md), behind one [`Env`] interface.
 mod ant;
 mod core;
 mod error;
@@ -7,16 +7,24 @@ mod halfcheetah;
 mod hopper;
 mod humanoid;
 mod noise;
+pub mod tmaze;
+pub mod transfer;
 mod walker2d;
 
 pub use self::core::{LocomotionEnv, TaskRules};
 pub use error::EnvError;
 pub use noise::Noise;
+pub use tmaze::{goal_reached, goal_to_remove, TMaze, GOALS, GOAL_HALF_WIDTH, GOAL_NAMES, GOAL_REWARD, TMAZE_MAX_EPISODE_STEPS};
+pub use transfer::{
+    proximity, BoxObstacle, ObstacleChange, ObstacleEnv, ObstacleSchedule, ObstacleTask, TransferSwitch, SENSOR_RANGE,
+    STEPS_PER_ITERATION,
+};
 
 use std::path::PathBuf;
 
 /// Names of the tasks `make` knows, as typed on the command line.
-pub const TASK_NAMES: [&str; 5] = ["halfcheetah", "hopper", "walker2d", "ant", "humanoid"];
+pub const TASK_NAMES: [&str; 8] =
+    ["halfcheetah", "hopper", "walker2d", "ant", "humanoid", "halfcheetah-hurdle", "hopper-icewall", "tmaze"];
 
 /// Sizes and bounds of a task.
 #[derive(Debug, Clone, PartialEq)]
@@ -31,7 +39,7 @@ pub struct EnvSpec {
     pub action_low: Vec<f64>,
     /// Upper action bounds.
     pub action_high: Vec<f64>,
-    /// Episode length limit (truncation), 1000 for all five tasks.
+    /// Episode length limit (truncation): 1000 for the locomotion and obstacle tasks, 500 for tmaze.
     pub max_episode_steps: usize,
     /// Control interval: timestep × frame skip (s).
     pub dt: f64,
@@ -61,8 +69,21 @@ pub struct EnvOptions {
     /// Ant only: contact forces in the observation (111 dims) and the contact cost (v4's
     /// `use_contact_forces=True`).
     pub contact_forces: bool,
-    /// Load the model from this MJCF file instead of the built-in one.
+    /// Load the model from this MJCF file instead of the built-in one (not for the obstacle tasks).
     pub model_path: Option<PathBuf>,
+    /// Transfer tasks only: when (and to what) the task switches; `None` = the spec's switch.
+    pub transfer: Option<TransferSwitch>,
+}
+
+/// A task change applied at a reset (transfer tasks), reported once by [`Env::take_task_switch`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct TaskSwitch {
+    /// The env's own total step count at the reset that applied the change.
+    pub at_env_step: u64,
+    /// Human-readable summary (e.g. "hurdle top 0.18 m -> 0.3 m").
+    pub description: String,
+    /// Task-specific details (a JSON object) for the run log's `task_switch` event.
+    pub details: serde_json::Value,
 }
 
 /// A reinforcement-learning task.
@@ -84,12 +105,24 @@ pub trait Env: Send {
     fn qvel(&self) -> &[f64];
     /// The compiled MuJoCo model.
     fn model(&self) -> &std::sync::Arc<crate::mujoco::Model>;
+    /// The task change applied by the last reset, returned once (then `None`); tasks without a
+    /// switch always return `None`.
+    fn take_task_switch(&mut self) -> Option<TaskSwitch> {
+        None
+    }
 }
 
 /// Builds a task by name; an unknown name lists the valid ones.
 pub fn make(name: &str, options: &EnvOptions) -> Result<Box<dyn Env>, EnvError> {
     if options.contact_forces && name != "ant" {
         return Err(EnvError::BadOption { task: name.to_string(), option: "contact_forces", reason: "only Ant has contact-force observations" });
+    }
+    if options.transfer.is_some() && TransferSwitch::default_for(name).is_none() && TASK_NAMES.contains(&name) {
+        return Err(EnvError::BadOption {
+            task: name.to_string(),
+            option: "transfer",
+            reason: "only the transfer tasks (halfcheetah-hurdle, hopper-icewall, tmaze) switch mid-run",
+        });
     }
     let path = options.model_path.as_deref();
     Ok(match name {
@@ -98,6 +131,9 @@ pub fn make(name: &str, options: &EnvOptions) -> Result<Box<dyn Env>, EnvError> 
         "walker2d" => Box::new(LocomotionEnv::new(walker2d::Walker2d, path)?),
         "ant" => Box::new(LocomotionEnv::new(ant::Ant::new(options.contact_forces), path)?),
         "humanoid" => Box::new(LocomotionEnv::new(humanoid::Humanoid, path)?),
+        "halfcheetah-hurdle" => Box::new(transfer::make_obstacle_env(ObstacleTask::HalfCheetahHurdle, options)?),
+        "hopper-icewall" => Box::new(transfer::make_obstacle_env(ObstacleTask::HopperIceWall, options)?),
+        "tmaze" => Box::new(TMaze::from_options(options)?),
         _ => return Err(EnvError::UnknownTask { name: name.to_string(), valid: TASK_NAMES.join(", ") }),
     })
 }
