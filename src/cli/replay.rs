@@ -29,7 +29,7 @@ pub struct ReplayArgs {
 
 /// Runs `replay`.
 pub fn run(args: ReplayArgs) -> CliResult {
-    let mut env = make(&args.task, &EnvOptions { contact_forces: args.contact_forces, model_path: args.model })?;
+    let mut env = make(&args.task, &EnvOptions { contact_forces: args.contact_forces, model_path: args.model, ..Default::default() })?;
     let actions = read_actions_csv(&args.actions, env.spec().act_dim)?;
     let start = if args.exact_start { Start::Exact } else { Start::Seeded(args.seed) };
     let stdout = std::io::stdout();

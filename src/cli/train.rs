@@ -153,7 +153,7 @@ pub fn run_task(task: &str, args: TrainArgs) -> CliResult {
         _ => Display::Auto,
     };
     let stop = crate::log::install_interrupt_handler()?;
-    let env_options = EnvOptions { contact_forces: args.contact_forces, model_path: args.model.clone() };
+    let env_options = EnvOptions { contact_forces: args.contact_forces, model_path: args.model.clone(), ..Default::default() };
     eprintln!(
         "training {} on {} with K = {}, seed {}, {} steps (lr {:e}, tau {}); log directory {}",
         cfg.algorithm,
