@@ -56,16 +56,22 @@ pub struct LocomotionEnv<R: TaskRules> {
     obs: Vec<f64>,
     rng: ChaCha8Rng,
     elapsed: usize,
+    total_steps: u64,
     needs_reset: bool,
 }
 
 impl<R: TaskRules> LocomotionEnv<R> {
     /// Loads the task's model (built-in, or from `model_path`) and allocates its data.
-    pub fn new(mut rules: R, model_path: Option<&Path>) -> Result<Self, EnvError> {
+    pub fn new(rules: R, model_path: Option<&Path>) -> Result<Self, EnvError> {
         let model = match model_path {
             Some(p) => Model::from_xml_path(p)?,
             None => Model::from_xml_str_named(rules.builtin_xml(), &format!("mjcf/{} (built-in)", rules.name()))?,
         };
+        Self::with_model(rules, Arc::new(model))
+    }
+
+    /// The task on an already compiled model.
+    pub fn with_model(mut rules: R, model: Arc<Model>) -> Result<Self, EnvError> {
         rules.bind(&model)?;
         let range = model.actuator_ctrlrange();
         let spec = EnvSpec {
@@ -78,8 +84,35 @@ impl<R: TaskRules> LocomotionEnv<R> {
             dt: model.timestep() * rules.frame_skip() as f64,
         };
         let obs = vec![0.0; spec.obs_dim];
-        let data = Data::new(Arc::new(model))?;
-        Ok(LocomotionEnv { rules, data, spec, obs, rng: ChaCha8Rng::seed_from_u64(0), elapsed: 0, needs_reset: true })
+        let data = Data::new(model)?;
+        Ok(LocomotionEnv { rules, data, spec, obs, rng: ChaCha8Rng::seed_from_u64(0), elapsed: 0, total_steps: 0, needs_reset: true })
+    }
+
+    /// Moves the task onto another model of the same sizes (a transfer task's switch); the
+    /// episode must be reset afterwards. The reset-noise RNG stream carries on.
+    pub fn replace_model(&mut self, model: Arc<Model>) -> Result<(), EnvError> {
+        self.rules.bind(&model)?;
+        if self.rules.obs_dim(&model) != self.spec.obs_dim || model.nu() != self.spec.act_dim {
+            return Err(EnvError::ModelMismatch { task: self.rules.name(), origin: model.origin().to_string(), reason: "sizes differ from the current model".into() });
+        }
+        self.data = Data::new(model)?;
+        self.needs_reset = true;
+        Ok(())
+    }
+
+    /// The task's rules.
+    pub fn rules(&self) -> &R {
+        &self.rules
+    }
+
+    /// Mutable access to the task's rules.
+    pub fn rules_mut(&mut self) -> &mut R {
+        &mut self.rules
+    }
+
+    /// Successful steps over the env's lifetime (transfer switch points count these).
+    pub fn total_steps(&self) -> u64 {
+        self.total_steps
     }
 
     /// The simulation data (read-only), e.g. for benchmarks and tests.
@@ -151,6 +184,7 @@ impl<R: TaskRules> Env for LocomotionEnv<R> {
             self.needs_reset = true;
             return Err(e);
         }
+        self.total_steps += 1;
         let after = self.rules.forward_position(&self.data);
         let velocity = (after - before) / self.spec.dt;
         let mut terms = Vec::with_capacity(4);

@@ -6,13 +6,11 @@
 //! A compiled model is immutable, so both models (before and after the switch) are compiled at
 //! construction from the built-in MJCF text with the box element rewritten, and the simulation
 //! data is re-made on the second model at the reset that applies the switch.
-use super::core::{TaskRules, MAX_EPISODE_STEPS};
+use super::core::{LocomotionEnv, TaskRules};
 use super::halfcheetah::HalfCheetah;
 use super::hopper::Hopper;
 use super::{Env, EnvError, EnvOptions, EnvSpec, StepOutcome, TaskSwitch};
 use crate::mujoco::{Data, Model, ObjKind};
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 use std::sync::Arc;
@@ -320,22 +318,70 @@ pub(crate) fn make_obstacle_env(task: ObstacleTask, options: &EnvOptions) -> Res
     ObstacleEnv::new(task, task.schedule(options.transfer.as_ref())?)
 }
 
-/// A locomotion task with a world-fixed box whose geometry changes once, between episodes.
-pub struct ObstacleEnv {
+/// A base task's rules plus the obstacle sensor appended to its observation.
+pub struct ObstacleRules {
     task: ObstacleTask,
-    rules: Box<dyn TaskRules>,
-    schedule: ObstacleSchedule,
-    after_model: Arc<Model>,
-    data: Data,
-    spec: EnvSpec,
-    obs: Vec<f64>,
+    base: Box<dyn TaskRules>,
     base_obs_dim: usize,
     sensor_body: usize,
     sensor_uses_com: bool,
-    rng: ChaCha8Rng,
-    elapsed: usize,
-    needs_reset: bool,
-    total_steps: u64,
+    /// x of the current obstacle's near face (changes at the switch).
+    near_face_x: f64,
+}
+
+impl ObstacleRules {
+    /// x of the point the sensor measures from (cheetah torso frame; hopper foot COM), read from
+    /// the data as the last `mj_step` left it, like every other observed quantity.
+    pub fn sensor_reference_x(&self, data: &Data) -> f64 {
+        let positions = if self.sensor_uses_com { data.xipos() } else { data.xpos() };
+        positions[3 * self.sensor_body]
+    }
+}
+
+impl TaskRules for ObstacleRules {
+    fn name(&self) -> &'static str {
+        self.task.name()
+    }
+    fn builtin_xml(&self) -> &'static str {
+        self.task.xml()
+    }
+    fn frame_skip(&self) -> usize {
+        self.base.frame_skip()
+    }
+    fn obs_dim(&self, model: &Model) -> usize {
+        self.base.obs_dim(model) + 1
+    }
+    fn bind(&mut self, model: &Model) -> Result<(), EnvError> {
+        self.base.bind(model)?;
+        self.base_obs_dim = self.base.obs_dim(model);
+        self.sensor_body = model.id(ObjKind::Body, self.task.sensor_body().0)?;
+        Ok(())
+    }
+    fn forward_position(&self, data: &Data) -> f64 {
+        self.base.forward_position(data)
+    }
+    /// The base observation, then the obstacle sensor.
+    fn observe(&self, data: &Data, out: &mut [f64]) {
+        self.base.observe(data, &mut out[..self.base_obs_dim]);
+        out[self.base_obs_dim] = proximity(self.near_face_x, self.sensor_reference_x(data), SENSOR_RANGE);
+    }
+    fn reward(&self, velocity: f64, action: &[f64], data: &Data, terms: &mut Vec<super::RewardTerm>) -> f64 {
+        self.base.reward(velocity, action, data, terms)
+    }
+    fn terminated(&self, data: &Data) -> bool {
+        self.base.terminated(data)
+    }
+    fn reset_noise(&self) -> (super::Noise, super::Noise) {
+        self.base.reset_noise()
+    }
+}
+
+/// A locomotion task with a world-fixed box whose geometry changes once, between episodes.
+pub struct ObstacleEnv {
+    task: ObstacleTask,
+    schedule: ObstacleSchedule,
+    after_model: Arc<Model>,
+    inner: LocomotionEnv<ObstacleRules>,
     switched: bool,
     pending: Option<TaskSwitch>,
 }
@@ -348,47 +394,22 @@ impl ObstacleEnv {
                 return Err(bad_option(task.name(), "obstacle", "centre must be finite and half-extents finite and > 0"));
             }
         }
-        let mut rules = task.rules();
-        let before_model = task.model(&schedule.before)?;
-        let after_model = task.model(&schedule.after)?;
-        rules.bind(&before_model)?;
-        rules.bind(&after_model)?;
-        let (body, sensor_uses_com) = task.sensor_body();
-        let sensor_body = before_model.id(ObjKind::Body, body)?;
-        let range = before_model.actuator_ctrlrange();
-        let base_obs_dim = rules.obs_dim(&before_model);
-        let spec = EnvSpec {
-            name: task.name().to_string(),
-            obs_dim: base_obs_dim + 1,
-            act_dim: before_model.nu(),
-            action_low: range.chunks(2).map(|r| r[0]).collect(),
-            action_high: range.chunks(2).map(|r| r[1]).collect(),
-            max_episode_steps: MAX_EPISODE_STEPS,
-            dt: before_model.timestep() * rules.frame_skip() as f64,
-        };
-        Ok(ObstacleEnv {
+        let rules = ObstacleRules {
             task,
-            rules,
-            schedule,
-            after_model,
-            data: Data::new(before_model)?,
-            obs: vec![0.0; spec.obs_dim],
-            spec,
-            base_obs_dim,
-            sensor_body,
-            sensor_uses_com,
-            rng: ChaCha8Rng::seed_from_u64(0),
-            elapsed: 0,
-            needs_reset: true,
-            total_steps: 0,
-            switched: false,
-            pending: None,
-        })
+            base: task.rules(),
+            base_obs_dim: 0,
+            sensor_body: 0,
+            sensor_uses_com: task.sensor_body().1,
+            near_face_x: schedule.before.near_face_x(),
+        };
+        let after_model = task.model(&schedule.after)?;
+        let inner = LocomotionEnv::with_model(rules, task.model(&schedule.before)?)?;
+        Ok(ObstacleEnv { task, schedule, after_model, inner, switched: false, pending: None })
     }
 
     /// The simulation data (read-only).
     pub fn data(&self) -> &Data {
-        &self.data
+        self.inner.data()
     }
     /// The obstacle currently in the model.
     pub fn obstacle(&self) -> &BoxObstacle {
@@ -400,26 +421,21 @@ impl ObstacleEnv {
     }
     /// Successful steps over the env's lifetime (the switch point counts these).
     pub fn total_steps(&self) -> u64 {
-        self.total_steps
+        self.inner.total_steps()
     }
-    /// x of the point the sensor measures from (cheetah torso frame; hopper foot COM), read from
-    /// the data as the last `mj_step` left it, like every other observed quantity.
+    /// x of the point the sensor measures from.
     pub fn sensor_reference_x(&self) -> f64 {
-        let positions = if self.sensor_uses_com { self.data.xipos() } else { self.data.xpos() };
-        positions[3 * self.sensor_body]
-    }
-
-    fn observe(&mut self) {
-        self.rules.observe(&self.data, &mut self.obs[..self.base_obs_dim]);
-        self.obs[self.base_obs_dim] = proximity(self.obstacle().near_face_x(), self.sensor_reference_x(), SENSOR_RANGE);
+        self.inner.rules().sensor_reference_x(self.inner.data())
     }
 
     /// Applies the switch if it is due (called at every reset, before the state is reset).
     fn apply_due_switch(&mut self) -> Result<(), EnvError> {
-        if self.switched || self.total_steps < self.schedule.switch_after_steps {
+        let at = self.inner.total_steps();
+        if self.switched || at < self.schedule.switch_after_steps {
             return Ok(());
         }
-        self.data = Data::new(self.after_model.clone())?;
+        self.inner.replace_model(self.after_model.clone())?;
+        self.inner.rules_mut().near_face_x = self.schedule.after.near_face_x();
         self.switched = true;
         let (before, after) = (self.schedule.before, self.schedule.after);
         let description = match self.task {
@@ -427,7 +443,7 @@ impl ObstacleEnv {
             ObstacleTask::HopperIceWall => format!("ice wall centre x {} m -> {} m", before.centre[0], after.centre[0]),
         };
         self.pending = Some(TaskSwitch {
-            at_env_step: self.total_steps,
+            at_env_step: at,
             description,
             details: json!({
                 "task": self.task.name(),
@@ -438,93 +454,34 @@ impl ObstacleEnv {
         });
         Ok(())
     }
-
-    fn finish_reset(&mut self) -> Result<&[f64], EnvError> {
-        self.data.forward()?;
-        self.observe();
-        self.elapsed = 0;
-        self.needs_reset = false;
-        Ok(&self.obs)
-    }
-
-    fn check_action(&self, action: &[f64]) -> Result<(), EnvError> {
-        let task = || self.spec.name.clone();
-        if action.len() != self.spec.act_dim {
-            return Err(EnvError::ActionLength { task: task(), expected: self.spec.act_dim, got: action.len() });
-        }
-        if let Some((index, &value)) = action.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-            return Err(EnvError::NonFiniteAction { task: task(), index, value });
-        }
-        if self.needs_reset {
-            return Err(EnvError::NeedsReset { task: task() });
-        }
-        Ok(())
-    }
-
-    fn simulate(&mut self, action: &[f64]) -> Result<(), EnvError> {
-        self.data.set_ctrl(action)?;
-        for _ in 0..self.rules.frame_skip() {
-            self.data.step()?;
-        }
-        self.data.rne_post_constraint()?;
-        Ok(())
-    }
 }
 
 impl Env for ObstacleEnv {
     fn spec(&self) -> &EnvSpec {
-        &self.spec
+        self.inner.spec()
     }
-
     fn reset(&mut self, seed: Option<u64>) -> Result<&[f64], EnvError> {
-        if let Some(s) = seed {
-            self.rng = ChaCha8Rng::seed_from_u64(s);
-        }
         self.apply_due_switch()?;
-        self.data.reset();
-        let (qpos_noise, qvel_noise) = self.rules.reset_noise();
-        qpos_noise.apply(self.data.qpos_mut(), &mut self.rng);
-        qvel_noise.apply(self.data.qvel_mut(), &mut self.rng);
-        self.finish_reset()
+        self.inner.reset(seed)
     }
-
     fn reset_exact(&mut self) -> Result<&[f64], EnvError> {
         self.apply_due_switch()?;
-        self.data.reset();
-        self.finish_reset()
+        self.inner.reset_exact()
     }
-
     fn step(&mut self, action: &[f64]) -> Result<StepOutcome, EnvError> {
-        self.check_action(action)?;
-        let before = self.rules.forward_position(&self.data);
-        if let Err(e) = self.simulate(action) {
-            self.needs_reset = true;
-            return Err(e);
-        }
-        self.total_steps += 1;
-        let after = self.rules.forward_position(&self.data);
-        let velocity = (after - before) / self.spec.dt;
-        let mut terms = Vec::with_capacity(4);
-        let reward = self.rules.reward(velocity, action, &self.data, &mut terms);
-        let terminated = self.rules.terminated(&self.data);
-        self.observe();
-        self.elapsed += 1;
-        let truncated = self.elapsed >= self.spec.max_episode_steps;
-        self.needs_reset = terminated || truncated;
-        Ok(StepOutcome { reward, terminated, truncated, terms })
+        self.inner.step(action)
     }
-
     fn obs(&self) -> &[f64] {
-        &self.obs
+        self.inner.obs()
     }
     fn qpos(&self) -> &[f64] {
-        self.data.qpos()
+        self.inner.qpos()
     }
     fn qvel(&self) -> &[f64] {
-        self.data.qvel()
+        self.inner.qvel()
     }
     fn model(&self) -> &Arc<Model> {
-        self.data.model()
+        self.inner.model()
     }
     fn take_task_switch(&mut self) -> Option<TaskSwitch> {
         self.pending.take()
