@@ -5,10 +5,11 @@
 
 use std::ops::Range;
 
-use nalgebra::{DMatrix, DMatrixView, DMatrixViewMut, DVector};
+use nalgebra::{DMatrix, DMatrixView, DMatrixViewMut, DVector, Dyn};
 use rand::Rng;
 
 use super::init::normc;
+use super::kernels::matvec_bias;
 
 /// A linear layer whose parameters live in a shared flat vector.
 #[derive(Debug, Clone, PartialEq)]
@@ -78,8 +79,12 @@ impl Linear {
         if y.len() != self.out_dim {
             *y = DVector::zeros(self.out_dim);
         }
-        y.copy_from_slice(&params[self.bias_range()]);
-        y.gemv_tr(1.0, &self.weight_t(params), x, 1.0);
+        matvec_bias(
+            &params[self.weight_range()],
+            &params[self.bias_range()],
+            x.as_slice(),
+            y.as_mut_slice(),
+        );
     }
 
     /// Batched backward for dL/dY = `dy` (B×out): accumulates dL/dW and dL/db into `grad`
@@ -93,6 +98,9 @@ impl Linear {
         dx: Option<&mut DMatrix<f64>>,
     ) {
         let b = x.nrows();
+        // Products with every dimension above nalgebra's small-size threshold go to its
+        // matrixmultiply path; transposes are strided views, not copies.
+        let big = b > SMALL_DIM && self.in_dim > SMALL_DIM && self.out_dim > SMALL_DIM;
         // dWᵀ (in×out) += Xᵀ·dY.
         {
             let mut gw = DMatrixViewMut::from_slice(
@@ -100,7 +108,11 @@ impl Linear {
                 self.in_dim,
                 self.out_dim,
             );
-            gw.gemm_tr(1.0, x, dy, 1.0);
+            if big {
+                gw.gemm(1.0, &transposed(x), dy, 1.0);
+            } else {
+                gw.gemm_tr(1.0, x, dy, 1.0);
+            }
         }
         let gb = &mut grad[self.bias_range()];
         for (j, g) in gb.iter_mut().enumerate() {
@@ -108,9 +120,26 @@ impl Linear {
         }
         if let Some(dx) = dx {
             ensure_shape(dx, b, self.in_dim);
-            dx.gemm(1.0, dy, &self.weight_t(params).transpose(), 0.0);
+            // W (out×in) is the row-major block: a view with row stride `in`.
+            let w = DMatrixView::from_slice_with_strides(
+                &params[self.weight_range()],
+                self.out_dim,
+                self.in_dim,
+                self.in_dim,
+                1,
+            );
+            dx.gemm(1.0, dy, &w, 0.0);
         }
     }
+}
+
+/// nalgebra uses matrixmultiply only when every dimension exceeds this (its `SMALL_DIM`).
+const SMALL_DIM: usize = 5;
+
+/// Xᵀ of a column-major matrix as a strided view (no copy).
+fn transposed(x: &DMatrix<f64>) -> DMatrixView<'_, f64, Dyn, Dyn> {
+    let (r, c) = x.shape();
+    DMatrixView::from_slice_with_strides(x.as_slice(), c, r, r, 1)
 }
 
 /// Resizes `m` to rows×cols (reallocating only when the shape changes).

@@ -6,6 +6,7 @@ use std::ops::Range;
 use nalgebra::{DMatrix, DVector};
 use rand::Rng;
 
+use super::kernels::tanh_slice;
 use super::linear::{ensure_shape, Linear};
 
 /// Default hidden sizes of each trunk (spec §2).
@@ -77,7 +78,7 @@ impl Mlp {
             let (before, rest) = cache.acts.split_at_mut(i);
             let input = if i == 0 { x } else { &before[i - 1] };
             l.forward(params, input, &mut rest[0]);
-            rest[0].apply(|v| *v = v.tanh());
+            tanh_slice(rest[0].as_mut_slice());
         }
     }
 
@@ -110,7 +111,9 @@ impl Mlp {
             let (lower, upper) = deltas.split_at_mut(i);
             let d = &mut upper[0];
             // through tanh: dL/dz = dL/dh ⊙ (1 − h²)
-            d.zip_apply(&acts[i], |dv, h| *dv *= 1.0 - h * h);
+            for (dv, h) in d.as_mut_slice().iter_mut().zip(acts[i].as_slice()) {
+                *dv *= 1.0 - h * h;
+            }
             let input = if i == 0 { x } else { &acts[i - 1] };
             let dx = if i == 0 {
                 None
@@ -135,7 +138,7 @@ impl Mlp {
             let (before, rest) = cache.single.split_at_mut(i);
             let input = if i == 0 { x } else { &before[i - 1] };
             l.forward_single(params, input, &mut rest[0]);
-            rest[0].apply(|v| *v = v.tanh());
+            tanh_slice(rest[0].as_mut_slice());
         }
         &cache.single[self.layers.len() - 1]
     }

@@ -6,6 +6,7 @@ pub mod adam;
 pub mod dist;
 pub mod error;
 pub mod init;
+pub mod kernels;
 pub mod linear;
 pub mod loss;
 pub mod mlp;

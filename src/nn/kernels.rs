@@ -1,0 +1,114 @@
+//! Small numeric kernels of the network hot paths: a branch-free (auto-vectorisable) tanh over
+//! slices and a row-major mat-vec for the single-observation rollout forward.
+//!
+//! `tanh_slice` computes tanh(x) = expm1(2|x|)/(expm1(2|x|)+2) with the sign of x, where expm1
+//! uses Cody–Waite reduction by ln 2 and a degree-13 Taylor polynomial on |s| ≤ ln2/2; its error
+//! is a few ulp (tests/nn_kernels.rs checks it against `f64::tanh`), the same order as
+//! reassociating the sums of a layer. NaN propagates, ±∞ gives ±1, −0 gives −0.
+
+use pulp::{Arch, Simd, WithSimd};
+
+/// ln 2 split for Cody–Waite reduction: high part with trailing zero bits (q·LN2_HI is exact
+/// for the |q| ≤ 64 used here) and the low remainder.
+const LN2_HI: f64 = 0.693_147_180_369_123_816_490_936_279_296_875;
+const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
+/// 1/ln 2.
+const INV_LN2: f64 = std::f64::consts::LOG2_E;
+/// 1.5·2⁵²: adding it rounds a small non-negative double to an integer held in the low bits.
+const ROUND_MAGIC: f64 = 6_755_399_441_055_744.0;
+/// |x| above which tanh(x) rounds to ±1 in double precision (the argument is clamped here,
+/// which also keeps exp from overflowing).
+const TANH_SAT: f64 = 20.0;
+
+/// Taylor coefficients 1/n! for n = 13 down to 2 (Horner order): truncation below 2e-17
+/// relative on |s| ≤ ln2/2.
+const EXPM1_POLY: [f64; 12] = [
+    1.0 / 6_227_020_800.0,
+    1.0 / 479_001_600.0,
+    1.0 / 39_916_800.0,
+    1.0 / 3_628_800.0,
+    1.0 / 362_880.0,
+    1.0 / 40_320.0,
+    1.0 / 5_040.0,
+    1.0 / 720.0,
+    1.0 / 120.0,
+    1.0 / 24.0,
+    1.0 / 6.0,
+    0.5,
+];
+
+/// tanh of one value (branch-free; see the module docs for the accuracy).
+#[inline(always)]
+pub fn tanh(x: f64) -> f64 {
+    let a = x.abs();
+    // NaN stays NaN (the comparison is false), ±∞ and large |x| clamp to the saturation point.
+    let a = if a > TANH_SAT { TANH_SAT } else { a };
+    let d = 2.0 * a;
+    // q = round(d / ln 2) ∈ [0, 58], as a float and as the integer in the low bits of `t`.
+    let t = d * INV_LN2 + ROUND_MAGIC;
+    let q = t - ROUND_MAGIC;
+    let s = (d - q * LN2_HI) - q * LN2_LO;
+    let mut p = EXPM1_POLY[0];
+    for c in &EXPM1_POLY[1..] {
+        p = p * s + *c;
+    }
+    // expm1(s) = s + s²·p(s)
+    let em1_s = s + (s * s) * p;
+    // 2^q from the exponent bits (q ≥ 0 and small: no overflow, no subnormals).
+    let qi = t.to_bits().wrapping_sub(ROUND_MAGIC.to_bits());
+    let pow2 = f64::from_bits(qi.wrapping_add(1023) << 52);
+    // expm1(d) = 2^q·expm1(s) + (2^q − 1): 2^q − 1 is exact, and the sum cancels little.
+    let em1 = pow2 * em1_s + (pow2 - 1.0);
+    let y = em1 / (em1 + 2.0);
+    y.copysign(x)
+}
+
+/// tanh of every element in place (vectorised with the best instruction set of the CPU; the
+/// result is the same on every path, the element-wise operations being plain IEEE ones).
+pub fn tanh_slice(xs: &mut [f64]) {
+    Arch::new().dispatch(TanhOp(xs));
+}
+
+/// The loop of [`tanh_slice`], compiled once per instruction set by `pulp`.
+struct TanhOp<'a>(&'a mut [f64]);
+
+impl WithSimd for TanhOp<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: Simd>(self, _simd: S) {
+        for x in self.0.iter_mut() {
+            *x = tanh(*x);
+        }
+    }
+}
+
+/// Dot product with four interleaved partial sums (so it vectorises); the tail is added last.
+#[inline(always)]
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut acc = [0.0f64; 4];
+    let mut ca = a.chunks_exact(4);
+    let mut cb = b.chunks_exact(4);
+    for (x, y) in (&mut ca).zip(&mut cb) {
+        acc[0] += x[0] * y[0];
+        acc[1] += x[1] * y[1];
+        acc[2] += x[2] * y[2];
+        acc[3] += x[3] * y[3];
+    }
+    let mut tail = 0.0;
+    for (x, y) in ca.remainder().iter().zip(cb.remainder()) {
+        tail += x * y;
+    }
+    (acc[0] + acc[2]) + (acc[1] + acc[3]) + tail
+}
+
+/// y = W·x + b for W out×in stored row-major in `w` (out·in values) and b in `b` (out values).
+pub fn matvec_bias(w: &[f64], b: &[f64], x: &[f64], y: &mut [f64]) {
+    let n_in = x.len();
+    debug_assert_eq!(w.len(), n_in * y.len());
+    for ((yj, row), bj) in y.iter_mut().zip(w.chunks_exact(n_in.max(1))).zip(b) {
+        *yj = bj + dot(row, x);
+    }
+}
