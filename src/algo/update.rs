@@ -9,7 +9,7 @@ use super::reuse::OptionStore;
 use super::reward::augmented_reward;
 use super::rollout::Rollout;
 use super::sample::Sample;
-use crate::nn::{ActOutputs, Adam, LossCoefs, LossStats, Minibatch, NnError, ObsNormalizer, OptionCriticNet};
+use crate::nn::{Adam, LossCoefs, LossStats, Minibatch, NnError, ObsNormalizer, OptionCriticNet};
 use nalgebra::DMatrix;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
@@ -126,27 +126,22 @@ pub fn update(
         });
     }
     let mut sets = Vec::new();
-    let mut out = ActOutputs::new(k, act_dim);
-    let mut buf = vec![0.0; obs_dim];
     for (option, new) in by_option.into_iter().enumerate() {
         let Some(samples) = stores[option].decide(new).into_samples() else { continue };
         if samples.len() < cfg.minibatch_size {
             continue;
         }
-        let mut old_log_prob = Vec::with_capacity(samples.len());
-        for s in &samples {
-            norm.normalize_into(&s.obs, &mut buf)?;
-            net.act_outputs(&buf, &mut out)?;
-            old_log_prob.push(out.log_prob(option, &s.action));
-        }
         let obs_rows: Vec<&[f64]> = samples.iter().map(|s| s.obs.as_slice()).collect();
         let next_rows: Vec<&[f64]> = samples.iter().map(|s| s.next_obs.as_slice()).collect();
         let act_rows: Vec<&[f64]> = samples.iter().map(|s| s.action.as_slice()).collect();
+        let obs = rows(&obs_rows, obs_dim, norm, true)?;
+        let actions = rows(&act_rows, act_dim, norm, false)?;
+        let old_log_prob = net.log_probs(&obs, &actions, option)?;
         sets.push(TrainingSet {
             option,
-            obs: rows(&obs_rows, obs_dim, norm, true)?,
+            obs,
             next_obs: rows(&next_rows, obs_dim, norm, true)?,
-            actions: rows(&act_rows, act_dim, norm, false)?,
+            actions,
             old_log_prob,
             samples,
         });
@@ -162,6 +157,8 @@ pub fn update(
     let coefs = LossCoefs { clip_eps: cfg.clip_eps, ent_coef: cfg.ent_coef, vf_coef: cfg.vf_coef, omega_ent_coef: cfg.omega_ent_coef, ..Default::default() };
     let mut grad = vec![0.0; net.num_params()];
     let mut sum = LossStats::default();
+    let empty = || DMatrix::zeros(0, 0);
+    let mut mb = Minibatch { option: 0, obs: empty(), actions: empty(), old_log_prob: Vec::new(), advantages: Vec::new(), returns: Vec::new(), next_obs: empty(), termination_weight: Vec::new() };
     for set in &sets {
         stats.trained[set.option] = true;
         let n = set.samples.len();
@@ -169,7 +166,7 @@ pub fn update(
         for _ in 0..cfg.epochs {
             idx.shuffle(rng);
             for chunk in idx.chunks_exact(cfg.minibatch_size) {
-                let mb = minibatch(cfg, net, set, chunk)?;
+                fill_minibatch(cfg, net, set, chunk, &mut mb)?;
                 let l = net.loss_and_grad(&mb, &coefs, &mut grad)?;
                 if let Some(max) = cfg.max_grad_norm {
                     clip_global_norm(&mut grad, max);
@@ -184,33 +181,50 @@ pub fn update(
     Ok(stats)
 }
 
-/// Builds one minibatch; the OC termination weight Q(s',o) − V(s') + dc uses the current
-/// weights and is a constant for the gradient (§6); TDEOC's is −D(s') (so minimising
-/// mean(β·w) maximises mean(β·D), Eq. 4.1). Terminal s' get weight 0: no decision there.
-fn minibatch(cfg: &TrainConfig, net: &mut OptionCriticNet, set: &TrainingSet, chunk: &[usize]) -> Result<Minibatch, NnError> {
+/// Fills `mb` with one minibatch (reusing its buffers); the OC termination weight
+/// Q(s',o) − V(s') + dc uses the current weights and is a constant for the gradient (§6);
+/// TDEOC's is −D(s') (so minimising mean(β·w) maximises mean(β·D), Eq. 4.1). Terminal s' get
+/// weight 0: no decision there.
+fn fill_minibatch(cfg: &TrainConfig, net: &mut OptionCriticNet, set: &TrainingSet, chunk: &[usize], mb: &mut Minibatch) -> Result<(), NnError> {
     let o = set.option;
-    let obs = set.obs.select_rows(chunk.iter());
-    let next_obs = set.next_obs.select_rows(chunk.iter());
-    let samples: Vec<&Sample> = chunk.iter().map(|&i| &set.samples[i]).collect();
-    let termination_weight = match cfg.algorithm.termination_objective() {
-        TerminationObjective::None => vec![0.0; chunk.len()],
-        TerminationObjective::Diversity => samples.iter().map(|s| if s.terminal { 0.0 } else { -s.d }).collect(),
+    mb.option = o;
+    select_rows_into(&set.obs, chunk, &mut mb.obs);
+    select_rows_into(&set.next_obs, chunk, &mut mb.next_obs);
+    select_rows_into(&set.actions, chunk, &mut mb.actions);
+    let samples = || chunk.iter().map(|&i| &set.samples[i]);
+    mb.old_log_prob.clear();
+    mb.old_log_prob.extend(chunk.iter().map(|&i| set.old_log_prob[i]));
+    mb.advantages.clear();
+    mb.advantages.extend(samples().map(|s| s.advantage));
+    mb.returns.clear();
+    mb.returns.extend(samples().map(|s| s.ret));
+    mb.termination_weight.clear();
+    match cfg.algorithm.termination_objective() {
+        TerminationObjective::None => mb.termination_weight.resize(chunk.len(), 0.0),
+        TerminationObjective::Diversity => mb.termination_weight.extend(samples().map(|s| if s.terminal { 0.0 } else { -s.d })),
         TerminationObjective::OptionCriticAdvantage => {
-            let next = net.evaluate(&next_obs)?;
+            let next = net.evaluate(&mb.next_obs)?;
             let v = next.value();
-            samples.iter().enumerate().map(|(i, s)| if s.terminal { 0.0 } else { next.q[(i, o)] - v[i] + cfg.deliberation_cost }).collect()
+            mb.termination_weight.extend(samples().enumerate().map(|(i, s)| if s.terminal { 0.0 } else { next.q[(i, o)] - v[i] + cfg.deliberation_cost }));
         }
-    };
-    Ok(Minibatch {
-        option: o,
-        obs,
-        actions: set.actions.select_rows(chunk.iter()),
-        old_log_prob: chunk.iter().map(|&i| set.old_log_prob[i]).collect(),
-        advantages: samples.iter().map(|s| s.advantage).collect(),
-        returns: samples.iter().map(|s| s.ret).collect(),
-        next_obs,
-        termination_weight,
-    })
+    }
+    Ok(())
+}
+
+/// `dst` (resized to idx.len() × cols) = the rows `idx` of `src`, reallocating only on a new shape.
+fn select_rows_into(src: &DMatrix<f64>, idx: &[usize], dst: &mut DMatrix<f64>) {
+    let (rows, cols) = (src.nrows(), src.ncols());
+    if dst.shape() != (idx.len(), cols) {
+        *dst = DMatrix::zeros(idx.len(), cols);
+    }
+    let n = idx.len();
+    let (s, d) = (src.as_slice(), dst.as_mut_slice());
+    for j in 0..cols {
+        let (sc, dc) = (&s[j * rows..(j + 1) * rows], &mut d[j * n..(j + 1) * n]);
+        for (x, &i) in dc.iter_mut().zip(idx) {
+            *x = sc[i];
+        }
+    }
 }
 
 fn clip_global_norm(grad: &mut [f64], max: f64) {

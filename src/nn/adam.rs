@@ -3,6 +3,7 @@
 
 use std::ops::Range;
 
+use pulp::{Arch, Simd, WithSimd};
 use serde::{Deserialize, Serialize};
 
 use super::error::NnError;
@@ -141,23 +142,68 @@ impl Adam {
         let t = self.t as i32;
         let bc1 = 1.0 - beta1.powi(t);
         let bc2 = 1.0 - beta2.powi(t);
+        let arch = Arch::new();
         for group in &self.groups {
+            // The same operations in the same order as the per-element formulas of the
+            // variants, with the per-step constants hoisted (so the result is unchanged).
+            let (scale, sqrt_bc2) = match variant {
+                AdamVariant::Baselines => (group.lr * bc2.sqrt() / bc1, 1.0),
+                AdamVariant::PyTorch => (group.lr / bc1, bc2.sqrt()),
+            };
             for r in &group.ranges {
-                for i in r.clone() {
-                    let g = grad[i];
-                    self.m[i] = beta1 * self.m[i] + (1.0 - beta1) * g;
-                    self.v[i] = beta2 * self.v[i] + (1.0 - beta2) * g * g;
-                    params[i] -= match variant {
-                        AdamVariant::Baselines => {
-                            group.lr * bc2.sqrt() / bc1 * self.m[i] / (self.v[i].sqrt() + eps)
-                        }
-                        AdamVariant::PyTorch => {
-                            group.lr / bc1 * self.m[i] / (self.v[i].sqrt() / bc2.sqrt() + eps)
-                        }
-                    };
-                }
+                arch.dispatch(AdamKernel {
+                    params: &mut params[r.clone()],
+                    grad: &grad[r.clone()],
+                    m: &mut self.m[r.clone()],
+                    v: &mut self.v[r.clone()],
+                    beta1,
+                    beta2,
+                    eps,
+                    scale,
+                    sqrt_bc2,
+                    pytorch: variant == AdamVariant::PyTorch,
+                });
             }
         }
         Ok(())
+    }
+}
+
+/// The element-wise Adam update over one range, compiled once per instruction set by `pulp`.
+struct AdamKernel<'a> {
+    params: &'a mut [f64],
+    grad: &'a [f64],
+    m: &'a mut [f64],
+    v: &'a mut [f64],
+    beta1: f64,
+    beta2: f64,
+    eps: f64,
+    /// Baselines: lr·√(1−β2ᵗ)/(1−β1ᵗ); PyTorch: lr/(1−β1ᵗ).
+    scale: f64,
+    /// PyTorch: √(1−β2ᵗ) (unused for Baselines).
+    sqrt_bc2: f64,
+    pytorch: bool,
+}
+
+impl WithSimd for AdamKernel<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: Simd>(self, _simd: S) {
+        let Self { params, grad, m, v, beta1, beta2, eps, scale, sqrt_bc2, pytorch } = self;
+        let it = params.iter_mut().zip(grad).zip(m.iter_mut()).zip(v.iter_mut());
+        if pytorch {
+            for (((p, &g), m), v) in it {
+                *m = beta1 * *m + (1.0 - beta1) * g;
+                *v = beta2 * *v + (1.0 - beta2) * g * g;
+                *p -= scale * *m / (v.sqrt() / sqrt_bc2 + eps);
+            }
+        } else {
+            for (((p, &g), m), v) in it {
+                *m = beta1 * *m + (1.0 - beta1) * g;
+                *v = beta2 * *v + (1.0 - beta2) * g * g;
+                *p -= scale * *m / (v.sqrt() + eps);
+            }
+        }
     }
 }

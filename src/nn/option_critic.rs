@@ -385,6 +385,63 @@ impl OptionCriticNet {
         out.log_prob(option, action)
     }
 
+    /// log π(a_i|s_i,o) of every row of normalised observations `obs` (B×obs_dim) and actions
+    /// (B×act_dim) with the current weights: the batched form of `act_outputs` + `log_prob`.
+    pub fn log_probs(
+        &mut self,
+        obs: &DMatrix<f64>,
+        actions: &DMatrix<f64>,
+        option: usize,
+    ) -> Result<Vec<f64>, NnError> {
+        if obs.ncols() != self.obs_dim {
+            return Err(NnError::ShapeMismatch {
+                what: "obs columns",
+                expected: self.obs_dim,
+                got: obs.ncols(),
+            });
+        }
+        if actions.shape() != (obs.nrows(), self.act_dim) {
+            return Err(NnError::ShapeMismatch {
+                what: "actions shape (rows, act_dim)",
+                expected: self.act_dim,
+                got: actions.ncols(),
+            });
+        }
+        if option >= self.num_options {
+            return Err(NnError::OptionOutOfRange {
+                option,
+                num_options: self.num_options,
+            });
+        }
+        let ad = self.act_dim;
+        let log_std_o = self.log_std_range(option);
+        let Self {
+            params,
+            policy_trunk,
+            mean_head,
+            scratch,
+            ..
+        } = self;
+        policy_trunk.forward(params, obs, &mut scratch.policy);
+        mean_head.forward(
+            params,
+            policy_trunk.features(&scratch.policy),
+            &mut scratch.means,
+        );
+        let log_std = &params[log_std_o];
+        scratch.row.resize(ad, 0.0);
+        scratch.row2.resize(ad, 0.0);
+        let mut out = Vec::with_capacity(obs.nrows());
+        for i in 0..obs.nrows() {
+            for d in 0..ad {
+                scratch.row[d] = actions[(i, d)];
+                scratch.row2[d] = scratch.means[(i, option * ad + d)];
+            }
+            out.push(gaussian_log_prob(&scratch.row, &scratch.row2, log_std));
+        }
+        Ok(out)
+    }
+
     /// Batched Q, β and π_Ω of normalised observations (B×obs_dim) with the current weights.
     pub fn evaluate(&mut self, obs: &DMatrix<f64>) -> Result<BatchOutputs, NnError> {
         if obs.ncols() != self.obs_dim {
