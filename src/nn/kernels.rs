@@ -104,11 +104,77 @@ pub fn dot(a: &[f64], b: &[f64]) -> f64 {
     (acc[0] + acc[2]) + (acc[1] + acc[3]) + tail
 }
 
+/// Sum with four interleaved partial sums (so it vectorises); the tail is added last.
+#[inline(always)]
+pub fn sum(a: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let mut ca = a.chunks_exact(4);
+    for x in &mut ca {
+        acc[0] += x[0];
+        acc[1] += x[1];
+        acc[2] += x[2];
+        acc[3] += x[3];
+    }
+    let tail: f64 = ca.remainder().iter().sum();
+    (acc[0] + acc[2]) + (acc[1] + acc[3]) + tail
+}
+
 /// y = W·x + b for W out×in stored row-major in `w` (out·in values) and b in `b` (out values).
+/// Each output is b_j + [`dot`](W_j, x) (the same sums on every instruction set).
 pub fn matvec_bias(w: &[f64], b: &[f64], x: &[f64], y: &mut [f64]) {
-    let n_in = x.len();
-    debug_assert_eq!(w.len(), n_in * y.len());
-    for ((yj, row), bj) in y.iter_mut().zip(w.chunks_exact(n_in.max(1))).zip(b) {
-        *yj = bj + dot(row, x);
+    assert!(w.len() == x.len() * y.len() && b.len() == y.len(), "matvec_bias shapes");
+    Arch::new().dispatch(MatVec { w, b, x, y });
+}
+
+/// The loop of [`matvec_bias`]: four rows at a time (four independent sum chains of four
+/// partial sums each), compiled once per instruction set by `pulp`.
+struct MatVec<'a> {
+    w: &'a [f64],
+    b: &'a [f64],
+    x: &'a [f64],
+    y: &'a mut [f64],
+}
+
+impl WithSimd for MatVec<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: Simd>(self, _simd: S) {
+        let Self { w, b, x, y } = self;
+        let n = x.len();
+        if n == 0 {
+            y.copy_from_slice(b);
+            return;
+        }
+        let mut rows = w.chunks_exact(n);
+        let mut yb = y.chunks_exact_mut(4);
+        let mut bb = b.chunks_exact(4);
+        for (y4, b4) in (&mut yb).zip(&mut bb) {
+            let r = [rows.next(), rows.next(), rows.next(), rows.next()];
+            let [Some(r0), Some(r1), Some(r2), Some(r3)] = r else { unreachable!() };
+            let rs = [r0, r1, r2, r3];
+            let mut acc = [[0.0f64; 4]; 4];
+            let full = n / 4 * 4;
+            let mut i = 0;
+            while i < full {
+                for (a, r) in acc.iter_mut().zip(&rs) {
+                    a[0] += r[i] * x[i];
+                    a[1] += r[i + 1] * x[i + 1];
+                    a[2] += r[i + 2] * x[i + 2];
+                    a[3] += r[i + 3] * x[i + 3];
+                }
+                i += 4;
+            }
+            for ((yj, bj), (a, r)) in y4.iter_mut().zip(b4).zip(acc.iter().zip(&rs)) {
+                let mut tail = 0.0;
+                for k in full..n {
+                    tail += r[k] * x[k];
+                }
+                *yj = bj + ((a[0] + a[2]) + (a[1] + a[3]) + tail);
+            }
+        }
+        for ((yj, bj), r) in yb.into_remainder().iter_mut().zip(bb.remainder()).zip(rows) {
+            *yj = bj + dot(r, x);
+        }
     }
 }

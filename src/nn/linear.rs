@@ -9,7 +9,7 @@ use nalgebra::{DMatrix, DMatrixView, DMatrixViewMut, DVector, Dyn};
 use rand::Rng;
 
 use super::init::normc;
-use super::kernels::matvec_bias;
+use super::kernels::{matvec_bias, sum};
 
 /// A linear layer whose parameters live in a shared flat vector.
 #[derive(Debug, Clone, PartialEq)]
@@ -69,8 +69,9 @@ impl Linear {
         ensure_shape(y, x.nrows(), self.out_dim);
         y.gemm(1.0, x, &self.weight_t(params), 0.0);
         let bias = &params[self.bias_range()];
-        for (j, b) in bias.iter().enumerate() {
-            y.column_mut(j).add_scalar_mut(*b);
+        let rows = x.nrows();
+        for (col, b) in y.as_mut_slice().chunks_exact_mut(rows.max(1)).zip(bias) {
+            col.iter_mut().for_each(|v| *v += b);
         }
     }
 
@@ -115,8 +116,8 @@ impl Linear {
             }
         }
         let gb = &mut grad[self.bias_range()];
-        for (j, g) in gb.iter_mut().enumerate() {
-            *g += dy.column(j).sum();
+        for (g, col) in gb.iter_mut().zip(dy.as_slice().chunks_exact(b.max(1))) {
+            *g += sum(col);
         }
         if let Some(dx) = dx {
             ensure_shape(dx, b, self.in_dim);
