@@ -1,6 +1,13 @@
 //! The hot-path kernels of the network: the vectorisable tanh against `f64::tanh`, the dot
 //! product and the row-major mat-vec against plain loops.
-use deoc::nn::kernels::{dot, matvec_bias, tanh, tanh_slice};
+use deoc::nn::kernels::{dot, matvec_bias, tanh_slice};
+
+/// tanh of one value through the slice kernel.
+fn tanh(x: f64) -> f64 {
+    let mut v = [x];
+    tanh_slice(&mut v);
+    v[0]
+}
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -38,7 +45,7 @@ fn tanh_matches_libm_to_a_few_ulp() {
         if u > worst.0 {
             worst = (u, *x);
         }
-        assert_eq!(*y, tanh(*x));
+        assert_eq!(y.to_bits(), tanh(*x).to_bits());
     }
     println!("worst tanh error: {} ulp at x = {:e}", worst.0, worst.1);
     assert!(worst.0 <= 4, "worst tanh error {} ulp at x = {:e}", worst.0, worst.1);
@@ -81,22 +88,22 @@ fn dot_and_matvec_match_plain_loops() {
 #[ignore]
 fn time_tanh() {
     let mut rng = ChaCha8Rng::seed_from_u64(4);
-    let mut xs: Vec<f64> = (0..4096).map(|_| rng.gen_range(-3.0..3.0)).collect();
-    let orig = xs.clone();
-    let t = std::time::Instant::now();
-    let reps = 2000;
-    for _ in 0..reps {
-        xs.copy_from_slice(&orig);
-        tanh_slice(&mut xs);
-    }
-    let fast = t.elapsed().as_secs_f64() / (reps * xs.len()) as f64;
-    let t = std::time::Instant::now();
-    let mut s = 0.0;
-    for _ in 0..reps / 4 {
-        xs.copy_from_slice(&orig);
-        xs.iter_mut().for_each(|x| *x = x.tanh());
-        s += xs[7];
-    }
-    let libm = t.elapsed().as_secs_f64() / (reps / 4 * xs.len()) as f64;
-    println!("tanh ns/elem: fast {:.2} libm {:.2} ({s})", fast * 1e9, libm * 1e9);
+    let orig: Vec<f64> = (0..4096).map(|_| rng.gen_range(-3.0..3.0)).collect();
+    let mut xs = orig.clone();
+    let time = |f: &mut dyn FnMut(&mut [f64]), xs: &mut Vec<f64>| {
+        let mut best = f64::INFINITY;
+        for _ in 0..20 {
+            let t = std::time::Instant::now();
+            for _ in 0..50 {
+                xs.copy_from_slice(&orig);
+                f(xs);
+            }
+            best = best.min(t.elapsed().as_secs_f64() / (50.0 * 4096.0));
+        }
+        best * 1e9
+    };
+    let fast = time(&mut |x| tanh_slice(x), &mut xs);
+    let libm = time(&mut |x| x.iter_mut().for_each(|v| *v = v.tanh()), &mut xs);
+    let copy = time(&mut |_| {}, &mut xs);
+    println!("ns/elem: kernel tanh {fast:.2}, f64::tanh {libm:.2}, copy only {copy:.2}");
 }

@@ -1,10 +1,13 @@
-//! Small numeric kernels of the network hot paths: a branch-free (auto-vectorisable) tanh over
-//! slices and a row-major mat-vec for the single-observation rollout forward.
+//! Small numeric kernels of the network hot paths: a branch-free, vectorised tanh over slices,
+//! a row-major mat-vec for the single-observation rollout forward, and sums with fixed partial
+//! sums. The loops are compiled once per instruction set by `pulp` and picked at run time.
 //!
 //! `tanh_slice` computes tanh(x) = expm1(2|x|)/(expm1(2|x|)+2) with the sign of x, where expm1
-//! uses Cody–Waite reduction by ln 2 and a degree-13 Taylor polynomial on |s| ≤ ln2/2; its error
-//! is a few ulp (tests/nn_kernels.rs checks it against `f64::tanh`), the same order as
-//! reassociating the sums of a layer. NaN propagates, ±∞ gives ±1, −0 gives −0.
+//! uses Cody–Waite reduction by ln 2 and a degree-13 Taylor polynomial on |s| ≤ ln2/2 (Estrin
+//! scheme); its error is below 3 ulp (tests/nn_kernels.rs checks it against `f64::tanh`), the
+//! same order as reassociating the sums of a layer. NaN propagates, ±∞ gives ±1, −0 gives −0.
+//! The SIMD paths use FMA, the scalar fallback does not: results may differ in the last bits
+//! between CPUs with and without AVX2/FMA, never between runs on one machine.
 
 use pulp::{Arch, Simd, WithSimd};
 
@@ -20,51 +23,62 @@ const ROUND_MAGIC: f64 = 6_755_399_441_055_744.0;
 /// which also keeps exp from overflowing).
 const TANH_SAT: f64 = 20.0;
 
-/// Taylor coefficients 1/n! for n = 13 down to 2 (Horner order): truncation below 2e-17
-/// relative on |s| ≤ ln2/2.
+/// Taylor coefficients 1/n! for n = 2 to 13: truncation below 2e-17 relative on |s| ≤ ln2/2.
 const EXPM1_POLY: [f64; 12] = [
-    1.0 / 6_227_020_800.0,
-    1.0 / 479_001_600.0,
-    1.0 / 39_916_800.0,
-    1.0 / 3_628_800.0,
-    1.0 / 362_880.0,
-    1.0 / 40_320.0,
-    1.0 / 5_040.0,
-    1.0 / 720.0,
-    1.0 / 120.0,
-    1.0 / 24.0,
-    1.0 / 6.0,
     0.5,
+    1.0 / 6.0,
+    1.0 / 24.0,
+    1.0 / 120.0,
+    1.0 / 720.0,
+    1.0 / 5_040.0,
+    1.0 / 40_320.0,
+    1.0 / 362_880.0,
+    1.0 / 3_628_800.0,
+    1.0 / 39_916_800.0,
+    1.0 / 479_001_600.0,
+    1.0 / 6_227_020_800.0,
 ];
 
-/// tanh of one value (branch-free; see the module docs for the accuracy).
+/// tanh of one value, branch-free; `fused` evaluates a·b+c as one rounding (FMA).
 #[inline(always)]
-pub fn tanh(x: f64) -> f64 {
+fn tanh_impl(x: f64, fused: bool) -> f64 {
+    let madd = |a: f64, b: f64, c: f64| if fused { a.mul_add(b, c) } else { a * b + c };
     let a = x.abs();
     // NaN stays NaN (the comparison is false), ±∞ and large |x| clamp to the saturation point.
     let a = if a > TANH_SAT { TANH_SAT } else { a };
     let d = 2.0 * a;
     // q = round(d / ln 2) ∈ [0, 58], as a float and as the integer in the low bits of `t`.
-    let t = d * INV_LN2 + ROUND_MAGIC;
+    let t = madd(d, INV_LN2, ROUND_MAGIC);
     let q = t - ROUND_MAGIC;
-    let s = (d - q * LN2_HI) - q * LN2_LO;
-    let mut p = EXPM1_POLY[0];
-    for c in &EXPM1_POLY[1..] {
-        p = p * s + *c;
-    }
+    let s = madd(-q, LN2_LO, madd(-q, LN2_HI, d));
+    // p(s) = Σ_k s^k/(k+2)!, k < 12, by Estrin's scheme (short dependency chains).
+    let c = &EXPM1_POLY;
+    let s2 = s * s;
+    let s4 = s2 * s2;
+    let s8 = s4 * s4;
+    let a0 = madd(c[1], s, c[0]);
+    let a1 = madd(c[3], s, c[2]);
+    let a2 = madd(c[5], s, c[4]);
+    let a3 = madd(c[7], s, c[6]);
+    let a4 = madd(c[9], s, c[8]);
+    let a5 = madd(c[11], s, c[10]);
+    let b0 = madd(a1, s2, a0);
+    let b1 = madd(a3, s2, a2);
+    let b2 = madd(a5, s2, a4);
+    let p = madd(b2, s8, madd(b1, s4, b0));
     // expm1(s) = s + s²·p(s)
-    let em1_s = s + (s * s) * p;
+    let em1_s = madd(s2, p, s);
     // 2^q from the exponent bits (q ≥ 0 and small: no overflow, no subnormals).
     let qi = t.to_bits().wrapping_sub(ROUND_MAGIC.to_bits());
     let pow2 = f64::from_bits(qi.wrapping_add(1023) << 52);
     // expm1(d) = 2^q·expm1(s) + (2^q − 1): 2^q − 1 is exact, and the sum cancels little.
-    let em1 = pow2 * em1_s + (pow2 - 1.0);
+    let em1 = madd(pow2, em1_s, pow2 - 1.0);
     let y = em1 / (em1 + 2.0);
     y.copysign(x)
 }
 
-/// tanh of every element in place (vectorised with the best instruction set of the CPU; the
-/// result is the same on every path, the element-wise operations being plain IEEE ones).
+/// tanh of every element in place, vectorised with the best instruction set of the CPU
+/// (with FMA where the CPU has it, which changes results in the last bits only).
 pub fn tanh_slice(xs: &mut [f64]) {
     Arch::new().dispatch(TanhOp(xs));
 }
@@ -77,8 +91,10 @@ impl WithSimd for TanhOp<'_> {
 
     #[inline(always)]
     fn with_simd<S: Simd>(self, _simd: S) {
+        // Every SIMD level pulp dispatches to (x86-64-v3, NEON, …) has FMA; scalar may not.
+        let fused = !S::IS_SCALAR;
         for x in self.0.iter_mut() {
-            *x = tanh(*x);
+            *x = tanh_impl(*x, fused);
         }
     }
 }
@@ -86,20 +102,27 @@ impl WithSimd for TanhOp<'_> {
 /// Dot product with four interleaved partial sums (so it vectorises); the tail is added last.
 #[inline(always)]
 pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    dot_impl(a, b, false)
+}
+
+/// [`dot`], with a·b+c in one rounding when `fused`.
+#[inline(always)]
+fn dot_impl(a: &[f64], b: &[f64], fused: bool) -> f64 {
+    let madd = |a: f64, b: f64, c: f64| if fused { a.mul_add(b, c) } else { a * b + c };
     let n = a.len().min(b.len());
     let (a, b) = (&a[..n], &b[..n]);
     let mut acc = [0.0f64; 4];
     let mut ca = a.chunks_exact(4);
     let mut cb = b.chunks_exact(4);
     for (x, y) in (&mut ca).zip(&mut cb) {
-        acc[0] += x[0] * y[0];
-        acc[1] += x[1] * y[1];
-        acc[2] += x[2] * y[2];
-        acc[3] += x[3] * y[3];
+        acc[0] = madd(x[0], y[0], acc[0]);
+        acc[1] = madd(x[1], y[1], acc[1]);
+        acc[2] = madd(x[2], y[2], acc[2]);
+        acc[3] = madd(x[3], y[3], acc[3]);
     }
     let mut tail = 0.0;
     for (x, y) in ca.remainder().iter().zip(cb.remainder()) {
-        tail += x * y;
+        tail = madd(*x, *y, tail);
     }
     (acc[0] + acc[2]) + (acc[1] + acc[3]) + tail
 }
@@ -120,7 +143,7 @@ pub fn sum(a: &[f64]) -> f64 {
 }
 
 /// y = W·x + b for W out×in stored row-major in `w` (out·in values) and b in `b` (out values).
-/// Each output is b_j + [`dot`](W_j, x) (the same sums on every instruction set).
+/// Each output is b_j + [`dot`](W_j, x), with FMA where the CPU has it.
 pub fn matvec_bias(w: &[f64], b: &[f64], x: &[f64], y: &mut [f64]) {
     assert!(w.len() == x.len() * y.len() && b.len() == y.len(), "matvec_bias shapes");
     Arch::new().dispatch(MatVec { w, b, x, y });
@@ -140,6 +163,8 @@ impl WithSimd for MatVec<'_> {
 
     #[inline(always)]
     fn with_simd<S: Simd>(self, _simd: S) {
+        let fused = !S::IS_SCALAR;
+        let madd = |a: f64, b: f64, c: f64| if fused { a.mul_add(b, c) } else { a * b + c };
         let Self { w, b, x, y } = self;
         let n = x.len();
         if n == 0 {
@@ -149,32 +174,33 @@ impl WithSimd for MatVec<'_> {
         let mut rows = w.chunks_exact(n);
         let mut yb = y.chunks_exact_mut(4);
         let mut bb = b.chunks_exact(4);
+        let full = n / 4 * 4;
         for (y4, b4) in (&mut yb).zip(&mut bb) {
             let r = [rows.next(), rows.next(), rows.next(), rows.next()];
             let [Some(r0), Some(r1), Some(r2), Some(r3)] = r else { unreachable!() };
             let rs = [r0, r1, r2, r3];
+            // Same partial sums as `dot_impl`, for four rows at once.
             let mut acc = [[0.0f64; 4]; 4];
-            let full = n / 4 * 4;
             let mut i = 0;
             while i < full {
                 for (a, r) in acc.iter_mut().zip(&rs) {
-                    a[0] += r[i] * x[i];
-                    a[1] += r[i + 1] * x[i + 1];
-                    a[2] += r[i + 2] * x[i + 2];
-                    a[3] += r[i + 3] * x[i + 3];
+                    a[0] = madd(r[i], x[i], a[0]);
+                    a[1] = madd(r[i + 1], x[i + 1], a[1]);
+                    a[2] = madd(r[i + 2], x[i + 2], a[2]);
+                    a[3] = madd(r[i + 3], x[i + 3], a[3]);
                 }
                 i += 4;
             }
             for ((yj, bj), (a, r)) in y4.iter_mut().zip(b4).zip(acc.iter().zip(&rs)) {
                 let mut tail = 0.0;
                 for k in full..n {
-                    tail += r[k] * x[k];
+                    tail = madd(r[k], x[k], tail);
                 }
                 *yj = bj + ((a[0] + a[2]) + (a[1] + a[3]) + tail);
             }
         }
         for ((yj, bj), r) in yb.into_remainder().iter_mut().zip(bb.remainder()).zip(rows) {
-            *yj = bj + dot(r, x);
+            *yj = bj + dot_impl(r, x, fused);
         }
     }
 }
