@@ -22,7 +22,9 @@ fn tanh_matches_libm_to_a_few_ulp() {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let mut worst = (0u64, 0.0);
     let mut xs: Vec<f64> = Vec::new();
-    for scale in [1e-300, 1e-12, 1e-6, 1e-3, 0.1, 0.35, 0.5, 1.0, 2.0, 5.0, 10.0, 25.0, 1e3] {
+    for scale in [
+        1e-300, 1e-12, 1e-6, 1e-3, 0.1, 0.35, 0.5, 1.0, 2.0, 5.0, 10.0, 25.0, 1e3,
+    ] {
         for _ in 0..20_000 {
             xs.push(rng.gen_range(-1.0..1.0) * scale);
         }
@@ -35,7 +37,17 @@ fn tanh_matches_libm_to_a_few_ulp() {
             xs.push(-(c + i as f64 * 1e-9));
         }
     }
-    xs.extend([0.0, 19.0, 19.5, 20.0, 20.5, 700.0, 1e308, f64::MAX, f64::MIN_POSITIVE]);
+    xs.extend([
+        0.0,
+        19.0,
+        19.5,
+        20.0,
+        20.5,
+        700.0,
+        1e308,
+        f64::MAX,
+        f64::MIN_POSITIVE,
+    ]);
     let mut ys = xs.clone();
     tanh_slice(&mut ys);
     for (x, y) in xs.iter().zip(&ys) {
@@ -48,7 +60,12 @@ fn tanh_matches_libm_to_a_few_ulp() {
         assert_eq!(y.to_bits(), tanh(*x).to_bits());
     }
     println!("worst tanh error: {} ulp at x = {:e}", worst.0, worst.1);
-    assert!(worst.0 <= 4, "worst tanh error {} ulp at x = {:e}", worst.0, worst.1);
+    assert!(
+        worst.0 <= 4,
+        "worst tanh error {} ulp at x = {:e}",
+        worst.0,
+        worst.1
+    );
 }
 
 #[test]

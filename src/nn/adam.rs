@@ -190,8 +190,23 @@ impl WithSimd for AdamKernel<'_> {
 
     #[inline(always)]
     fn with_simd<S: Simd>(self, _simd: S) {
-        let Self { params, grad, m, v, beta1, beta2, eps, scale, sqrt_bc2, pytorch } = self;
-        let it = params.iter_mut().zip(grad).zip(m.iter_mut()).zip(v.iter_mut());
+        let Self {
+            params,
+            grad,
+            m,
+            v,
+            beta1,
+            beta2,
+            eps,
+            scale,
+            sqrt_bc2,
+            pytorch,
+        } = self;
+        let it = params
+            .iter_mut()
+            .zip(grad)
+            .zip(m.iter_mut())
+            .zip(v.iter_mut());
         if pytorch {
             for (((p, &g), m), v) in it {
                 *m = beta1 * *m + (1.0 - beta1) * g;

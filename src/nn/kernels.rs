@@ -14,7 +14,7 @@ use pulp::{Arch, Simd, WithSimd};
 /// ln 2 split for Cody–Waite reduction: high part with trailing zero bits (q·LN2_HI is exact
 /// for the |q| ≤ 64 used here) and the low remainder.
 const LN2_HI: f64 = 0.693_147_180_369_123_816_490_936_279_296_875;
-const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
+const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
 /// 1/ln 2.
 const INV_LN2: f64 = std::f64::consts::LOG2_E;
 /// 1.5·2⁵²: adding it rounds a small non-negative double to an integer held in the low bits.
@@ -145,7 +145,10 @@ pub fn sum(a: &[f64]) -> f64 {
 /// y = W·x + b for W out×in stored row-major in `w` (out·in values) and b in `b` (out values).
 /// Each output is b_j + [`dot`](W_j, x), with FMA where the CPU has it.
 pub fn matvec_bias(w: &[f64], b: &[f64], x: &[f64], y: &mut [f64]) {
-    assert!(w.len() == x.len() * y.len() && b.len() == y.len(), "matvec_bias shapes");
+    assert!(
+        w.len() == x.len() * y.len() && b.len() == y.len(),
+        "matvec_bias shapes"
+    );
     Arch::new().dispatch(MatVec { w, b, x, y });
 }
 
@@ -177,7 +180,9 @@ impl WithSimd for MatVec<'_> {
         let full = n / 4 * 4;
         for (y4, b4) in (&mut yb).zip(&mut bb) {
             let r = [rows.next(), rows.next(), rows.next(), rows.next()];
-            let [Some(r0), Some(r1), Some(r2), Some(r3)] = r else { unreachable!() };
+            let [Some(r0), Some(r1), Some(r2), Some(r3)] = r else {
+                unreachable!()
+            };
             let rs = [r0, r1, r2, r3];
             // Same partial sums as `dot_impl`, for four rows at once.
             let mut acc = [[0.0f64; 4]; 4];
