@@ -237,7 +237,16 @@ impl Collector {
             b.switched.push(switched);
             b.terminated.push(terminated);
             b.truncated.push(truncated);
-            b.next_q.push(self.next_out.q[next_option]);
+            // Bootstrap value Q(s_{t+1}, o_{t+1}) (SARSA over options, §5). At a truncation no
+            // termination is drawn: the expected continuation (1 − β)·Q(s',o) + β·V(s') at the
+            // final observation (for K = 1, β = 0: Q(s')).
+            let next_q = if truncated && k > 1 {
+                let beta = self.next_out.beta[o];
+                (1.0 - beta) * self.next_out.q[o] + beta * self.next_out.value()
+            } else {
+                self.next_out.q[next_option]
+            };
+            b.next_q.push(next_q);
             if switched {
                 b.option_segments += 1;
                 if next_option != o {
@@ -248,7 +257,10 @@ impl Collector {
                 b.episodes.push((step, self.episode_return, self.episode_length));
                 self.needs_reset = true;
                 self.reset_episode(net, norm, step)?;
-                self.buffer.option_segments += 1;
+                // A new option segment starts at the reset, unless the rollout ends here.
+                if self.buffer.len() < steps {
+                    self.buffer.option_segments += 1;
+                }
             } else {
                 self.option = next_option;
                 std::mem::swap(&mut self.out, &mut self.next_out);

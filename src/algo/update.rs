@@ -9,6 +9,7 @@ use super::reuse::OptionStore;
 use super::reward::augmented_reward;
 use super::rollout::Rollout;
 use super::sample::Sample;
+use super::termination::termination_weight;
 use crate::nn::{Adam, LossCoefs, LossStats, Minibatch, NnError, ObsNormalizer, OptionCriticNet};
 use nalgebra::DMatrix;
 use rand::seq::SliceRandom;
@@ -122,12 +123,17 @@ pub fn update(
             ret: ret[i],
             next_obs: rollout.next_obs[i * obs_dim..(i + 1) * obs_dim].to_vec(),
             d: d[i],
-            terminal: rollout.terminated[i],
+            // No termination decision at a terminal s' (nor at a truncation treated as terminal).
+            terminal: rollout.terminated[i] || (rollout.truncated[i] && !cfg.bootstrap_truncation),
         });
     }
     let mut sets = Vec::new();
     for (option, new) in by_option.into_iter().enumerate() {
-        let Some(samples) = stores[option].decide(new).into_samples() else { continue };
+        // PPO (K = 1) has no under-selected option: it trains on every batch (§7 is for options).
+        let samples = if k == 1 { new } else {
+            let Some(samples) = stores[option].decide(new).into_samples() else { continue };
+            samples
+        };
         if samples.len() < cfg.minibatch_size {
             continue;
         }
@@ -181,10 +187,8 @@ pub fn update(
     Ok(stats)
 }
 
-/// Fills `mb` with one minibatch (reusing its buffers); the OC termination weight
-/// Q(s',o) − V(s') + dc uses the current weights and is a constant for the gradient (§6);
-/// TDEOC's is −D(s') (so minimising mean(β·w) maximises mean(β·D), Eq. 4.1). Terminal s' get
-/// weight 0: no decision there.
+/// Fills `mb` with one minibatch (reusing its buffers); the termination weights come from
+/// [`termination_weight`], the OC advantage evaluated with the current weights (§6).
 fn fill_minibatch(cfg: &TrainConfig, net: &mut OptionCriticNet, set: &TrainingSet, chunk: &[usize], mb: &mut Minibatch) -> Result<(), NnError> {
     let o = set.option;
     mb.option = o;
@@ -199,14 +203,15 @@ fn fill_minibatch(cfg: &TrainConfig, net: &mut OptionCriticNet, set: &TrainingSe
     mb.returns.clear();
     mb.returns.extend(samples().map(|s| s.ret));
     mb.termination_weight.clear();
-    match cfg.algorithm.termination_objective() {
-        TerminationObjective::None => mb.termination_weight.resize(chunk.len(), 0.0),
-        TerminationObjective::Diversity => mb.termination_weight.extend(samples().map(|s| if s.terminal { 0.0 } else { -s.d })),
-        TerminationObjective::OptionCriticAdvantage => {
-            let next = net.evaluate(&mb.next_obs)?;
-            let v = next.value();
-            mb.termination_weight.extend(samples().enumerate().map(|(i, s)| if s.terminal { 0.0 } else { next.q[(i, o)] - v[i] + cfg.deliberation_cost }));
-        }
+    let objective = cfg.algorithm.termination_objective();
+    let dc = cfg.deliberation_cost;
+    if objective == TerminationObjective::OptionCriticAdvantage {
+        // Q(s',o) − V(s') with the current weights, a constant for the gradient (§6).
+        let next = net.evaluate(&mb.next_obs)?;
+        let v = next.value();
+        mb.termination_weight.extend(samples().enumerate().map(|(i, s)| termination_weight(objective, next.q[(i, o)], v[i], s.d, dc, s.terminal)));
+    } else {
+        mb.termination_weight.extend(samples().map(|s| termination_weight(objective, 0.0, 0.0, s.d, dc, s.terminal)));
     }
     Ok(())
 }
