@@ -132,3 +132,24 @@ fn ppo_learns_to_hop_on_a_small_budget() {
     assert!(first < 60.0, "a random policy falls at once: {first}");
     assert!(last > 2.5 * first && last > 120.0, "no clear improvement: {first} -> {last}");
 }
+
+/// A transfer task's switch is logged once as a `task_switch` event, at the first reset at or
+/// after the switch point, with what changed.
+#[test]
+fn transfer_switch_is_logged_as_an_event() {
+    use deoc::envs::TransferSwitch;
+    let mut cfg = small("hopper-icewall", Algo::Oc, 2, 2048);
+    cfg.total_steps = 2048;
+    let options = EnvOptions { transfer: Some(TransferSwitch { switch_after_steps: 700, obstacle: None }), ..Default::default() };
+    let log = run(cfg, &options, &tmp("transfer"), Display::Quiet, &AtomicBool::new(false)).unwrap().log;
+    let r = read_run(&log).unwrap();
+    let switches: Vec<_> = r.events.iter().filter(|e| e.kind == "task_switch").collect();
+    assert_eq!(switches.len(), 1, "{:?}", r.events);
+    let s = switches[0];
+    assert!(s.global_step >= 700 && s.global_step < 2048, "{}", s.global_step);
+    assert_eq!(s.iteration, s.global_step / 512, "logged with the iteration it happened in");
+    assert_eq!(s.details["after"]["centre"][0], 3.3);
+    assert_eq!(s.details["before"]["centre"][0], 2.8);
+    // The switch happens at an episode boundary: an episode ended exactly there.
+    assert!(r.episodes.iter().any(|e| e.global_step == s.global_step), "switch at a reset");
+}

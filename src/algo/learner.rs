@@ -48,6 +48,8 @@ pub struct IterationOutput {
     pub episodes: Vec<EpisodeRecord>,
     /// Physics warnings that ended an episode: (global step, message).
     pub physics_warnings: Vec<(u64, String)>,
+    /// Task switches (transfer tasks): (global step, what changed).
+    pub task_switches: Vec<(u64, crate::envs::TaskSwitch)>,
 }
 
 /// The option-critic learner (PPO when K = 1).
@@ -135,7 +137,7 @@ impl Learner {
         let metrics = self.metrics(&rollout, &stats, rollout_s, update_s);
         self.iteration += 1;
         let episodes = rollout.episodes.iter().map(|&(global_step, ret, length)| EpisodeRecord { global_step, r#return: ret, length, option_steps: None }).collect();
-        Ok(IterationOutput { metrics, episodes, physics_warnings: rollout.physics_warnings.clone() })
+        Ok(IterationOutput { metrics, episodes, physics_warnings: rollout.physics_warnings.clone(), task_switches: rollout.task_switches.clone() })
     }
 
     fn metrics(&self, r: &Rollout, u: &UpdateStats, rollout_s: f64, update_s: f64) -> IterationMetrics {

@@ -5,7 +5,7 @@ use super::config::TrainConfig;
 use super::diversity::{diversity_bonus, DiversityParams};
 use super::error::AlgoError;
 use super::seeding::{env_seed, stream_rng, RngStream};
-use crate::envs::{Env, EnvError};
+use crate::envs::{Env, EnvError, TaskSwitch};
 use crate::mujoco::MjError;
 use crate::nn::{ActOutputs, NnError, ObsNormalizer, OptionCriticNet};
 use rand::Rng;
@@ -68,6 +68,8 @@ pub struct Rollout {
     pub episodes: Vec<(u64, f64, u64)>,
     /// Physics warnings that ended an episode: (global step, message).
     pub physics_warnings: Vec<(u64, String)>,
+    /// Task switches of transfer tasks, applied at a reset: (global step, what changed).
+    pub task_switches: Vec<(u64, TaskSwitch)>,
     /// Option changes (terminations whose new option differs).
     pub option_changes: u64,
     /// Number of option segments that started during the rollout (for the mean duration).
@@ -157,6 +159,9 @@ impl Collector {
     fn reset_episode(&mut self, net: &mut OptionCriticNet, norm: &ObsNormalizer, step: u64) -> Result<(), RolloutError> {
         let seed = self.first_reset_seed.take();
         self.env.reset(seed).map_err(|source| RolloutError::Env { step, source })?;
+        if let Some(switch) = self.env.take_task_switch() {
+            self.buffer.task_switches.push((step, switch));
+        }
         Self::evaluate(net, norm, self.env.obs(), &mut self.obs_norm_buf, &mut self.out)?;
         self.option = draw(&self.out.pi_omega, &mut self.rng_options);
         self.episode_return = 0.0;

@@ -31,6 +31,12 @@ pub enum Command {
     Ant(train::TrainArgs),
     /// Train on Humanoid-v4.
     Humanoid(train::TrainArgs),
+    /// Train on HalfCheetah with a hurdle that is raised mid-run (transfer task).
+    HalfcheetahHurdle(train::TrainArgs),
+    /// Train on Hopper with an ice wall that moves mid-run (transfer task).
+    HopperIcewall(train::TrainArgs),
+    /// Train on the sparse TMaze whose most-visited goal is removed mid-run (transfer task).
+    Tmaze(train::TrainArgs),
     /// Replay an action sequence through a task and print JSON Lines (one line per step).
     Replay(replay::ReplayArgs),
     /// The tabular four-rooms OC vs TDEOC transfer experiment (thesis Fig. 4.1, 4.2).
@@ -52,6 +58,9 @@ pub fn main() -> ExitCode {
         Command::Walker2d(args) => train::run_task("walker2d", args),
         Command::Ant(args) => train::run_task("ant", args),
         Command::Humanoid(args) => train::run_task("humanoid", args),
+        Command::HalfcheetahHurdle(args) => train::run_task("halfcheetah-hurdle", args),
+        Command::HopperIcewall(args) => train::run_task("hopper-icewall", args),
+        Command::Tmaze(args) => train::run_task("tmaze", args),
         Command::Replay(args) => replay::run(args),
         Command::Bench(args) => bench::run(args),
         Command::Fourrooms(args) => fourrooms::run(args),

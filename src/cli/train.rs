@@ -4,7 +4,7 @@
 use super::CliResult;
 use crate::algo::config::{Algo, TrainConfig};
 use crate::algo::diversity::DiversityEstimator;
-use crate::envs::EnvOptions;
+use crate::envs::{EnvOptions, ObstacleChange, TransferSwitch};
 use crate::train::{run, Display};
 use clap::Args;
 use std::path::PathBuf;
@@ -21,9 +21,18 @@ pub struct TrainArgs {
     /// Root seed; every RNG of the run derives from it (the thesis used seeds 10..29).
     #[arg(long, default_value_t = 10)]
     pub seed: u64,
-    /// Environment-step budget.
-    #[arg(long, default_value_t = 1_000_000)]
-    pub steps: u64,
+    /// Environment-step budget (default: 1M; transfer tasks: twice their switch point).
+    #[arg(long)]
+    pub steps: Option<u64>,
+    /// Transfer tasks: switch after this many iterations (spec: hurdle 1000, ice wall 500, TMaze 100).
+    #[arg(long)]
+    pub switch_after_iterations: Option<u64>,
+    /// Transfer tasks: obstacle before the switch (hurdle top height, m; ice-wall centre x, m).
+    #[arg(long, requires = "obstacle_after")]
+    pub obstacle_before: Option<f64>,
+    /// Transfer tasks: obstacle after the switch (hurdle top height, m; ice-wall centre x, m).
+    #[arg(long, requires = "obstacle_before")]
+    pub obstacle_after: Option<f64>,
     /// Directory for the MCAP log (created if missing).
     #[arg(long, default_value = "runs")]
     pub out: PathBuf,
@@ -114,7 +123,9 @@ fn parse_algo(s: &str) -> Result<Algo, String> {
 pub fn build_config(task: &str, args: &TrainArgs) -> Result<TrainConfig, Box<dyn std::error::Error>> {
     let mut c = TrainConfig::for_task(task, args.algo)?;
     c.seed = args.seed;
-    c.total_steps = args.steps;
+    if let Some(steps) = args.steps {
+        c.total_steps = steps;
+    }
     if let Some(k) = args.options {
         c.num_options = k;
     }
@@ -144,6 +155,27 @@ pub fn build_config(task: &str, args: &TrainArgs) -> Result<TrainConfig, Box<dyn
     Ok(c)
 }
 
+/// The transfer switch the flags ask for (`None`: the task's own default, or not a transfer task).
+fn transfer_switch(task: &str, cfg: &TrainConfig, args: &TrainArgs) -> Result<Option<TransferSwitch>, Box<dyn std::error::Error>> {
+    if args.switch_after_iterations.is_none() && args.obstacle_before.is_none() {
+        return Ok(None);
+    }
+    let Some(mut switch) = TransferSwitch::default_for(task) else {
+        return Err(format!("--switch-after-iterations and --obstacle-before/--obstacle-after apply to the transfer tasks only (halfcheetah-hurdle, hopper-icewall, tmaze), not {task}").into());
+    };
+    if let Some(n) = args.switch_after_iterations {
+        switch.switch_after_steps = n * cfg.steps_per_iteration as u64;
+    }
+    if let (Some(before), Some(after)) = (args.obstacle_before, args.obstacle_after) {
+        switch.obstacle = Some(match task {
+            "halfcheetah-hurdle" => ObstacleChange::HurdleHeight { before, after },
+            "hopper-icewall" => ObstacleChange::IceWallCentreX { before, after },
+            _ => return Err(format!("{task} has no obstacle; --obstacle-before/--obstacle-after apply to halfcheetah-hurdle and hopper-icewall").into()),
+        });
+    }
+    Ok(Some(switch))
+}
+
 /// Runs training for `task`.
 pub fn run_task(task: &str, args: TrainArgs) -> CliResult {
     let cfg = build_config(task, &args)?;
@@ -153,7 +185,7 @@ pub fn run_task(task: &str, args: TrainArgs) -> CliResult {
         _ => Display::Auto,
     };
     let stop = crate::log::install_interrupt_handler()?;
-    let env_options = EnvOptions { contact_forces: args.contact_forces, model_path: args.model.clone(), ..Default::default() };
+    let env_options = EnvOptions { contact_forces: args.contact_forces, model_path: args.model.clone(), transfer: transfer_switch(task, &cfg, &args)? };
     eprintln!(
         "training {} on {} with K = {}, seed {}, {} steps (lr {:e}, tau {}); log directory {}",
         cfg.algorithm,

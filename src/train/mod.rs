@@ -102,6 +102,11 @@ pub fn run(cfg: TrainConfig, env_options: &EnvOptions, out_dir: &Path, display: 
         for (step, message) in &out.physics_warnings {
             log.log_message(t, &Event::new("physics_warning", *step, out.metrics.iteration, message))?;
         }
+        for (step, switch) in &out.task_switches {
+            let mut e = Event::new(event_kind::TASK_SWITCH, *step, out.metrics.iteration, &switch.description);
+            e.details = switch.details.clone();
+            log.log_message(t, &e)?;
+        }
         for e in &out.episodes {
             log.log_message(t, e)?;
         }
