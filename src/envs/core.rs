@@ -129,20 +129,6 @@ impl<R: TaskRules> LocomotionEnv<R> {
         Ok(&self.obs)
     }
 
-    fn check_action(&self, action: &[f64]) -> Result<(), EnvError> {
-        let task = || self.spec.name.clone();
-        if action.len() != self.spec.act_dim {
-            return Err(EnvError::ActionLength { task: task(), expected: self.spec.act_dim, got: action.len() });
-        }
-        if let Some((index, &value)) = action.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-            return Err(EnvError::NonFiniteAction { task: task(), index, value });
-        }
-        if self.needs_reset {
-            return Err(EnvError::NeedsReset { task: task() });
-        }
-        Ok(())
-    }
-
     fn simulate(&mut self, action: &[f64]) -> Result<(), EnvError> {
         self.data.set_ctrl(action)?;
         for _ in 0..self.rules.frame_skip() {
@@ -178,7 +164,7 @@ impl<R: TaskRules> Env for LocomotionEnv<R> {
     }
 
     fn step(&mut self, action: &[f64]) -> Result<StepOutcome, EnvError> {
-        self.check_action(action)?;
+        check_action(&self.spec, self.needs_reset, action)?;
         let before = self.rules.forward_position(&self.data);
         if let Err(e) = self.simulate(action) {
             self.needs_reset = true;
@@ -209,6 +195,22 @@ impl<R: TaskRules> Env for LocomotionEnv<R> {
     fn model(&self) -> &Arc<Model> {
         self.data.model()
     }
+}
+
+/// Refuses an action of the wrong length, a NaN or infinite action (before anything is
+/// simulated), and a step outside an episode.
+pub(crate) fn check_action(spec: &EnvSpec, needs_reset: bool, action: &[f64]) -> Result<(), EnvError> {
+    let task = || spec.name.clone();
+    if action.len() != spec.act_dim {
+        return Err(EnvError::ActionLength { task: task(), expected: spec.act_dim, got: action.len() });
+    }
+    if let Some((index, &value)) = action.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(EnvError::NonFiniteAction { task: task(), index, value });
+    }
+    if needs_reset {
+        return Err(EnvError::NeedsReset { task: task() });
+    }
+    Ok(())
 }
 
 /// Checks that a model has the sizes a task's observation and reward code index into.

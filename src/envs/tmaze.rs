@@ -173,20 +173,6 @@ impl TMaze {
         self.obs.copy_from_slice(&self.data.qpos()[..2]);
     }
 
-    fn check_action(&self, action: &[f64]) -> Result<(), EnvError> {
-        let task = || TMAZE_NAME.to_string();
-        if action.len() != self.spec.act_dim {
-            return Err(EnvError::ActionLength { task: task(), expected: self.spec.act_dim, got: action.len() });
-        }
-        if let Some((index, &value)) = action.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-            return Err(EnvError::NonFiniteAction { task: task(), index, value });
-        }
-        if self.needs_reset {
-            return Err(EnvError::NeedsReset { task: task() });
-        }
-        Ok(())
-    }
-
     fn simulate(&mut self, action: &[f64]) -> Result<(), EnvError> {
         self.data.set_ctrl(action)?;
         for _ in 0..TMAZE_FRAME_SKIP {
@@ -219,7 +205,7 @@ impl Env for TMaze {
     }
 
     fn step(&mut self, action: &[f64]) -> Result<StepOutcome, EnvError> {
-        self.check_action(action)?;
+        super::core::check_action(&self.spec, self.needs_reset, action)?;
         if let Err(e) = self.simulate(action) {
             self.needs_reset = true;
             return Err(e);
