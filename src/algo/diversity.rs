@@ -93,15 +93,18 @@ impl Default for DiversityParams {
     }
 }
 
+/// All unordered option pairs (i < j) in lexicographic order.
+pub fn all_option_pairs(num_options: usize) -> Vec<(usize, usize)> {
+    (0..num_options).flat_map(|i| (i + 1..num_options).map(move |j| (i, j))).collect()
+}
+
 /// The unordered option pairs (i<j) the bonus averages over; see the module docs.
 pub fn sample_option_pairs(
     num_options: usize,
     max_pairs: usize,
     rng: &mut impl Rng,
 ) -> Vec<(usize, usize)> {
-    let all: Vec<(usize, usize)> = (0..num_options)
-        .flat_map(|i| (i + 1..num_options).map(move |j| (i, j)))
-        .collect();
+    let all = all_option_pairs(num_options);
     if all.len() <= max_pairs {
         return all;
     }
@@ -121,7 +124,12 @@ pub fn softmax(x: &[f64]) -> Vec<f64> {
 
 /// CE of two distributions clipped to [1e-20, 1], per dimension: −Σ_d p_d·log q_d / len.
 pub fn categorical_cross_entropy(p: &[f64], q: &[f64]) -> f64 {
-    let clip = |x: f64| x.clamp(PROB_CLIP_MIN, 1.0);
+    clipped_cross_entropy(p, q, PROB_CLIP_MIN)
+}
+
+/// CE of two distributions clipped to [`clip`, 1], per dimension: −Σ_d p_d·log q_d / len.
+pub fn clipped_cross_entropy(p: &[f64], q: &[f64], clip: f64) -> f64 {
+    let clip = |x: f64| x.clamp(clip, 1.0);
     -p.iter()
         .zip(q)
         .map(|(&pd, &qd)| clip(pd) * clip(qd).ln())
