@@ -84,16 +84,18 @@ impl ObsNormalizer {
         }
     }
 
+    /// obs_dim, if `len` is a whole number of rows of it.
+    fn check_batch(&self, len: usize) -> Result<usize, NnError> {
+        let d = self.obs_dim();
+        if d == 0 || !len.is_multiple_of(d) {
+            return Err(NnError::ShapeMismatch { what: "normaliser batch length (multiple of obs_dim)", expected: d, got: len });
+        }
+        Ok(d)
+    }
+
     /// Updates the statistics once with a whole batch, row-major `batch` of B×obs_dim values.
     pub fn update(&mut self, batch: &[f64]) -> Result<(), NnError> {
-        let d = self.obs_dim();
-        if d == 0 || !batch.len().is_multiple_of(d) {
-            return Err(NnError::ShapeMismatch {
-                what: "normaliser batch length (multiple of obs_dim)",
-                expected: d,
-                got: batch.len(),
-            });
-        }
+        let d = self.check_batch(batch.len())?;
         for row in batch.chunks(d) {
             for (i, x) in row.iter().enumerate() {
                 self.sum[i] += x;
@@ -131,14 +133,7 @@ impl ObsNormalizer {
 
     /// Normalises every row of a row-major B×obs_dim batch in place.
     pub fn normalize_batch_in_place(&self, batch: &mut [f64]) -> Result<(), NnError> {
-        let d = self.obs_dim();
-        if d == 0 || !batch.len().is_multiple_of(d) {
-            return Err(NnError::ShapeMismatch {
-                what: "normaliser batch length (multiple of obs_dim)",
-                expected: d,
-                got: batch.len(),
-            });
-        }
+        let d = self.check_batch(batch.len())?;
         let c = self.config.clip;
         for row in batch.chunks_mut(d) {
             for (i, x) in row.iter_mut().enumerate() {
