@@ -4,6 +4,7 @@
 
 pub mod algo;
 pub mod bench;
+pub mod checkpoint;
 pub mod cli;
 pub mod envs;
 pub mod fourrooms;

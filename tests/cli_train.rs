@@ -60,7 +60,7 @@ fn bad_flags_give_clear_errors() {
 }
 
 #[test]
-fn sigterm_ends_the_log_cleanly() {
+fn sigterm_ends_the_log_cleanly_and_exits_75() {
     let dir = tmp("sigterm");
     let mut child = bin()
         .args(["hopper", "--algo", "ppo", "--steps", "10000000", "--steps-per-iteration", "512", "--epochs", "1", "--progress", "lines", "--out"])
@@ -80,7 +80,8 @@ fn sigterm_ends_the_log_cleanly() {
     assert!(status.success());
     let rest: Vec<String> = lines.map_while(Result::ok).collect();
     let out = child.wait_with_output().unwrap();
-    assert!(out.status.success(), "exit {:?}: {rest:?}", out.status);
+    assert_eq!(out.status.code(), Some(75), "interrupted runs exit with 75 (resumable): {rest:?}");
+    assert!(rest.iter().any(|l| l.contains("stopped by SIGTERM") && l.contains("--resume")), "{rest:?}");
     let stdout = String::from_utf8_lossy(&out.stdout);
     let log = stdout.lines().find_map(|l| l.strip_prefix("log: ")).expect("prints the log path");
     let run = deoc::log::read_run(Path::new(log)).unwrap();

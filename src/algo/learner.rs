@@ -4,7 +4,7 @@
 use super::config::TrainConfig;
 use super::error::ConfigError;
 use super::reuse::OptionStore;
-use super::rollout::{Collector, Rollout, RolloutError};
+use super::rollout::{Collector, CollectorState, Rollout, RolloutError};
 use super::sample::Sample;
 use super::seeding::{stream_rng, RngStream};
 use super::update::{update, UpdateError, UpdateStats};
@@ -37,6 +37,36 @@ pub enum TrainError {
     /// The update failed.
     #[error(transparent)]
     Update(#[from] UpdateError),
+    /// A saved state (checkpoint) does not fit this configuration and task.
+    #[error("the saved learner state does not fit: {0}")]
+    StateMismatch(String),
+    /// The task refused its saved state.
+    #[error(transparent)]
+    Env(#[from] crate::envs::EnvError),
+}
+
+/// Everything of a [`Learner`] that changes during training, saved between iterations: with
+/// the same configuration and task, [`Learner::from_state`] continues bit for bit.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct LearnerState {
+    /// Iterations done.
+    pub iteration: u64,
+    /// Environment steps done.
+    pub global_step: u64,
+    /// Wall-clock seconds of training so far (for `wall_time_s`).
+    pub wall_time_s: f64,
+    /// Network parameters (flat, `OptionCriticNet::params` order).
+    pub params: Vec<f64>,
+    /// Both Adam groups' moments, step count and learning rates.
+    pub adam: Adam,
+    /// The observation normaliser.
+    pub normalizer: ObsNormalizer,
+    /// The per-option reuse stores (spec §7).
+    pub stores: Vec<OptionStore<Sample>>,
+    /// The minibatch-shuffling stream.
+    pub rng_minibatch: ChaCha8Rng,
+    /// The rollout's persistent state (RNG streams, option, the task mid-episode).
+    pub collector: CollectorState,
 }
 
 /// Everything one iteration produced.
@@ -64,6 +94,8 @@ pub struct Learner {
     iteration: u64,
     global_step: u64,
     started: Instant,
+    /// Wall-clock seconds of training before this process (resumed runs).
+    wall_time_before_s: f64,
 }
 
 impl Learner {
@@ -89,7 +121,60 @@ impl Learner {
         let stores = (0..k).map(|_| OptionStore::new(cfg.reuse_min_samples())).collect();
         let collector = Collector::new(env, k, cfg.seed);
         let rng_minibatch = stream_rng(cfg.seed, RngStream::Minibatch);
-        Ok(Learner { cfg, net, norm, adam, stores, collector, rng_minibatch, iteration: 0, global_step: 0, started: Instant::now() })
+        Ok(Learner { cfg, net, norm, adam, stores, collector, rng_minibatch, iteration: 0, global_step: 0, started: Instant::now(), wall_time_before_s: 0.0 })
+    }
+
+    /// A learner for `cfg` on `env` that continues from `state` (saved by [`Learner::save_state`]
+    /// under the same configuration); sizes are checked.
+    pub fn from_state(cfg: TrainConfig, env: Box<dyn Env>, state: &LearnerState) -> Result<Learner, TrainError> {
+        let mut l = Learner::new(cfg, env)?;
+        let mismatch = |what: &str, expected: usize, got: usize| TrainError::StateMismatch(format!("{what}: expected {expected}, the state has {got}"));
+        let k = l.cfg.num_options;
+        if state.params.len() != l.net.num_params() {
+            return Err(mismatch("network parameters", l.net.num_params(), state.params.len()));
+        }
+        if state.adam.len() != l.net.num_params() || state.adam.groups.len() != l.adam.groups.len() {
+            return Err(mismatch("Adam moments", l.net.num_params(), state.adam.len()));
+        }
+        if state.normalizer.obs_dim() != l.norm.obs_dim() {
+            return Err(mismatch("normaliser dimensions", l.norm.obs_dim(), state.normalizer.obs_dim()));
+        }
+        if state.stores.len() != k {
+            return Err(mismatch("reuse stores (one per option)", k, state.stores.len()));
+        }
+        if state.collector.option >= k {
+            return Err(mismatch("active option below K", k, state.collector.option));
+        }
+        l.net.params_mut().copy_from_slice(&state.params);
+        l.adam = state.adam.clone();
+        l.norm = state.normalizer.clone();
+        l.stores = state.stores.clone();
+        l.rng_minibatch = state.rng_minibatch.clone();
+        l.collector.restore_state(&state.collector)?;
+        l.iteration = state.iteration;
+        l.global_step = state.global_step;
+        l.wall_time_before_s = state.wall_time_s;
+        Ok(l)
+    }
+
+    /// The state to save between iterations (see [`LearnerState`]).
+    pub fn save_state(&self) -> LearnerState {
+        LearnerState {
+            iteration: self.iteration,
+            global_step: self.global_step,
+            wall_time_s: self.wall_time_s(),
+            params: self.net.params().to_vec(),
+            adam: self.adam.clone(),
+            normalizer: self.norm.clone(),
+            stores: self.stores.clone(),
+            rng_minibatch: self.rng_minibatch.clone(),
+            collector: self.collector.save_state(),
+        }
+    }
+
+    /// Wall-clock seconds of training so far, earlier processes of a resumed run included.
+    pub fn wall_time_s(&self) -> f64 {
+        self.wall_time_before_s + self.started.elapsed().as_secs_f64()
     }
 
     /// The configuration.
@@ -162,7 +247,7 @@ impl Learner {
         IterationMetrics {
             iteration: self.iteration,
             global_step: self.global_step,
-            wall_time_s: self.started.elapsed().as_secs_f64(),
+            wall_time_s: self.wall_time_s(),
             episode_return_mean: mean(&returns),
             episode_length_mean: mean(&lengths),
             episodes: r.episodes.len() as u64,

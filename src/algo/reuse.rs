@@ -60,7 +60,7 @@ impl<S> ReuseDecision<S> {
 }
 
 /// Per-option store of owned samples carried across iterations (spec §7).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct OptionStore<S: Clone> {
     min_samples: usize,
     samples: Vec<S>,

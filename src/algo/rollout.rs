@@ -5,7 +5,7 @@ use super::config::TrainConfig;
 use super::diversity::{diversity_bonus, DiversityParams};
 use super::error::AlgoError;
 use super::seeding::{env_seed, stream_rng, RngStream};
-use crate::envs::{Env, EnvError, TaskSwitch};
+use crate::envs::{Env, EnvError, EnvState, TaskSwitch};
 use crate::mujoco::MjError;
 use crate::nn::{ActOutputs, NnError, ObsNormalizer, OptionCriticNet};
 use rand::Rng;
@@ -106,6 +106,30 @@ fn draw(probs: &[f64], rng: &mut impl Rng) -> usize {
     probs.len() - 1
 }
 
+/// What of a [`Collector`] persists across iterations, for checkpoints: the RNG streams, the
+/// current option and episode counters, and the task's own state (mid-episode).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct CollectorState {
+    /// The task's state.
+    pub env: EnvState,
+    /// The active option.
+    pub option: usize,
+    /// Return of the current episode so far.
+    pub episode_return: f64,
+    /// Length of the current episode so far.
+    pub episode_length: u64,
+    /// Action sampling stream.
+    pub rng_actions: ChaCha8Rng,
+    /// Option selection and termination stream.
+    pub rng_options: ChaCha8Rng,
+    /// Diversity-bonus stream.
+    pub rng_bonus: ChaCha8Rng,
+    /// The next collect starts with a reset.
+    pub needs_reset: bool,
+    /// Seed of the first reset, if it has not happened yet.
+    pub first_reset_seed: Option<u64>,
+}
+
 /// Rollout state that persists across iterations (the current episode).
 pub struct Collector {
     env: Box<dyn Env>,
@@ -149,6 +173,35 @@ impl Collector {
     /// The task.
     pub fn env(&self) -> &dyn Env {
         self.env.as_ref()
+    }
+
+    /// The state to save between iterations (see [`CollectorState`]).
+    pub fn save_state(&self) -> CollectorState {
+        CollectorState {
+            env: self.env.save_state(),
+            option: self.option,
+            episode_return: self.episode_return,
+            episode_length: self.episode_length,
+            rng_actions: self.rng_actions.clone(),
+            rng_options: self.rng_options.clone(),
+            rng_bonus: self.rng_bonus.clone(),
+            needs_reset: self.needs_reset,
+            first_reset_seed: self.first_reset_seed,
+        }
+    }
+
+    /// Continues from a saved state (the network outputs are recomputed at the next collect).
+    pub fn restore_state(&mut self, s: &CollectorState) -> Result<(), EnvError> {
+        self.env.restore_state(&s.env)?;
+        self.option = s.option;
+        self.episode_return = s.episode_return;
+        self.episode_length = s.episode_length;
+        self.rng_actions = s.rng_actions.clone();
+        self.rng_options = s.rng_options.clone();
+        self.rng_bonus = s.rng_bonus.clone();
+        self.needs_reset = s.needs_reset;
+        self.first_reset_seed = s.first_reset_seed;
+        Ok(())
     }
 
     fn evaluate(net: &mut OptionCriticNet, norm: &ObsNormalizer, obs: &[f64], buf: &mut [f64], out: &mut ActOutputs) -> Result<(), NnError> {

@@ -1,7 +1,7 @@
 //! One training sample of one option, owned so that it can wait in the reuse store
 //! (spec §7) across iterations. Observations are kept raw and normalised at training time.
 /// A transition (s_t, o_t, a_t, s_{t+1}) with its learning targets.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Sample {
     /// Raw observation s_t.
     pub obs: Vec<f64>,

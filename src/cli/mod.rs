@@ -69,6 +69,11 @@ pub fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        // A run stopped by a signal has written its checkpoint: resumable, not a failure.
+        Err(e) if e.is::<train::Interrupted>() => {
+            eprintln!("{e}");
+            ExitCode::from(crate::log::EXIT_INTERRUPTED)
+        }
         // Our error messages already include their causes.
         Err(e) => {
             eprintln!("error: {e}");

@@ -5,7 +5,7 @@ use super::CliResult;
 use crate::algo::config::{Algo, TrainConfig};
 use crate::algo::diversity::DiversityEstimator;
 use crate::envs::{EnvOptions, ObstacleChange, TransferSwitch};
-use crate::train::{run, Display};
+use crate::train::{run_request, Display, Resume, RunRequest, RunSummary};
 use clap::Args;
 use std::path::PathBuf;
 
@@ -33,9 +33,17 @@ pub struct TrainArgs {
     /// Transfer tasks: obstacle after the switch (hurdle top height, m; ice-wall centre x, m).
     #[arg(long, requires = "obstacle_before")]
     pub obstacle_after: Option<f64>,
-    /// Directory for the MCAP log (created if missing).
+    /// Directory for the MCAP log and the checkpoints (created if missing).
     #[arg(long, default_value = "runs")]
     pub out: PathBuf,
+    /// Continue the run whose checkpoint is in --out (same settings required); its log
+    /// continues in a new part file `<run>.partN.mcap` beside the first.
+    #[arg(long)]
+    pub resume: bool,
+    /// Iterations between checkpoints (a checkpoint is also written at the end and on SIGINT,
+    /// SIGTERM and SIGUSR1, after which the run exits with code 75).
+    #[arg(long, default_value_t = crate::train::DEFAULT_CHECKPOINT_EVERY)]
+    pub checkpoint_every: u64,
     /// Progress output: auto (bar on a terminal), lines, or quiet.
     #[arg(long, default_value = "auto", value_parser = ["auto", "lines", "quiet"])]
     pub progress: String,
@@ -184,8 +192,8 @@ pub fn run_task(task: &str, args: TrainArgs) -> CliResult {
         "quiet" => Display::Quiet,
         _ => Display::Auto,
     };
-    let stop = crate::log::install_interrupt_handler()?;
-    let env_options = EnvOptions { contact_forces: args.contact_forces, model_path: args.model.clone(), transfer: transfer_switch(task, &cfg, &args)? };
+    let stop = crate::log::install_stop_handler()?;
+    let env_options = env_options(task, &cfg, &args)?;
     eprintln!(
         "training {} on {} with K = {}, seed {}, {} steps (lr {:e}, tau {}); log directory {}",
         cfg.algorithm,
@@ -197,10 +205,44 @@ pub fn run_task(task: &str, args: TrainArgs) -> CliResult {
         cfg.tau,
         args.out.display()
     );
-    let summary = run(cfg, &env_options, &args.out, display, &stop)?;
-    if summary.interrupted {
-        eprintln!("interrupted after {} steps; the log is complete up to there", summary.global_step);
+    let mut req = RunRequest::new(cfg, env_options, &args.out);
+    req.display = display;
+    req.checkpoint_every = args.checkpoint_every;
+    req.resume = if args.resume { Resume::Required } else { Resume::Never };
+    let summary = run_request(&req, &stop)?;
+    report_summary(&summary, "--resume")
+}
+
+/// The task options the flags ask for.
+pub fn env_options(task: &str, cfg: &TrainConfig, args: &TrainArgs) -> Result<EnvOptions, Box<dyn std::error::Error>> {
+    Ok(EnvOptions { contact_forces: args.contact_forces, model_path: args.model.clone(), transfer: transfer_switch(task, cfg, args)? })
+}
+
+/// Prints where the run's files are; an interrupted run is reported as [`Interrupted`] (exit
+/// code 75), saying how to continue it (`how` is the flag or command that resumes).
+pub fn report_summary(summary: &RunSummary, how: &str) -> CliResult {
+    if summary.already_done {
+        eprintln!("the run {} had already finished ({} steps); nothing to do", summary.run_stem, summary.global_step);
+    }
+    if let Some(i) = summary.resumed_from {
+        eprintln!("resumed {} at iteration {i}", summary.run_stem);
     }
     println!("log: {}", summary.log.display());
-    Ok(())
+    println!("checkpoint: {}", summary.checkpoint.display());
+    match summary.stop_reason {
+        Some(reason) => Err(Box::new(Interrupted { reason, steps: summary.global_step, how: how.to_string() })),
+        None => Ok(()),
+    }
+}
+
+/// A run stopped by a signal after writing its checkpoint (not a failure: it can be resumed).
+#[derive(Debug, thiserror::Error)]
+#[error("stopped by {} after {steps} steps; the checkpoint and the log are complete up to there (continue with {how})", reason.signal_name())]
+pub struct Interrupted {
+    /// The signal.
+    pub reason: crate::log::StopReason,
+    /// Steps done.
+    pub steps: u64,
+    /// How to continue.
+    pub how: String,
 }

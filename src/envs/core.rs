@@ -2,8 +2,9 @@
 //! skip, `mj_rnePostConstraint`, reset noise, time limit. Each task supplies its [`TaskRules`].
 use super::error::EnvError;
 use super::noise::Noise;
-use super::{Env, EnvSpec, RewardTerm, StepOutcome};
-use crate::mujoco::{Data, Model};
+use super::{Env, EnvSpec, EnvState, RewardTerm, StepOutcome};
+use crate::mujoco::{Data, Model, PhysicsState};
+use serde::{Deserialize, Serialize};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::path::Path;
@@ -54,10 +55,35 @@ pub struct LocomotionEnv<R: TaskRules> {
     data: Data,
     spec: EnvSpec,
     obs: Vec<f64>,
+    /// `forward_position` as the last reset or step left the data (the next step's "before").
+    position: f64,
     rng: ChaCha8Rng,
     elapsed: usize,
     total_steps: u64,
     needs_reset: bool,
+}
+
+/// A locomotion task's saved state: the physics, what the task read from the data after the
+/// last step (observation, forward position: they come from quantities `mj_step` computes at
+/// its start, which a restored state cannot recompute), episode counters and the reset RNG.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LocomotionState {
+    /// Task name (checked on restore).
+    pub task: String,
+    /// The MuJoCo state.
+    pub physics: PhysicsState,
+    /// The current observation.
+    pub obs: Vec<f64>,
+    /// The forward position the next step's velocity is measured from.
+    pub position: f64,
+    /// Steps into the current episode.
+    pub elapsed: usize,
+    /// Successful steps over the env's lifetime.
+    pub total_steps: u64,
+    /// The episode has ended (or never started).
+    pub needs_reset: bool,
+    /// The reset-noise RNG.
+    pub rng: ChaCha8Rng,
 }
 
 impl<R: TaskRules> LocomotionEnv<R> {
@@ -85,7 +111,7 @@ impl<R: TaskRules> LocomotionEnv<R> {
         };
         let obs = vec![0.0; spec.obs_dim];
         let data = Data::new(model)?;
-        Ok(LocomotionEnv { rules, data, spec, obs, rng: ChaCha8Rng::seed_from_u64(0), elapsed: 0, total_steps: 0, needs_reset: true })
+        Ok(LocomotionEnv { rules, data, spec, obs, position: 0.0, rng: ChaCha8Rng::seed_from_u64(0), elapsed: 0, total_steps: 0, needs_reset: true })
     }
 
     /// Moves the task onto another model of the same sizes (a transfer task's switch); the
@@ -120,10 +146,44 @@ impl<R: TaskRules> LocomotionEnv<R> {
         &self.data
     }
 
+    /// The saved state (see [`LocomotionState`]).
+    pub fn save(&self) -> LocomotionState {
+        LocomotionState {
+            task: self.spec.name.clone(),
+            physics: self.data.physics_state(),
+            obs: self.obs.clone(),
+            position: self.position,
+            elapsed: self.elapsed,
+            total_steps: self.total_steps,
+            needs_reset: self.needs_reset,
+            rng: self.rng.clone(),
+        }
+    }
+
+    /// Continues from a saved state of this task on this model.
+    pub fn restore(&mut self, s: &LocomotionState) -> Result<(), EnvError> {
+        let mismatch = |reason: String| EnvError::StateMismatch { task: self.spec.name.clone(), reason };
+        if s.task != self.spec.name {
+            return Err(mismatch(format!("it was saved by task {}", s.task)));
+        }
+        if s.obs.len() != self.spec.obs_dim {
+            return Err(mismatch(format!("its observation has {} values, the task {}", s.obs.len(), self.spec.obs_dim)));
+        }
+        self.data.restore_physics_state(&s.physics)?;
+        self.obs.copy_from_slice(&s.obs);
+        self.position = s.position;
+        self.elapsed = s.elapsed;
+        self.total_steps = s.total_steps;
+        self.needs_reset = s.needs_reset;
+        self.rng = s.rng.clone();
+        Ok(())
+    }
+
     fn finish_reset(&mut self) -> Result<&[f64], EnvError> {
         // Gym's set_state: copy qpos/qvel, then mj_forward; the observation reads that data.
         self.data.forward()?;
         self.rules.observe(&self.data, &mut self.obs);
+        self.position = self.rules.forward_position(&self.data);
         self.elapsed = 0;
         self.needs_reset = false;
         Ok(&self.obs)
@@ -165,13 +225,14 @@ impl<R: TaskRules> Env for LocomotionEnv<R> {
 
     fn step(&mut self, action: &[f64]) -> Result<StepOutcome, EnvError> {
         check_action(&self.spec, self.needs_reset, action)?;
-        let before = self.rules.forward_position(&self.data);
+        let before = self.position;
         if let Err(e) = self.simulate(action) {
             self.needs_reset = true;
             return Err(e);
         }
         self.total_steps += 1;
         let after = self.rules.forward_position(&self.data);
+        self.position = after;
         let velocity = (after - before) / self.spec.dt;
         let mut terms = Vec::with_capacity(4);
         let reward = self.rules.reward(velocity, action, &self.data, &mut terms);
@@ -194,6 +255,15 @@ impl<R: TaskRules> Env for LocomotionEnv<R> {
     }
     fn model(&self) -> &Arc<Model> {
         self.data.model()
+    }
+    fn save_state(&self) -> EnvState {
+        EnvState::Locomotion(self.save())
+    }
+    fn restore_state(&mut self, state: &EnvState) -> Result<(), EnvError> {
+        match state {
+            EnvState::Locomotion(s) => self.restore(s),
+            other => Err(EnvError::StateMismatch { task: self.spec.name.clone(), reason: format!("it is a {} task's state", other.kind()) }),
+        }
     }
 }
 

@@ -70,6 +70,14 @@ pub enum EnvError {
         /// The task.
         task: String,
     },
+    /// A saved state (checkpoint) does not belong to this task or model.
+    #[error("the saved task state does not fit {task}: {reason}")]
+    StateMismatch {
+        /// The task.
+        task: String,
+        /// What differs.
+        reason: String,
+    },
     /// MuJoCo failed or warned (the episode must be reset).
     #[error(transparent)]
     Mujoco(#[from] MjError),

@@ -11,7 +11,8 @@ pub mod tmaze;
 pub mod transfer;
 mod walker2d;
 
-pub use self::core::{LocomotionEnv, TaskRules};
+pub use self::core::{LocomotionEnv, LocomotionState, TaskRules};
+pub use tmaze::TMazeState;
 pub use error::EnvError;
 pub use noise::Noise;
 pub use tmaze::{goal_reached, goal_to_remove, TMaze, GOALS, GOAL_HALF_WIDTH, GOAL_NAMES, GOAL_REWARD, TMAZE_MAX_EPISODE_STEPS};
@@ -64,7 +65,8 @@ pub struct StepOutcome {
 }
 
 /// Options that change a task.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct EnvOptions {
     /// Ant only: contact forces in the observation (111 dims) and the contact cost (v4's
     /// `use_contact_forces=True`).
@@ -109,6 +111,38 @@ pub trait Env: Send {
     /// switch always return `None`.
     fn take_task_switch(&mut self) -> Option<TaskSwitch> {
         None
+    }
+    /// Everything needed to continue exactly from here (mid-episode included), for checkpoints.
+    fn save_state(&self) -> EnvState;
+    /// Continues from a state saved by the same task on the same model; the next `step` gives
+    /// bit for bit what it would have given without the save.
+    fn restore_state(&mut self, state: &EnvState) -> Result<(), EnvError>;
+}
+
+/// A task's saved state (see [`Env::save_state`]); one variant per kind of task.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub enum EnvState {
+    /// The five locomotion tasks.
+    Locomotion(LocomotionState),
+    /// The obstacle transfer tasks: the base task's state and whether the switch happened.
+    Obstacle {
+        /// The locomotion state (on the model before or after the switch).
+        base: LocomotionState,
+        /// The obstacle has changed.
+        switched: bool,
+    },
+    /// The TMaze.
+    TMaze(TMazeState),
+}
+
+impl EnvState {
+    /// Name of the variant, for error messages.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            EnvState::Locomotion(_) => "locomotion",
+            EnvState::Obstacle { .. } => "obstacle",
+            EnvState::TMaze(_) => "tmaze",
+        }
     }
 }
 

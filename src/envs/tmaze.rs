@@ -4,8 +4,9 @@
 //! so far stops paying (and no longer ends the episode).
 use super::noise::Noise;
 use super::transfer::{STEPS_PER_ITERATION, TMAZE_SWITCH_ITERATIONS};
-use super::{Env, EnvError, EnvOptions, EnvSpec, StepOutcome, TaskSwitch};
-use crate::mujoco::{Data, Model, ObjKind};
+use super::{Env, EnvError, EnvOptions, EnvSpec, EnvState, StepOutcome, TaskSwitch};
+use crate::mujoco::{Data, Model, ObjKind, PhysicsState};
+use serde::{Deserialize, Serialize};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde_json::json;
@@ -39,6 +40,32 @@ pub fn goal_reached(position: [f64; 2], goal: [f64; 2]) -> bool {
 /// is kept, so the left one (index 1) goes.
 pub fn goal_to_remove(visits: [u64; 2]) -> usize {
     if visits[0] > visits[1] { 0 } else { 1 }
+}
+
+/// The TMaze's saved state: physics, observation, counters, the goals' visit counts and which
+/// goals pay, and the reset RNG.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TMazeState {
+    /// The MuJoCo state.
+    pub physics: PhysicsState,
+    /// The current observation (x, y).
+    pub obs: [f64; 2],
+    /// Steps into the current episode.
+    pub elapsed: usize,
+    /// Successful steps over the env's lifetime.
+    pub total_steps: u64,
+    /// The episode has ended (or never started).
+    pub needs_reset: bool,
+    /// Which goals pay.
+    pub rewarded: [bool; 2],
+    /// Episodes that reached each goal.
+    pub visits: [u64; 2],
+    /// Goals reached in the current episode.
+    pub reached_this_episode: [bool; 2],
+    /// The most visited goal has been removed.
+    pub switched: bool,
+    /// The reset-noise RNG.
+    pub rng: ChaCha8Rng,
 }
 
 /// The TMaze task.
@@ -247,5 +274,36 @@ impl Env for TMaze {
     }
     fn take_task_switch(&mut self) -> Option<TaskSwitch> {
         self.pending.take()
+    }
+    fn save_state(&self) -> EnvState {
+        EnvState::TMaze(TMazeState {
+            physics: self.data.physics_state(),
+            obs: self.obs,
+            elapsed: self.elapsed,
+            total_steps: self.total_steps,
+            needs_reset: self.needs_reset,
+            rewarded: self.rewarded,
+            visits: self.visits,
+            reached_this_episode: self.reached_this_episode,
+            switched: self.switched,
+            rng: self.rng.clone(),
+        })
+    }
+    fn restore_state(&mut self, state: &EnvState) -> Result<(), EnvError> {
+        let EnvState::TMaze(s) = state else {
+            return Err(EnvError::StateMismatch { task: TMAZE_NAME.to_string(), reason: format!("it is a {} task's state", state.kind()) });
+        };
+        self.data.restore_physics_state(&s.physics)?;
+        self.obs = s.obs;
+        self.elapsed = s.elapsed;
+        self.total_steps = s.total_steps;
+        self.needs_reset = s.needs_reset;
+        self.rewarded = s.rewarded;
+        self.visits = s.visits;
+        self.reached_this_episode = s.reached_this_episode;
+        self.switched = s.switched;
+        self.pending = None;
+        self.rng = s.rng.clone();
+        Ok(())
     }
 }

@@ -9,7 +9,7 @@
 use super::core::{LocomotionEnv, TaskRules};
 use super::halfcheetah::HalfCheetah;
 use super::hopper::Hopper;
-use super::{Env, EnvError, EnvOptions, EnvSpec, StepOutcome, TaskSwitch};
+use super::{Env, EnvError, EnvOptions, EnvSpec, EnvState, StepOutcome, TaskSwitch};
 use crate::mujoco::{Data, Model, ObjKind};
 use serde::{Deserialize, Serialize};
 use serde_json::json;
@@ -380,6 +380,7 @@ impl TaskRules for ObstacleRules {
 pub struct ObstacleEnv {
     task: ObstacleTask,
     schedule: ObstacleSchedule,
+    before_model: Arc<Model>,
     after_model: Arc<Model>,
     inner: LocomotionEnv<ObstacleRules>,
     switched: bool,
@@ -403,8 +404,9 @@ impl ObstacleEnv {
             near_face_x: schedule.before.near_face_x(),
         };
         let after_model = task.model(&schedule.after)?;
-        let inner = LocomotionEnv::with_model(rules, task.model(&schedule.before)?)?;
-        Ok(ObstacleEnv { task, schedule, after_model, inner, switched: false, pending: None })
+        let before_model = task.model(&schedule.before)?;
+        let inner = LocomotionEnv::with_model(rules, before_model.clone())?;
+        Ok(ObstacleEnv { task, schedule, before_model, after_model, inner, switched: false, pending: None })
     }
 
     /// The simulation data (read-only).
@@ -428,15 +430,22 @@ impl ObstacleEnv {
         self.inner.rules().sensor_reference_x(self.inner.data())
     }
 
+    /// Puts the model (and the sensor's obstacle) before or after the switch.
+    fn set_switched(&mut self, switched: bool) -> Result<(), EnvError> {
+        let (model, obstacle) = if switched { (&self.after_model, &self.schedule.after) } else { (&self.before_model, &self.schedule.before) };
+        self.inner.replace_model(model.clone())?;
+        self.inner.rules_mut().near_face_x = obstacle.near_face_x();
+        self.switched = switched;
+        Ok(())
+    }
+
     /// Applies the switch if it is due (called at every reset, before the state is reset).
     fn apply_due_switch(&mut self) -> Result<(), EnvError> {
         let at = self.inner.total_steps();
         if self.switched || at < self.schedule.switch_after_steps {
             return Ok(());
         }
-        self.inner.replace_model(self.after_model.clone())?;
-        self.inner.rules_mut().near_face_x = self.schedule.after.near_face_x();
-        self.switched = true;
+        self.set_switched(true)?;
         let (before, after) = (self.schedule.before, self.schedule.after);
         let description = match self.task {
             ObstacleTask::HalfCheetahHurdle => format!("hurdle top {} m -> {} m", before.top(), after.top()),
@@ -485,5 +494,18 @@ impl Env for ObstacleEnv {
     }
     fn take_task_switch(&mut self) -> Option<TaskSwitch> {
         self.pending.take()
+    }
+    fn save_state(&self) -> EnvState {
+        EnvState::Obstacle { base: self.inner.save(), switched: self.switched }
+    }
+    fn restore_state(&mut self, state: &EnvState) -> Result<(), EnvError> {
+        let EnvState::Obstacle { base, switched } = state else {
+            return Err(EnvError::StateMismatch { task: self.task.name().to_string(), reason: format!("it is a {} task's state", state.kind()) });
+        };
+        if *switched != self.switched {
+            self.set_switched(*switched)?;
+        }
+        self.pending = None;
+        self.inner.restore(base)
     }
 }

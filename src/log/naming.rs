@@ -69,3 +69,27 @@ pub fn unix_time_ns(t: SystemTime) -> u64 {
 pub fn run_file_stem(task: &str, algo: &str, seed: u64, utc_time: SystemTime) -> String {
     format!("{task}-{algo}-s{seed}-{}", utc_compact(utc_time))
 }
+
+/// The file stem of part `part` (from 1) of a run: `<stem>` for the first, `<stem>.part<N>` for
+/// the parts a resumed run writes (MCAP files are not appendable after their summary).
+pub fn part_file_stem(run_stem: &str, part: u32) -> String {
+    if part <= 1 {
+        run_stem.to_string()
+    } else {
+        format!("{run_stem}.part{part}")
+    }
+}
+
+/// Splits a run file name `<stem>.mcap` / `<stem>.part<N>.mcap` into the run stem and the part
+/// number (1 for the first part); `None` if it is not an `.mcap` file.
+pub fn split_part_file_name(file_name: &str) -> Option<(String, u32)> {
+    let stem = file_name.strip_suffix(".mcap")?;
+    if let Some((run, n)) = stem.rsplit_once(".part") {
+        if let Ok(n) = n.parse::<u32>() {
+            if n >= 2 && !run.is_empty() {
+                return Some((run.to_string(), n));
+            }
+        }
+    }
+    Some((stem.to_string(), 1))
+}

@@ -30,6 +30,34 @@ pub struct Provenance {
     pub start_time_utc: String,
     /// Root seed of the run.
     pub seed: String,
+    /// Slurm's job identity when the run is a Slurm job (`slurm_job_id`, `slurm_array_job_id`,
+    /// `slurm_array_task_id`, `slurm_restart_count`, `slurm_node`); empty otherwise.
+    pub slurm: BTreeMap<String, String>,
+}
+
+/// The Slurm environment variables recorded in the provenance, by provenance key.
+pub const SLURM_VARIABLES: [(&str, &str); 5] = [
+    ("slurm_job_id", "SLURM_JOB_ID"),
+    ("slurm_array_job_id", "SLURM_ARRAY_JOB_ID"),
+    ("slurm_array_task_id", "SLURM_ARRAY_TASK_ID"),
+    ("slurm_restart_count", "SLURM_RESTART_COUNT"),
+    ("slurm_node", "SLURMD_NODENAME"),
+];
+
+/// The Slurm variables of this process's environment (see [`SLURM_VARIABLES`]); a job that
+/// has never been requeued has no `SLURM_RESTART_COUNT`, recorded as "0".
+pub fn slurm_environment() -> BTreeMap<String, String> {
+    let mut m = BTreeMap::new();
+    if std::env::var_os("SLURM_JOB_ID").is_none() {
+        return m;
+    }
+    for (key, var) in SLURM_VARIABLES {
+        if let Ok(v) = std::env::var(var) {
+            m.insert(key.to_string(), v);
+        }
+    }
+    m.entry("slurm_restart_count".to_string()).or_insert_with(|| "0".to_string());
+    m
 }
 
 /// The compiler version recorded at build time by `build_rustc_version.rs` (`DEOC_RUSTC_VERSION`),
@@ -100,6 +128,7 @@ impl Provenance {
             host: host_name(),
             start_time_utc: utc_iso8601(start),
             seed: seed.to_string(),
+            slurm: slurm_environment(),
         }
     }
 
@@ -117,6 +146,7 @@ impl Provenance {
         ]
         .into_iter()
         .map(|(k, v)| (k.to_string(), v.clone()))
+        .chain(self.slurm.iter().map(|(k, v)| (k.clone(), v.clone())))
         .collect()
     }
 
@@ -132,6 +162,7 @@ impl Provenance {
             host: get("host"),
             start_time_utc: get("start_time_utc"),
             seed: get("seed"),
+            slurm: m.iter().filter(|(k, _)| k.starts_with("slurm_")).map(|(k, v)| (k.clone(), v.clone())).collect(),
         }
     }
 }

@@ -13,6 +13,7 @@ use super::error::LogError;
 use super::messages::{
     EpisodeRecord, Event, IterationMetrics, EPISODE_TOPIC, EVENT_TOPIC, ITERATION_TOPIC,
 };
+use super::parts::{join_parts, part_files, RunPart};
 use super::provenance::{Provenance, PROVENANCE_METADATA};
 use super::writer::CONFIG_METADATA;
 
@@ -44,8 +45,11 @@ pub struct RunRecord {
     pub events: Vec<Event>,
     /// Messages of all other topics, by topic name.
     pub other_topics: BTreeMap<String, Vec<StampedMessage>>,
-    /// True if the file lacks its footer or end magic (killed run): only the readable prefix was returned.
+    /// True if the file (for a resumed run: its last part) lacks its footer or end magic
+    /// (killed run): only the readable prefix was returned.
     pub truncated: bool,
+    /// The run's parts (one per process; one for a run that was never resumed).
+    pub parts: Vec<RunPart>,
 }
 
 /// Decodes one message of a known topic.
@@ -69,8 +73,25 @@ fn parse_config(m: &BTreeMap<String, String>) -> Map<String, Value> {
         .collect()
 }
 
-/// Reads a run file: metadata and messages; a truncated file yields its readable prefix.
+/// Reads the run `path` belongs to: all of its parts, joined (see `log::parts`); a truncated
+/// part yields its readable prefix. `path` may be any part.
 pub fn read_run(path: &Path) -> Result<RunRecord, LogError> {
+    let files = part_files(path);
+    if files.len() == 1 {
+        let mut run = read_run_part(&files[0].0)?;
+        run.parts = vec![RunPart { path: run.path.clone(), part: files[0].1, provenance: run.provenance.clone(), truncated: run.truncated, resumed_from: None }];
+        return Ok(run);
+    }
+    let mut records = Vec::with_capacity(files.len());
+    for (file, number) in &files {
+        records.push((read_run_part(file)?, *number));
+    }
+    Ok(join_parts(records))
+}
+
+/// Reads one MCAP file only (one part of a run): metadata and messages; a truncated file yields
+/// its readable prefix.
+pub fn read_run_part(path: &Path) -> Result<RunRecord, LogError> {
     let buf = std::fs::read(path).map_err(|source| LogError::Io {
         path: path.to_path_buf(),
         source,

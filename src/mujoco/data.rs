@@ -18,6 +18,24 @@ const WARNING_NAMES: [&str; 8] = [
     "mjWARN_BADCTRL",
 ];
 
+/// What the next `mj_step` depends on in the models of this crate (no mocap bodies, applied
+/// forces or user data): `mj_step` recomputes everything else from these. Saved in checkpoints.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PhysicsState {
+    /// Simulation time (s).
+    pub time: f64,
+    /// Generalised positions (nq).
+    pub qpos: Vec<f64>,
+    /// Generalised velocities (nv).
+    pub qvel: Vec<f64>,
+    /// Actuator activations (na).
+    pub act: Vec<f64>,
+    /// Controls (nu).
+    pub ctrl: Vec<f64>,
+    /// Solver warm start (nv).
+    pub qacc_warmstart: Vec<f64>,
+}
+
 /// Simulation state of one model. Owns its `mjData` and keeps the model alive.
 pub struct Data {
     ptr: NonNull<ffi::mjData>,
@@ -162,12 +180,43 @@ impl Data {
         self.d().time
     }
 
+    /// The state the next `mj_step` depends on (see [`PhysicsState`]).
+    pub fn physics_state(&self) -> PhysicsState {
+        PhysicsState {
+            time: self.time(),
+            qpos: self.qpos().to_vec(),
+            qvel: self.qvel().to_vec(),
+            act: self.act().to_vec(),
+            ctrl: self.ctrl().to_vec(),
+            qacc_warmstart: self.qacc_warmstart().to_vec(),
+        }
+    }
+
+    /// `mj_resetData`, then the saved state; quantities derived by the next `mj_step` are not
+    /// recomputed (callers keep what they read between steps, e.g. the observation).
+    pub fn restore_physics_state(&mut self, s: &PhysicsState) -> Result<(), MjError> {
+        self.reset();
+        copy_checked("qpos", self.qpos_mut(), &s.qpos)?;
+        copy_checked("qvel", self.qvel_mut(), &s.qvel)?;
+        copy_checked("act", self.act_mut(), &s.act)?;
+        copy_checked("ctrl", self.ctrl_mut(), &s.ctrl)?;
+        copy_checked("qacc_warmstart", self.qacc_warmstart_mut(), &s.qacc_warmstart)?;
+        // SAFETY: writes one scalar field of this valid mjData; `&mut self` is exclusive.
+        unsafe { self.ptr.as_mut().time = s.time };
+        Ok(())
+    }
+
     data_slice!(/// Generalised positions (nq).
         qpos, qpos_mut, qpos, |m: &Model| m.nq());
     data_slice!(/// Generalised velocities (nv).
         qvel, qvel_mut, qvel, |m: &Model| m.nv());
     data_slice!(/// Controls (nu); MuJoCo clamps them to ctrlrange internally, the array keeps the raw values.
         ctrl, ctrl_mut, ctrl, |m: &Model| m.nu());
+    data_slice!(/// Actuator activations (na).
+        act, act_mut, act, |m: &Model| m.na());
+    data_slice!(/// The constraint solver's warm start, the accelerations of the last step (nv); part of
+        /// the state: it changes the next step's result in the last bits.
+        qacc_warmstart, qacc_warmstart_mut, qacc_warmstart, |m: &Model| m.nv());
     data_slice!(/// Body frame positions in the world (nbody × 3).
         xpos, xpos_mut, xpos, |m: &Model| 3 * m.nbody());
     data_slice!(/// Body centre-of-mass positions in the world (nbody × 3).

@@ -5,6 +5,6 @@ mod error;
 pub(crate) mod ffi;
 mod model;
 
-pub use data::Data;
+pub use data::{Data, PhysicsState};
 pub use error::MjError;
 pub use model::{check_version, header_version, library_version, version_string, Model, ObjKind};

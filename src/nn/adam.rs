@@ -99,6 +99,16 @@ impl Adam {
         })
     }
 
+    /// Number of parameters it updates (the length of its moment vectors).
+    pub fn len(&self) -> usize {
+        self.m.len()
+    }
+
+    /// True if it updates no parameters.
+    pub fn is_empty(&self) -> bool {
+        self.m.is_empty()
+    }
+
     /// Number of steps taken.
     pub fn steps(&self) -> u64 {
         self.t

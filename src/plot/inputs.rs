@@ -36,7 +36,8 @@ fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> Result<(), PlotError> {
     for path in entries {
         if path.is_dir() {
             walk(&path, out)?;
-        } else if path.extension().is_some_and(|e| e == "mcap") {
+        } else if path.extension().is_some_and(|e| e == "mcap") && !crate::log::parts::is_later_part(&path) {
+            // A resumed run's later parts are read together with its first part.
             out.push(path);
         }
     }

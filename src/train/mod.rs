@@ -1,6 +1,11 @@
-//! A training run end to end: configuration → task → learner → MCAP log, with progress
-//! output, clean stop on Ctrl-C/SIGTERM, and a flush after every iteration so that a killed
-//! run keeps its log up to the last iteration.
+//! A training run end to end: configuration → task → learner → MCAP log, with progress output,
+//! checkpoints every `checkpoint_every` iterations and on a stop signal, resume from the last
+//! checkpoint (the log continues in a new part file), and a flush after every iteration so that
+//! a killed run keeps its log up to the last iteration.
+//!
+//! Order of a fresh run: the checkpoint of iteration 0 is written before the log is created, so
+//! a run folder with a log always has a checkpoint to resume from (a run killed before its first
+//! periodic checkpoint resumes from iteration 0 instead of leaving an orphaned log behind).
 mod progress;
 
 pub use progress::Display;
@@ -8,15 +13,22 @@ pub use progress::Display;
 use crate::algo::config::TrainConfig;
 use crate::algo::learner::{Learner, TrainError};
 use crate::algo::seeding::RngStream;
+use crate::checkpoint::{self, Checkpoint, CheckpointError, CheckpointHeader, RunSpec};
 use crate::envs::{make, EnvError, EnvOptions};
-use crate::log::messages::{event_kind, Event};
-use crate::log::naming::{run_file_stem, unix_time_ns};
+use crate::log::messages::{event_kind, Event, IterationMetrics};
+use crate::log::naming::{part_file_stem, run_file_stem, split_part_file_name, unix_time_ns, utc_iso8601};
+use crate::log::parts::RESUMED;
 use crate::log::provenance::Provenance;
-use crate::log::{LogError, RunLog};
+use crate::log::{LogError, RunLog, StopReason, StopSource};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::SystemTime;
+use std::sync::atomic::AtomicBool;
+use std::time::{Instant, SystemTime};
+
+/// Default iterations between checkpoints: a checkpoint costs well under 1 % of a run at this
+/// interval on every task (measured by `scripts/bench-train --checkpoint`; the run's `run_end`
+/// event records its own checkpoint time).
+pub const DEFAULT_CHECKPOINT_EVERY: u64 = 25;
 
 /// Errors of a training run.
 #[derive(Debug, thiserror::Error)]
@@ -27,7 +39,10 @@ pub enum RunError {
     /// The log could not be written.
     #[error(transparent)]
     Log(#[from] LogError),
-    /// Training failed; the log holds everything up to the last finished iteration.
+    /// A checkpoint could not be written or read, or belongs to another run.
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
+    /// Training failed; the log holds everything up to the failure.
     #[error("{source} (the log {log} holds every iteration up to the failure)")]
     Train {
         /// The learner's error.
@@ -36,56 +51,239 @@ pub enum RunError {
         /// The log file.
         log: PathBuf,
     },
-    /// The configuration is invalid or does not fit the task.
+    /// The configuration is invalid or does not fit the task (or the checkpoint).
     #[error(transparent)]
     Setup(TrainError),
+    /// `checkpoint_every` is 0.
+    #[error("--checkpoint-every must be at least 1 (iterations between checkpoints)")]
+    CheckpointEveryZero,
+}
+
+/// Whether a run continues from a checkpoint in its output folder.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Resume {
+    /// Always a new run (a new file stem).
+    Never,
+    /// Continue the one run whose checkpoint is in the folder; an error if there is none.
+    Required,
+    /// Continue if the folder has a checkpoint, else start (a sweep's run folder).
+    IfPresent,
+}
+
+/// Everything a run needs besides the stop flag.
+#[derive(Debug, Clone)]
+pub struct RunRequest {
+    /// The learner's settings.
+    pub cfg: TrainConfig,
+    /// The task's options.
+    pub env_options: EnvOptions,
+    /// Folder of the run's MCAP parts and checkpoints (created if missing).
+    pub out_dir: PathBuf,
+    /// Resume from a checkpoint in `out_dir`?
+    pub resume: Resume,
+    /// Iterations between checkpoints (≥ 1).
+    pub checkpoint_every: u64,
+    /// Progress output.
+    pub display: Display,
+    /// Extra MCAP metadata records (e.g. `sweep`), by record name.
+    pub metadata: BTreeMap<String, BTreeMap<String, String>>,
+    /// If set, a small JSON file rewritten after every iteration (steps done, last return).
+    pub progress_file: Option<PathBuf>,
+}
+
+impl RunRequest {
+    /// A fresh run of `cfg` on its task into `out_dir` with the default checkpoint interval.
+    pub fn new(cfg: TrainConfig, env_options: EnvOptions, out_dir: &Path) -> RunRequest {
+        RunRequest {
+            cfg,
+            env_options,
+            out_dir: out_dir.to_path_buf(),
+            resume: Resume::Never,
+            checkpoint_every: DEFAULT_CHECKPOINT_EVERY,
+            display: Display::Quiet,
+            metadata: BTreeMap::new(),
+            progress_file: None,
+        }
+    }
 }
 
 /// What a finished (or interrupted) run reports.
 #[derive(Debug, Clone)]
 pub struct RunSummary {
-    /// The MCAP log.
+    /// The MCAP file this process wrote (the run's first part for a fresh run).
     pub log: PathBuf,
+    /// The run's file stem.
+    pub run_stem: String,
     /// Iterations done.
     pub iterations: u64,
     /// Environment steps done.
     pub global_step: u64,
-    /// Stopped early by a signal.
+    /// Stopped early by a signal (a checkpoint was written first).
     pub interrupted: bool,
+    /// Which signal stopped it.
+    pub stop_reason: Option<StopReason>,
     /// Mean return of the last iteration that finished an episode.
     pub last_return_mean: Option<f64>,
+    /// The latest checkpoint.
+    pub checkpoint: PathBuf,
+    /// Set for a resumed run: the iteration it continued from.
+    pub resumed_from: Option<u64>,
+    /// The checkpoint in the folder was of a finished run: nothing was done.
+    pub already_done: bool,
 }
 
 fn now_ns() -> u64 {
     unix_time_ns(SystemTime::now())
 }
 
-/// Trains `cfg` on its task, logging to `<out_dir>/<task>-<algo>-s<seed>-<UTC>.mcap`.
-/// The output directory is checked (and created) before anything else happens.
+/// Trains `cfg` on its task, logging to `<out_dir>/<task>-<algo>-s<seed>-<UTC>.mcap` (a fresh
+/// run with the default checkpoint interval; see [`run_request`] for resuming and the rest).
 pub fn run(cfg: TrainConfig, env_options: &EnvOptions, out_dir: &Path, display: Display, stop: &AtomicBool) -> Result<RunSummary, RunError> {
-    let started = SystemTime::now();
-    cfg.validate().map_err(|e| RunError::Setup(e.into()))?;
-    crate::log::writer::ensure_writable_dir(out_dir)?;
-    let env = make(&cfg.task, env_options)?;
-    let env_spec = env.spec().clone();
-    let mut learner = Learner::new(cfg.clone(), env).map_err(RunError::Setup)?;
+    let mut req = RunRequest::new(cfg, env_options.clone(), out_dir);
+    req.display = display;
+    run_request(&req, stop)
+}
 
-    let stem = run_file_stem(&cfg.task, cfg.algorithm.as_str(), cfg.seed, started);
-    let mut log = RunLog::create(out_dir, &stem)?;
-    log.write_config(&cfg)?;
+/// The checkpoint to resume from, if the request asks for one and the folder has it.
+fn find_resume(req: &RunRequest) -> Result<Option<checkpoint::Loaded>, RunError> {
+    let stem = match req.resume {
+        Resume::Never => return Ok(None),
+        Resume::Required => checkpoint::find_run_stem(&req.out_dir)?,
+        Resume::IfPresent => match checkpoint::find_run_stem(&req.out_dir) {
+            Ok(stem) => stem,
+            Err(CheckpointError::NoCheckpoint { .. }) => return Ok(None),
+            Err(e) => return Err(e.into()),
+        },
+    };
+    Ok(Some(checkpoint::load_latest(&req.out_dir, &stem)?))
+}
+
+/// The next free part number of `stem` in `dir` (1 if it has no log yet).
+fn next_part(dir: &Path, stem: &str) -> u32 {
+    std::fs::read_dir(dir)
+        .map(|entries| {
+            entries
+                .filter_map(|e| e.ok())
+                .filter_map(|e| split_part_file_name(&e.file_name().to_string_lossy()).filter(|(s, _)| s == stem).map(|(_, n)| n))
+                .max()
+                .map_or(1, |n| n + 1)
+        })
+        .unwrap_or(1)
+}
+
+/// Writes checkpoints of one run and keeps their count and cost.
+struct Checkpointer<'a> {
+    dir: &'a Path,
+    stem: String,
+    spec: RunSpec,
+    hash: String,
+    path: PathBuf,
+    count: u64,
+    seconds: f64,
+}
+
+impl Checkpointer<'_> {
+    fn save(&mut self, learner: &Learner, last_return_mean: Option<f64>) -> Result<(), CheckpointError> {
+        let t = Instant::now();
+        let header = CheckpointHeader {
+            format_version: checkpoint::FORMAT_VERSION,
+            crate_version: env!("CARGO_PKG_VERSION").to_string(),
+            run_stem: self.stem.clone(),
+            config_hash: self.hash.clone(),
+            iteration: learner.iteration(),
+            global_step: learner.global_step(),
+            total_steps: learner.config().total_steps,
+            done: learner.done(),
+            last_return_mean,
+            created_utc: utc_iso8601(SystemTime::now()),
+        };
+        let c = Checkpoint { header, spec: self.spec.clone(), learner: learner.save_state() };
+        self.path = checkpoint::save(self.dir, &self.stem, &c)?;
+        self.count += 1;
+        self.seconds += t.elapsed().as_secs_f64();
+        Ok(())
+    }
+}
+
+/// Runs (or resumes) the run `req` describes, polling `stop` between iterations.
+pub fn run_request(req: &RunRequest, stop: &dyn StopSource) -> Result<RunSummary, RunError> {
+    let started = SystemTime::now();
+    let cfg = &req.cfg;
+    cfg.validate().map_err(|e| RunError::Setup(e.into()))?;
+    if req.checkpoint_every == 0 {
+        return Err(RunError::CheckpointEveryZero);
+    }
+    crate::log::writer::ensure_writable_dir(&req.out_dir)?;
+    let spec = RunSpec { config: cfg.clone(), env_options: req.env_options.clone() };
+    let hash = spec.hash();
+    let resume = find_resume(req)?;
+    if let Some(l) = &resume {
+        let c = &l.checkpoint;
+        if c.header.config_hash != hash || c.spec != spec {
+            return Err(CheckpointError::ConfigMismatch { path: l.path.clone(), expected: hash, found: c.header.config_hash.clone(), differences: c.spec.differences(&spec) }.into());
+        }
+        if c.header.done {
+            return Ok(RunSummary {
+                log: req.out_dir.join(format!("{}.mcap", c.header.run_stem)),
+                run_stem: c.header.run_stem.clone(),
+                iterations: c.header.iteration,
+                global_step: c.header.global_step,
+                interrupted: false,
+                stop_reason: None,
+                last_return_mean: c.header.last_return_mean,
+                checkpoint: l.path.clone(),
+                resumed_from: None,
+                already_done: true,
+            });
+        }
+    }
+    let env = make(&cfg.task, &req.env_options)?;
+    let env_spec = env.spec().clone();
+    let stem = resume.as_ref().map_or_else(|| run_file_stem(&cfg.task, cfg.algorithm.as_str(), cfg.seed, started), |l| l.checkpoint.header.run_stem.clone());
+    let mut ckpt = Checkpointer { dir: &req.out_dir, stem: stem.clone(), spec, hash, path: PathBuf::new(), count: 0, seconds: 0.0 };
+    let mut last_return_mean = None;
+    let mut learner = match &resume {
+        None => {
+            let learner = Learner::new(cfg.clone(), env).map_err(RunError::Setup)?;
+            ckpt.save(&learner, None)?;
+            learner
+        }
+        Some(l) => {
+            last_return_mean = l.checkpoint.header.last_return_mean;
+            ckpt.path = l.path.clone();
+            Learner::from_state(cfg.clone(), env, &l.checkpoint.learner).map_err(RunError::Setup)?
+        }
+    };
+
+    let part = next_part(&req.out_dir, &stem);
+    let mut log = RunLog::create(&req.out_dir, &part_file_stem(&stem, part))?;
+    log.write_config(cfg)?;
     log.write_provenance(&Provenance::collect(cfg.seed, &crate::mujoco::version_string()))?;
     log.write_metadata("rng", rng_metadata(cfg.seed))?;
-    log.write_metadata("task", task_metadata(&env_spec, env_options))?;
-    let mut start = Event::new(event_kind::RUN_START, 0, 0, &format!("{} on {}, seed {}", cfg.algorithm, cfg.task, cfg.seed));
-    start.details = serde_json::json!({ "total_steps": cfg.total_steps, "num_options": cfg.num_options });
-    log.log_message(now_ns(), &start)?;
+    log.write_metadata("task", task_metadata(&env_spec, &req.env_options))?;
+    log.write_metadata("run", BTreeMap::from([("run_stem".to_string(), stem.clone()), ("part".to_string(), part.to_string())]))?;
+    for (name, record) in &req.metadata {
+        log.write_metadata(name, record.clone())?;
+    }
+    if part == 1 {
+        let mut start = Event::new(event_kind::RUN_START, 0, 0, &format!("{} on {}, seed {}", cfg.algorithm, cfg.task, cfg.seed));
+        start.details = serde_json::json!({ "total_steps": cfg.total_steps, "num_options": cfg.num_options });
+        log.log_message(now_ns(), &start)?;
+    }
+    let resumed_from = resume.as_ref().map(|l| l.checkpoint.header.iteration);
+    if let Some(l) = &resume {
+        let h = &l.checkpoint.header;
+        let mut e = Event::new(RESUMED, h.global_step, h.iteration, &format!("resumed at iteration {} (step {}) from {}", h.iteration, h.global_step, l.path.display()));
+        e.details = serde_json::json!({ "checkpoint": l.path.display().to_string(), "part": part, "fell_back_to_previous": l.fell_back });
+        log.log_message(now_ns(), &e)?;
+    }
     log.flush()?;
 
-    let mut progress = display.start(cfg.total_steps);
-    let mut summary = RunSummary { log: log.path().to_path_buf(), iterations: 0, global_step: 0, interrupted: false, last_return_mean: None };
+    let mut progress = req.display.start(cfg.total_steps, learner.global_step());
+    let mut stop_reason = None;
     while !learner.done() {
-        if stop.load(Ordering::SeqCst) {
-            summary.interrupted = true;
+        if let Some(reason) = stop.stop_reason() {
+            stop_reason = Some(reason);
             break;
         }
         let out = match learner.iterate() {
@@ -95,7 +293,7 @@ pub fn run(cfg: TrainConfig, env_options: &EnvOptions, out_dir: &Path, display: 
                 log.log_message(now_ns(), &e)?;
                 log.finish()?;
                 progress.finish();
-                return Err(RunError::Train { source, log: summary.log });
+                return Err(RunError::Train { source, log: log.path().to_path_buf() });
             }
         };
         let t = now_ns();
@@ -112,18 +310,62 @@ pub fn run(cfg: TrainConfig, env_options: &EnvOptions, out_dir: &Path, display: 
         }
         log.log_message(t, &out.metrics)?;
         log.flush()?;
-        summary.iterations = learner.iteration();
-        summary.global_step = learner.global_step();
         if out.metrics.episode_return_mean.is_some() {
-            summary.last_return_mean = out.metrics.episode_return_mean;
+            last_return_mean = out.metrics.episode_return_mean;
+        }
+        if learner.iteration() % req.checkpoint_every == 0 && !learner.done() {
+            ckpt.save(&learner, last_return_mean)?;
+        }
+        if let Some(p) = &req.progress_file {
+            write_progress_file(p, &out.metrics, cfg.total_steps, last_return_mean);
         }
         progress.update(&out.metrics);
     }
     progress.finish();
-    let (kind, message) = if summary.interrupted { (event_kind::INTERRUPTED, "stopped by a signal") } else { (event_kind::RUN_END, "budget reached") };
-    log.log_message(now_ns(), &Event::new(kind, summary.global_step, summary.iterations, message))?;
+    // The final (or the interrupted) state: a finished run's checkpoint says `done`.
+    ckpt.save(&learner, last_return_mean)?;
+    let (kind, message) = match stop_reason {
+        Some(r) => (event_kind::INTERRUPTED, format!("stopped by {} after iteration {}; checkpoint written", r.signal_name(), learner.iteration())),
+        None => (event_kind::RUN_END, "budget reached".to_string()),
+    };
+    let mut end = Event::new(kind, learner.global_step(), learner.iteration(), &message);
+    end.details = serde_json::json!({
+        "checkpoint": ckpt.path.display().to_string(),
+        "checkpoints_written": ckpt.count,
+        "checkpoint_s": ckpt.seconds,
+        "signal": stop_reason.map(|r| r.signal_name()),
+    });
+    log.log_message(now_ns(), &end)?;
     log.finish()?;
-    Ok(summary)
+    Ok(RunSummary {
+        log: log.path().to_path_buf(),
+        run_stem: stem,
+        iterations: learner.iteration(),
+        global_step: learner.global_step(),
+        interrupted: stop_reason.is_some(),
+        stop_reason,
+        last_return_mean,
+        checkpoint: ckpt.path,
+        resumed_from,
+        already_done: false,
+    })
+}
+
+/// Rewrites the progress file (temp file + rename; not synced: it is a hint for `sweep status`).
+fn write_progress_file(path: &Path, m: &IterationMetrics, total_steps: u64, last_return_mean: Option<f64>) {
+    let json = serde_json::json!({
+        "iteration": m.iteration + 1,
+        "global_step": m.global_step,
+        "total_steps": total_steps,
+        "last_return_mean": last_return_mean,
+        "wall_time_s": m.wall_time_s,
+        "updated_utc": utc_iso8601(SystemTime::now()),
+        "pid": std::process::id(),
+    });
+    let tmp = path.with_extension("json.tmp");
+    if std::fs::write(&tmp, json.to_string()).is_ok() {
+        let _ = std::fs::rename(&tmp, path);
+    }
 }
 
 fn rng_metadata(seed: u64) -> BTreeMap<String, String> {
@@ -146,5 +388,8 @@ fn task_metadata(spec: &crate::envs::EnvSpec, options: &EnvOptions) -> BTreeMap<
     m.insert("max_episode_steps".into(), spec.max_episode_steps.to_string());
     m.insert("contact_forces".into(), options.contact_forces.to_string());
     m.insert("model".into(), options.model_path.as_ref().map_or_else(|| "built-in".to_string(), |p| p.display().to_string()));
+    if let Some(t) = &options.transfer {
+        m.insert("transfer".into(), serde_json::to_string(t).unwrap_or_default());
+    }
     m
 }

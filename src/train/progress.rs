@@ -18,19 +18,20 @@ pub enum Display {
 pub struct Progress {
     mode: Display,
     total: u64,
+    start_step: u64,
     started: Instant,
     last_return: Option<f64>,
 }
 
 impl Display {
-    /// Starts showing progress towards `total` steps.
-    pub fn start(self, total: u64) -> Progress {
+    /// Starts showing progress towards `total` steps from `start_step` (a resumed run's).
+    pub fn start(self, total: u64, start_step: u64) -> Progress {
         let mode = match self {
             Display::Auto if std::io::stderr().is_terminal() => Display::Auto,
             Display::Auto => Display::Lines,
             m => m,
         };
-        Progress { mode, total, started: Instant::now(), last_return: None }
+        Progress { mode, total, start_step, started: Instant::now(), last_return: None }
     }
 }
 
@@ -46,7 +47,7 @@ impl Progress {
             self.last_return = m.episode_return_mean;
         }
         let elapsed = self.started.elapsed().as_secs_f64();
-        let rate = m.global_step as f64 / elapsed.max(1e-9);
+        let rate = m.global_step.saturating_sub(self.start_step) as f64 / elapsed.max(1e-9);
         let eta = (self.total.saturating_sub(m.global_step)) as f64 / rate.max(1e-9);
         let ret = self.last_return.map_or_else(|| "—".to_string(), |r| format!("{r:.1}"));
         let mut err = std::io::stderr().lock();
