@@ -13,4 +13,5 @@ pub mod mujoco;
 pub mod nn;
 pub mod plot;
 pub mod replay;
+pub mod sweep;
 pub mod train;

@@ -12,7 +12,7 @@ use super::diversity::{DiversityEstimator, DiversityParams};
 use super::error::ConfigError;
 
 /// The four learners of spec §1 (one learner, different settings).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Algo {
     /// PPO: K = 1, no termination, no policy over options, task reward.

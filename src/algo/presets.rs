@@ -20,6 +20,12 @@ use super::config::{Algo, LrSchedule, TrainConfig};
 use super::diversity::DiversityEstimator;
 use super::error::ConfigError;
 
+/// The termination group's lr for a main lr: 2/3 × lr (see the module docs). Every place that
+/// sets the main lr without an explicit termination lr (presets, `--lr`, experiment files) uses it.
+pub fn default_termination_lr(lr: f64) -> f64 {
+    lr * 2.0 / 3.0
+}
+
 /// Task names accepted by [`TrainConfig::for_task`].
 pub const TASK_NAMES: [&str; 8] = [
     "halfcheetah",
@@ -127,7 +133,7 @@ impl TrainConfig {
             vf_coef: 1.0,
             omega_ent_coef: 0.1,
             lr,
-            termination_lr: lr * 2.0 / 3.0,
+            termination_lr: default_termination_lr(lr),
             lr_schedule: LrSchedule::Constant,
             adam_beta1: 0.9,
             adam_beta2: 0.999,

@@ -4,7 +4,7 @@
 use super::CliResult;
 use crate::algo::config::{Algo, TrainConfig};
 use crate::algo::diversity::DiversityEstimator;
-use crate::envs::{EnvOptions, ObstacleChange, TransferSwitch};
+use crate::envs::{EnvOptions, TransferSwitch};
 use crate::train::{run_request, Display, Resume, RunRequest, RunSummary};
 use clap::Args;
 use std::path::PathBuf;
@@ -141,7 +141,7 @@ pub fn build_config(task: &str, args: &TrainArgs) -> Result<TrainConfig, Box<dyn
     if let Some(v) = h.lr {
         c.lr = v;
         // Keep the documented 2/3 ratio unless the termination lr is given too.
-        c.termination_lr = 2.0 / 3.0 * v;
+        c.termination_lr = crate::algo::presets::default_termination_lr(v);
     }
     macro_rules! set {
         ($($field:ident <- $arg:ident),*) => { $(if let Some(v) = h.$arg.clone() { c.$field = v; })* };
@@ -165,23 +165,8 @@ pub fn build_config(task: &str, args: &TrainArgs) -> Result<TrainConfig, Box<dyn
 
 /// The transfer switch the flags ask for (`None`: the task's own default, or not a transfer task).
 fn transfer_switch(task: &str, cfg: &TrainConfig, args: &TrainArgs) -> Result<Option<TransferSwitch>, Box<dyn std::error::Error>> {
-    if args.switch_after_iterations.is_none() && args.obstacle_before.is_none() {
-        return Ok(None);
-    }
-    let Some(mut switch) = TransferSwitch::default_for(task) else {
-        return Err(format!("--switch-after-iterations and --obstacle-before/--obstacle-after apply to the transfer tasks only (halfcheetah-hurdle, hopper-icewall, tmaze), not {task}").into());
-    };
-    if let Some(n) = args.switch_after_iterations {
-        switch.switch_after_steps = n * cfg.steps_per_iteration as u64;
-    }
-    if let (Some(before), Some(after)) = (args.obstacle_before, args.obstacle_after) {
-        switch.obstacle = Some(match task {
-            "halfcheetah-hurdle" => ObstacleChange::HurdleHeight { before, after },
-            "hopper-icewall" => ObstacleChange::IceWallCentreX { before, after },
-            _ => return Err(format!("{task} has no obstacle; --obstacle-before/--obstacle-after apply to halfcheetah-hurdle and hopper-icewall").into()),
-        });
-    }
-    Ok(Some(switch))
+    let obstacle = args.obstacle_before.zip(args.obstacle_after);
+    Ok(TransferSwitch::requested(task, cfg.steps_per_iteration, args.switch_after_iterations, obstacle)?)
 }
 
 /// Runs training for `task`.

@@ -139,6 +139,30 @@ pub struct TransferSwitch {
 }
 
 impl TransferSwitch {
+    /// The switch asked for by an iteration count and/or obstacle values before and after (the
+    /// CLI's `--switch-after-iterations`, `--obstacle-before/--obstacle-after`; an experiment's
+    /// `switch_after_iterations`, `obstacle_before`, `obstacle_after`); `None` if neither is
+    /// given (the task's own switch). Refused for tasks that do not switch or have no obstacle.
+    pub fn requested(task: &str, steps_per_iteration: usize, after_iterations: Option<u64>, obstacle: Option<(f64, f64)>) -> Result<Option<TransferSwitch>, EnvError> {
+        if after_iterations.is_none() && obstacle.is_none() {
+            return Ok(None);
+        }
+        let Some(mut switch) = TransferSwitch::default_for(task) else {
+            return Err(bad_option(task, "switch_after_iterations", "the switch settings apply to the transfer tasks only (halfcheetah-hurdle, hopper-icewall, tmaze)"));
+        };
+        if let Some(n) = after_iterations {
+            switch.switch_after_steps = n * steps_per_iteration as u64;
+        }
+        if let Some((before, after)) = obstacle {
+            switch.obstacle = Some(match task {
+                "halfcheetah-hurdle" => ObstacleChange::HurdleHeight { before, after },
+                "hopper-icewall" => ObstacleChange::IceWallCentreX { before, after },
+                _ => return Err(bad_option(task, "obstacle_before", "only halfcheetah-hurdle and hopper-icewall have an obstacle")),
+            });
+        }
+        Ok(Some(switch))
+    }
+
     /// The spec's switch of a transfer task (`None` if `task` is not one).
     pub fn default_for(task: &str) -> Option<TransferSwitch> {
         let iterations = match task {

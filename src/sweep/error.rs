@@ -1,0 +1,125 @@
+//! Typed errors of experiment files, sweeps and Slurm submission.
+use std::path::PathBuf;
+
+/// Where in an experiment file something is.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct FilePos {
+    /// The file.
+    pub file: PathBuf,
+    /// Line, from 1.
+    pub line: usize,
+    /// Column, from 1.
+    pub column: usize,
+}
+
+impl std::fmt::Display for FilePos {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}:{}:{}", self.file.display(), self.line, self.column)
+    }
+}
+
+/// Everything that can be wrong with an experiment or go wrong in a sweep.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    /// The file cannot be read.
+    #[error("cannot read experiment file {path}: {source}")]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The OS error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// TOML syntax or structure (unknown top-level key, wrong type).
+    #[error("{path}: {message}")]
+    Toml {
+        /// The file.
+        path: PathBuf,
+        /// The TOML parser's message (with line and column).
+        message: String,
+    },
+    /// A value or key is not valid; `at` says where.
+    #[error("{at}: {key}: {reason}")]
+    Invalid {
+        /// Where.
+        at: FilePos,
+        /// The key.
+        key: String,
+        /// What is wrong and how to fix it.
+        reason: String,
+    },
+    /// A run's configuration is refused (e.g. τ for PPO).
+    #[error("{file}: run {run}: {reason}{}", if settings.is_empty() { String::new() } else { format!(" (its settings: {})", settings.join(", ")) })]
+    BadRun {
+        /// The experiment file.
+        file: PathBuf,
+        /// The run's name.
+        run: String,
+        /// Why.
+        reason: String,
+        /// The settings applied to the run, with their lines.
+        settings: Vec<String>,
+    },
+    /// An I/O error in a sweep folder.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// The OS error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// No run of that name in the experiment.
+    #[error("the experiment {experiment} has no run {run:?} (`mujoco-train sweep status` lists them)")]
+    UnknownRun {
+        /// The experiment.
+        experiment: String,
+        /// The name given.
+        run: String,
+    },
+    /// Another process holds the run's lock.
+    #[error("run {run} is already running (pid {pid} on {host}, lock {lock}); two sweeps never run the same run at once")]
+    Locked {
+        /// The run.
+        run: String,
+        /// The holder's pid.
+        pid: u32,
+        /// The holder's host.
+        host: String,
+        /// The lock file.
+        lock: PathBuf,
+    },
+    /// A folder that is neither an experiment file nor a sweep folder.
+    #[error("{path} is not an experiment file (.toml) nor a sweep folder (one with experiment.toml)")]
+    NotASweep {
+        /// The path given.
+        path: PathBuf,
+    },
+    /// The experiment file changed since the sweep folder was made.
+    #[error("{folder} was made from another version of experiment {name} (its snapshot experiment.toml differs from {file}); runs already made would no longer match. Use another --out, or delete the folder to start over")]
+    ExperimentChanged {
+        /// The sweep folder.
+        folder: PathBuf,
+        /// The experiment name.
+        name: String,
+        /// The file given now.
+        file: PathBuf,
+    },
+    /// A Slurm command failed or is missing.
+    #[error("{command}: {reason}")]
+    Slurm {
+        /// The command.
+        command: String,
+        /// What happened (and what to install or check).
+        reason: String,
+    },
+    /// A child process could not be started.
+    #[error("cannot start {program}: {source}")]
+    Spawn {
+        /// The program.
+        program: String,
+        /// The OS error.
+        #[source]
+        source: std::io::Error,
+    },
+}

@@ -1,0 +1,398 @@
+//! Experiment files (`experiments/*.toml`): what runs a sweep makes. Parsed with `toml_edit` so
+//! that every error names the file, line, column and key. Shape:
+//!
+//! ```toml
+//! name = "quick"                      # folder name under --out
+//! description = "…"                   # optional
+//! tasks = ["hopper", "halfcheetah"]
+//! algos = ["ppo", "oc", "tdeoc"]
+//! seeds = [20, 21, 22]
+//! steps = 1000000
+//! checkpoint_every = 25               # optional, iterations
+//! [settings]                          # optional: every run (TrainConfig field names, or task options)
+//! deliberation_cost = 0.0
+//! [grid]                              # optional: every combination of these values
+//! clip_eps = [0.1, 0.2]
+//! [task.halfcheetah]                  # optional: per task (may hold a [task.<name>.grid])
+//! lr = 2e-4
+//! [algo.tdeoc]                        # optional: per algorithm (may hold a [algo.<name>.grid])
+//! tau = 0.5
+//! ```
+//! `[task.X]` and `[algo.X]` may also set `steps` (e.g. a shorter task in a transfer experiment).
+//! Precedence: per-algorithm over per-task over `[settings]`; a key may appear in one grid of a
+//! run only. Unknown keys are errors. The keys themselves are checked when the runs are planned
+//! (`plan.rs`), also before anything runs.
+use super::error::{FilePos, SweepError};
+use crate::algo::config::Algo;
+use serde_json::Value as Json;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use toml_edit::{ImDocument, Item, Value};
+
+/// One `key = value` of an experiment file, with where it is written.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Setting {
+    /// The setting's name.
+    pub key: String,
+    /// Its value (as JSON: the form `TrainConfig` deserialises from).
+    pub value: Json,
+    /// Where it is written.
+    pub at: FilePos,
+}
+
+/// One axis of a grid: a setting and the values it takes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GridAxis {
+    /// The setting's name.
+    pub key: String,
+    /// The values, in file order.
+    pub values: Vec<Json>,
+    /// Where it is written.
+    pub at: FilePos,
+}
+
+/// The settings and grid of one table (`[settings]`+`[grid]`, `[task.X]`, `[algo.X]`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Overrides {
+    /// `[task.X]`/`[algo.X]` only: a step budget for these runs instead of the top-level one.
+    pub steps: Option<u64>,
+    /// Fixed settings, in file order.
+    pub settings: Vec<Setting>,
+    /// Grid axes, in file order.
+    pub grid: Vec<GridAxis>,
+}
+
+/// A parsed experiment file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Experiment {
+    /// The file it was read from.
+    pub file: PathBuf,
+    /// Its text (snapshotted into the sweep folder).
+    pub text: String,
+    /// Name (the sweep folder under `--out`).
+    pub name: String,
+    /// Free text.
+    pub description: String,
+    /// Tasks, in file order.
+    pub tasks: Vec<String>,
+    /// Algorithms, in file order.
+    pub algos: Vec<Algo>,
+    /// Root seeds, in file order.
+    pub seeds: Vec<u64>,
+    /// Step budget of every run.
+    pub steps: u64,
+    /// Iterations between checkpoints (`None`: the default).
+    pub checkpoint_every: Option<u64>,
+    /// `[settings]` and `[grid]`.
+    pub global: Overrides,
+    /// `[task.<name>]` tables.
+    pub per_task: BTreeMap<String, Overrides>,
+    /// `[algo.<name>]` tables.
+    pub per_algo: BTreeMap<Algo, Overrides>,
+}
+
+/// Top-level keys of an experiment file.
+pub const TOP_LEVEL_KEYS: [&str; 11] = ["name", "description", "tasks", "algos", "seeds", "steps", "checkpoint_every", "settings", "grid", "task", "algo"];
+
+/// A node of the parsed file with its position.
+struct Node<'a> {
+    key: String,
+    at: FilePos,
+    item: NodeItem<'a>,
+}
+
+enum NodeItem<'a> {
+    Table(Vec<Node<'a>>),
+    Value(&'a Value),
+    Other(&'static str),
+}
+
+struct Parser<'a> {
+    file: &'a Path,
+    text: &'a str,
+}
+
+impl<'a> Parser<'a> {
+    fn pos(&self, span: Option<std::ops::Range<usize>>) -> FilePos {
+        let offset = span.map_or(0, |s| s.start).min(self.text.len());
+        let before = &self.text[..offset];
+        let line = before.matches('\n').count() + 1;
+        let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+        FilePos { file: self.file.to_path_buf(), line, column }
+    }
+
+    fn invalid(&self, at: &FilePos, key: &str, reason: impl Into<String>) -> SweepError {
+        SweepError::Invalid { at: at.clone(), key: key.to_string(), reason: reason.into() }
+    }
+
+    fn table_nodes(&self, prefix: &str, entries: Vec<(String, Option<std::ops::Range<usize>>, &'a Item)>) -> Vec<Node<'a>> {
+        entries.into_iter().map(|(k, span, item)| self.node(&format!("{prefix}{k}"), span, item)).collect()
+    }
+
+    fn node(&self, key: &str, key_span: Option<std::ops::Range<usize>>, item: &'a Item) -> Node<'a> {
+        let at = self.pos(key_span.or_else(|| item.span()));
+        let prefix = format!("{key}.");
+        let item = match item {
+            Item::Table(t) => NodeItem::Table(self.table_nodes(&prefix, t.iter().map(|(k, i)| (k.to_string(), t.key(k).and_then(|k| k.span()), i)).collect())),
+            Item::Value(Value::InlineTable(t)) => {
+                NodeItem::Table(self.table_nodes(&prefix, t.get_key_value_items().collect()))
+            }
+            Item::Value(v) => NodeItem::Value(v),
+            Item::ArrayOfTables(_) => NodeItem::Other("an array of tables"),
+            Item::None => NodeItem::Other("nothing"),
+        };
+        Node { key: key.to_string(), at, item }
+    }
+}
+
+/// Inline tables' entries with their key spans (a helper trait for `toml_edit::InlineTable`).
+trait InlineEntries<'a> {
+    fn get_key_value_items(&'a self) -> Box<dyn Iterator<Item = (String, Option<std::ops::Range<usize>>, &'a Item)> + 'a>;
+}
+
+impl<'a> InlineEntries<'a> for toml_edit::InlineTable {
+    fn get_key_value_items(&'a self) -> Box<dyn Iterator<Item = (String, Option<std::ops::Range<usize>>, &'a Item)> + 'a> {
+        Box::new(self.iter().filter_map(move |(k, _)| self.get_key_value(k).map(|(key, item)| (k.to_string(), key.span(), item))))
+    }
+}
+
+/// The JSON form of a TOML value.
+fn to_json(v: &Value) -> Json {
+    match v {
+        Value::String(s) => Json::String(s.value().clone()),
+        Value::Integer(i) => Json::from(*i.value()),
+        Value::Float(f) => serde_json::Number::from_f64(*f.value()).map_or(Json::Null, Json::Number),
+        Value::Boolean(b) => Json::Bool(*b.value()),
+        Value::Datetime(d) => Json::String(d.value().to_string()),
+        Value::Array(a) => Json::Array(a.iter().map(to_json).collect()),
+        Value::InlineTable(t) => Json::Object(t.iter().map(|(k, v)| (k.to_string(), to_json(v))).collect()),
+    }
+}
+
+fn kind(v: &Value) -> &'static str {
+    match v {
+        Value::String(_) => "a string",
+        Value::Integer(_) => "an integer",
+        Value::Float(_) => "a float",
+        Value::Boolean(_) => "a boolean",
+        Value::Datetime(_) => "a date",
+        Value::Array(_) => "an array",
+        Value::InlineTable(_) => "a table",
+    }
+}
+
+impl Experiment {
+    /// Reads and parses an experiment file.
+    pub fn load(path: &Path) -> Result<Experiment, SweepError> {
+        let text = std::fs::read_to_string(path).map_err(|source| SweepError::Read { path: path.to_path_buf(), source })?;
+        Experiment::parse(path, &text)
+    }
+
+    /// Parses an experiment file's text (`path` is used in messages).
+    pub fn parse(path: &Path, text: &str) -> Result<Experiment, SweepError> {
+        let doc = ImDocument::parse(text.to_string()).map_err(|e| SweepError::Toml { path: path.to_path_buf(), message: e.to_string().trim_end().to_string() })?;
+        let p = Parser { file: path, text };
+        let root = doc.as_table();
+        let top = p.table_nodes("", root.iter().map(|(k, i)| (k.to_string(), root.key(k).and_then(|k| k.span()), i)).collect());
+        let start = FilePos { file: path.to_path_buf(), line: 1, column: 1 };
+        let mut e = Experiment {
+            file: path.to_path_buf(),
+            text: text.to_string(),
+            name: String::new(),
+            description: String::new(),
+            tasks: Vec::new(),
+            algos: Vec::new(),
+            seeds: Vec::new(),
+            steps: 0,
+            checkpoint_every: None,
+            global: Overrides::default(),
+            per_task: BTreeMap::new(),
+            per_algo: BTreeMap::new(),
+        };
+        let mut seen = Vec::new();
+        let (mut task_tables, mut algo_tables) = (Vec::new(), Vec::new());
+        for node in top {
+            seen.push(node.key.clone());
+            match node.key.as_str() {
+                "name" => {
+                    e.name = p.string(&node)?;
+                    if e.name.is_empty() || !e.name.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c)) || e.name.starts_with('.') {
+                        return Err(p.invalid(&node.at, "name", "use letters, digits, '-', '_' and '.' only (it names the sweep folder)"));
+                    }
+                }
+                "description" => e.description = p.string(&node)?,
+                "tasks" => {
+                    for (v, at) in p.array(&node)? {
+                        let name = p.string_value(v, &at, "tasks")?;
+                        if !crate::algo::presets::TASK_NAMES.contains(&name.as_str()) {
+                            return Err(p.invalid(&at, "tasks", format!("unknown task {name:?}; valid tasks: {}", crate::algo::presets::TASK_NAMES.join(", "))));
+                        }
+                        if e.tasks.contains(&name) {
+                            return Err(p.invalid(&at, "tasks", format!("{name} is listed twice")));
+                        }
+                        e.tasks.push(name);
+                    }
+                }
+                "algos" => {
+                    for (v, at) in p.array(&node)? {
+                        let name = p.string_value(v, &at, "algos")?;
+                        let algo: Algo = name.parse().map_err(|err: crate::algo::error::ConfigError| p.invalid(&at, "algos", err.to_string()))?;
+                        if e.algos.contains(&algo) {
+                            return Err(p.invalid(&at, "algos", format!("{name} is listed twice")));
+                        }
+                        e.algos.push(algo);
+                    }
+                }
+                "seeds" => {
+                    for (v, at) in p.array(&node)? {
+                        let seed = p.count(v, &at, "seeds", 0)?;
+                        if e.seeds.contains(&seed) {
+                            return Err(p.invalid(&at, "seeds", format!("seed {seed} is listed twice")));
+                        }
+                        e.seeds.push(seed);
+                    }
+                }
+                "steps" => e.steps = p.count(p.value(&node)?, &node.at, "steps", 1)?,
+                "checkpoint_every" => e.checkpoint_every = Some(p.count(p.value(&node)?, &node.at, "checkpoint_every", 1)?),
+                "settings" => e.global.settings = p.settings(&node)?,
+                "grid" => e.global.grid = p.grid(&node)?,
+                "task" => task_tables = p.children(node)?,
+                "algo" => algo_tables = p.children(node)?,
+                other => {
+                    return Err(p.invalid(&node.at, other, format!("unknown key; an experiment file has {}", TOP_LEVEL_KEYS.join(", "))));
+                }
+            }
+        }
+        for required in ["name", "tasks", "algos", "seeds", "steps"] {
+            if !seen.iter().any(|k| k == required) {
+                return Err(p.invalid(&start, required, "missing (an experiment needs name, tasks, algos, seeds and steps)"));
+            }
+        }
+        for (what, list_empty) in [("tasks", e.tasks.is_empty()), ("algos", e.algos.is_empty()), ("seeds", e.seeds.is_empty())] {
+            if list_empty {
+                return Err(p.invalid(&start, what, "must list at least one"));
+            }
+        }
+        for node in task_tables {
+            let task = node.key.trim_start_matches("task.").to_string();
+            if !e.tasks.contains(&task) {
+                return Err(p.invalid(&node.at, &node.key, format!("{task} is not in tasks ({})", e.tasks.join(", "))));
+            }
+            e.per_task.insert(task, p.scoped(&node)?);
+        }
+        for node in algo_tables {
+            let name = node.key.trim_start_matches("algo.").to_string();
+            let algo: Algo = name.parse().map_err(|err: crate::algo::error::ConfigError| p.invalid(&node.at, &node.key, err.to_string()))?;
+            if !e.algos.contains(&algo) {
+                return Err(p.invalid(&node.at, &node.key, format!("{name} is not in algos ({})", e.algos.iter().map(|a| a.as_str()).collect::<Vec<_>>().join(", "))));
+            }
+            e.per_algo.insert(algo, p.scoped(&node)?);
+        }
+        Ok(e)
+    }
+}
+
+impl<'a> Parser<'a> {
+    fn value(&self, node: &Node<'a>) -> Result<&'a Value, SweepError> {
+        match &node.item {
+            NodeItem::Value(v) => Ok(v),
+            NodeItem::Table(_) => Err(self.invalid(&node.at, &node.key, "expected a value, found a table")),
+            NodeItem::Other(what) => Err(self.invalid(&node.at, &node.key, format!("expected a value, found {what}"))),
+        }
+    }
+
+    fn string(&self, node: &Node<'a>) -> Result<String, SweepError> {
+        let v = self.value(node)?;
+        self.string_value(v, &node.at, &node.key)
+    }
+
+    fn string_value(&self, v: &Value, at: &FilePos, key: &str) -> Result<String, SweepError> {
+        v.as_str().map(str::to_string).ok_or_else(|| self.invalid(at, key, format!("expected a string, found {}", kind(v))))
+    }
+
+    fn count(&self, v: &Value, at: &FilePos, key: &str, min: i64) -> Result<u64, SweepError> {
+        match v.as_integer() {
+            Some(i) if i >= min => Ok(i as u64),
+            Some(i) => Err(self.invalid(at, key, format!("{i} is below {min}"))),
+            None => Err(self.invalid(at, key, format!("expected an integer, found {}", kind(v)))),
+        }
+    }
+
+    /// The elements of an array value, each with its position.
+    fn array(&self, node: &Node<'a>) -> Result<Vec<(&'a Value, FilePos)>, SweepError> {
+        match self.value(node)? {
+            Value::Array(a) => Ok(a.iter().map(|v| (v, self.pos(v.span()).or(&node.at))).collect()),
+            other => Err(self.invalid(&node.at, &node.key, format!("expected an array, found {}", kind(other)))),
+        }
+    }
+
+    fn children(&self, node: Node<'a>) -> Result<Vec<Node<'a>>, SweepError> {
+        match node.item {
+            NodeItem::Table(children) => Ok(children),
+            _ => Err(self.invalid(&node.at, &node.key, "expected a table of tables, e.g. [task.hopper]")),
+        }
+    }
+
+    fn settings(&self, node: &Node<'a>) -> Result<Vec<Setting>, SweepError> {
+        let NodeItem::Table(children) = &node.item else {
+            return Err(self.invalid(&node.at, &node.key, "expected a table of settings"));
+        };
+        children
+            .iter()
+            .map(|c| {
+                let v = self.value(c)?;
+                Ok(Setting { key: leaf(&c.key), value: to_json(v), at: c.at.clone() })
+            })
+            .collect()
+    }
+
+    fn grid(&self, node: &Node<'a>) -> Result<Vec<GridAxis>, SweepError> {
+        let NodeItem::Table(children) = &node.item else {
+            return Err(self.invalid(&node.at, &node.key, "expected a table of value arrays, e.g. [grid] clip_eps = [0.1, 0.2]"));
+        };
+        children
+            .iter()
+            .map(|c| {
+                let values: Vec<Json> = self.array(c)?.into_iter().map(|(v, _)| to_json(v)).collect();
+                if values.is_empty() {
+                    return Err(self.invalid(&c.at, &c.key, "a grid axis needs at least one value"));
+                }
+                Ok(GridAxis { key: leaf(&c.key), values, at: c.at.clone() })
+            })
+            .collect()
+    }
+
+    /// A `[task.X]` / `[algo.X]` table: settings plus an optional `grid` sub-table.
+    fn scoped(&self, node: &Node<'a>) -> Result<Overrides, SweepError> {
+        let NodeItem::Table(children) = &node.item else {
+            return Err(self.invalid(&node.at, &node.key, "expected a table of settings"));
+        };
+        let mut o = Overrides::default();
+        for c in children {
+            if leaf(&c.key) == "grid" {
+                o.grid = self.grid(c)?;
+            } else if leaf(&c.key) == "steps" {
+                o.steps = Some(self.count(self.value(c)?, &c.at, &c.key, 1)?);
+            } else {
+                o.settings.push(Setting { key: leaf(&c.key), value: to_json(self.value(c)?), at: c.at.clone() });
+            }
+        }
+        Ok(o)
+    }
+}
+
+trait OrPos {
+    fn or(self, fallback: &FilePos) -> FilePos;
+}
+
+impl OrPos for FilePos {
+    /// Positions without a span come out as line 1, column 1: use the fallback then.
+    fn or(self, fallback: &FilePos) -> FilePos {
+        if self.line == 1 && self.column == 1 { fallback.clone() } else { self }
+    }
+}
+
+/// The last component of a dotted key path.
+fn leaf(key: &str) -> String {
+    key.rsplit('.').next().unwrap_or(key).to_string()
+}

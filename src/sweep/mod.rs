@@ -1,0 +1,12 @@
+//! Experiments at scale: an experiment file ([`experiment`]) expands into runs ([`plan`]); each
+//! run lives in its own folder ([`folder`]: MCAP parts, checkpoints, stderr, a lock, status
+//! files) and is run by [`exec`] — the same command locally ([`local`], N processes at a time)
+//! and as a Slurm array task ([`slurm`]). The run folder is the only shared state.
+pub mod error;
+pub mod experiment;
+pub mod plan;
+pub mod settings;
+
+pub use error::{FilePos, SweepError};
+pub use experiment::{Experiment, GridAxis, Overrides, Setting};
+pub use plan::{plan, RunPlan};

@@ -1,0 +1,133 @@
+//! An experiment's runs: every task × algorithm × grid point × seed, each with its full
+//! configuration, checked before anything runs. Names: `<task>-<algo>[-<key>=<value>…]-s<seed>`.
+use super::error::SweepError;
+use super::experiment::{Experiment, GridAxis, Setting};
+use super::settings;
+use crate::algo::config::{Algo, TrainConfig};
+use crate::envs::EnvOptions;
+use serde_json::{Map, Value as Json};
+use std::collections::BTreeMap;
+
+/// One run of an experiment.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunPlan {
+    /// Folder name (unique within the experiment).
+    pub name: String,
+    /// Task.
+    pub task: String,
+    /// Algorithm.
+    pub algo: Algo,
+    /// Root seed.
+    pub seed: u64,
+    /// The grid values that distinguish it besides task, algorithm and seed.
+    pub grid_values: Map<String, Json>,
+    /// Every setting applied (fixed and grid), by key.
+    pub settings: Map<String, Json>,
+    /// The full configuration.
+    pub cfg: TrainConfig,
+    /// The task options.
+    pub env_options: EnvOptions,
+}
+
+impl RunPlan {
+    /// The run's `sweep` MCAP metadata record (the report groups runs by `overrides`).
+    pub fn metadata(&self, experiment: &str) -> BTreeMap<String, String> {
+        BTreeMap::from([
+            ("experiment".to_string(), experiment.to_string()),
+            ("run".to_string(), self.name.clone()),
+            ("overrides".to_string(), Json::Object(self.grid_values.clone()).to_string()),
+            ("settings".to_string(), Json::Object(self.settings.clone()).to_string()),
+        ])
+    }
+}
+
+/// A value as it appears in a run name: strings bare, arrays joined with `x` (`64x64`).
+fn name_text(v: &Json) -> String {
+    let raw = match v {
+        Json::String(s) => s.clone(),
+        Json::Array(a) => a.iter().map(name_text).collect::<Vec<_>>().join("x"),
+        other => other.to_string(),
+    };
+    raw.chars().map(|c| if c.is_ascii_alphanumeric() || "-_.+".contains(c) { c } else { '_' }).collect()
+}
+
+/// Every combination of the axes' values (one empty combination without axes).
+fn combinations(axes: &[&GridAxis]) -> Vec<Vec<(String, Json, super::FilePos)>> {
+    let mut out = vec![Vec::new()];
+    for axis in axes {
+        out = out
+            .into_iter()
+            .flat_map(|combo| {
+                axis.values.iter().map(move |v| {
+                    let mut c = combo.clone();
+                    c.push((axis.key.clone(), v.clone(), axis.at.clone()));
+                    c
+                })
+            })
+            .collect();
+    }
+    out
+}
+
+/// Expands and checks every run of `e`.
+pub fn plan(e: &Experiment) -> Result<Vec<RunPlan>, SweepError> {
+    // Keys are checked once, where they are written.
+    let tables = std::iter::once(&e.global).chain(e.per_task.values()).chain(e.per_algo.values());
+    for o in tables {
+        for s in &o.settings {
+            settings::check_key(&s.key, &s.at)?;
+        }
+        for g in &o.grid {
+            settings::check_key(&g.key, &g.at)?;
+        }
+    }
+    let none = super::experiment::Overrides::default();
+    let mut runs = Vec::new();
+    // Each distinct (task, options) is built once: that checks the options and the model.
+    let mut tasks_built: Vec<(String, EnvOptions)> = Vec::new();
+    for task in &e.tasks {
+        let per_task = e.per_task.get(task).unwrap_or(&none);
+        for &algo in &e.algos {
+            let per_algo = e.per_algo.get(&algo).unwrap_or(&none);
+            let fixed: Vec<&Setting> = e.global.settings.iter().chain(&per_task.settings).chain(&per_algo.settings).collect();
+            let axes: Vec<&GridAxis> = e.global.grid.iter().chain(&per_task.grid).chain(&per_algo.grid).collect();
+            for (i, a) in axes.iter().enumerate() {
+                if let Some(first) = axes[..i].iter().find(|b| b.key == a.key) {
+                    return Err(SweepError::Invalid { at: a.at.clone(), key: a.key.clone(), reason: format!("already a grid axis at line {} for {task}/{algo}", first.at.line) });
+                }
+                if let Some(s) = fixed.iter().find(|s| s.key == a.key) {
+                    return Err(SweepError::Invalid { at: a.at.clone(), key: a.key.clone(), reason: format!("also set to {} at line {} for {task}/{algo}: a setting is either fixed or a grid axis", s.value, s.at.line) });
+                }
+            }
+            for combo in combinations(&axes) {
+                let grid_settings: Vec<Setting> = combo.iter().map(|(k, v, at)| Setting { key: k.clone(), value: v.clone(), at: at.clone() }).collect();
+                let all: Vec<&Setting> = fixed.iter().copied().chain(grid_settings.iter()).collect();
+                let grid_name: String = combo.iter().map(|(k, v, _)| format!("-{k}={}", name_text(v))).collect();
+                for &seed in &e.seeds {
+                    let name = format!("{task}-{algo}{grid_name}-s{seed}");
+                    let mut cfg = TrainConfig::for_task(task, algo).map_err(|err| SweepError::BadRun { file: e.file.clone(), run: name.clone(), reason: err.to_string(), settings: Vec::new() })?;
+                    cfg.seed = seed;
+                    cfg.total_steps = per_algo.steps.or(per_task.steps).unwrap_or(e.steps);
+                    let described = || all.iter().map(|s| format!("{} = {} (line {})", s.key, s.value, s.at.line)).collect::<Vec<_>>();
+                    let env_options = settings::apply(&mut cfg, &all)?;
+                    cfg.validate().map_err(|err| SweepError::BadRun { file: e.file.clone(), run: name.clone(), reason: err.to_string(), settings: described() })?;
+                    if !tasks_built.iter().any(|(t, o)| t == task && *o == env_options) {
+                        crate::envs::make(task, &env_options).map_err(|err| SweepError::BadRun { file: e.file.clone(), run: name.clone(), reason: err.to_string(), settings: described() })?;
+                        tasks_built.push((task.clone(), env_options.clone()));
+                    }
+                    runs.push(RunPlan {
+                        name,
+                        task: task.clone(),
+                        algo,
+                        seed,
+                        grid_values: combo.iter().map(|(k, v, _)| (k.clone(), v.clone())).collect(),
+                        settings: settings::to_json_map(&all),
+                        cfg,
+                        env_options,
+                    });
+                }
+            }
+        }
+    }
+    Ok(runs)
+}
