@@ -52,6 +52,14 @@ pub struct Loaded {
     pub fell_back: Option<String>,
 }
 
+/// The header of a checkpoint file, reading only its first bytes (for status tables).
+pub fn read_header_file(path: &Path) -> Result<super::CheckpointHeader, CheckpointError> {
+    use std::io::Read;
+    let mut head = Vec::new();
+    File::open(path).and_then(|f| f.take(64 * 1024).read_to_end(&mut head)).map_err(io(path))?;
+    super::format::read_header(path, &head)
+}
+
 fn read(path: &Path) -> Result<Checkpoint, CheckpointError> {
     let bytes = std::fs::read(path).map_err(io(path))?;
     decode(path, &bytes)

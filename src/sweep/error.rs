@@ -95,16 +95,6 @@ pub enum SweepError {
         /// The path given.
         path: PathBuf,
     },
-    /// The experiment file changed since the sweep folder was made.
-    #[error("{folder} was made from another version of experiment {name} (its snapshot experiment.toml differs from {file}); runs already made would no longer match. Use another --out, or delete the folder to start over")]
-    ExperimentChanged {
-        /// The sweep folder.
-        folder: PathBuf,
-        /// The experiment name.
-        name: String,
-        /// The file given now.
-        file: PathBuf,
-    },
     /// A Slurm command failed or is missing.
     #[error("{command}: {reason}")]
     Slurm {
@@ -112,6 +102,15 @@ pub enum SweepError {
         command: String,
         /// What happened (and what to install or check).
         reason: String,
+    },
+    /// The run itself failed (its log and checkpoint keep what was done).
+    #[error("run {run}: {source}")]
+    Run {
+        /// The run.
+        run: String,
+        /// The training error.
+        #[source]
+        source: Box<crate::train::RunError>,
     },
     /// A child process could not be started.
     #[error("cannot start {program}: {source}")]

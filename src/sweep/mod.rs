@@ -3,9 +3,12 @@
 //! files) and is run by [`exec`] — the same command locally ([`local`], N processes at a time)
 //! and as a Slurm array task ([`slurm`]). The run folder is the only shared state.
 pub mod error;
+pub mod exec;
 pub mod experiment;
+pub mod folder;
 pub mod plan;
 pub mod settings;
+pub mod slurm;
 
 pub use error::{FilePos, SweepError};
 pub use experiment::{Experiment, GridAxis, Overrides, Setting};

@@ -1,0 +1,92 @@
+//! Runs one run of an experiment in its folder — what a local sweep's child process and a
+//! Slurm array task both do (`mujoco-train sweep exec FILE --run NAME`): take the run's lock,
+//! start or resume from the folder's checkpoint, record how it ended in `status.json`, and on
+//! SIGUSR1 under Slurm requeue its own array task after the checkpoint.
+use super::error::SweepError;
+use super::experiment::Experiment;
+use super::folder::{EndStatus, RunFolder};
+use super::plan::RunPlan;
+use crate::log::naming::utc_iso8601;
+use crate::log::{StopReason, StopSource};
+use crate::train::{run_request, Display, Resume, RunRequest, RunSummary, DEFAULT_CHECKPOINT_EVERY};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::SystemTime;
+
+/// The sweep folder of an experiment: `<out>/<name>`.
+pub fn sweep_dir(out: &Path, e: &Experiment) -> PathBuf {
+    out.join(&e.name)
+}
+
+/// Writes `<sweep folder>/experiment.toml`, the copy of the experiment file its runs were made
+/// from (the file `sweep status DIR` and Slurm array tasks read). An older, different snapshot
+/// is kept as `experiment.<UTC>.toml`.
+pub fn snapshot(e: &Experiment, sweep_dir: &Path) -> Result<PathBuf, SweepError> {
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| SweepError::Io { path, source }
+    };
+    std::fs::create_dir_all(sweep_dir).map_err(io(sweep_dir))?;
+    let path = sweep_dir.join("experiment.toml");
+    match std::fs::read_to_string(&path) {
+        Ok(old) if old == e.text => return Ok(path),
+        Ok(old) => {
+            let keep = sweep_dir.join(format!("experiment.{}.toml", crate::log::naming::utc_compact(SystemTime::now())));
+            std::fs::write(&keep, old).map_err(io(&keep))?;
+        }
+        Err(_) => {}
+    }
+    std::fs::write(&path, &e.text).map_err(io(&path))?;
+    Ok(path)
+}
+
+/// What a finished `exec` reports.
+#[derive(Debug, Clone)]
+pub struct ExecOutcome {
+    /// The training run's summary.
+    pub summary: RunSummary,
+    /// The Slurm array task was requeued (SIGUSR1 under Slurm).
+    pub requeued: Option<String>,
+}
+
+/// Runs (or continues) `plan` in its folder under `sweep_dir`.
+pub fn exec_run(e: &Experiment, plan: &RunPlan, sweep_dir: &Path, display: Display, stop: &dyn StopSource) -> Result<ExecOutcome, SweepError> {
+    let folder = RunFolder::new(sweep_dir, &plan.name);
+    let _lock = folder.lock()?;
+    let mut req = RunRequest::new(plan.cfg.clone(), plan.env_options.clone(), &folder.dir);
+    req.resume = Resume::IfPresent;
+    req.checkpoint_every = e.checkpoint_every.unwrap_or(DEFAULT_CHECKPOINT_EVERY);
+    req.display = display;
+    req.metadata = BTreeMap::from([("sweep".to_string(), plan.metadata(&e.name))]);
+    req.progress_file = Some(folder.progress_path());
+    let status = |state: &str, exit_code: i32, message: String, s: Option<&RunSummary>| EndStatus {
+        state: state.to_string(),
+        exit_code,
+        message,
+        iterations: s.map_or(0, |s| s.iterations),
+        global_step: s.map_or(0, |s| s.global_step),
+        last_return_mean: s.and_then(|s| s.last_return_mean),
+        updated_utc: utc_iso8601(SystemTime::now()),
+    };
+    match run_request(&req, stop) {
+        Ok(summary) => {
+            let mut requeued = None;
+            let end = match summary.stop_reason {
+                None => status("done", 0, if summary.already_done { "already finished".into() } else { "budget reached".into() }, Some(&summary)),
+                Some(reason) => {
+                    if reason == StopReason::Preempt {
+                        requeued = super::slurm::requeue_self()?;
+                    }
+                    let how = requeued.as_ref().map_or_else(String::new, |id| format!("; requeued Slurm task {id}"));
+                    status("interrupted", i32::from(crate::log::EXIT_INTERRUPTED), format!("stopped by {}{how}", reason.signal_name()), Some(&summary))
+                }
+            };
+            folder.write_status(&end)?;
+            Ok(ExecOutcome { summary, requeued })
+        }
+        Err(source) => {
+            folder.write_status(&status("failed", 1, source.to_string(), None))?;
+            Err(SweepError::Run { run: plan.name.clone(), source: Box::new(source) })
+        }
+    }
+}

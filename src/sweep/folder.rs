@@ -1,0 +1,253 @@
+//! One run's folder in a sweep, `<out>/<experiment>/<run>/`: its MCAP parts and checkpoints
+//! (written by `train`), `stderr.log`, and three small files of its own:
+//! - `run.lock`: held while a process runs the run (created with `O_EXCL`; JSON with pid, host,
+//!   start time and Slurm job). A lock whose process is gone (same host: no such pid, or a
+//!   zombie, or a pid now running another program) is stale and is taken over.
+//! - `progress.json`: rewritten after every iteration (steps done, last return).
+//! - `status.json`: how the last process ended (`done`, `interrupted`, `failed` with its error).
+//!
+//! The run's state follows from these: running (live lock), done, failed, resumable (a
+//! checkpoint to continue from), pending (nothing yet).
+use super::error::SweepError;
+use crate::checkpoint;
+use crate::log::naming::utc_iso8601;
+use serde::{Deserialize, Serialize};
+use std::fs::OpenOptions;
+use std::io::{ErrorKind, Write};
+use std::path::{Path, PathBuf};
+use std::time::SystemTime;
+
+/// The five states of a run in `sweep status`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RunState {
+    /// Finished its budget.
+    Done,
+    /// A live process holds its lock.
+    Running,
+    /// Stopped or killed: continues from its checkpoint when run again.
+    Resumable,
+    /// Its last process failed (see the error); run again with `--retry-failed`.
+    Failed,
+    /// Not started.
+    Pending,
+}
+
+impl RunState {
+    /// The state's word.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            RunState::Done => "done",
+            RunState::Running => "running",
+            RunState::Resumable => "resumable",
+            RunState::Failed => "failed",
+            RunState::Pending => "pending",
+        }
+    }
+}
+
+/// Contents of `run.lock`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LockInfo {
+    /// The holder's pid.
+    pub pid: u32,
+    /// The holder's host.
+    pub host: String,
+    /// When it took the lock.
+    pub started_utc: String,
+    /// `SLURM_JOB_ID` of the holder, if any.
+    pub slurm_job_id: Option<String>,
+}
+
+/// Contents of `status.json`: how the last process of the run ended.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EndStatus {
+    /// `done`, `interrupted` or `failed`.
+    pub state: String,
+    /// The process's exit code.
+    pub exit_code: i32,
+    /// The error (failed) or what stopped it (interrupted).
+    pub message: String,
+    /// Iterations done.
+    pub iterations: u64,
+    /// Steps done.
+    pub global_step: u64,
+    /// Mean return of the last iteration that finished an episode.
+    pub last_return_mean: Option<f64>,
+    /// When.
+    pub updated_utc: String,
+}
+
+/// Contents of `progress.json` (written by `train` after every iteration).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct ProgressInfo {
+    /// Iterations done.
+    pub iteration: u64,
+    /// Steps done.
+    pub global_step: u64,
+    /// The budget.
+    pub total_steps: u64,
+    /// Mean return of the last iteration that finished an episode.
+    pub last_return_mean: Option<f64>,
+}
+
+/// What `sweep status` shows of one run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FolderState {
+    /// The state.
+    pub state: RunState,
+    /// Steps done (from the progress file or the checkpoint).
+    pub steps: u64,
+    /// Mean return of the last iteration that finished an episode.
+    pub last_return_mean: Option<f64>,
+    /// For failed runs: the error's last line.
+    pub error: Option<String>,
+    /// For running runs: the lock holder.
+    pub holder: Option<LockInfo>,
+}
+
+/// The host name (as in the provenance).
+pub fn host_name() -> String {
+    std::fs::read_to_string("/proc/sys/kernel/hostname").map(|s| s.trim().to_string()).unwrap_or_else(|_| "unknown".into())
+}
+
+/// Whether `pid` on this host is a live (non-zombie) `mujoco-train` process.
+fn pid_alive(pid: u32) -> bool {
+    if pid == std::process::id() {
+        return true;
+    }
+    let Ok(stat) = std::fs::read_to_string(format!("/proc/{pid}/stat")) else { return false };
+    // Field 3, after the parenthesised command name, is the state.
+    let state = stat.rsplit_once(')').and_then(|(_, rest)| rest.split_whitespace().next()).unwrap_or("");
+    if state == "Z" || state == "X" {
+        return false;
+    }
+    // A reused pid runs another program.
+    std::fs::read(format!("/proc/{pid}/cmdline")).map(|c| String::from_utf8_lossy(&c).contains("mujoco-train") || String::from_utf8_lossy(&c).contains("deoc")).unwrap_or(false)
+}
+
+/// A held lock; released (the file removed) when dropped.
+#[derive(Debug)]
+pub struct RunLock {
+    path: PathBuf,
+}
+
+impl Drop for RunLock {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.path);
+    }
+}
+
+/// The folder of one run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunFolder {
+    /// The folder.
+    pub dir: PathBuf,
+    /// The run's name.
+    pub name: String,
+}
+
+fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Option<T> {
+    std::fs::read(path).ok().and_then(|b| serde_json::from_slice(&b).ok())
+}
+
+impl RunFolder {
+    /// The folder of run `name` in the sweep folder `sweep_dir`.
+    pub fn new(sweep_dir: &Path, name: &str) -> RunFolder {
+        RunFolder { dir: sweep_dir.join(name), name: name.to_string() }
+    }
+    /// `run.lock`.
+    pub fn lock_path(&self) -> PathBuf {
+        self.dir.join("run.lock")
+    }
+    /// `status.json`.
+    pub fn status_path(&self) -> PathBuf {
+        self.dir.join("status.json")
+    }
+    /// `progress.json`.
+    pub fn progress_path(&self) -> PathBuf {
+        self.dir.join("progress.json")
+    }
+    /// `stderr.log`.
+    pub fn stderr_path(&self) -> PathBuf {
+        self.dir.join("stderr.log")
+    }
+
+    /// The live holder of the lock, if any (stale locks count as none).
+    pub fn lock_holder(&self) -> Option<LockInfo> {
+        let info: LockInfo = read_json(&self.lock_path())?;
+        let here = info.host == host_name();
+        // Another host's lock cannot be checked from here: it counts as live.
+        (!here || pid_alive(info.pid)).then_some(info)
+    }
+
+    /// Takes the run's lock, taking over a stale one; `Locked` if a live process holds it.
+    pub fn lock(&self) -> Result<RunLock, SweepError> {
+        std::fs::create_dir_all(&self.dir).map_err(|source| SweepError::Io { path: self.dir.clone(), source })?;
+        let path = self.lock_path();
+        for _ in 0..3 {
+            match OpenOptions::new().write(true).create_new(true).open(&path) {
+                Ok(mut f) => {
+                    let info = LockInfo { pid: std::process::id(), host: host_name(), started_utc: utc_iso8601(SystemTime::now()), slurm_job_id: std::env::var("SLURM_JOB_ID").ok() };
+                    let text = serde_json::to_string(&info).expect("plain struct");
+                    f.write_all(text.as_bytes()).and_then(|_| f.sync_all()).map_err(|source| SweepError::Io { path: path.clone(), source })?;
+                    return Ok(RunLock { path });
+                }
+                Err(e) if e.kind() == ErrorKind::AlreadyExists => {
+                    if let Some(holder) = self.lock_holder() {
+                        return Err(SweepError::Locked { run: self.name.clone(), pid: holder.pid, host: holder.host, lock: path });
+                    }
+                    // Stale (or unreadable, e.g. empty after a crash while writing): move it aside
+                    // so that only one of several racing processes wins the next create_new.
+                    let aside = self.dir.join(format!("run.lock.stale-{}", std::process::id()));
+                    if std::fs::rename(&path, &aside).is_ok() {
+                        let _ = std::fs::remove_file(&aside);
+                    }
+                }
+                Err(source) => return Err(SweepError::Io { path, source }),
+            }
+        }
+        let holder = self.lock_holder().unwrap_or(LockInfo { pid: 0, host: "unknown".into(), started_utc: String::new(), slurm_job_id: None });
+        Err(SweepError::Locked { run: self.name.clone(), pid: holder.pid, host: holder.host, lock: path })
+    }
+
+    /// Records how this process ended the run.
+    pub fn write_status(&self, status: &EndStatus) -> Result<(), SweepError> {
+        let path = self.status_path();
+        let tmp = self.dir.join("status.json.tmp");
+        std::fs::write(&tmp, serde_json::to_string_pretty(status).expect("plain struct")).and_then(|_| std::fs::rename(&tmp, &path)).map_err(|source| SweepError::Io { path, source })
+    }
+
+    /// How the last process ended the run, if one did.
+    pub fn end_status(&self) -> Option<EndStatus> {
+        read_json(&self.status_path())
+    }
+
+    /// The latest checkpoint's header, if the folder has a readable one.
+    pub fn checkpoint_header(&self) -> Option<checkpoint::CheckpointHeader> {
+        let stem = checkpoint::find_run_stem(&self.dir).ok()?;
+        checkpoint::read_header_file(&checkpoint::checkpoint_path(&self.dir, &stem)).or_else(|_| checkpoint::read_header_file(&checkpoint::previous_path(&self.dir, &stem))).ok()
+    }
+
+    /// The run's state and numbers for `sweep status`.
+    pub fn state(&self) -> FolderState {
+        let progress: Option<ProgressInfo> = read_json(&self.progress_path());
+        let header = self.checkpoint_header();
+        let end = self.end_status();
+        let steps = progress.as_ref().map(|p| p.global_step).max(header.as_ref().map(|h| h.global_step)).unwrap_or(0);
+        let last_return_mean = progress.as_ref().and_then(|p| p.last_return_mean).or(header.as_ref().and_then(|h| h.last_return_mean));
+        let mut s = FolderState { state: RunState::Pending, steps, last_return_mean, error: None, holder: None };
+        if let Some(holder) = self.lock_holder() {
+            s.state = RunState::Running;
+            s.holder = Some(holder);
+        } else if header.as_ref().is_some_and(|h| h.done) {
+            s.state = RunState::Done;
+        } else if let Some(end) = end.filter(|e| e.state == "failed") {
+            s.state = RunState::Failed;
+            s.error = end.message.lines().rev().find(|l| !l.trim().is_empty()).map(|l| l.trim().to_string());
+        } else if header.is_some() {
+            s.state = RunState::Resumable;
+        }
+        s
+    }
+}
