@@ -7,7 +7,8 @@
 //!   with `CI` or `DEOC_REQUIRE_SLURM=1` set, that is a failure instead, and a Slurm that is
 //!   installed but does not start is always a failure (with the daemons' log tails).
 //! - One cluster per [`LocalSlurm`], 4 CPUs by default (one-CPU tasks of a 4-task array run at once).
-//! - The folder is removed on drop, except after a panic (its path is printed, logs inside).
+//! - The folder is removed on drop, except after a panic (its path is printed, logs inside) until
+//!   the next fixture start, which also stops the clusters of test processes that were killed.
 #![allow(dead_code)]
 
 use std::ffi::OsString;
@@ -93,10 +94,31 @@ pub fn pid_alive(pid: u32) -> bool {
     std::fs::read_to_string(format!("/proc/{pid}/stat")).map(|s| s.rsplit_once(") ").map(|(_, rest)| !rest.starts_with('Z')).unwrap_or(false)).unwrap_or(false)
 }
 
-/// A fresh, short (unix socket paths are limited to 108 bytes) folder name.
+/// Where the fixture's folders go: the temp dir, or /tmp if that path is long (unix socket
+/// paths under it are limited to 108 bytes).
+fn base_dir() -> PathBuf {
+    if std::env::temp_dir().as_os_str().len() > 40 { PathBuf::from("/tmp") } else { std::env::temp_dir() }
+}
+
+/// Stops the clusters of test processes that died without dropping their fixture (killed
+/// `cargo test`): folders `deoc-slurm-<pid>-<n>` whose pid is gone. Only their pid files' daemons.
+fn stop_orphans() {
+    let Ok(entries) = std::fs::read_dir(base_dir()) else { return };
+    for entry in entries.flatten() {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let Some(owner) = name.strip_prefix("deoc-slurm-").and_then(|r| r.split('-').next()).and_then(|p| p.parse::<u32>().ok()) else { continue };
+        if owner != std::process::id() && !pid_alive(owner) && entry.path().join(".slurm-local").exists() {
+            eprintln!("stopping the Slurm of dead test process {owner} in {}", entry.path().display());
+            slurm_local("down", &entry.path(), &[]);
+            let _ = std::fs::remove_dir_all(entry.path());
+        }
+    }
+}
+
+/// A fresh folder name `deoc-slurm-<pid>-<n>` (short: see [`base_dir`]).
 pub fn fresh_dir() -> PathBuf {
     static N: AtomicUsize = AtomicUsize::new(0);
-    let base = if std::env::temp_dir().as_os_str().len() > 40 { PathBuf::from("/tmp") } else { std::env::temp_dir() };
+    let base = base_dir();
     loop {
         let dir = base.join(format!("deoc-slurm-{}-{}", std::process::id(), N.fetch_add(1, Ordering::SeqCst)));
         if !dir.exists() {
@@ -113,6 +135,8 @@ impl LocalSlurm {
 
     /// A fresh cluster whose node declares `cpus` CPUs; `Err(Skip)` only where Slurm cannot run here.
     pub fn start_with_cpus(cpus: u32) -> Result<LocalSlurm, Skip> {
+        static ORPHANS: std::sync::Once = std::sync::Once::new();
+        ORPHANS.call_once(stop_orphans);
         let dir = fresh_dir();
         let out = slurm_local("up", &dir, &["--cpus", &cpus.to_string()]);
         match out.status.code() {
