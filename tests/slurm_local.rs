@@ -202,17 +202,23 @@ fn usr1_preemption_requeues_only_that_task_which_restarts_with_restart_count_1()
     let Some(slurm) = start_or_skip() else { return };
     let script = helper_script(&slurm, "pre", 6.0, "requeue");
     let job = slurm.sbatch(&script, &["--array=0-2", "--requeue", "--output=%A_%a.out"]);
+    // and a plain job whose output is opened in append mode, requeued from outside too
+    let plain = slurm.sbatch(&script, &["--requeue", "--open-mode=append", "--output=%j.out"]);
     let log = |i: u32| slurm.work_dir().join(format!("pre_{i}.log"));
+    let plain_log = slurm.work_dir().join("pre_plain.log");
     for i in 0..3 {
         wait_started(&slurm, job, &log(i), 0, Duration::from_secs(30));
     }
+    wait_started(&slurm, plain, &plain_log, 0, Duration::from_secs(30));
     // task 1: pre-empted the way `sweep slurm` expects, USR1 to the batch shell (= the exec'd program)
     let usr1_sent = now();
     slurm.run("scancel", &["-b", "-s", "USR1", &format!("{job}_1")]);
     // task 2: requeued from outside (an admin, a pre-emption without a signal): no USR1, only SIGTERM
     let requeue_sent = now();
     slurm.run("scontrol", &["requeue", &format!("{job}_2")]);
+    slurm.run("scontrol", &["requeue", &plain.to_string()]);
     let tasks = slurm.wait_done(job, Duration::from_secs(60));
+    let plain_state = slurm.wait_done(plain, Duration::from_secs(30));
     let total = t0.elapsed();
 
     let (e0, e1, e2) = (events(&log(0)), events(&log(1)), events(&log(2)));
@@ -254,11 +260,41 @@ fn usr1_preemption_requeues_only_that_task_which_restarts_with_restart_count_1()
     let starts: Vec<&str> = out1.match_indices("stdout: start").map(|(i, _)| out1[i..].lines().next().unwrap()).collect();
     assert_eq!(starts.len(), 1, "{out1}");
     assert!(starts[0].ends_with("restart=1 node=localhost"), "{out1}");
+    // With --open-mode=append both runs' output stays, with Slurm's note of the requeue between.
+    assert_eq!(names(&events(&plain_log)), ["start", "term", "start", "done"]);
+    assert_eq!((plain_state[0].state.as_str(), plain_state[0].restarts, plain_state[0].array_task_id), ("COMPLETED", 1, None));
+    let out_plain = std::fs::read_to_string(slurm.work_dir().join(format!("{plain}.out"))).expect("plain job output");
+    let first = out_plain.find("restart=unset").unwrap_or_else(|| panic!("first run's output lost:\n{out_plain}"));
+    let note = out_plain.find("DUE TO JOB REQUEUE").unwrap_or_else(|| panic!("no requeue note:\n{out_plain}"));
+    let second = out_plain.find("restart=1").unwrap_or_else(|| panic!("second run's output missing:\n{out_plain}"));
+    assert!(first < note && note < second, "{out_plain}");
     println!(
         "USR1 arrived {:.3} s after scancel; SIGTERM {:.3} s after the self-requeue; restart {restart_wait_1:.1} s after SIGTERM \
          (outside requeue: SIGTERM after {term_delay_2:.3} s, restart {restart_wait_2:.1} s later); test took {total:.1?}",
         usr1_delay, term_after_requeue
     );
+}
+
+#[test]
+fn usr1_without_a_handler_kills_the_task_and_it_is_not_requeued() {
+    // why `mujoco-train` installs its handlers before anything else: USR1's default action ends the process
+    let Some(slurm) = start_or_skip() else { return };
+    let script = slurm.write_script("nohandler.sh", "#!/bin/bash\necho started\nexec sleep 60\n");
+    let job = slurm.sbatch(&script, &["--requeue", "--output=%j.out"]);
+    slurm.wait_for(job, Duration::from_secs(30), "running", |t| t.first().is_some_and(|t| t.state == "RUNNING"));
+    let out = slurm.work_dir().join(format!("{job}.out"));
+    let t0 = Instant::now();
+    while std::fs::read_to_string(&out).map(|s| !s.contains("started")).unwrap_or(true) {
+        assert!(t0.elapsed() < Duration::from_secs(10), "the job did not start its script");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    std::thread::sleep(Duration::from_millis(200)); // let `exec sleep` replace the shell
+    slurm.run("scancel", &["-b", "-s", "USR1", &job.to_string()]);
+    let tasks = slurm.wait_done(job, Duration::from_secs(20));
+    assert_eq!((tasks[0].state.as_str(), tasks[0].restarts), ("FAILED", 0), "{tasks:#?}");
+    let records = slurm.jobcomp_of(job);
+    assert_eq!(records.len(), 1, "{records:#?}");
+    assert_eq!((records[0].state.as_str(), records[0].exit_code.as_str()), ("FAILED", "0:10"), "killed by signal 10 (USR1)");
 }
 
 #[test]
