@@ -4,6 +4,7 @@ mod bench;
 mod fourrooms;
 mod plot;
 mod replay;
+mod sweep;
 pub mod train;
 
 use clap::{Parser, Subcommand};
@@ -47,6 +48,8 @@ pub enum Command {
     Summarize(plot::SummarizeArgs),
     /// Benchmarks that print tables of ratios measured in one run.
     Bench(bench::BenchArgs),
+    /// Experiments of many runs from one file: run here, resume, status, Slurm job arrays.
+    Sweep(sweep::SweepArgs),
 }
 
 /// Runs the command line; errors are printed as one clear message.
@@ -66,6 +69,7 @@ pub fn main() -> ExitCode {
         Command::Fourrooms(args) => fourrooms::run(args),
         Command::Plot(args) => plot::run(args),
         Command::Summarize(args) => plot::summarize(args),
+        Command::Sweep(args) => sweep::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -67,21 +67,26 @@ pub fn exec_run(e: &Experiment, plan: &RunPlan, sweep_dir: &Path, display: Displ
         global_step: s.map_or(0, |s| s.global_step),
         last_return_mean: s.and_then(|s| s.last_return_mean),
         updated_utc: utc_iso8601(SystemTime::now()),
+        slurm_job_id: std::env::var("SLURM_JOB_ID").ok(),
     };
     match run_request(&req, stop) {
         Ok(summary) => {
             let mut requeued = None;
-            let end = match summary.stop_reason {
-                None => status("done", 0, if summary.already_done { "already finished".into() } else { "budget reached".into() }, Some(&summary)),
+            match summary.stop_reason {
+                None => folder.write_status(&status("done", 0, if summary.already_done { "already finished".into() } else { "budget reached".into() }, Some(&summary)))?,
                 Some(reason) => {
+                    let code = i32::from(crate::log::EXIT_INTERRUPTED);
+                    folder.write_status(&status("interrupted", code, format!("stopped by {}", reason.signal_name()), Some(&summary)))?;
+                    // Requeue last: Slurm sends SIGTERM to the job right after `scontrol requeue`
+                    // (≈20 ms), and the second signal ends this process at once.
                     if reason == StopReason::Preempt {
                         requeued = super::slurm::requeue_self()?;
+                        if let Some(id) = &requeued {
+                            folder.write_status(&status("interrupted", code, format!("stopped by {}; requeued Slurm task {id}", reason.signal_name()), Some(&summary)))?;
+                        }
                     }
-                    let how = requeued.as_ref().map_or_else(String::new, |id| format!("; requeued Slurm task {id}"));
-                    status("interrupted", i32::from(crate::log::EXIT_INTERRUPTED), format!("stopped by {}{how}", reason.signal_name()), Some(&summary))
                 }
-            };
-            folder.write_status(&end)?;
+            }
             Ok(ExecOutcome { summary, requeued })
         }
         Err(source) => {

@@ -76,6 +76,9 @@ pub struct EndStatus {
     pub last_return_mean: Option<f64>,
     /// When.
     pub updated_utc: String,
+    /// `SLURM_JOB_ID` of the process (the raw id `sacct -c` knows), if under Slurm.
+    #[serde(default)]
+    pub slurm_job_id: Option<String>,
 }
 
 /// Contents of `progress.json` (written by `train` after every iteration).

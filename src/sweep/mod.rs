@@ -6,9 +6,11 @@ pub mod error;
 pub mod exec;
 pub mod experiment;
 pub mod folder;
+pub mod local;
 pub mod plan;
 pub mod settings;
 pub mod slurm;
+pub mod status;
 
 pub use error::{FilePos, SweepError};
 pub use experiment::{Experiment, GridAxis, Overrides, Setting};

@@ -1,0 +1,236 @@
+//! `mujoco-train sweep run|exec|status|slurm`: experiments of many runs from one TOML file,
+//! on this machine or as Slurm job arrays (see `crate::sweep`).
+use super::CliResult;
+use crate::sweep::exec::{exec_run, snapshot, sweep_dir};
+use crate::sweep::local::{run_local, LocalOptions};
+use crate::sweep::slurm::{array_script, submit, ArrayOptions};
+use crate::sweep::status::{status_rows, to_json, to_table};
+use crate::sweep::{plan, Experiment, RunPlan, SweepError};
+use crate::train::Display;
+use clap::{Args, Subcommand};
+use std::path::{Path, PathBuf};
+
+/// Arguments of `sweep`.
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: SweepCommand,
+}
+
+/// `sweep` subcommands.
+#[derive(Debug, Subcommand)]
+pub enum SweepCommand {
+    /// Run every unfinished run of an experiment here, N at a time; again to resume.
+    Run(RunArgs),
+    /// Run (or resume) one run of an experiment in its folder: what each local child and
+    /// each Slurm array task does.
+    Exec(ExecArgs),
+    /// A table of every run's state (done / running / resumable / failed / pending).
+    Status(StatusArgs),
+    /// Write (and submit) a Slurm job array with one task per unfinished run.
+    Slurm(SlurmArgs),
+}
+
+/// `sweep run`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// The experiment file (experiments/*.toml).
+    pub file: PathBuf,
+    /// Runs at once (default: the number of cores).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Folder of the sweep folders (the runs go to OUT/<experiment name>/<run>/).
+    #[arg(long, default_value = "runs")]
+    pub out: PathBuf,
+    /// Also run the runs whose last attempt failed.
+    #[arg(long)]
+    pub retry_failed: bool,
+}
+
+/// `sweep exec`.
+#[derive(Debug, Args)]
+pub struct ExecArgs {
+    /// The experiment file.
+    pub file: PathBuf,
+    /// The run's name (as `sweep status` lists it).
+    #[arg(long)]
+    pub run: String,
+    /// Folder of the sweep folders.
+    #[arg(long, default_value = "runs")]
+    pub out: PathBuf,
+    /// Progress output: auto, lines or quiet.
+    #[arg(long, default_value = "auto", value_parser = ["auto", "lines", "quiet"])]
+    pub progress: String,
+}
+
+/// `sweep status`.
+#[derive(Debug, Args)]
+pub struct StatusArgs {
+    /// The experiment file, or a sweep folder (one holding experiment.toml).
+    pub target: PathBuf,
+    /// Folder of the sweep folders (with an experiment file).
+    #[arg(long, default_value = "runs")]
+    pub out: PathBuf,
+    /// Print a JSON array (one object per run) instead of the table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `sweep slurm`.
+#[derive(Debug, Args)]
+pub struct SlurmArgs {
+    /// The experiment file.
+    pub file: PathBuf,
+    /// Folder of the sweep folders (must be on a file system the compute nodes share).
+    #[arg(long, default_value = "runs")]
+    pub out: PathBuf,
+    /// Slurm partition.
+    #[arg(long)]
+    pub partition: Option<String>,
+    /// Time limit per array task (HH:MM:SS, D-HH:MM:SS or minutes); a task that reaches it
+    /// checkpoints on Slurm's SIGUSR1 and requeues itself.
+    #[arg(long)]
+    pub time: Option<String>,
+    /// CPUs per task (one run uses one core).
+    #[arg(long, default_value_t = 1)]
+    pub cpus_per_task: u32,
+    /// Memory per task (e.g. 2G).
+    #[arg(long)]
+    pub mem: Option<String>,
+    /// At most this many tasks at once (`--array=…%N`).
+    #[arg(long)]
+    pub max_parallel: Option<u32>,
+    /// Seconds before the time limit at which Slurm sends SIGUSR1.
+    #[arg(long, default_value_t = 120)]
+    pub signal_margin: u32,
+    /// Also submit the runs whose last attempt failed.
+    #[arg(long)]
+    pub retry_failed: bool,
+    /// Write and print the script without submitting it.
+    #[arg(long)]
+    pub dry_run: bool,
+}
+
+fn load(file: &Path) -> Result<(Experiment, Vec<RunPlan>), SweepError> {
+    let e = Experiment::load(file)?;
+    let runs = plan(&e)?;
+    Ok((e, runs))
+}
+
+fn display(progress: &str) -> Display {
+    match progress {
+        "lines" => Display::Lines,
+        "quiet" => Display::Quiet,
+        _ => Display::Auto,
+    }
+}
+
+/// An absolute path (the children and Slurm tasks run elsewhere).
+fn absolute(p: &Path) -> Result<PathBuf, SweepError> {
+    std::path::absolute(p).map_err(|source| SweepError::Io { path: p.to_path_buf(), source })
+}
+
+/// Runs `sweep`.
+pub fn run(args: SweepArgs) -> CliResult {
+    match args.command {
+        SweepCommand::Run(a) => run_sweep(a),
+        SweepCommand::Exec(a) => exec(a),
+        SweepCommand::Status(a) => status(a),
+        SweepCommand::Slurm(a) => slurm(a),
+    }
+}
+
+fn run_sweep(a: RunArgs) -> CliResult {
+    let stop = crate::log::install_stop_handler()?;
+    let (e, runs) = load(&a.file)?;
+    let out = absolute(&a.out)?;
+    let dir = sweep_dir(&out, &e);
+    let file = snapshot(&e, &dir)?;
+    let jobs = a.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let opts = LocalOptions { jobs, retry_failed: a.retry_failed, program: std::env::current_exe()?, experiment_file: file, out };
+    let s = run_local(&runs, &dir, &opts, &stop)?;
+    eprintln!(
+        "sweep {}: {} finished now, {} done before, {} failed, {} stopped (resumable), {} not started; `mujoco-train sweep status {}` for the table",
+        e.name,
+        s.finished.len(),
+        s.skipped_done.len(),
+        s.failed.len() + s.skipped_failed.len(),
+        s.interrupted.len(),
+        s.not_started.len(),
+        dir.display()
+    );
+    if !s.interrupted.is_empty() || !s.not_started.is_empty() {
+        return Err(Box::new(super::train::Interrupted { reason: crate::log::StopReason::Interrupt, steps: 0, how: format!("mujoco-train sweep run {}", a.file.display()) }));
+    }
+    if !s.failed.is_empty() || !s.skipped_failed.is_empty() {
+        let names: Vec<&str> = s.failed.iter().map(|f| f.0.as_str()).chain(s.skipped_failed.iter().map(String::as_str)).collect();
+        return Err(format!("{} runs failed: {} (see their stderr.log; --retry-failed runs them again)", names.len(), names.join(", ")).into());
+    }
+    Ok(())
+}
+
+fn exec(a: ExecArgs) -> CliResult {
+    // First: a SIGUSR1 without a handler would kill the task (Slurm then marks it FAILED).
+    let stop = crate::log::install_stop_handler()?;
+    let (e, runs) = load(&a.file)?;
+    let plan = runs.iter().find(|r| r.name == a.run).ok_or_else(|| SweepError::UnknownRun { experiment: e.name.clone(), run: a.run.clone() })?;
+    let dir = sweep_dir(&a.out, &e);
+    eprintln!("run {} of {} in {}", plan.name, e.name, dir.join(&plan.name).display());
+    let outcome = exec_run(&e, plan, &dir, display(&a.progress), &stop)?;
+    if let Some(id) = &outcome.requeued {
+        eprintln!("requeued Slurm task {id}");
+    }
+    super::train::report_summary(&outcome.summary, &format!("mujoco-train sweep exec {} --run {}", a.file.display(), a.run))
+}
+
+fn status(a: StatusArgs) -> CliResult {
+    let (file, out) = if a.target.is_dir() {
+        let snap = a.target.join("experiment.toml");
+        if !snap.exists() {
+            return Err(SweepError::NotASweep { path: a.target.clone() }.into());
+        }
+        (snap, a.target.parent().map(Path::to_path_buf).unwrap_or_default())
+    } else {
+        (a.target.clone(), a.out.clone())
+    };
+    let (e, runs) = load(&file)?;
+    let rows = status_rows(&runs, &sweep_dir(&out, &e));
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&to_json(&rows))?);
+    } else {
+        print!("{}", to_table(&rows));
+    }
+    Ok(())
+}
+
+fn slurm(a: SlurmArgs) -> CliResult {
+    let (e, runs) = load(&a.file)?;
+    let out = absolute(&a.out)?;
+    let dir = sweep_dir(&out, &e);
+    let file = snapshot(&e, &dir)?;
+    let rows = status_rows(&runs, &dir);
+    let todo: Vec<String> = rows
+        .iter()
+        .filter(|r| match r.state {
+            crate::sweep::folder::RunState::Done | crate::sweep::folder::RunState::Running => false,
+            crate::sweep::folder::RunState::Failed => a.retry_failed,
+            _ => r.slurm.as_ref().is_none_or(|t| !["PENDING", "RUNNING", "REQUEUED", "COMPLETING", "CONFIGURING"].contains(&t.state.as_str())),
+        })
+        .map(|r| r.run.clone())
+        .collect();
+    let o = ArrayOptions { partition: a.partition, time: a.time, cpus_per_task: a.cpus_per_task, mem: a.mem, max_parallel: a.max_parallel, signal_margin_s: a.signal_margin };
+    let script = array_script(&e.name, &todo, &std::env::current_exe()?, &file, &out, &dir, &o)?;
+    let (path, job) = submit(&dir, &script, &todo, a.dry_run)?;
+    match job {
+        None => {
+            print!("{script}");
+            eprintln!("dry run: wrote {} ({} tasks); not submitted", path.display(), todo.len());
+        }
+        Some(job) => {
+            println!("{job}");
+            eprintln!("submitted array job {job}: {} tasks ({}); map in {}", todo.len(), path.display(), dir.join("slurm").join(format!("{job}.map.tsv")).display());
+        }
+    }
+    Ok(())
+}

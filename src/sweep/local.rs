@@ -1,0 +1,189 @@
+//! A sweep on this machine: every unfinished run of an experiment, `jobs` child processes at a
+//! time, each `mujoco-train sweep exec FILE --run NAME` (the command a Slurm array task runs),
+//! with its stderr appended to the run folder's `stderr.log`. One line per finished run and an
+//! overall ETA on stderr. On SIGINT/SIGTERM the children are asked to stop (SIGTERM, once: each
+//! checkpoints and exits 75), the sweep waits for them and exits 75; running it again resumes.
+//!
+//! Decisions: done runs are skipped; runs locked by a live process (another sweep, a Slurm
+//! task on this host) are skipped and reported; failed runs are skipped unless `retry_failed`
+//! (their error is deterministic more often than not). Children get their own process group so
+//! a Ctrl-C reaches them once, through the sweep. The ETA divides the steps still to do by the
+//! rate of steps done since the sweep started (finished and running runs, read from their
+//! progress files).
+use super::error::SweepError;
+use super::folder::{RunFolder, RunState};
+use super::plan::RunPlan;
+use crate::log::StopSource;
+use std::fs::OpenOptions;
+use std::os::unix::process::CommandExt;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// How a local sweep runs.
+#[derive(Debug, Clone)]
+pub struct LocalOptions {
+    /// Runs at once.
+    pub jobs: usize,
+    /// Run failed runs again.
+    pub retry_failed: bool,
+    /// The `mujoco-train` binary the children run.
+    pub program: PathBuf,
+    /// The experiment file the children read (the sweep folder's snapshot).
+    pub experiment_file: PathBuf,
+    /// The `--out` folder.
+    pub out: PathBuf,
+}
+
+/// What a local sweep did.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct LocalSummary {
+    /// Runs that finished in this sweep.
+    pub finished: Vec<String>,
+    /// Runs already done before.
+    pub skipped_done: Vec<String>,
+    /// Runs held by another live process.
+    pub skipped_running: Vec<String>,
+    /// Failed runs not retried.
+    pub skipped_failed: Vec<String>,
+    /// Runs that failed in this sweep, with their error line.
+    pub failed: Vec<(String, String)>,
+    /// Runs stopped by a signal in this sweep (resumable).
+    pub interrupted: Vec<String>,
+    /// Runs never started because the sweep was stopped.
+    pub not_started: Vec<String>,
+}
+
+fn hms(s: f64) -> String {
+    let s = s.max(0.0) as u64;
+    format!("{}:{:02}:{:02}", s / 3600, (s / 60) % 60, s % 60)
+}
+
+struct Running {
+    plan: RunPlan,
+    child: Child,
+    started: Instant,
+    steps_at_start: u64,
+}
+
+/// Steps done by a run, from its folder.
+fn steps_done(folder: &RunFolder) -> u64 {
+    folder.state().steps
+}
+
+/// Runs every unfinished run of `plans` under `sweep_dir` (see the module docs).
+pub fn run_local(plans: &[RunPlan], sweep_dir: &Path, opts: &LocalOptions, stop: &dyn StopSource) -> Result<LocalSummary, SweepError> {
+    let mut summary = LocalSummary::default();
+    let mut queue = Vec::new();
+    let mut remaining_steps: u64 = 0;
+    for plan in plans {
+        let folder = RunFolder::new(sweep_dir, &plan.name);
+        let st = folder.state();
+        match st.state {
+            RunState::Done => summary.skipped_done.push(plan.name.clone()),
+            RunState::Running => summary.skipped_running.push(plan.name.clone()),
+            RunState::Failed if !opts.retry_failed => summary.skipped_failed.push(plan.name.clone()),
+            _ => {
+                remaining_steps += plan.cfg.total_steps.saturating_sub(st.steps);
+                queue.push(plan.clone());
+            }
+        }
+    }
+    let total = queue.len();
+    eprintln!(
+        "sweep {}: {} runs — {} done, {} running elsewhere, {} failed (skipped{}), {} to run with {} at a time",
+        sweep_dir.display(),
+        plans.len(),
+        summary.skipped_done.len(),
+        summary.skipped_running.len(),
+        summary.skipped_failed.len(),
+        if opts.retry_failed { "; --retry-failed retries them" } else { "; --retry-failed to retry" },
+        total,
+        opts.jobs
+    );
+    for name in &summary.skipped_running {
+        if let Some(h) = RunFolder::new(sweep_dir, name).lock_holder() {
+            eprintln!("  {name}: held by pid {} on {}", h.pid, h.host);
+        }
+    }
+    queue.reverse();
+    let started = Instant::now();
+    let mut done_steps_finished: u64 = 0;
+    let mut running: Vec<Running> = Vec::new();
+    let mut finished_count = 0usize;
+    let mut signalled = false;
+    loop {
+        if stop.stop_reason().is_some() && !signalled {
+            signalled = true;
+            eprintln!("sweep: stopping {} running runs (each writes a checkpoint first)", running.len());
+            for r in &running {
+                let _ = nix::sys::signal::kill(nix::unistd::Pid::from_raw(r.child.id() as i32), nix::sys::signal::Signal::SIGTERM);
+            }
+        }
+        while !signalled && running.len() < opts.jobs.max(1) {
+            let Some(plan) = queue.pop() else { break };
+            let folder = RunFolder::new(sweep_dir, &plan.name);
+            std::fs::create_dir_all(&folder.dir).map_err(|source| SweepError::Io { path: folder.dir.clone(), source })?;
+            let log = OpenOptions::new().create(true).append(true).open(folder.stderr_path()).map_err(|source| SweepError::Io { path: folder.stderr_path(), source })?;
+            let steps_at_start = steps_done(&folder);
+            let child = Command::new(&opts.program)
+                .args(["sweep", "exec"])
+                .arg(&opts.experiment_file)
+                .args(["--run", &plan.name, "--progress", "lines", "--out"])
+                .arg(&opts.out)
+                .stdin(Stdio::null())
+                .stdout(Stdio::null())
+                .stderr(log)
+                .process_group(0)
+                .spawn()
+                .map_err(|source| SweepError::Spawn { program: opts.program.display().to_string(), source })?;
+            running.push(Running { plan, child, started: Instant::now(), steps_at_start });
+        }
+        if running.is_empty() {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(200));
+        let mut i = 0;
+        while i < running.len() {
+            let exit = running[i].child.try_wait().map_err(|source| SweepError::Spawn { program: opts.program.display().to_string(), source })?;
+            let Some(status) = exit else {
+                i += 1;
+                continue;
+            };
+            let r = running.swap_remove(i);
+            finished_count += 1;
+            let folder = RunFolder::new(sweep_dir, &r.plan.name);
+            let st = folder.state();
+            done_steps_finished += st.steps.saturating_sub(r.steps_at_start);
+            let took = hms(r.started.elapsed().as_secs_f64());
+            let outcome = match status.code() {
+                Some(0) => {
+                    summary.finished.push(r.plan.name.clone());
+                    format!("done in {took}, last return {}", st.last_return_mean.map_or("—".into(), |v| format!("{v:.1}")))
+                }
+                Some(75) => {
+                    summary.interrupted.push(r.plan.name.clone());
+                    format!("stopped after {took} at step {} (resumable)", st.steps)
+                }
+                code => {
+                    let error = folder.end_status().filter(|e| e.state == "failed").map(|e| e.message).unwrap_or_else(|| last_line(&folder.stderr_path()));
+                    let line = error.lines().rev().find(|l| !l.trim().is_empty()).unwrap_or("").trim().to_string();
+                    summary.failed.push((r.plan.name.clone(), line.clone()));
+                    format!("FAILED (exit {}): {line} — see {}", code.map_or("by signal".into(), |c| c.to_string()), folder.stderr_path().display())
+                }
+            };
+            let running_steps: u64 = running.iter().map(|r| steps_done(&RunFolder::new(sweep_dir, &r.plan.name)).saturating_sub(r.steps_at_start)).sum();
+            let rate = (done_steps_finished + running_steps) as f64 / started.elapsed().as_secs_f64().max(1e-9);
+            let left = remaining_steps.saturating_sub(done_steps_finished + running_steps);
+            let eta = if signalled { "stopping".to_string() } else { format!("ETA {}", hms(left as f64 / rate.max(1e-9))) };
+            eprintln!("[{finished_count:>w$}/{total}] {} {outcome} | {eta}", r.plan.name, w = total.to_string().len());
+        }
+    }
+    summary.not_started = queue.into_iter().rev().map(|p| p.name).collect();
+    Ok(summary)
+}
+
+/// The last non-empty line of a file (a child's stderr), or "".
+fn last_line(path: &Path) -> String {
+    std::fs::read_to_string(path).ok().and_then(|t| t.lines().rev().find(|l| !l.trim().is_empty()).map(str::to_string)).unwrap_or_default()
+}
