@@ -5,8 +5,9 @@ use super::config::TrainConfig;
 use super::error::ConfigError;
 use super::reuse::OptionStore;
 use super::rollout::{Collector, CollectorState, Rollout, RolloutError};
+use super::evaluate::{evaluate, EvalEpisode};
 use super::sample::Sample;
-use super::seeding::{stream_rng, RngStream};
+use super::seeding::{eval_seed, stream_rng, RngStream};
 use super::update::{update, UpdateError, UpdateStats};
 use crate::envs::Env;
 use crate::log::messages::{EpisodeRecord, IterationMetrics};
@@ -80,6 +81,9 @@ pub struct IterationOutput {
     pub physics_warnings: Vec<(u64, String)>,
     /// Task switches (transfer tasks): (global step, what changed).
     pub task_switches: Vec<(u64, crate::envs::TaskSwitch)>,
+    /// Paths of episodes that ended this iteration, if it was sampled (see
+    /// [`Learner::set_trajectory_every`]).
+    pub trajectories: Vec<crate::algo::trajectory::Trajectory>,
 }
 
 /// The option-critic learner (PPO when K = 1).
@@ -96,6 +100,8 @@ pub struct Learner {
     started: Instant,
     /// Wall-clock seconds of training before this process (resumed runs).
     wall_time_before_s: f64,
+    /// Keep episode paths every this many iterations.
+    trajectory_every: Option<u64>,
 }
 
 impl Learner {
@@ -121,7 +127,7 @@ impl Learner {
         let stores = (0..k).map(|_| OptionStore::new(cfg.reuse_min_samples())).collect();
         let collector = Collector::new(env, k, cfg.seed);
         let rng_minibatch = stream_rng(cfg.seed, RngStream::Minibatch);
-        Ok(Learner { cfg, net, norm, adam, stores, collector, rng_minibatch, iteration: 0, global_step: 0, started: Instant::now(), wall_time_before_s: 0.0 })
+        Ok(Learner { cfg, net, norm, adam, stores, collector, rng_minibatch, iteration: 0, global_step: 0, started: Instant::now(), wall_time_before_s: 0.0, trajectory_every: None })
     }
 
     /// A learner for `cfg` on `env` that continues from `state` (saved by [`Learner::save_state`]
@@ -206,8 +212,29 @@ impl Learner {
         self.global_step >= self.cfg.total_steps
     }
 
+    /// Records episode paths and returns those that end in every `every`-th iteration (from
+    /// iteration 0); `None` records nothing. Training is unchanged either way.
+    pub fn set_trajectory_every(&mut self, every: Option<u64>) {
+        self.trajectory_every = every.filter(|&k| k > 0);
+        if self.trajectory_every.is_none() {
+            self.collector.set_trajectory_recording(None);
+        }
+    }
+
+    /// Episodes of the deterministic policy (see `evaluate.rs`) on `env`, a separate instance
+    /// of the task put in the training env's state first; the training streams, env and weights
+    /// are untouched.
+    pub fn evaluate(&mut self, env: &mut dyn Env, episodes: usize) -> Result<Vec<EvalEpisode>, TrainError> {
+        env.restore_state(&self.collector.env().save_state())?;
+        let seed = eval_seed(self.cfg.seed, self.iteration);
+        Ok(evaluate(&mut self.net, &self.norm, env, episodes, seed)?)
+    }
+
     /// One rollout of T steps and one update.
     pub fn iterate(&mut self) -> Result<IterationOutput, TrainError> {
+        if let Some(k) = self.trajectory_every {
+            self.collector.set_trajectory_recording(Some(self.iteration % k == 0));
+        }
         let t0 = Instant::now();
         let steps = self.cfg.steps_per_iteration;
         let rollout = self.collector.collect(&self.cfg, &mut self.net, &self.norm, steps, self.global_step)?.clone();
@@ -222,7 +249,7 @@ impl Learner {
         let metrics = self.metrics(&rollout, &stats, rollout_s, update_s);
         self.iteration += 1;
         let episodes = rollout.episodes.iter().map(|&(global_step, ret, length)| EpisodeRecord { global_step, r#return: ret, length, option_steps: None }).collect();
-        Ok(IterationOutput { metrics, episodes, physics_warnings: rollout.physics_warnings.clone(), task_switches: rollout.task_switches.clone() })
+        Ok(IterationOutput { metrics, episodes, physics_warnings: rollout.physics_warnings.clone(), task_switches: rollout.task_switches.clone(), trajectories: rollout.trajectories.clone() })
     }
 
     fn metrics(&self, r: &Rollout, u: &UpdateStats, rollout_s: f64, update_s: f64) -> IterationMetrics {

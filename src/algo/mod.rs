@@ -21,12 +21,13 @@
 //! - For K > 4 the 6 pairs of the diversity bonus are drawn without replacement.
 //! - Budgets: the CLI default is 1M steps; the thesis used 2M (Ch. 3), 4M (Ch. 4) and 10M on
 //!   Humanoid — pass `--steps`. A budget is rounded up to whole iterations.
-//! - Checkpoints (weights, normaliser, optimiser) are not written yet; the normaliser and Adam
-//!   are serialisable for when they are.
+//! - Checkpoints (`crate::checkpoint`) hold the [`learner::LearnerState`]: everything that
+//!   changes during training, the task mid-episode included.
 
 pub mod config;
 pub mod diversity;
 pub mod error;
+pub mod evaluate;
 pub mod gae;
 pub mod learner;
 pub mod presets;
@@ -36,5 +37,6 @@ pub mod rollout;
 pub mod sample;
 pub mod seeding;
 pub mod termination;
+pub mod trajectory;
 pub mod update;
 mod validate;

@@ -5,6 +5,7 @@ use super::config::TrainConfig;
 use super::diversity::{diversity_bonus, DiversityParams};
 use super::error::AlgoError;
 use super::seeding::{env_seed, stream_rng, RngStream};
+use super::trajectory::{position, Trajectory};
 use crate::envs::{Env, EnvError, EnvState, TaskSwitch};
 use crate::mujoco::MjError;
 use crate::nn::{ActOutputs, NnError, ObsNormalizer, OptionCriticNet};
@@ -74,6 +75,9 @@ pub struct Rollout {
     pub option_changes: u64,
     /// Number of option segments that started during the rollout (for the mean duration).
     pub option_segments: u64,
+    /// Paths of the episodes that ended in this rollout, if it was a sampled one (see
+    /// [`Collector::set_trajectory_recording`]).
+    pub trajectories: Vec<Trajectory>,
 }
 
 impl Rollout {
@@ -128,6 +132,12 @@ pub struct CollectorState {
     pub needs_reset: bool,
     /// Seed of the first reset, if it has not happened yet.
     pub first_reset_seed: Option<u64>,
+    /// The path of the current episode so far, if trajectories are recorded.
+    #[serde(default)]
+    pub trajectory: Option<Trajectory>,
+    /// A task switch (transfer tasks) has happened.
+    #[serde(default)]
+    pub task_switched: bool,
 }
 
 /// Rollout state that persists across iterations (the current episode).
@@ -146,6 +156,10 @@ pub struct Collector {
     needs_reset: bool,
     first_reset_seed: Option<u64>,
     buffer: Rollout,
+    /// Record episode paths (always, while on) and keep those ending in this rollout.
+    recording: Option<bool>,
+    trajectory: Option<Trajectory>,
+    task_switched: bool,
 }
 
 impl Collector {
@@ -167,7 +181,19 @@ impl Collector {
             needs_reset: true,
             first_reset_seed: Some(env_seed(root_seed)),
             buffer: Rollout::default(),
+            recording: None,
+            trajectory: None,
+            task_switched: false,
         }
+    }
+
+    /// Trajectory recording: `None` off; `Some(keep)` records every episode's path and, when
+    /// `keep`, returns the episodes that end during the next collect in `Rollout::trajectories`.
+    pub fn set_trajectory_recording(&mut self, recording: Option<bool>) {
+        if recording.is_none() {
+            self.trajectory = None;
+        }
+        self.recording = recording;
     }
 
     /// The task.
@@ -187,6 +213,8 @@ impl Collector {
             rng_bonus: self.rng_bonus.clone(),
             needs_reset: self.needs_reset,
             first_reset_seed: self.first_reset_seed,
+            trajectory: self.trajectory.clone(),
+            task_switched: self.task_switched,
         }
     }
 
@@ -201,6 +229,8 @@ impl Collector {
         self.rng_bonus = s.rng_bonus.clone();
         self.needs_reset = s.needs_reset;
         self.first_reset_seed = s.first_reset_seed;
+        self.trajectory = s.trajectory.clone();
+        self.task_switched = s.task_switched;
         Ok(())
     }
 
@@ -214,6 +244,10 @@ impl Collector {
         self.env.reset(seed).map_err(|source| RolloutError::Env { step, source })?;
         if let Some(switch) = self.env.take_task_switch() {
             self.buffer.task_switches.push((step, switch));
+            self.task_switched = true;
+        }
+        if self.recording.is_some() {
+            self.trajectory = Some(Trajectory::start(position(self.env.qpos()), self.task_switched));
         }
         Self::evaluate(net, norm, self.env.obs(), &mut self.obs_norm_buf, &mut self.out)?;
         self.option = draw(&self.out.pi_omega, &mut self.rng_options);
@@ -295,6 +329,16 @@ impl Collector {
             b.switched.push(switched);
             b.terminated.push(terminated);
             b.truncated.push(truncated);
+            if let Some(t) = self.trajectory.as_mut() {
+                t.push(o, position(self.env.qpos()), switched);
+                if episode_end {
+                    let mut done = self.trajectory.take().expect("recording");
+                    if self.recording == Some(true) {
+                        done.global_step = step;
+                        b.trajectories.push(done);
+                    }
+                }
+            }
             // Bootstrap value Q(s_{t+1}, o_{t+1}) (SARSA over options, §5). At a truncation no
             // termination is drawn: the expected continuation (1 − β)·Q(s',o) + β·V(s') at the
             // final observation (for K = 1, β = 0: Q(s')).

@@ -19,17 +19,20 @@ pub enum RngStream {
     Bonus = 5,
     /// Minibatch shuffling.
     Minibatch = 6,
+    /// Reset seeds of the evaluation episodes (a separate environment; see `evaluate.rs`).
+    Eval = 7,
 }
 
 impl RngStream {
     /// All streams with their names, for the provenance record.
-    pub const ALL: [(RngStream, &'static str); 6] = [
+    pub const ALL: [(RngStream, &'static str); 7] = [
         (RngStream::Env, "env"),
         (RngStream::Init, "init"),
         (RngStream::Actions, "actions"),
         (RngStream::Options, "options"),
         (RngStream::Bonus, "bonus"),
         (RngStream::Minibatch, "minibatch"),
+        (RngStream::Eval, "eval"),
     ];
 }
 
@@ -43,4 +46,14 @@ pub fn stream_rng(root_seed: u64, stream: RngStream) -> ChaCha8Rng {
 /// The seed given to the task's first reset (drawn from the `Env` stream).
 pub fn env_seed(root_seed: u64) -> u64 {
     stream_rng(root_seed, RngStream::Env).next_u64()
+}
+
+/// The reset seed of the evaluation round that follows iteration `iteration`: the `Eval`
+/// stream at a position fixed by the iteration, so a round depends on nothing but the root seed
+/// and the iteration (no state to checkpoint, the same after a resume).
+pub fn eval_seed(root_seed: u64, iteration: u64) -> u64 {
+    let mut rng = stream_rng(root_seed, RngStream::Eval);
+    // 16 words per round: one is used.
+    rng.set_word_pos(u128::from(iteration) * 16);
+    rng.next_u64()
 }

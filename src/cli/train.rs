@@ -5,7 +5,7 @@ use super::CliResult;
 use crate::algo::config::{Algo, TrainConfig};
 use crate::algo::diversity::DiversityEstimator;
 use crate::envs::{EnvOptions, TransferSwitch};
-use crate::train::{run_request, Display, Resume, RunRequest, RunSummary};
+use crate::train::{run_request, Display, EvalSettings, Resume, RunRequest, RunSummary};
 use clap::Args;
 use std::path::PathBuf;
 
@@ -44,6 +44,17 @@ pub struct TrainArgs {
     /// SIGTERM and SIGUSR1, after which the run exits with code 75).
     #[arg(long, default_value_t = crate::train::DEFAULT_CHECKPOINT_EVERY)]
     pub checkpoint_every: u64,
+    /// Evaluate the deterministic policy (mean action, greedy option, terminate when β > 0.5)
+    /// after every N iterations and after the last, on a separate env; logged to /eval/episode.
+    #[arg(long)]
+    pub eval_every: Option<u64>,
+    /// Episodes per evaluation.
+    #[arg(long, default_value_t = 10, requires = "eval_every")]
+    pub eval_episodes: usize,
+    /// Log the paths (x, y, option, terminations) of the episodes that end in every K-th
+    /// iteration to /train/trajectory.
+    #[arg(long)]
+    pub trajectory_every: Option<u64>,
     /// Progress output: auto (bar on a terminal), lines, or quiet.
     #[arg(long, default_value = "auto", value_parser = ["auto", "lines", "quiet"])]
     pub progress: String,
@@ -194,6 +205,8 @@ pub fn run_task(task: &str, args: TrainArgs) -> CliResult {
     req.display = display;
     req.checkpoint_every = args.checkpoint_every;
     req.resume = if args.resume { Resume::Required } else { Resume::Never };
+    req.eval = args.eval_every.map(|every| EvalSettings { every, episodes: args.eval_episodes });
+    req.trajectory_every = args.trajectory_every;
     let summary = run_request(&req, &stop)?;
     report_summary(&summary, "--resume")
 }

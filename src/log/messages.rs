@@ -235,6 +235,86 @@ impl LogMessage for EpisodeRecord {
     }
 }
 
+/// Topic name of [`EvalEpisodeRecord`].
+pub const EVAL_EPISODE_TOPIC: &str = "/eval/episode";
+/// Topic name of [`TrajectoryRecord`].
+pub const TRAJECTORY_TOPIC: &str = "/train/trajectory";
+
+/// One evaluation episode of the deterministic policy (`algo::evaluate`), on a separate
+/// environment instance with its own reset seeds.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct EvalEpisodeRecord {
+    /// Index of the training iteration after which the evaluation ran (as `/train/iteration`'s).
+    pub iteration: u64,
+    /// Global step of training at the evaluation.
+    pub global_step: u64,
+    /// Index of the episode within this evaluation round.
+    pub episode: u64,
+    /// Unscaled task return.
+    #[serde(deserialize_with = "null_as_nan")]
+    pub r#return: f64,
+    /// Length in steps.
+    pub length: u64,
+    /// Steps each option was active (length K).
+    pub option_steps: Vec<u64>,
+}
+
+impl EvalEpisodeRecord {
+    /// Field table of the `/eval/episode` schema.
+    pub const FIELDS: &'static [FieldSpec] = &[
+        FieldSpec::req("iteration", T::Integer, "Index of the training iteration after which the evaluation ran."),
+        FieldSpec::req("global_step", T::Integer, "Global training step at the evaluation."),
+        FieldSpec::req("episode", T::Integer, "Episode index within the evaluation round."),
+        FieldSpec::req("return", T::Number, "Unscaled task return of the deterministic policy."),
+        FieldSpec::req("length", T::Integer, "Episode length in steps."),
+        FieldSpec::req("option_steps", T::IntegerArray, "Steps each option was active (length K)."),
+    ];
+}
+
+impl LogMessage for EvalEpisodeRecord {
+    fn topic() -> Topic {
+        Topic::from_fields(EVAL_EPISODE_TOPIC, "deoc.EvalEpisode", "One evaluation episode of the deterministic policy.", Self::FIELDS)
+    }
+}
+
+/// One training episode's path with its options (thesis Fig. 4.13), recorded every k iterations.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct TrajectoryRecord {
+    /// Index of the training iteration in which the episode ended.
+    pub iteration: u64,
+    /// Global step at the episode's end.
+    pub global_step: u64,
+    /// x of s_0 … s_n (`qpos[0]`).
+    pub x: Vec<f64>,
+    /// y of s_0 … s_n (`qpos[1]`: y on the TMaze, Ant, Humanoid; height on the planar tasks).
+    pub y: Vec<f64>,
+    /// Option that acted at step t (n values).
+    pub option: Vec<u64>,
+    /// The option terminated at s_{t+1} (n values).
+    pub terminated: Vec<bool>,
+    /// The task switch had happened before the episode started.
+    pub task_switched: bool,
+}
+
+impl TrajectoryRecord {
+    /// Field table of the `/train/trajectory` schema.
+    pub const FIELDS: &'static [FieldSpec] = &[
+        FieldSpec::req("iteration", T::Integer, "Index of the training iteration in which the episode ended."),
+        FieldSpec::req("global_step", T::Integer, "Global step at the episode's end."),
+        FieldSpec::req("x", T::NumberArray, "x of s_0..s_n (qpos[0])."),
+        FieldSpec::req("y", T::NumberArray, "y of s_0..s_n (qpos[1]; height on the planar tasks)."),
+        FieldSpec::req("option", T::IntegerArray, "Option that acted at step t."),
+        FieldSpec::req("terminated", T::BooleanArray, "The option terminated at s_{t+1}."),
+        FieldSpec::req("task_switched", T::Boolean, "The task switch had happened before the episode started."),
+    ];
+}
+
+impl LogMessage for TrajectoryRecord {
+    fn topic() -> Topic {
+        Topic::from_fields(TRAJECTORY_TOPIC, "deoc.Trajectory", "One training episode's path with its options.", Self::FIELDS)
+    }
+}
+
 /// Kinds of [`Event`] the harness emits (free strings; these are the conventional ones).
 pub mod event_kind {
     /// First message of a run.

@@ -20,7 +20,7 @@ pub mod writer;
 
 pub use error::LogError;
 pub use interrupt::{install_interrupt_handler, install_stop_handler, StopFlag, StopReason, StopSource, EXIT_INTERRUPTED};
-pub use messages::{EpisodeRecord, Event, IterationMetrics};
+pub use messages::{EpisodeRecord, EvalEpisodeRecord, Event, IterationMetrics, TrajectoryRecord};
 pub use naming::{part_file_stem, run_file_stem, split_part_file_name, unix_time_ns, utc_compact, utc_iso8601};
 pub use parts::RunPart;
 pub use provenance::Provenance;

@@ -20,6 +20,10 @@ pub enum FieldType {
     NumberArray,
     /// Free JSON object.
     Object,
+    /// Boolean.
+    Boolean,
+    /// Array of booleans (`Vec<bool>`).
+    BooleanArray,
 }
 
 /// One field of a message: name, type, whether it must be present, one-line description.
@@ -70,6 +74,8 @@ impl FieldType {
             }
             FieldType::NumberArray => json!({"type": "array", "items": {"type": "number"}}),
             FieldType::Object => json!({"type": "object"}),
+            FieldType::Boolean => json!({"type": "boolean"}),
+            FieldType::BooleanArray => json!({"type": "array", "items": {"type": "boolean"}}),
         }
     }
 }

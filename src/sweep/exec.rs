@@ -59,6 +59,8 @@ pub fn exec_run(e: &Experiment, plan: &RunPlan, sweep_dir: &Path, display: Displ
     req.display = display;
     req.metadata = BTreeMap::from([("sweep".to_string(), plan.metadata(&e.name))]);
     req.progress_file = Some(folder.progress_path());
+    req.eval = plan.eval;
+    req.trajectory_every = plan.trajectory_every;
     let status = |state: &str, exit_code: i32, message: String, s: Option<&RunSummary>| EndStatus {
         state: state.to_string(),
         exit_code,

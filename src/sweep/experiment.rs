@@ -18,7 +18,10 @@
 //! [algo.tdeoc]                        # optional: per algorithm (may hold a [algo.<name>.grid])
 //! tau = 0.5
 //! ```
-//! `[task.X]` and `[algo.X]` may also set `steps` (e.g. a shorter task in a transfer experiment).
+//! `eval_every`, `eval_episodes` and `trajectory_every` (top level) log evaluation episodes and
+//! episode paths (`--eval-every`, `--eval-episodes`, `--trajectory-every`).
+//! `[task.X]` and `[algo.X]` may also set `steps` (e.g. a shorter task in a transfer experiment)
+//! and the three logging keys.
 //! Precedence: per-algorithm over per-task over `[settings]`; a key may appear in one grid of a
 //! run only. Unknown keys are errors. The keys themselves are checked when the runs are planned
 //! (`plan.rs`), also before anything runs.
@@ -51,11 +54,46 @@ pub struct GridAxis {
     pub at: FilePos,
 }
 
+/// What a run logs besides its training (top level, or per task or algorithm).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Logging {
+    /// `eval_every`: evaluate the deterministic policy after every N iterations.
+    pub eval_every: Option<u64>,
+    /// `eval_episodes`: episodes per evaluation (default 10).
+    pub eval_episodes: Option<u64>,
+    /// `trajectory_every`: log episode paths every K iterations.
+    pub trajectory_every: Option<u64>,
+}
+
+impl Logging {
+    /// The keys, as written in a file.
+    pub const KEYS: [&'static str; 3] = ["eval_every", "eval_episodes", "trajectory_every"];
+
+    /// `self`'s values where set, else `under`'s.
+    pub fn over(self, under: Logging) -> Logging {
+        Logging {
+            eval_every: self.eval_every.or(under.eval_every),
+            eval_episodes: self.eval_episodes.or(under.eval_episodes),
+            trajectory_every: self.trajectory_every.or(under.trajectory_every),
+        }
+    }
+
+    fn set(&mut self, key: &str, v: u64) {
+        match key {
+            "eval_every" => self.eval_every = Some(v),
+            "eval_episodes" => self.eval_episodes = Some(v),
+            _ => self.trajectory_every = Some(v),
+        }
+    }
+}
+
 /// The settings and grid of one table (`[settings]`+`[grid]`, `[task.X]`, `[algo.X]`).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Overrides {
     /// `[task.X]`/`[algo.X]` only: a step budget for these runs instead of the top-level one.
     pub steps: Option<u64>,
+    /// `[task.X]`/`[algo.X]` only: logging for these runs over the top-level one.
+    pub logging: Logging,
     /// Fixed settings, in file order.
     pub settings: Vec<Setting>,
     /// Grid axes, in file order.
@@ -83,6 +121,8 @@ pub struct Experiment {
     pub steps: u64,
     /// Iterations between checkpoints (`None`: the default).
     pub checkpoint_every: Option<u64>,
+    /// Evaluation and trajectory logging of every run (tables may override).
+    pub logging: Logging,
     /// `[settings]` and `[grid]`.
     pub global: Overrides,
     /// `[task.<name>]` tables.
@@ -92,7 +132,8 @@ pub struct Experiment {
 }
 
 /// Top-level keys of an experiment file.
-pub const TOP_LEVEL_KEYS: [&str; 11] = ["name", "description", "tasks", "algos", "seeds", "steps", "checkpoint_every", "settings", "grid", "task", "algo"];
+pub const TOP_LEVEL_KEYS: [&str; 14] =
+    ["name", "description", "tasks", "algos", "seeds", "steps", "checkpoint_every", "eval_every", "eval_episodes", "trajectory_every", "settings", "grid", "task", "algo"];
 
 /// A node of the parsed file with its position.
 struct Node<'a> {
@@ -205,6 +246,7 @@ impl Experiment {
             seeds: Vec::new(),
             steps: 0,
             checkpoint_every: None,
+            logging: Logging::default(),
             global: Overrides::default(),
             per_task: BTreeMap::new(),
             per_algo: BTreeMap::new(),
@@ -254,6 +296,7 @@ impl Experiment {
                 }
                 "steps" => e.steps = p.count(p.value(&node)?, &node.at, "steps", 1)?,
                 "checkpoint_every" => e.checkpoint_every = Some(p.count(p.value(&node)?, &node.at, "checkpoint_every", 1)?),
+                key @ ("eval_every" | "eval_episodes" | "trajectory_every") => e.logging.set(key, p.count(p.value(&node)?, &node.at, key, 1)?),
                 "settings" => e.global.settings = p.settings(&node)?,
                 "grid" => e.global.grid = p.grid(&node)?,
                 "task" => task_tables = p.children(node)?,
@@ -373,6 +416,8 @@ impl<'a> Parser<'a> {
                 o.grid = self.grid(c)?;
             } else if leaf(&c.key) == "steps" {
                 o.steps = Some(self.count(self.value(c)?, &c.at, &c.key, 1)?);
+            } else if Logging::KEYS.contains(&leaf(&c.key).as_str()) {
+                o.logging.set(&leaf(&c.key), self.count(self.value(c)?, &c.at, &c.key, 1)?);
             } else {
                 o.settings.push(Setting { key: leaf(&c.key), value: to_json(self.value(c)?), at: c.at.clone() });
             }

@@ -5,6 +5,7 @@ use super::experiment::{Experiment, GridAxis, Setting};
 use super::settings;
 use crate::algo::config::{Algo, TrainConfig};
 use crate::envs::EnvOptions;
+use crate::train::EvalSettings;
 use serde_json::{Map, Value as Json};
 use std::collections::BTreeMap;
 
@@ -27,6 +28,10 @@ pub struct RunPlan {
     pub cfg: TrainConfig,
     /// The task options.
     pub env_options: EnvOptions,
+    /// Evaluation episodes, if any.
+    pub eval: Option<EvalSettings>,
+    /// Episode paths every k iterations, if any.
+    pub trajectory_every: Option<u64>,
 }
 
 impl RunPlan {
@@ -89,6 +94,7 @@ pub fn plan(e: &Experiment) -> Result<Vec<RunPlan>, SweepError> {
         let per_task = e.per_task.get(task).unwrap_or(&none);
         for &algo in &e.algos {
             let per_algo = e.per_algo.get(&algo).unwrap_or(&none);
+            let logging = per_algo.logging.over(per_task.logging).over(e.logging);
             let fixed: Vec<&Setting> = e.global.settings.iter().chain(&per_task.settings).chain(&per_algo.settings).collect();
             let axes: Vec<&GridAxis> = e.global.grid.iter().chain(&per_task.grid).chain(&per_algo.grid).collect();
             for (i, a) in axes.iter().enumerate() {
@@ -124,6 +130,8 @@ pub fn plan(e: &Experiment) -> Result<Vec<RunPlan>, SweepError> {
                         settings: settings::to_json_map(&all),
                         cfg,
                         env_options,
+                        eval: logging.eval_every.map(|every| EvalSettings { every, episodes: logging.eval_episodes.unwrap_or(10) as usize }),
+                        trajectory_every: logging.trajectory_every,
                     });
                 }
             }

@@ -15,7 +15,7 @@ use crate::algo::learner::{Learner, TrainError};
 use crate::algo::seeding::RngStream;
 use crate::checkpoint::{self, Checkpoint, CheckpointError, CheckpointHeader, RunSpec};
 use crate::envs::{make, EnvError, EnvOptions};
-use crate::log::messages::{event_kind, Event, IterationMetrics};
+use crate::log::messages::{event_kind, EvalEpisodeRecord, Event, IterationMetrics, TrajectoryRecord};
 use crate::log::naming::{part_file_stem, run_file_stem, split_part_file_name, unix_time_ns, utc_iso8601};
 use crate::log::parts::RESUMED;
 use crate::log::provenance::Provenance;
@@ -89,6 +89,19 @@ pub struct RunRequest {
     pub metadata: BTreeMap<String, BTreeMap<String, String>>,
     /// If set, a small JSON file rewritten after every iteration (steps done, last return).
     pub progress_file: Option<PathBuf>,
+    /// Evaluation episodes of the deterministic policy (`/eval/episode`), if any.
+    pub eval: Option<EvalSettings>,
+    /// Log the paths of the episodes that end in every k-th iteration (`/train/trajectory`).
+    pub trajectory_every: Option<u64>,
+}
+
+/// When and how much to evaluate (SB3's `eval_freq` / `n_eval_episodes`, in iterations).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct EvalSettings {
+    /// Evaluate after every `every`-th iteration, and after the last.
+    pub every: u64,
+    /// Episodes per evaluation.
+    pub episodes: usize,
 }
 
 impl RunRequest {
@@ -103,6 +116,8 @@ impl RunRequest {
             display: Display::Quiet,
             metadata: BTreeMap::new(),
             progress_file: None,
+            eval: None,
+            trajectory_every: None,
         }
     }
 }
@@ -239,6 +254,10 @@ pub fn run_request(req: &RunRequest, stop: &dyn StopSource) -> Result<RunSummary
     }
     let env = make(&cfg.task, &req.env_options)?;
     let env_spec = env.spec().clone();
+    let mut eval_env = match req.eval {
+        Some(e) if e.every > 0 && e.episodes > 0 => Some((e, make(&cfg.task, &req.env_options)?)),
+        _ => None,
+    };
     let stem = resume.as_ref().map_or_else(|| run_file_stem(&cfg.task, cfg.algorithm.as_str(), cfg.seed, started), |l| l.checkpoint.header.run_stem.clone());
     let mut ckpt = Checkpointer { dir: &req.out_dir, stem: stem.clone(), spec, hash, path: PathBuf::new(), count: 0, seconds: 0.0 };
     let mut last_return_mean = None;
@@ -254,6 +273,7 @@ pub fn run_request(req: &RunRequest, stop: &dyn StopSource) -> Result<RunSummary
             Learner::from_state(cfg.clone(), env, &l.checkpoint.learner).map_err(RunError::Setup)?
         }
     };
+    learner.set_trajectory_every(req.trajectory_every);
 
     let part = next_part(&req.out_dir, &stem);
     let mut log = RunLog::create(&req.out_dir, &part_file_stem(&stem, part))?;
@@ -308,7 +328,28 @@ pub fn run_request(req: &RunRequest, stop: &dyn StopSource) -> Result<RunSummary
         for e in &out.episodes {
             log.log_message(t, e)?;
         }
+        for tr in &out.trajectories {
+            let record = TrajectoryRecord { iteration: out.metrics.iteration, global_step: tr.global_step, x: tr.x.clone(), y: tr.y.clone(), option: tr.option.clone(), terminated: tr.terminated.clone(), task_switched: tr.task_switched };
+            log.log_message(t, &record)?;
+        }
         log.log_message(t, &out.metrics)?;
+        if let Some((settings, env)) = eval_env.as_mut() {
+            if learner.iteration() % settings.every == 0 || learner.done() {
+                let episodes = match learner.evaluate(env.as_mut(), settings.episodes) {
+                    Ok(e) => e,
+                    Err(source) => {
+                        log.log_message(now_ns(), &Event::new("error", learner.global_step(), out.metrics.iteration, &format!("evaluation: {source}")))?;
+                        log.finish()?;
+                        return Err(RunError::Train { source, log: log.path().to_path_buf() });
+                    }
+                };
+                let t = now_ns();
+                for (i, e) in episodes.into_iter().enumerate() {
+                    let record = EvalEpisodeRecord { iteration: out.metrics.iteration, global_step: learner.global_step(), episode: i as u64, r#return: e.r#return, length: e.length, option_steps: e.option_steps };
+                    log.log_message(t, &record)?;
+                }
+            }
+        }
         log.flush()?;
         if out.metrics.episode_return_mean.is_some() {
             last_return_mean = out.metrics.episode_return_mean;
