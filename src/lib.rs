@@ -12,4 +12,5 @@ pub mod mujoco;
 pub mod nn;
 pub mod plot;
 pub mod replay;
+pub mod report;
 pub mod train;
