@@ -4,6 +4,7 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use super::colours::{DOMINANT_OPTION, OTHER_OPTIONS};
 use super::curves::OptionActivity;
 use super::error::PlotError;
 use super::render::{draw_err, Figure};
@@ -49,12 +50,12 @@ impl Figure for ActivityFigure {
             (
                 format!("dominant option (o = {})", a.dominant),
                 &a.dominant_steps,
-                RGBColor(214, 39, 40),
+                DOMINANT_OPTION,
             ),
             (
                 "other options".to_string(),
                 &a.other_steps,
-                RGBColor(31, 119, 180),
+                OTHER_OPTIONS,
             ),
         ];
         for (label, ys, col) in series {

@@ -44,36 +44,34 @@ pub struct MeanCurve {
     pub count: Vec<usize>,
 }
 
-/// Averages runs on `grid_points` evenly spaced steps from the earliest to the latest logged
-/// step. Each run is linearly interpolated and only counted inside its own step range (no
-/// extrapolation), so a truncated run contributes up to where it stopped.
-pub fn mean_curve(runs: &[Vec<(f64, f64)>], grid_points: usize) -> MeanCurve {
+/// The values of every run at `grid_points` evenly spaced x from the earliest to the latest
+/// logged x. Each run is linearly interpolated and only counted inside its own x range (no
+/// extrapolation), so a truncated run contributes up to where it stopped; grid points no run
+/// covers are left out.
+pub fn grid_samples(runs: &[Vec<(f64, f64)>], grid_points: usize) -> Vec<(f64, Vec<f64>)> {
     let firsts = runs.iter().filter_map(|r| r.first().map(|p| p.0));
     let lasts = runs.iter().filter_map(|r| r.last().map(|p| p.0));
     let (Some(lo), Some(hi)) = (firsts.reduce(f64::min), lasts.reduce(f64::max)) else {
-        return MeanCurve::default();
+        return Vec::new();
     };
-    let n = grid_points.max(2);
+    let n = if hi > lo { grid_points.max(2) } else { 1 };
+    (0..n)
+        .map(|g| if n > 1 { lo + (hi - lo) * g as f64 / (n - 1) as f64 } else { lo })
+        .map(|x| (x, runs.iter().filter_map(|r| interpolate(r, x)).collect::<Vec<f64>>()))
+        .filter(|(_, ys)| !ys.is_empty())
+        .collect()
+}
+
+/// Averages runs on the grid of [`grid_samples`]: mean and population std at each grid step.
+pub fn mean_curve(runs: &[Vec<(f64, f64)>], grid_points: usize) -> MeanCurve {
     let mut out = MeanCurve::default();
-    for g in 0..n {
-        let x = if hi > lo {
-            lo + (hi - lo) * g as f64 / (n - 1) as f64
-        } else {
-            lo
-        };
-        let ys: Vec<f64> = runs.iter().filter_map(|r| interpolate(r, x)).collect();
-        if ys.is_empty() {
-            continue;
-        }
+    for (x, ys) in grid_samples(runs, grid_points) {
         let mean = ys.iter().sum::<f64>() / ys.len() as f64;
         let var = ys.iter().map(|y| (y - mean).powi(2)).sum::<f64>() / ys.len() as f64;
         out.steps.push(x);
         out.mean.push(mean);
         out.std.push(var.sqrt());
         out.count.push(ys.len());
-        if hi == lo {
-            break;
-        }
     }
     out
 }

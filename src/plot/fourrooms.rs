@@ -7,7 +7,9 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::error::PlotError;
+use super::colours::ColourMap;
 use super::font::ensure_font;
+use super::render::draw_err;
 use crate::fourrooms::env::{GRID_SIZE, LAYOUT};
 
 /// One curve of Fig. 4.2.
@@ -52,13 +54,9 @@ pub struct TerminationFigure {
     pub goal: Option<usize>,
 }
 
-const PALETTE: [RGBColor; 4] = [RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(44, 160, 44), RGBColor(148, 103, 189)];
 const WALL: RGBColor = RGBColor(120, 120, 120);
 const GOAL: RGBColor = RGBColor(240, 190, 40);
 
-fn draw_err<E: std::fmt::Display>(e: E) -> PlotError {
-    PlotError::Draw(e.to_string())
-}
 
 fn ensure_parent(path: &Path) -> Result<(), PlotError> {
     match path.parent() {
@@ -103,16 +101,17 @@ where
         .draw()
         .map_err(draw_err)?;
     let clamp = |y: f64| y.clamp(0.0, fig.y_max);
-    for (i, curve) in fig.curves.iter().enumerate() {
-        let color = PALETTE[i % PALETTE.len()];
+    let colours = ColourMap::new(fig.curves.iter().map(|c| c.label.to_lowercase()));
+    for curve in &fig.curves {
+        let color = colours.get(&curve.label.to_lowercase());
         let upper = curve.mean.iter().zip(&curve.std).enumerate().map(|(e, (m, s))| (e as f64, clamp(m + fig.band_std * s)));
         let lower: Vec<(f64, f64)> =
             curve.mean.iter().zip(&curve.std).enumerate().map(|(e, (m, s))| (e as f64, clamp(m - fig.band_std * s))).collect();
         let band: Vec<(f64, f64)> = upper.chain(lower.into_iter().rev()).collect();
         chart.draw_series(std::iter::once(Polygon::new(band, color.mix(0.2)))).map_err(draw_err)?;
     }
-    for (i, curve) in fig.curves.iter().enumerate() {
-        let color = PALETTE[i % PALETTE.len()];
+    for curve in &fig.curves {
+        let color = colours.get(&curve.label.to_lowercase());
         chart
             .draw_series(LineSeries::new(curve.mean.iter().enumerate().map(|(e, &m)| (e as f64, clamp(m))), color.stroke_width(2)))
             .map_err(draw_err)?

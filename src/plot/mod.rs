@@ -8,6 +8,8 @@
 
 
 pub mod activity;
+pub mod band;
+pub mod colours;
 pub mod csv;
 pub mod curves;
 pub mod error;
@@ -29,7 +31,8 @@ pub use report::PlotReport;
 
 use self::activity::ActivityFigure;
 use self::curves::{mean_curve, option_activity, return_points};
-use self::learning::LearningFigure;
+use self::colours::ColourMap;
+use self::learning::learning_figure;
 use self::render::{render_png_svg, safe_name};
 use self::runs::RunSeries;
 use crate::log::read_run;
@@ -100,15 +103,13 @@ fn learning_curves(runs: &[RunSeries], out_dir: &Path) -> Result<Vec<PathBuf>, P
         }
     }
     let mut figures = Vec::new();
+    let colours = ColourMap::new(runs.iter().map(|r| r.algo.as_str()));
     for (task, algos) in groups {
-        let curves = algos
+        let curves: Vec<(String, _)> = algos
             .into_iter()
             .map(|(algo, seeds)| (algo.to_string(), mean_curve(&seeds, GRID_POINTS)))
             .collect();
-        let fig = LearningFigure {
-            task: task.to_string(),
-            curves,
-        };
+        let fig = learning_figure(task, &curves, &colours, Vec::new(), "");
         figures.extend(render_png_svg(
             &fig,
             out_dir,

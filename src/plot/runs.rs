@@ -1,10 +1,19 @@
-//! A run as the plots see it: identity (task, algo, seed) and its per-iteration metrics.
+//! A run as the plots and the report see it: identity (task, algo, seed, sweep settings), its
+//! per-iteration metrics, and everything else its log holds (episodes, events, other topics,
+//! config, provenance, metadata).
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use serde_json::Value;
+use serde_json::{Map, Value};
 
-use crate::log::{IterationMetrics, RunRecord};
+use crate::log::{EpisodeRecord, Event, IterationMetrics, Provenance, RunRecord, StampedMessage};
+
+/// Name of the metadata record a sweep writes into each of its runs (keys `experiment`, `run`,
+/// `overrides`).
+pub const SWEEP_METADATA: &str = "sweep";
+/// Settings text of a run that overrides nothing (or was not started by a sweep).
+pub const NO_OVERRIDES: &str = "{}";
 
 /// One run's identity and metrics.
 #[derive(Debug, Clone)]
@@ -21,6 +30,25 @@ pub struct RunSeries {
     pub seed: String,
     /// `/train/iteration` messages in order.
     pub iterations: Vec<IterationMetrics>,
+    /// Sweep experiment name (metadata `sweep`, key `experiment`), if the run came from a sweep.
+    pub experiment: Option<String>,
+    /// Settings that distinguish this run besides task, algo and seed: compact JSON object text
+    /// from metadata `sweep` key `overrides`, [`NO_OVERRIDES`] when absent.
+    pub overrides: String,
+    /// `/train/episode` messages in order.
+    pub episodes: Vec<EpisodeRecord>,
+    /// `/event` messages in order.
+    pub events: Vec<Event>,
+    /// Messages of all other topics (e.g. `/eval/episode`, `/train/trajectory`), by topic.
+    pub other_topics: BTreeMap<String, Vec<StampedMessage>>,
+    /// The `config` metadata parsed back into settings.
+    pub config: Map<String, Value>,
+    /// The `provenance` metadata, if present.
+    pub provenance: Option<Provenance>,
+    /// Every metadata record, by name.
+    pub metadata: BTreeMap<String, BTreeMap<String, String>>,
+    /// The log lacked its footer (killed run): only its readable prefix is here.
+    pub truncated: bool,
 }
 
 /// A config value as plain text (strings without quotes).
@@ -71,13 +99,36 @@ impl RunSeries {
             })
             .or_else(|| pick("seed", 2))
             .unwrap_or_else(unknown);
+        let sweep = record.metadata.get(SWEEP_METADATA);
+        let overrides = sweep
+            .and_then(|m| m.get("overrides"))
+            .map(|o| canonical_overrides(o))
+            .unwrap_or_else(|| NO_OVERRIDES.to_string());
         RunSeries {
             task: pick("task", 0).unwrap_or_else(unknown),
             algo: pick("algorithm", 1).unwrap_or_else(unknown),
             seed,
             name,
             path: path.to_path_buf(),
+            experiment: sweep.and_then(|m| m.get("experiment")).cloned(),
+            overrides,
             iterations: record.iterations,
+            episodes: record.episodes,
+            events: record.events,
+            other_topics: record.other_topics,
+            config: record.config,
+            provenance: record.provenance,
+            metadata: record.metadata,
+            truncated: record.truncated,
         }
+    }
+}
+
+/// The overrides text in one canonical form (compact JSON, keys sorted), so that `{"a":1, "b":2}`
+/// and `{"b":2,"a":1}` group together; text that is not a JSON object is kept as written.
+fn canonical_overrides(text: &str) -> String {
+    match serde_json::from_str::<Value>(text) {
+        Ok(v @ Value::Object(_)) => v.to_string(),
+        _ => text.trim().to_string(),
     }
 }

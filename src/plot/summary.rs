@@ -1,15 +1,14 @@
 //! The learning-check table: per (task, algorithm), the final mean return (mean ± std over
 //! seeds) and option activity (share of steps of the dominant option), from MCAP runs.
 use super::runs::RunSeries;
+use crate::report::stats::final_score;
 use std::collections::BTreeMap;
-
-/// Fraction of a run's last iterations whose episode returns make its "final" return.
-pub const FINAL_FRACTION: f64 = 0.1;
 
 /// One run's summary numbers.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunSummaryRow {
-    /// Final mean return: mean of `episode_return_mean` over the last 10% of iterations.
+    /// Final return: the report's final score ([`final_score`]: mean return of the episodes
+    /// that finished in the last 10 % of iterations).
     pub final_return: Option<f64>,
     /// Steps of the dominant option / all steps, over the whole run.
     pub dominant_share: f64,
@@ -17,12 +16,14 @@ pub struct RunSummaryRow {
     pub global_step: u64,
 }
 
+/// (mean return, episodes finished) of each iteration of a run.
+pub fn iteration_returns(run: &RunSeries) -> Vec<(Option<f64>, u64)> {
+    run.iterations.iter().map(|m| (m.episode_return_mean, m.episodes)).collect()
+}
+
 /// Summarises one run.
 pub fn summarize_run(run: &RunSeries) -> RunSummaryRow {
-    let n = run.iterations.len();
-    let tail = ((n as f64 * FINAL_FRACTION).ceil() as usize).max(1).min(n);
-    let finals: Vec<f64> = run.iterations[n - tail..].iter().filter_map(|m| m.episode_return_mean).collect();
-    let final_return = (!finals.is_empty()).then(|| finals.iter().sum::<f64>() / finals.len() as f64);
+    let final_return = final_score(&iteration_returns(run));
     let mut totals: Vec<u64> = Vec::new();
     for m in &run.iterations {
         if totals.len() < m.option_steps.len() {
