@@ -137,3 +137,28 @@ fn bootstrap_interval_covers_the_true_iqm_at_about_the_nominal_rate() {
     eprintln!("coverage {rate}");
     assert!((0.90..=0.98).contains(&rate), "coverage {rate}");
 }
+
+#[test]
+fn adaptation_before_after_and_recovery() {
+    use deoc::report::transfer::{adaptation, recovery_level};
+    // 4 iterations at 100 (one episode each), the switch at index 4, then 20, 40, 95, 95, 95.
+    let mut r: Vec<(Option<f64>, u64)> = vec![(Some(100.0), 1); 4];
+    r.extend([20.0, 40.0, 95.0, 95.0, 95.0].map(|v| (Some(v), 1)));
+    let a = adaptation(&r, 4, 2);
+    assert_eq!(a.pre, Some(100.0));
+    assert_eq!(a.post, Some(30.0), "mean of 20 and 40");
+    // Windows of 2 from the switch: 30, 67.5, 95 → first ≥ 90 at k = 2.
+    assert_eq!(a.recovery, Some(2));
+    assert_eq!(a.after, 5);
+    assert_eq!(recovery_level(100.0), 90.0);
+    assert_eq!(recovery_level(-100.0), -110.0, "10 % worse for negative returns");
+    // A window wider than the logged iterations after the switch: no recovery can be seen.
+    assert_eq!(adaptation(&r, 4, 6).recovery, None);
+    // Never drops: recovered at once.
+    assert_eq!(adaptation(&[(Some(5.0), 2), (Some(5.0), 2), (Some(6.0), 1)], 1, 1).recovery, Some(0));
+    // Episode weighting: (10·1 + 40·3) / 4.
+    assert_eq!(adaptation(&[(Some(10.0), 1), (Some(40.0), 3), (Some(0.0), 1)], 2, 2).pre, Some(32.5));
+    // Switch before anything was logged: no pre level, no recovery.
+    let b = adaptation(&r, 0, 3);
+    assert_eq!((b.pre, b.recovery), (None, None));
+}

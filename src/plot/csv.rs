@@ -15,7 +15,7 @@ use super::runs::RunSeries;
 pub const CSV_HEADER: &str = "run,task,algo,seed,global_step,metric,value";
 
 /// Quotes a CSV field if it holds a comma, quote or newline (RFC 4180).
-fn field(s: &str) -> String {
+pub fn field(s: &str) -> String {
     if s.contains([',', '"', '\n', '\r']) {
         format!("\"{}\"", s.replace('"', "\"\""))
     } else {
