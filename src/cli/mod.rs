@@ -1,9 +1,10 @@
 //! The `mujoco-train` command line: one subcommand per task (training), plus `replay`,
-//! `fourrooms`, `plot` and `bench-physics`.
+//! `fourrooms`, `plot`, `summarize`, `report` and `bench-physics`.
 mod bench;
 mod fourrooms;
 mod plot;
 mod replay;
+mod report;
 pub mod train;
 
 use clap::{Parser, Subcommand};
@@ -43,6 +44,8 @@ pub enum Command {
     Fourrooms(fourrooms::FourRoomsArgs),
     /// Learning curves, option activity and a tidy CSV from MCAP run logs.
     Plot(plot::PlotArgs),
+    /// One HTML page (plus figures, scores.csv, summary.md) of a sweep's results, rliable statistics.
+    Report(report::ReportArgs),
     /// Table of final returns (mean ± std over seeds) and option activity from MCAP run logs.
     Summarize(plot::SummarizeArgs),
     /// Benchmarks that print tables of ratios measured in one run.
@@ -66,6 +69,7 @@ pub fn main() -> ExitCode {
         Command::Fourrooms(args) => fourrooms::run(args),
         Command::Plot(args) => plot::run(args),
         Command::Summarize(args) => plot::summarize(args),
+        Command::Report(args) => report::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -16,6 +16,7 @@ pub mod error;
 pub mod font;
 pub mod fourrooms;
 pub mod inputs;
+pub mod interval;
 pub mod learning;
 pub mod render;
 pub mod report;

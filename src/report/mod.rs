@@ -1,7 +1,138 @@
-//! `mujoco-train report`: one self-contained HTML page (plus figures, `scores.csv` and
-//! `summary.md`) that says what a sweep found, with rliable's statistics.
+//! `mujoco-train report DIR`: one self-contained HTML page (plus `figures/*.png|svg`,
+//! `scores.csv` and `summary.md`) that says what a sweep found, with rliable's statistics
+//! ([`stats`]): per task the learning curves, final scores, P(X > Y) for every pair and the option
+//! figures; then the aggregate across tasks; then the transfer tasks (switch marked, adaptation
+//! table, option trajectories); then every run's config and provenance.
+//!
+//! Decisions the spec leaves open:
+//! - Final score: mean return of the episodes that finished in the last 10 % of iterations
+//!   ([`stats::final_score`]); evaluation: the rounds in that window, else the last round.
+//! - Groups: (task, algorithm, sweep overrides); a run without the `sweep` record has `{}`.
+//! - Normalisation: by the IQM of the baseline algorithm (`ppo`, without overrides if there is
+//!   such a group) on the same task; tasks where it is missing or not positive are left out of
+//!   the aggregate and named on the page.
+//! - Bootstrap: [`stats::Bootstrap`] (2,000 resamples, 95 %, seed 0 by default; each estimate on
+//!   its own ChaCha8 stream named by the estimate, so the page is the same on every run).
+//! - P(X > Y) pairs: X later than Y in the order PPO, OC, DEOC, TDEOC, others (so "tdeoc vs oc").
+//! - Transfer tasks: the tasks where a run logged a `task_switch` event; the curve marker is at
+//!   the median switch step; adaptation per [`transfer`], window N = `adapt_window` iterations.
+//! - Trajectories: the last 3 recorded episodes before and after the switch, per run.
+//! - Four-rooms logs are not analysed here; their figures (`fig4_*.png`) are linked if found.
+pub mod analysis;
 pub mod collect;
 pub mod error;
+pub mod figures;
+pub mod html;
+pub mod page;
 pub mod stats;
+pub mod tables;
 pub mod topics;
+pub mod trajectory;
 pub mod transfer;
+
+use std::path::{Path, PathBuf};
+
+pub use error::ReportError;
+
+use self::analysis::{ScoreRow, StatsOptions};
+use self::figures::CurveOptions;
+use self::stats::Bootstrap;
+
+/// Settings of one report.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReportOptions {
+    /// Output folder (report.html, scores.csv, summary.md, figures/).
+    pub out: PathBuf,
+    /// Statistics settings.
+    pub stats: StatsOptions,
+    /// Curve drawing settings.
+    pub curves: CurveOptions,
+}
+
+impl ReportOptions {
+    /// Defaults: 2,000 resamples, 95 % intervals, seed 0, baseline `ppo`, N = 20, no smoothing.
+    pub fn new(out: PathBuf) -> ReportOptions {
+        ReportOptions { out, stats: StatsOptions { bootstrap: Bootstrap::default(), baseline: "ppo".into(), adapt_window: 20 }, curves: CurveOptions { smooth: 0 } }
+    }
+}
+
+/// What a report wrote and what it noticed.
+#[derive(Debug, Clone, Default)]
+pub struct ReportOutcome {
+    /// The page.
+    pub html: PathBuf,
+    /// The tidy scores.
+    pub scores_csv: PathBuf,
+    /// The tables as Markdown.
+    pub summary_md: PathBuf,
+    /// Every figure file (PNG and SVG).
+    pub figures: Vec<PathBuf>,
+    /// Runs analysed.
+    pub runs: usize,
+    /// Problems found in the inputs (also shown on the page).
+    pub warnings: Vec<String>,
+}
+
+/// Column header of `scores.csv`.
+pub const SCORES_HEADER: &str = "task,algo,seed,settings,metric,value";
+
+/// `scores.csv` text.
+pub fn scores_csv(rows: &[ScoreRow]) -> String {
+    use crate::plot::csv::field;
+    let mut s = format!("{SCORES_HEADER}\n");
+    for r in rows {
+        s += &format!("{},{},{},{},{},{}\n", field(&r.task), field(&r.algo), field(&r.seed), field(&r.settings), r.metric, r.value);
+    }
+    s
+}
+
+/// Writes `text` to `path`.
+fn write(path: &Path, text: &str) -> Result<(), ReportError> {
+    std::fs::write(path, text).map_err(|source| ReportError::Write { path: path.to_path_buf(), source })
+}
+
+/// Reads every run under `dir` and writes the report to `options.out`; `progress` hears about
+/// each folder read and each stage.
+pub fn write_report(dir: &Path, options: &ReportOptions, progress: &mut dyn FnMut(&str)) -> Result<ReportOutcome, ReportError> {
+    crate::plot::ensure_font()?;
+    let (runs, read, files) = collect::read_runs(dir, progress)?;
+    if files == 0 {
+        return Err(ReportError::NoRunFiles { dir: dir.to_path_buf() });
+    }
+    let mut warnings = Vec::new();
+    for (path, why) in &read.skipped {
+        warnings.push(format!("{} was skipped: {why}", path.display()));
+    }
+    for path in &read.truncated {
+        let (n, step) = runs.iter().find(|r| &r.path == path).map_or((0, 0), |r| (r.iterations.len(), r.iterations.last().map_or(0, |m| m.global_step)));
+        warnings.push(format!("{} is truncated (no MCAP footer: the run was killed or is still running); its readable part was used ({n} iterations, up to step {step}) and anything after its last complete chunk was skipped", path.display()));
+    }
+    let (tasks, aside) = collect::group_runs(&runs, &mut warnings);
+    for p in &aside.empty {
+        warnings.push(format!("{} holds no training iteration and was left out", p.display()));
+    }
+    if tasks.is_empty() {
+        let mut detail: Vec<String> = read.skipped.iter().map(|(p, why)| format!("{}: {why}", p.display())).collect();
+        detail.extend(aside.empty.iter().map(|p| format!("{}: no iterations", p.display())));
+        detail.extend(aside.fourrooms.iter().map(|p| format!("{}: a four-rooms log", p.display())));
+        detail.truncate(3);
+        return Err(ReportError::NoRuns { dir: dir.to_path_buf(), files, detail: detail.join("; ") });
+    }
+    let analysed: usize = tasks.iter().flat_map(|t| t.groups.iter()).map(|g| g.runs.len()).sum();
+    progress(&format!("{analysed} runs in {} tasks; computing statistics and drawing figures", tasks.len()));
+    let fig_dir = options.out.join("figures");
+    std::fs::create_dir_all(&fig_dir).map_err(|source| ReportError::Write { path: fig_dir.clone(), source })?;
+    let built = page::build(dir, &tasks, &aside, &warnings, options, &fig_dir, progress)?;
+    let outcome = ReportOutcome {
+        html: options.out.join("report.html"),
+        scores_csv: options.out.join("scores.csv"),
+        summary_md: options.out.join("summary.md"),
+        figures: built.figure_files,
+        runs: analysed,
+        warnings,
+    };
+    write(&outcome.html, &built.html)?;
+    write(&outcome.scores_csv, &scores_csv(&built.scores))?;
+    write(&outcome.summary_md, &built.markdown)?;
+    Ok(outcome)
+}

@@ -1,0 +1,281 @@
+//! The numbers of the report: per-run scores (the rows of `scores.csv`) and the tables built
+//! from them — final scores, evaluation scores, P(X > Y) per task and across tasks, the
+//! PPO-normalised aggregate, and the adaptation to a task switch.
+
+use super::collect::{Group, RunView, TaskRuns};
+use super::stats::{mean, median, normalise, Bootstrap};
+use super::tables::{Cell, Table};
+use super::transfer::{adaptation, Adaptation};
+use crate::plot::colours::ColourMap;
+
+/// Metric name of the final score in `scores.csv`.
+pub const FINAL_RETURN: &str = "final_return";
+/// Metric name of the final evaluation score.
+pub const FINAL_EVAL_RETURN: &str = "final_eval_return";
+/// Metric name of the final score divided by the baseline's IQM on the task.
+pub const NORMALISED_FINAL_RETURN: &str = "normalised_final_return";
+/// Metric names of the adaptation numbers.
+pub const PRE_SWITCH: &str = "pre_switch_return";
+/// Mean return over the N iterations from the switch on.
+pub const POST_SWITCH: &str = "post_switch_return";
+/// Iterations to recover 90 % of the pre-switch level.
+pub const RECOVERY: &str = "recovery_iterations";
+
+/// One row of `scores.csv`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScoreRow {
+    /// Task.
+    pub task: String,
+    /// Algorithm.
+    pub algo: String,
+    /// Seed.
+    pub seed: String,
+    /// Sweep overrides (JSON object text).
+    pub settings: String,
+    /// Metric name.
+    pub metric: &'static str,
+    /// Value.
+    pub value: f64,
+}
+
+/// Report-wide settings of the statistics.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StatsOptions {
+    /// Bootstrap settings.
+    pub bootstrap: Bootstrap,
+    /// Algorithm whose IQM normalises each task's scores.
+    pub baseline: String,
+    /// Window N (iterations) of the adaptation table.
+    pub adapt_window: usize,
+}
+
+/// Decimals of returns in tables.
+const RETURN_DECIMALS: usize = 1;
+/// Decimals of probabilities and normalised scores.
+const RATIO_DECIMALS: usize = 2;
+
+/// The label cell of a group.
+fn label_cell(g: &Group, colours: &ColourMap) -> Cell {
+    Cell::label(g.label.clone(), colours.css(&g.label))
+}
+
+/// Row attributes identifying a group.
+fn group_attrs<'a>(g: &'a Group) -> [(&'static str, &'a str); 2] {
+    [("algo", g.algo.as_str()), ("settings", g.overrides.as_str())]
+}
+
+/// Mean, median, IQM [CI] table of one score per run (`score`), `kind` `final` or `eval-final`.
+pub fn score_table(task: &TaskRuns, kind: &str, caption: String, score: impl Fn(&RunView) -> Option<f64>, colours: &ColourMap, opt: &StatsOptions) -> Option<Table> {
+    let pct = (opt.bootstrap.confidence * 100.0).round();
+    let iqm_title = format!("IQM [{pct:.0} % CI]");
+    let mut t = Table::new(kind, Some(&task.task), caption, &[("algo", "algorithm"), ("runs", "runs"), ("mean", "mean"), ("median", "median"), ("iqm", &iqm_title)]);
+    for g in &task.groups {
+        let s: Vec<f64> = g.runs.iter().filter_map(&score).collect();
+        if s.is_empty() {
+            continue;
+        }
+        let e = opt.bootstrap.iqm(&format!("{kind}/{}/{}", task.task, g.label), &s);
+        t.push(&group_attrs(g), vec![label_cell(g, colours), Cell::num(Some(s.len() as f64), 0), Cell::num(Some(mean(&s)), RETURN_DECIMALS), Cell::num(Some(median(&s)), RETURN_DECIMALS), Cell::estimate(e.point, e.lo, e.hi, RETURN_DECIMALS)]);
+    }
+    (!t.rows.is_empty()).then_some(t)
+}
+
+/// Per-run table: seed, iterations, steps, final score, final evaluation score, log state.
+pub fn per_run_table(task: &TaskRuns, colours: &ColourMap) -> Table {
+    let mut t = Table::new("per-run", Some(&task.task), format!("{}: every run", task.task), &[("algo", "algorithm"), ("seed", "seed"), ("iterations", "iterations"), ("steps", "steps"), (FINAL_RETURN, "final return"), (FINAL_EVAL_RETURN, "final eval return"), ("log", "log")]);
+    for g in &task.groups {
+        for r in &g.runs {
+            let steps = r.run.iterations.last().map_or(0, |m| m.global_step);
+            let log = if r.run.truncated { "truncated (prefix used)" } else { "complete" };
+            let [a, s] = group_attrs(g);
+            t.push(&[a, s, ("seed", r.run.seed.as_str())], vec![label_cell(g, colours), Cell::text(r.run.seed.clone()), Cell::num(Some(r.returns.len() as f64), 0), Cell::num(Some(steps as f64), 0), Cell::num(r.final_return, RETURN_DECIMALS), Cell::num(r.final_eval_return, RETURN_DECIMALS), Cell::text(log)]);
+        }
+    }
+    t
+}
+
+/// Pairs (X, Y) of groups, X later in display order than Y (e.g. TDEOC vs OC, TDEOC vs PPO).
+pub fn ordered_pairs(n: usize) -> Vec<(usize, usize)> {
+    (0..n).flat_map(|x| (0..x).rev().map(move |y| (x, y))).collect()
+}
+
+/// P(X > Y) for every pair of groups on one task, with bootstrap CIs.
+pub fn poi_table(task: &TaskRuns, colours: &ColourMap, opt: &StatsOptions) -> Option<Table> {
+    let pct = (opt.bootstrap.confidence * 100.0).round();
+    let title = format!("P(X > Y) [{pct:.0} % CI]");
+    let mut t = Table::new("poi", Some(&task.task), format!("{}: probability of improvement", task.task), &[("x", "X"), ("y", "Y"), ("poi", &title), ("runs", "runs X / Y")]);
+    for (x, y) in ordered_pairs(task.groups.len()) {
+        let (gx, gy) = (&task.groups[x], &task.groups[y]);
+        let (sx, sy) = (gx.final_scores(), gy.final_scores());
+        if sx.is_empty() || sy.is_empty() {
+            continue;
+        }
+        let e = opt.bootstrap.probability_of_improvement(&format!("poi/{}/{}/{}", task.task, gx.label, gy.label), &[sx.clone()], &[sy.clone()]);
+        t.push(&[("x", &gx.label), ("y", &gy.label)], vec![label_cell(gx, colours), label_cell(gy, colours), Cell::estimate(e.point, e.lo, e.hi, RATIO_DECIMALS), Cell::text(format!("{} / {}", sx.len(), sy.len()))]);
+    }
+    t.note = "P(X > Y): the probability that a run of X has a higher final return than a run of Y (Mann–Whitney U / (n·m), ties ½); runs of X and Y resampled independently".into();
+    (!t.rows.is_empty()).then_some(t)
+}
+
+/// The baseline group of a task: the baseline algorithm without overrides, else its first group.
+pub fn baseline_group<'t, 'a>(task: &'t TaskRuns<'a>, baseline: &str) -> Option<&'t Group<'a>> {
+    let of_algo = || task.groups.iter().filter(|g| g.algo == baseline);
+    of_algo().find(|g| g.overrides == crate::plot::runs::NO_OVERRIDES).or_else(|| of_algo().next())
+}
+
+/// Per task, each group's normalised final scores (`None` where the task has no usable baseline,
+/// with the reason).
+pub fn normalised_scores(task: &TaskRuns, baseline: &str) -> Result<Vec<(String, Vec<f64>)>, String> {
+    let base = baseline_group(task, baseline).ok_or_else(|| format!("{}: no {baseline} runs to normalise by", task.task))?;
+    let b = base.final_scores();
+    let mut out = Vec::new();
+    for g in &task.groups {
+        let n = normalise(&g.final_scores(), &b).ok_or_else(|| format!("{}: {baseline}'s IQM final return is not positive ({:.3}), so scores cannot be normalised by it", task.task, super::stats::iqm(&b)))?;
+        out.push((g.label.clone(), n));
+    }
+    Ok(out)
+}
+
+/// Normalised final scores of every label across tasks: (label, per-task scores), plus the
+/// tasks used and the ones left out (with why).
+#[derive(Debug, Clone, Default)]
+pub struct Normalised {
+    /// Per label (display order), the normalised scores of each task used (empty where the label
+    /// has no runs on that task).
+    pub labels: Vec<(String, Vec<Vec<f64>>)>,
+    /// Tasks used, in order.
+    pub tasks: Vec<String>,
+    /// Tasks left out, with the reason.
+    pub excluded: Vec<String>,
+}
+
+/// Collects the normalised scores of all tasks.
+pub fn normalised_all(tasks: &[TaskRuns], baseline: &str) -> Normalised {
+    let mut out = Normalised::default();
+    let mut per_task = Vec::new();
+    for t in tasks {
+        match normalised_scores(t, baseline) {
+            Ok(s) => {
+                out.tasks.push(t.task.clone());
+                per_task.push(s);
+            }
+            Err(why) => out.excluded.push(why),
+        }
+    }
+    let mut labels: Vec<String> = Vec::new();
+    for t in tasks.iter().filter(|t| out.tasks.contains(&t.task)) {
+        for g in &t.groups {
+            if !labels.contains(&g.label) {
+                labels.push(g.label.clone());
+            }
+        }
+    }
+    out.labels = labels.into_iter().map(|l| {
+        let s = per_task.iter().map(|pt| pt.iter().find(|(gl, _)| *gl == l).map(|(_, v)| v.clone()).unwrap_or_default()).collect();
+        (l, s)
+    }).collect();
+    out
+}
+
+/// The aggregate table: per label, the IQM (and mean) of the normalised scores pooled over tasks,
+/// with stratified bootstrap CIs (runs resampled within each task).
+pub fn aggregate_table(n: &Normalised, colours: &ColourMap, opt: &StatsOptions) -> Option<Table> {
+    let pct = (opt.bootstrap.confidence * 100.0).round();
+    let (iqm_t, mean_t) = (format!("IQM [{pct:.0} % CI]"), format!("mean [{pct:.0} % CI]"));
+    let mut t = Table::new("aggregate", None, format!("Across tasks: final return / {}'s IQM on the same task", opt.baseline), &[("algo", "algorithm"), ("tasks", "tasks"), ("runs", "runs"), ("iqm", &iqm_t), ("mean", &mean_t)]);
+    for (label, tasks) in &n.labels {
+        let used: Vec<Vec<f64>> = tasks.iter().filter(|s| !s.is_empty()).cloned().collect();
+        if used.is_empty() {
+            continue;
+        }
+        let iqm = opt.bootstrap.stratified(&format!("aggregate-iqm/{label}"), &used, super::stats::aggregate_iqm);
+        let mean_e = opt.bootstrap.stratified(&format!("aggregate-mean/{label}"), &used, |t| mean(&t.concat()));
+        let runs: usize = used.iter().map(Vec::len).sum();
+        t.push(&[("label", label)], vec![Cell::label(label.clone(), colours.css(label)), Cell::num(Some(used.len() as f64), 0), Cell::num(Some(runs as f64), 0), Cell::estimate(iqm.point, iqm.lo, iqm.hi, RATIO_DECIMALS), Cell::estimate(mean_e.point, mean_e.lo, mean_e.hi, RATIO_DECIMALS)]);
+    }
+    t.note = format!("Each run's final return divided by the IQM of {}'s final returns on the same task; IQM and mean over all runs of all tasks used ({}); stratified bootstrap, runs resampled within each task.", opt.baseline, n.tasks.join(", "));
+    (!t.rows.is_empty()).then_some(t)
+}
+
+/// P(X > Y) averaged over the tasks both labels ran, for every pair, with CIs.
+pub fn aggregate_poi_table(tasks: &[TaskRuns], labels: &[String], colours: &ColourMap, opt: &StatsOptions) -> Option<Table> {
+    let pct = (opt.bootstrap.confidence * 100.0).round();
+    let title = format!("average P(X > Y) [{pct:.0} % CI]");
+    let mut t = Table::new("aggregate-poi", None, "Across tasks: probability of improvement (mean over tasks)".into(), &[("x", "X"), ("y", "Y"), ("poi", &title), ("tasks", "tasks")]);
+    for (x, y) in ordered_pairs(labels.len()) {
+        let (lx, ly) = (&labels[x], &labels[y]);
+        let (mut xs, mut ys) = (Vec::new(), Vec::new());
+        for task in tasks {
+            let find = |l: &str| task.groups.iter().find(|g| g.label == l).map(Group::final_scores).filter(|s| !s.is_empty());
+            if let (Some(a), Some(b)) = (find(lx), find(ly)) {
+                xs.push(a);
+                ys.push(b);
+            }
+        }
+        if xs.is_empty() {
+            continue;
+        }
+        let e = opt.bootstrap.probability_of_improvement(&format!("aggregate-poi/{lx}/{ly}"), &xs, &ys);
+        t.push(&[("x", lx), ("y", ly)], vec![Cell::label(lx.clone(), colours.css(lx)), Cell::label(ly.clone(), colours.css(ly)), Cell::estimate(e.point, e.lo, e.hi, RATIO_DECIMALS), Cell::num(Some(xs.len() as f64), 0)]);
+    }
+    t.note = "Mean over the tasks both ran of P(X > Y) on the task's final returns; runs resampled within each task, X and Y independently.".into();
+    (!t.rows.is_empty()).then_some(t)
+}
+
+/// Adaptation of one run (index of the switch iteration found from the event).
+pub fn run_adaptation(r: &RunView, window: usize) -> Option<Adaptation> {
+    let s = r.switch?;
+    let idx = r.run.iterations.iter().position(|m| m.iteration >= s.iteration).unwrap_or(r.run.iterations.len());
+    Some(adaptation(&r.returns, idx, window))
+}
+
+/// The adaptation table of a transfer task.
+pub fn adaptation_table(task: &TaskRuns, colours: &ColourMap, opt: &StatsOptions) -> Option<Table> {
+    let n = opt.adapt_window;
+    let mut t = Table::new("adaptation", Some(&task.task), format!("{}: adaptation to the task switch (N = {n} iterations)", task.task), &[("algo", "algorithm"), ("runs", "runs"), (PRE_SWITCH, "mean return, N before"), (POST_SWITCH, "mean return, N after"), (RECOVERY, "iterations to 90 % (median)"), ("recovered", "recovered"), ("per_seed", "per seed: before → after, recovery")]);
+    for g in &task.groups {
+        let a: Vec<(&str, Adaptation)> = g.runs.iter().filter_map(|r| run_adaptation(r, n).map(|a| (r.run.seed.as_str(), a))).collect();
+        if a.is_empty() {
+            continue;
+        }
+        let pre: Vec<f64> = a.iter().filter_map(|x| x.1.pre).collect();
+        let post: Vec<f64> = a.iter().filter_map(|x| x.1.post).collect();
+        // Unrecovered runs count as +∞ in the median (censored at the end of the run).
+        let rec: Vec<f64> = a.iter().map(|x| x.1.recovery.map_or(f64::INFINITY, |k| k as f64)).collect();
+        let recovered = rec.iter().filter(|v| v.is_finite()).count();
+        let med = median(&rec);
+        let fmt = |v: Option<f64>| super::tables::fmt_num(v, RETURN_DECIMALS);
+        let per_seed = a.iter().map(|(s, x)| format!("s{s}: {} → {}, {}", fmt(x.pre), fmt(x.post), x.recovery.map_or("—".to_string(), |k| k.to_string()))).collect::<Vec<_>>().join("; ");
+        let med_cell = if med.is_finite() { Cell::num(Some(med), 1) } else { Cell::text(format!("not recovered (> {} logged)", a.iter().map(|x| x.1.after).min().unwrap_or(0))) };
+        t.push(&group_attrs(g), vec![label_cell(g, colours), Cell::num(Some(a.len() as f64), 0), Cell::num((!pre.is_empty()).then(|| mean(&pre)), RETURN_DECIMALS), Cell::num((!post.is_empty()).then(|| mean(&post)), RETURN_DECIMALS), med_cell, Cell::text(format!("{recovered} of {}", a.len())), Cell::text(per_seed)]);
+    }
+    t.note = format!("Before: mean return over the {n} iterations before the switch; after: over the {n} iterations from the switch on (episode-weighted, mean over seeds). Recovery: iterations from the switch until the mean over {n} iterations is back at 90 % of the run's before-level (before − 0.1·|before|); the median counts unrecovered runs as longer than any.");
+    (!t.rows.is_empty()).then_some(t)
+}
+
+/// Every row of `scores.csv`: per run, its final score, final evaluation score, normalised score
+/// and adaptation numbers (when defined).
+pub fn score_rows(tasks: &[TaskRuns], opt: &StatsOptions) -> Vec<ScoreRow> {
+    let mut rows = Vec::new();
+    for task in tasks {
+        let base = baseline_group(task, &opt.baseline).map(Group::final_scores).unwrap_or_default();
+        for g in &task.groups {
+            for r in &g.runs {
+                let mut push = |metric, v: Option<f64>| {
+                    if let Some(value) = v.filter(|v| v.is_finite()) {
+                        rows.push(ScoreRow { task: task.task.clone(), algo: g.algo.clone(), seed: r.run.seed.clone(), settings: g.overrides.clone(), metric, value });
+                    }
+                };
+                push(FINAL_RETURN, r.final_return);
+                push(FINAL_EVAL_RETURN, r.final_eval_return);
+                push(NORMALISED_FINAL_RETURN, r.final_return.and_then(|s| normalise(&[s], &base)).map(|v| v[0]));
+                if let Some(a) = run_adaptation(r, opt.adapt_window) {
+                    push(PRE_SWITCH, a.pre);
+                    push(POST_SWITCH, a.post);
+                    push(RECOVERY, a.recovery.map(|k| k as f64));
+                }
+            }
+        }
+    }
+    rows
+}

@@ -1,0 +1,168 @@
+//! The report's figures as data, built from grouped runs; drawing is in `crate::plot` (band and
+//! interval figures) and [`super::trajectory`]. Every curve of an algorithm has the colour the
+//! report's one [`ColourMap`] gives it.
+
+use super::collect::{Group, RunView, TaskRuns};
+use super::stats::{median, Bootstrap, Estimate};
+use super::trajectory::{trajectory_panels, TrajectoryFigure};
+use crate::envs::tmaze::{GOALS, GOAL_HALF_WIDTH, TMAZE_NAME};
+use crate::fourrooms::summary::moving_average_segments;
+use crate::plot::band::{BandCurve, BandFigure, Marker, Panel};
+use crate::plot::colours::{ColourMap, DOMINANT_OPTION, OTHER_OPTIONS};
+use crate::plot::curves::{grid_samples, mean_curve, option_activity, MeanCurve};
+use crate::plot::learning::{learning_figure, mean_std_band, BAND_STD};
+use crate::plot::GRID_POINTS;
+
+/// Grid points of an IQM curve (each point is a bootstrap of its own).
+pub const IQM_GRID_POINTS: usize = 100;
+
+/// How curves are drawn.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CurveOptions {
+    /// Half-width k of the centred moving average over logged iterations (2k + 1 iterations;
+    /// 0: no smoothing). Never averages across a task switch.
+    pub smooth: usize,
+}
+
+impl CurveOptions {
+    /// The note that states the smoothing on a figure.
+    pub fn note(&self) -> String {
+        if self.smooth == 0 {
+            "no smoothing".into()
+        } else {
+            format!("smoothed: centred moving average over {} logged iterations per run (not across a task switch)", 2 * self.smooth + 1)
+        }
+    }
+}
+
+/// (global_step, return) of a run's iterations with a finished episode, smoothed per
+/// `options` (segments split at the task switch).
+pub fn return_curve(r: &RunView, options: CurveOptions) -> Vec<(f64, f64)> {
+    let pts: Vec<(f64, f64, u64)> = r.run.iterations.iter().filter_map(|m| m.episode_return_mean.filter(|v| v.is_finite()).map(|v| (m.global_step as f64, v, m.iteration))).collect();
+    let values: Vec<f64> = pts.iter().map(|p| p.1).collect();
+    let breaks: Vec<usize> = r.switch.iter().map(|s| pts.partition_point(|p| p.2 < s.iteration)).collect();
+    let smoothed = moving_average_segments(&values, options.smooth, &breaks);
+    pts.iter().zip(smoothed).map(|(p, v)| (p.0, v)).collect()
+}
+
+/// The task-switch marker of a task's runs: at the median switch step, the range in the label
+/// when runs switched at different steps.
+pub fn switch_markers(task: &TaskRuns) -> Vec<Marker> {
+    let steps: Vec<f64> = task.groups.iter().flat_map(|g| g.runs.iter()).filter_map(|r| r.switch).map(|s| s.global_step as f64).collect();
+    if steps.is_empty() {
+        return Vec::new();
+    }
+    let (lo, hi) = steps.iter().fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
+    let label = if lo == hi { "task switch".to_string() } else { format!("task switch ({lo:.0}–{hi:.0})") };
+    vec![Marker { x: median(&steps), label }]
+}
+
+/// Per group, the mean curve of the runs' (x, y) points.
+fn group_means(task: &TaskRuns, points: impl Fn(&RunView) -> Vec<(f64, f64)>, only_options: bool) -> Vec<(String, MeanCurve)> {
+    task.groups
+        .iter()
+        .filter(|g| !only_options || g.uses_options())
+        .map(|g| (g.label.clone(), mean_curve(&g.runs.iter().map(&points).filter(|p| !p.is_empty()).collect::<Vec<_>>(), GRID_POINTS)))
+        .filter(|(_, c)| !c.steps.is_empty())
+        .collect()
+}
+
+/// Thesis-style learning curves (mean ± 0.5 std over seeds) of the training returns.
+pub fn learning_mean(task: &TaskRuns, colours: &ColourMap, options: CurveOptions) -> BandFigure {
+    let curves = group_means(task, |r| return_curve(r, options), false);
+    learning_figure(&task.task, &curves, colours, switch_markers(task), &options.note())
+}
+
+/// rliable-style learning curves: IQM over seeds with its 95 % bootstrap band at each step.
+pub fn learning_iqm(task: &TaskRuns, colours: &ColourMap, options: CurveOptions, bootstrap: &Bootstrap) -> BandFigure {
+    let curves = task
+        .groups
+        .iter()
+        .filter_map(|g| {
+            let runs: Vec<Vec<(f64, f64)>> = g.runs.iter().map(|r| return_curve(r, options)).filter(|p| !p.is_empty()).collect();
+            let grid = grid_samples(&runs, IQM_GRID_POINTS);
+            let est: Vec<(f64, Estimate)> = grid.iter().enumerate().map(|(i, (x, ys))| (*x, bootstrap.iqm(&format!("iqm-curve/{}/{}/{i}", task.task, g.label), ys))).collect();
+            (!est.is_empty()).then(|| BandCurve {
+                label: format!("{} ({} seeds)", g.label, runs.len()),
+                colour: colours.get(&g.label),
+                x: est.iter().map(|e| e.0).collect(),
+                centre: est.iter().map(|e| e.1.point).collect(),
+                lo: est.iter().map(|e| e.1.lo).collect(),
+                hi: est.iter().map(|e| e.1.hi).collect(),
+            })
+        })
+        .collect();
+    let pct = (bootstrap.confidence * 100.0).round();
+    BandFigure {
+        title: format!("{}: episode return (IQM over seeds, {pct:.0} % stratified bootstrap CI)", task.task),
+        note: format!("{}; {} resamples per point, seed {}", options.note(), bootstrap.resamples, bootstrap.seed),
+        panels: vec![Panel { x_desc: "global step".into(), y_desc: "episode return (IQM)".into(), curves, markers: switch_markers(task), x_is_step: true, ..Panel::default() }],
+    }
+}
+
+/// Evaluation returns (deterministic policy) vs training step, mean ± 0.5 std; `None` without
+/// evaluation rounds.
+pub fn eval_curves(task: &TaskRuns, colours: &ColourMap) -> Option<BandFigure> {
+    let curves = group_means(task, |r| r.eval.iter().map(|e| (e.global_step as f64, e.mean_return)).collect(), false);
+    if curves.is_empty() {
+        return None;
+    }
+    let mut fig = learning_figure(&task.task, &curves, colours, switch_markers(task), "each point: the mean return of one evaluation round (deterministic policy, separate environment)");
+    fig.title = format!("{}: evaluation return (mean ± {BAND_STD} std over seeds)", task.task);
+    fig.panels[0].y_desc = "evaluation return".into();
+    Some(fig)
+}
+
+/// Option activity averaged over seeds (thesis Fig. 4.7/4.8): per option learner, steps per
+/// iteration of each run's dominant option and of the others, mean ± 0.5 std over seeds.
+pub fn option_activity_figure(task: &TaskRuns) -> Option<BandFigure> {
+    let panels: Vec<Panel> = task
+        .groups
+        .iter()
+        .filter(|g| g.uses_options())
+        .map(|g| {
+            let acts: Vec<_> = g.runs.iter().filter_map(|r| option_activity(&r.run.iterations)).collect();
+            let side = |dominant: bool| -> Vec<Vec<(f64, f64)>> { acts.iter().map(|a| a.iteration.iter().copied().zip(if dominant { &a.dominant_steps } else { &a.other_steps }.iter().copied()).collect()).collect() };
+            let band = |label: &str, dominant: bool, colour| BandCurve { colour, ..mean_std_band(label, &mean_curve(&side(dominant), GRID_POINTS), &ColourMap::default()) };
+            Panel {
+                title: g.label.clone(),
+                x_desc: "iteration".into(),
+                y_desc: "steps active in iteration".into(),
+                curves: vec![band("dominant option", true, DOMINANT_OPTION), band("other options", false, OTHER_OPTIONS)],
+                legend_right: true,
+                ..Panel::default()
+            }
+        })
+        .collect();
+    (!panels.is_empty()).then(|| BandFigure {
+        title: format!("{}: option activity, each run's dominant option vs the rest (mean ± {BAND_STD} std over seeds)", task.task),
+        note: "dominant option: the option with the most steps over the whole run, chosen per run".into(),
+        panels,
+    })
+}
+
+/// Termination rate and mean option duration per iteration, mean ± 0.5 std over seeds, per
+/// option learner.
+pub fn termination_figure(task: &TaskRuns, colours: &ColourMap) -> Option<BandFigure> {
+    let panel = |y_desc: &str, get: fn(&crate::log::IterationMetrics) -> Option<f64>| Panel {
+        title: y_desc.to_string(),
+        x_desc: "iteration".into(),
+        y_desc: y_desc.into(),
+        curves: group_means(task, |r| r.run.iterations.iter().filter_map(|m| get(m).filter(|v| v.is_finite()).map(|v| (m.iteration as f64, v))).collect(), true).iter().map(|(l, c)| mean_std_band(l, c, colours)).collect(),
+        markers: Vec::new(),
+        ..Panel::default()
+    };
+    let panels = vec![panel("termination rate", |m| m.termination_rate), panel("mean option duration (steps)", |m| m.mean_option_duration)];
+    panels.iter().any(|p| !p.curves.is_empty()).then(|| BandFigure {
+        title: format!("{}: option terminations (mean ± {BAND_STD} std over seeds)", task.task),
+        note: "termination rate: fraction of steps at which the active option terminated; duration: mean steps an option stayed active".into(),
+        panels,
+    })
+}
+
+/// The option-trajectory figure of one run (thesis Fig. 4.13); `None` without trajectories.
+pub fn trajectory_figure(task: &TaskRuns, group: &Group, run: &RunView) -> Option<TrajectoryFigure> {
+    let panels = trajectory_panels(&run.trajectories);
+    let goals = if task.task == TMAZE_NAME { GOALS.iter().map(|g| (*g, GOAL_HALF_WIDTH)).collect() } else { Vec::new() };
+    (!panels.is_empty()).then(|| TrajectoryFigure { title: format!("{}: {} seed {}: paths coloured by the acting option, × = termination", task.task, group.label, run.run.seed), panels, goals })
+}
