@@ -162,10 +162,11 @@ fn close(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-9 * (1.0 + a.abs().max(b.abs()))
 }
 
-/// The first number in a cell's text.
-fn first_number(text: &str) -> f64 {
+/// The first number in a cell's text and how many decimals it shows.
+fn first_number(text: &str) -> (f64, usize) {
     let s: String = text.chars().skip_while(|c| !(c.is_ascii_digit() || *c == '-')).take_while(|c| c.is_ascii_digit() || *c == '.' || *c == '-').collect();
-    s.parse().unwrap_or_else(|_| panic!("no number in {text:?}"))
+    let decimals = s.split_once('.').map_or(0, |(_, f)| f.len());
+    (s.parse().unwrap_or_else(|_| panic!("no number in {text:?}")), decimals)
 }
 
 #[test]
@@ -222,8 +223,8 @@ fn report_page_renders_in_chromium_and_its_tables_match_scores_csv() {
             for (a, text) in cells.values() {
                 if let Some(v) = a.get("data-value") {
                     let v: f64 = v.parse().unwrap();
-                    let shown = first_number(text);
-                    assert!((shown - v).abs() <= 0.051 * (1.0 + 0.0 * v), "{kind}: shown {text:?} for {v}");
+                    let (shown, decimals) = first_number(text);
+                    assert!((shown - v).abs() <= 0.5 * 10f64.powi(-(decimals as i32)) + 1e-12, "{kind}: shown {text:?} for {v}");
                 }
             }
             match kind {

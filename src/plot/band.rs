@@ -54,6 +54,8 @@ pub struct Panel {
     pub y_range: Option<(f64, f64)>,
     /// Legend in the upper right instead of the upper left.
     pub legend_right: bool,
+    /// x takes integer values (iterations): labels without decimals.
+    pub x_integer: bool,
 }
 
 /// A figure of band panels (1 panel: 1000×640; more: two columns, 440 px per row).
@@ -97,7 +99,7 @@ impl Panel {
             builder.caption(&self.title, ("sans-serif", 20));
         }
         let mut chart = builder.build_cartesian_2d(x0..x1, y0..y1).map_err(draw_err)?;
-        let x_fmt = |x: &f64| if self.x_is_step { step_label(*x) } else { short_number(*x, x1 - x0) };
+        let x_fmt = |x: &f64| if self.x_is_step { step_label(*x) } else if self.x_integer { format!("{x:.0}") } else { short_number(*x, x1 - x0) };
         let y_fmt = |y: &f64| short_number(*y, y1 - y0);
         chart
             .configure_mesh()
@@ -106,6 +108,7 @@ impl Panel {
             .label_style(("sans-serif", 15))
             .axis_desc_style(("sans-serif", 16))
             .x_labels(8)
+            .light_line_style(RGBColor(246, 246, 246))
             .x_label_formatter(&x_fmt)
             .y_label_formatter(&y_fmt)
             .draw()
@@ -141,13 +144,15 @@ impl Panel {
 
 /// Axis label of `v` for an axis spanning `span`: no decimals for wide ranges, more for narrow.
 pub fn short_number(v: f64, span: f64) -> String {
-    if span.abs() >= 20.0 || span == 0.0 {
+    let s = if span.abs() >= 20.0 || span == 0.0 {
         format!("{v:.0}")
     } else if span.abs() >= 2.0 {
         format!("{v:.1}")
     } else {
         format!("{v:.2}")
-    }
+    };
+    // No "-0.00" for a value that rounds to zero.
+    if s.starts_with('-') && s[1..].chars().all(|c| c == '0' || c == '.') { s[1..].to_string() } else { s }
 }
 
 impl BandFigure {

@@ -65,6 +65,7 @@ impl Figure for IntervalFigure {
         chart
             .configure_mesh()
             .disable_y_mesh()
+            .light_line_style(RGBColor(246, 246, 246))
             .y_labels(self.rows.len().max(1) * 2 + 1)
             .y_label_formatter(&y_fmt)
             .x_label_formatter(&x_fmt)

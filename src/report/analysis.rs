@@ -4,7 +4,7 @@
 
 use super::collect::{Group, RunView, TaskRuns};
 use super::stats::{mean, median, normalise, Bootstrap};
-use super::tables::{Cell, Table};
+use super::tables::{decimals_for, Cell, Table};
 use super::transfer::{adaptation, Adaptation};
 use crate::plot::colours::ColourMap;
 
@@ -49,8 +49,10 @@ pub struct StatsOptions {
     pub adapt_window: usize,
 }
 
-/// Decimals of returns in tables.
-const RETURN_DECIMALS: usize = 1;
+/// Decimals of the returns of a task's tables ([`decimals_for`] of its final scores).
+fn return_decimals(task: &TaskRuns) -> usize {
+    decimals_for(&task.groups.iter().flat_map(|g| g.final_scores()).collect::<Vec<_>>())
+}
 /// Decimals of probabilities and normalised scores.
 const RATIO_DECIMALS: usize = 2;
 
@@ -66,6 +68,7 @@ fn group_attrs<'a>(g: &'a Group) -> [(&'static str, &'a str); 2] {
 
 /// Mean, median, IQM [CI] table of one score per run (`score`), `kind` `final` or `eval-final`.
 pub fn score_table(task: &TaskRuns, kind: &str, caption: String, score: impl Fn(&RunView) -> Option<f64>, colours: &ColourMap, opt: &StatsOptions) -> Option<Table> {
+    let d = return_decimals(task);
     let pct = (opt.bootstrap.confidence * 100.0).round();
     let iqm_title = format!("IQM [{pct:.0} % CI]");
     let mut t = Table::new(kind, Some(&task.task), caption, &[("algo", "algorithm"), ("runs", "runs"), ("mean", "mean"), ("median", "median"), ("iqm", &iqm_title)]);
@@ -75,20 +78,21 @@ pub fn score_table(task: &TaskRuns, kind: &str, caption: String, score: impl Fn(
             continue;
         }
         let e = opt.bootstrap.iqm(&format!("{kind}/{}/{}", task.task, g.label), &s);
-        t.push(&group_attrs(g), vec![label_cell(g, colours), Cell::num(Some(s.len() as f64), 0), Cell::num(Some(mean(&s)), RETURN_DECIMALS), Cell::num(Some(median(&s)), RETURN_DECIMALS), Cell::estimate(e.point, e.lo, e.hi, RETURN_DECIMALS)]);
+        t.push(&group_attrs(g), vec![label_cell(g, colours), Cell::num(Some(s.len() as f64), 0), Cell::num(Some(mean(&s)), d), Cell::num(Some(median(&s)), d), Cell::estimate(e.point, e.lo, e.hi, d)]);
     }
     (!t.rows.is_empty()).then_some(t)
 }
 
 /// Per-run table: seed, iterations, steps, final score, final evaluation score, log state.
 pub fn per_run_table(task: &TaskRuns, colours: &ColourMap) -> Table {
+    let d = return_decimals(task);
     let mut t = Table::new("per-run", Some(&task.task), format!("{}: every run", task.task), &[("algo", "algorithm"), ("seed", "seed"), ("iterations", "iterations"), ("steps", "steps"), (FINAL_RETURN, "final return"), (FINAL_EVAL_RETURN, "final eval return"), ("log", "log")]);
     for g in &task.groups {
         for r in &g.runs {
             let steps = r.run.iterations.last().map_or(0, |m| m.global_step);
             let log = if r.run.truncated { "truncated (prefix used)" } else { "complete" };
             let [a, s] = group_attrs(g);
-            t.push(&[a, s, ("seed", r.run.seed.as_str())], vec![label_cell(g, colours), Cell::text(r.run.seed.clone()), Cell::num(Some(r.returns.len() as f64), 0), Cell::num(Some(steps as f64), 0), Cell::num(r.final_return, RETURN_DECIMALS), Cell::num(r.final_eval_return, RETURN_DECIMALS), Cell::text(log)]);
+            t.push(&[a, s, ("seed", r.run.seed.as_str())], vec![label_cell(g, colours), Cell::text(r.run.seed.clone()), Cell::num(Some(r.returns.len() as f64), 0), Cell::num(Some(steps as f64), 0), Cell::num(r.final_return, d), Cell::num(r.final_eval_return, d), Cell::text(log)]);
         }
     }
     t
@@ -162,15 +166,8 @@ pub fn normalised_all(tasks: &[TaskRuns], baseline: &str) -> Normalised {
             Err(why) => out.excluded.push(why),
         }
     }
-    let mut labels: Vec<String> = Vec::new();
-    for t in tasks.iter().filter(|t| out.tasks.contains(&t.task)) {
-        for g in &t.groups {
-            if !labels.contains(&g.label) {
-                labels.push(g.label.clone());
-            }
-        }
-    }
-    out.labels = labels.into_iter().map(|l| {
+    let used: Vec<TaskRuns> = tasks.iter().filter(|t| out.tasks.contains(&t.task)).cloned().collect();
+    out.labels = super::collect::label_order(&used).into_iter().map(|l| {
         let s = per_task.iter().map(|pt| pt.iter().find(|(gl, _)| *gl == l).map(|(_, v)| v.clone()).unwrap_or_default()).collect();
         (l, s)
     }).collect();
@@ -231,6 +228,7 @@ pub fn run_adaptation(r: &RunView, window: usize) -> Option<Adaptation> {
 
 /// The adaptation table of a transfer task.
 pub fn adaptation_table(task: &TaskRuns, colours: &ColourMap, opt: &StatsOptions) -> Option<Table> {
+    let d = return_decimals(task);
     let n = opt.adapt_window;
     let mut t = Table::new("adaptation", Some(&task.task), format!("{}: adaptation to the task switch (N = {n} iterations)", task.task), &[("algo", "algorithm"), ("runs", "runs"), (PRE_SWITCH, "mean return, N before"), (POST_SWITCH, "mean return, N after"), (RECOVERY, "iterations to 90 % (median)"), ("recovered", "recovered"), ("per_seed", "per seed: before → after, recovery")]);
     for g in &task.groups {
@@ -244,10 +242,10 @@ pub fn adaptation_table(task: &TaskRuns, colours: &ColourMap, opt: &StatsOptions
         let rec: Vec<f64> = a.iter().map(|x| x.1.recovery.map_or(f64::INFINITY, |k| k as f64)).collect();
         let recovered = rec.iter().filter(|v| v.is_finite()).count();
         let med = median(&rec);
-        let fmt = |v: Option<f64>| super::tables::fmt_num(v, RETURN_DECIMALS);
+        let fmt = |v: Option<f64>| super::tables::fmt_num(v, d);
         let per_seed = a.iter().map(|(s, x)| format!("s{s}: {} → {}, {}", fmt(x.pre), fmt(x.post), x.recovery.map_or("—".to_string(), |k| k.to_string()))).collect::<Vec<_>>().join("; ");
         let med_cell = if med.is_finite() { Cell::num(Some(med), 1) } else { Cell::text(format!("not recovered (> {} logged)", a.iter().map(|x| x.1.after).min().unwrap_or(0))) };
-        t.push(&group_attrs(g), vec![label_cell(g, colours), Cell::num(Some(a.len() as f64), 0), Cell::num((!pre.is_empty()).then(|| mean(&pre)), RETURN_DECIMALS), Cell::num((!post.is_empty()).then(|| mean(&post)), RETURN_DECIMALS), med_cell, Cell::text(format!("{recovered} of {}", a.len())), Cell::text(per_seed)]);
+        t.push(&group_attrs(g), vec![label_cell(g, colours), Cell::num(Some(a.len() as f64), 0), Cell::num((!pre.is_empty()).then(|| mean(&pre)), d), Cell::num((!post.is_empty()).then(|| mean(&post)), d), med_cell, Cell::text(format!("{recovered} of {}", a.len())), Cell::text(per_seed)]);
     }
     t.note = format!("Before: mean return over the {n} iterations before the switch; after: over the {n} iterations from the switch on (episode-weighted, mean over seeds). Recovery: iterations from the switch until the mean over {n} iterations is back at 90 % of the run's before-level (before − 0.1·|before|); the median counts unrecovered runs as longer than any.");
     (!t.rows.is_empty()).then_some(t)

@@ -177,6 +177,14 @@ fn seed_rank(seed: &str) -> (u64, String) {
     (seed.parse().unwrap_or(u64::MAX), seed.to_string())
 }
 
+/// Every group label over all tasks, in display order (algorithm order, then overrides).
+pub fn label_order(tasks: &[TaskRuns]) -> Vec<String> {
+    let mut keys: Vec<((usize, String), String, String)> = tasks.iter().flat_map(|t| t.groups.iter()).map(|g| (algo_rank(&g.algo), g.overrides.clone(), g.label.clone())).collect();
+    keys.sort();
+    keys.dedup();
+    keys.into_iter().map(|k| k.2).collect()
+}
+
 /// What [`group_runs`] set aside.
 #[derive(Debug, Clone, Default)]
 pub struct SetAside {

@@ -130,6 +130,7 @@ pub fn option_activity_figure(task: &TaskRuns) -> Option<BandFigure> {
                 y_desc: "steps active in iteration".into(),
                 curves: vec![band("dominant option", true, DOMINANT_OPTION), band("other options", false, OTHER_OPTIONS)],
                 legend_right: true,
+                x_integer: true,
                 ..Panel::default()
             }
         })
@@ -150,6 +151,7 @@ pub fn termination_figure(task: &TaskRuns, colours: &ColourMap) -> Option<BandFi
         y_desc: y_desc.into(),
         curves: group_means(task, |r| r.run.iterations.iter().filter_map(|m| get(m).filter(|v| v.is_finite()).map(|v| (m.iteration as f64, v))).collect(), true).iter().map(|(l, c)| mean_std_band(l, c, colours)).collect(),
         markers: Vec::new(),
+        x_integer: true,
         ..Panel::default()
     };
     let panels = vec![panel("termination rate", |m| m.termination_rate), panel("mean option duration (steps)", |m| m.mean_option_duration)];

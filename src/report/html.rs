@@ -27,7 +27,7 @@ figcaption { font-size: 0.9em; color: #555; margin-top: 4px; }
 table.report { border-collapse: collapse; margin: 12px 0; font-size: 0.92em; }
 table.report caption { text-align: left; font-weight: bold; padding: 4px 0; }
 table.report th, table.report td { border: 1px solid #ccc; padding: 3px 8px; text-align: right; }
-table.report th:first-child, table.report td:first-child { text-align: left; }
+table.report th:first-child, table.report td:first-child, table.report td.t { text-align: left; }
 table.report tbody tr:nth-child(even) { background: #f4f6f8; }
 .swatch { display: inline-block; width: 0.9em; height: 0.9em; margin-right: 6px; vertical-align: -0.1em; border-radius: 2px; }
 .note { font-size: 0.88em; color: #555; max-width: 60em; }
@@ -87,6 +87,10 @@ impl Page {
             self.body += &figure_html(f);
         }
         self.body += "</div>\n";
+    }
+    /// The body built so far (for nesting a block inside [`details`]).
+    pub fn body(&self) -> String {
+        self.body.clone()
     }
     /// The whole document.
     pub fn finish(&self, title: &str, intro: &str) -> String {

@@ -99,7 +99,7 @@ pub fn write_report(dir: &Path, options: &ReportOptions, progress: &mut dyn FnMu
     if files == 0 {
         return Err(ReportError::NoRunFiles { dir: dir.to_path_buf() });
     }
-    let mut warnings = Vec::new();
+    let mut warnings: Vec<String> = Vec::new();
     for (path, why) in &read.skipped {
         warnings.push(format!("{} was skipped: {why}", path.display()));
     }
@@ -111,6 +111,9 @@ pub fn write_report(dir: &Path, options: &ReportOptions, progress: &mut dyn FnMu
     for p in &aside.empty {
         warnings.push(format!("{} holds no training iteration and was left out", p.display()));
     }
+    // Paths relative to DIR read better (the page names DIR once).
+    let prefix = format!("{}/", dir.display());
+    let warnings: Vec<String> = warnings.iter().map(|w| w.replace(&prefix, "")).collect();
     if tasks.is_empty() {
         let mut detail: Vec<String> = read.skipped.iter().map(|(p, why)| format!("{}: {why}", p.display())).collect();
         detail.extend(aside.empty.iter().map(|p| format!("{}: no iterations", p.display())));

@@ -94,17 +94,29 @@ fn task_section(b: &mut Builder, task: &TaskRuns, colours: &ColourMap, options: 
     if let Some(f) = termination_figure(task, colours) {
         b.figure(&f, &format!("terminations_{t}"), &format!("{t}: termination rate and mean option duration"))?;
     }
-    let mut trajectories = Vec::new();
+    let mut heading = false;
     for g in &task.groups {
+        let mut figs = Vec::new();
         for r in &g.runs {
             if let Some(f) = trajectory_figure(task, g, r) {
-                trajectories.push(b.render(&f, &format!("trajectories_{t}_{}_s{}", g.label, r.run.seed), &format!("{t}: {} seed {}: option trajectories (Fig. 4.13 style)", g.label, r.run.seed))?);
+                figs.push(b.render(&f, &format!("trajectories_{t}_{}_s{}", g.label, r.run.seed), &format!("{t}: {} seed {}: option trajectories (Fig. 4.13 style)", g.label, r.run.seed))?);
             }
         }
-    }
-    if !trajectories.is_empty() {
-        b.page.heading("Option trajectories");
-        b.page.figure_grid(&trajectories);
+        if figs.is_empty() {
+            continue;
+        }
+        if !heading {
+            b.page.heading("Option trajectories");
+            heading = true;
+        }
+        // The first seed at full width; the other seeds folded away (option indices are
+        // arbitrary per run, so seeds are never overlaid).
+        b.page.figure(&figs[0]);
+        if figs.len() > 1 {
+            let mut inner = Page::default();
+            inner.figure_grid(&figs[1..]);
+            b.page.raw(&details(&format!("{}: the other {} seeds' trajectories", g.label, figs.len() - 1), &inner.body()));
+        }
     }
     let per_run = per_run_table(task, colours);
     b.page.raw(&details(&format!("{t}: every run's numbers ({} runs)", per_run.rows.len()), &per_run.html()));
@@ -146,15 +158,7 @@ fn aggregate_section(b: &mut Builder, tasks: &[TaskRuns], colours: &ColourMap, o
     } else {
         b.page.paragraph("No task has a usable baseline, so no normalised aggregate.");
     }
-    let labels: Vec<String> = {
-        let mut l: Vec<String> = Vec::new();
-        for g in tasks.iter().flat_map(|t| t.groups.iter()) {
-            if !l.contains(&g.label) {
-                l.push(g.label.clone());
-            }
-        }
-        l
-    };
+    let labels = super::collect::label_order(tasks);
     if let Some(tb) = aggregate_poi_table(tasks, &labels, colours, stats) {
         b.table(&tb);
         let rows = tb.rows.iter().map(|r| {
@@ -262,7 +266,7 @@ pub fn build(dir: &Path, tasks: &[TaskRuns], aside: &SetAside, warnings: &[Strin
         let links: String = fourrooms.iter().map(|p| {
             let rel = relative_path(p, out_dir);
             let href: String = rel.components().map(|c| c.as_os_str().to_string_lossy().into_owned()).collect::<Vec<_>>().join("/");
-            format!("<li><a href=\"{}\">{}</a></li>\n", escape(&href), escape(&p.display().to_string()))
+            format!("<li><a href=\"{}\">{}</a></li>\n", escape(&href), escape(&p.strip_prefix(dir).unwrap_or(p).display().to_string()))
         }).collect();
         b.page.raw(&format!("<p class=\"note\">The four-rooms experiment (thesis Fig. 4.1, 4.2) writes its own figures; they are linked here.</p>\n<ul>\n{links}</ul>\n"));
         if !aside.fourrooms.is_empty() {

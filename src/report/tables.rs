@@ -32,6 +32,18 @@ pub struct Cell {
     pub swatch: Option<String>,
 }
 
+/// Decimals that show returns of this size to about four significant digits: 0 for |v| ≥ 1000,
+/// 1 for ≥ 100, 2 for ≥ 10, else 3 (sparse tasks such as TMaze have returns in [0, 1]).
+pub fn decimals_for(values: &[f64]) -> usize {
+    let m = values.iter().filter(|v| v.is_finite()).fold(0.0f64, |m, v| m.max(v.abs()));
+    match m {
+        m if m >= 1000.0 => 0,
+        m if m >= 100.0 => 1,
+        m if m >= 10.0 => 2,
+        _ => 3,
+    }
+}
+
 /// "—" for a missing or non-finite number, else `v` with `decimals` decimals.
 pub fn fmt_num(v: Option<f64>, decimals: usize) -> String {
     match v.filter(|v| v.is_finite()) {
@@ -127,7 +139,7 @@ impl Table {
             }
             s += ">";
             for (c, col) in r.cells.iter().zip(&self.columns) {
-                s += &format!("<td data-col=\"{}\"", escape(&col.key));
+                s += &format!("<td data-col=\"{}\"{}", escape(&col.key), if c.value.is_none() { " class=\"t\"" } else { "" });
                 for (name, v) in [("value", c.value), ("lo", c.lo), ("hi", c.hi)] {
                     if let Some(v) = v {
                         s += &format!(" data-{name}=\"{v}\"");

@@ -92,7 +92,7 @@ impl Figure for TrajectoryFigure {
                 .map_err(draw_err)?;
             let fx = |v: &f64| short_number(*v, x1 - x0);
             let fy = |v: &f64| short_number(*v, y1 - y0);
-            chart.configure_mesh().x_desc("x").y_desc("y").x_labels(6).y_labels(6).x_label_formatter(&fx).y_label_formatter(&fy).label_style(("sans-serif", 14)).draw().map_err(draw_err)?;
+            chart.configure_mesh().x_desc("x").y_desc("y").x_labels(6).y_labels(6).light_line_style(RGBColor(246, 246, 246)).x_label_formatter(&fx).y_label_formatter(&fy).label_style(("sans-serif", 14)).draw().map_err(draw_err)?;
             for (c, h) in &self.goals {
                 let gold = RGBColor(200, 150, 20);
                 chart.draw_series(std::iter::once(Rectangle::new([(c[0] - h, c[1] - h), (c[0] + h, c[1] + h)], gold.stroke_width(2)))).map_err(draw_err)?;

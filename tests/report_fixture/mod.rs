@@ -69,7 +69,7 @@ pub fn write_tmaze_run(dir: &Path, algo: &str, k: u64, seed: u64, kill_after: Op
             episode_return_mean: Some(tmaze_return(algo, k, seed, i)),
             episodes: 2,
             option_steps: opts,
-            termination_rate: (algo != "ppo").then(|| 0.05 + 0.002 * i as f64 + 0.01 * seed as f64),
+            termination_rate: (algo != "ppo").then(|| 0.05 + 0.002 * i as f64 + 0.01 * seed as f64 + 0.02 * (k as f64 - 2.0)),
             mean_option_duration: (algo != "ppo").then(|| 20.0 - 0.2 * i as f64 + seed as f64),
             ..Default::default()
         };
