@@ -13,7 +13,7 @@ pub fn seeds_label(c: &MeanCurve) -> String {
     let lo = c.count.iter().copied().min().unwrap_or(0);
     let hi = c.count.iter().copied().max().unwrap_or(0);
     if lo == hi {
-        format!("{hi} seeds")
+        format!("{hi} seed{}", if hi == 1 { "" } else { "s" })
     } else {
         format!("{lo}-{hi} seeds")
     }

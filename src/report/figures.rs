@@ -83,7 +83,7 @@ pub fn learning_iqm(task: &TaskRuns, colours: &ColourMap, options: CurveOptions,
             let grid = grid_samples(&runs, IQM_GRID_POINTS);
             let est: Vec<(f64, Estimate)> = grid.iter().enumerate().map(|(i, (x, ys))| (*x, bootstrap.iqm(&format!("iqm-curve/{}/{}/{i}", task.task, g.label), ys))).collect();
             (!est.is_empty()).then(|| BandCurve {
-                label: format!("{} ({} seeds)", g.label, runs.len()),
+                label: format!("{} ({} seed{})", g.label, runs.len(), if runs.len() == 1 { "" } else { "s" }),
                 colour: colours.get(&g.label),
                 x: est.iter().map(|e| e.0).collect(),
                 centre: est.iter().map(|e| e.1.point).collect(),

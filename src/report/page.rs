@@ -115,7 +115,7 @@ fn task_section(b: &mut Builder, task: &TaskRuns, colours: &ColourMap, options: 
         if figs.len() > 1 {
             let mut inner = Page::default();
             inner.figure_grid(&figs[1..]);
-            b.page.raw(&details(&format!("{}: the other {} seeds' trajectories", g.label, figs.len() - 1), &inner.body()));
+            b.page.raw(&details(&if figs.len() == 2 { format!("{}: the other seed's trajectories", g.label) } else { format!("{}: the other {} seeds' trajectories", g.label, figs.len() - 1) }, &inner.body()));
         }
     }
     let per_run = per_run_table(task, colours);
