@@ -29,7 +29,7 @@ pub struct TrajectoryFigure {
     pub title: String,
     /// Panels side by side (same axes).
     pub panels: Vec<TrajectoryPanel>,
-    /// Squares to outline (centre, half width), e.g. the TMaze goals.
+    /// Squares to outline in grey (centre, half width), e.g. the TMaze goals.
     pub goals: Vec<([f64; 2], f64)>,
 }
 
@@ -94,14 +94,18 @@ impl Figure for TrajectoryFigure {
             let fy = |v: &f64| short_number(*v, y1 - y0);
             chart.configure_mesh().x_desc("x").y_desc("y").x_labels(6).y_labels(6).light_line_style(RGBColor(246, 246, 246)).x_label_formatter(&fx).y_label_formatter(&fy).label_style(("sans-serif", 14)).draw().map_err(draw_err)?;
             for (c, h) in &self.goals {
-                let gold = RGBColor(200, 150, 20);
-                chart.draw_series(std::iter::once(Rectangle::new([(c[0] - h, c[1] - h), (c[0] + h, c[1] + h)], gold.stroke_width(2)))).map_err(draw_err)?;
+                let goal = RGBColor(130, 130, 130); // grey: distinct from every option colour
+                chart.draw_series(std::iter::once(Rectangle::new([(c[0] - h, c[1] - h), (c[0] + h, c[1] + h)], goal.stroke_width(2)))).map_err(draw_err)?;
             }
             for t in &panel.episodes {
-                for step in 0..t.option.len() {
-                    let col = option_colour(t.option[step] as usize);
-                    let seg = [(t.x[step], t.y[step]), (t.x[step + 1], t.y[step + 1])];
-                    chart.draw_series(std::iter::once(PathElement::new(seg.to_vec(), col.stroke_width(2)))).map_err(draw_err)?;
+                // One polyline per stretch of steps with the same option (s_start..s_end).
+                let mut start = 0;
+                while start < t.option.len() {
+                    let o = t.option[start];
+                    let end = (start..t.option.len()).find(|&i| t.option[i] != o).unwrap_or(t.option.len());
+                    let path: Vec<(f64, f64)> = (start..=end).map(|i| (t.x[i], t.y[i])).collect();
+                    chart.draw_series(std::iter::once(PathElement::new(path, option_colour(o as usize).stroke_width(2)))).map_err(draw_err)?;
+                    start = end;
                 }
                 let ends = t.terminated.iter().enumerate().filter(|(_, &d)| d).map(|(i, _)| (t.x[i + 1], t.y[i + 1]));
                 chart.draw_series(ends.map(|p| Cross::new(p, 5, BLACK.stroke_width(2)))).map_err(draw_err)?;

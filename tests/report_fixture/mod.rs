@@ -128,8 +128,9 @@ fn train_hopper(dir: &Path, algo: Algo, seed: u64) -> PathBuf {
 pub fn sweep() -> &'static Path {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
-        let root = Path::new(env!("CARGO_TARGET_TMPDIR")).join("report_fixture").join(std::process::id().to_string()).join("sweep");
-        let _ = std::fs::remove_dir_all(&root);
+        let base = Path::new(env!("CARGO_TARGET_TMPDIR")).join("report_fixture");
+        let _ = std::fs::remove_dir_all(&base);
+        let root = base.join("sweep");
         for algo in [Algo::Ppo, Algo::Tdeoc] {
             for seed in [1, 2] {
                 train_hopper(&root.join("quick").join(format!("hopper-{algo}-s{seed}")), algo, seed);
