@@ -13,5 +13,6 @@ pub mod mujoco;
 pub mod nn;
 pub mod plot;
 pub mod replay;
+pub mod report;
 pub mod sweep;
 pub mod train;

@@ -1,10 +1,11 @@
 //! The `mujoco-train` command line: one subcommand per task (training), plus `replay`,
-//! `fourrooms`, `plot` and `bench-physics`.
+//! `fourrooms`, `plot`, `summarize`, `report` and `bench-physics`.
 mod bench;
 mod fourrooms;
 mod plot;
 mod replay;
 mod sweep;
+mod report;
 pub mod train;
 
 use clap::{Parser, Subcommand};
@@ -44,6 +45,8 @@ pub enum Command {
     Fourrooms(fourrooms::FourRoomsArgs),
     /// Learning curves, option activity and a tidy CSV from MCAP run logs.
     Plot(plot::PlotArgs),
+    /// One HTML page (plus figures, scores.csv, summary.md) of a sweep's results, rliable statistics.
+    Report(report::ReportArgs),
     /// Table of final returns (mean ± std over seeds) and option activity from MCAP run logs.
     Summarize(plot::SummarizeArgs),
     /// Benchmarks that print tables of ratios measured in one run.
@@ -70,6 +73,7 @@ pub fn main() -> ExitCode {
         Command::Plot(args) => plot::run(args),
         Command::Summarize(args) => plot::summarize(args),
         Command::Sweep(args) => sweep::run(args),
+        Command::Report(args) => report::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
