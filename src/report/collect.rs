@@ -95,11 +95,11 @@ pub fn eval_rounds(episodes: &[EvalEpisode]) -> Vec<EvalRound> {
 }
 
 /// Final evaluation score: the mean over the rounds run after the start of the final window
-/// (iterations done > n − ⌈0.1·n⌉), each round weighted by its episodes; if no round falls
-/// there, the last round's mean.
+/// (after iteration index ≥ n − ⌈0.1·n⌉, i.e. in the window's iterations), each round weighted
+/// by its episodes; if no round falls there, the last round's mean.
 pub fn final_eval_score(rounds: &[EvalRound], iterations_done: usize) -> Option<f64> {
     let cutoff = (iterations_done - final_window(iterations_done)) as u64;
-    let late: Vec<&EvalRound> = rounds.iter().filter(|r| r.iteration > cutoff).collect();
+    let late: Vec<&EvalRound> = rounds.iter().filter(|r| r.iteration >= cutoff).collect();
     if late.is_empty() {
         return rounds.last().map(|r| r.mean_return);
     }

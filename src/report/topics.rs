@@ -17,7 +17,7 @@ pub const FOURROOMS_TOPIC: &str = "/fourrooms/run";
 /// One evaluation episode.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 pub struct EvalEpisode {
-    /// Iterations done when the evaluation ran.
+    /// Index of the training iteration after which the evaluation ran (as `/train/iteration`'s).
     pub iteration: u64,
     /// Environment steps of training done then.
     pub global_step: u64,
