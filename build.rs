@@ -106,16 +106,22 @@ fn generate(include_dir: &Path, header: &Path) -> bindgen::Bindings {
         .header(header.to_string_lossy())
         .clang_arg(format!("-I{}", include_dir.display()))
         .allowlist_type("mjModel|mjData|mjVFS|mjtObj|mjtWarning|mjtIntegrator|mjtNum|mjWarningStat")
+        // Offscreen rendering (src/mujoco/render/): the scene, context and option types and their enums.
+        .allowlist_type("mjrContext|mjrRect|mjvScene|mjvOption|mjvCamera|mjvPerturb|mjtFramebuffer|mjtCatBit|mjtCamera|mjtRndFlag|mjtVisFlag")
         .allowlist_function(
             "mj_(loadXML|makeData|deleteData|deleteModel|resetData|step|forward|rnePostConstraint|\
-             name2id|id2name|version|defaultVFS|makeEmptyFileVFS|findFileVFS|deleteVFS)",
+             name2id|id2name|version|defaultVFS|makeEmptyFileVFS|findFileVFS|deleteVFS|kinematics|camlight)",
+        )
+        .allowlist_function(
+            "mjr_(defaultContext|makeContext|freeContext|setBuffer|render|readPixels)|\
+             mjv_(defaultScene|makeScene|freeScene|defaultOption|defaultCamera|defaultPerturb|updateScene)",
         )
         .allowlist_var("mjVERSION_HEADER|mjMAXVFS|mjMAXVFSNAME")
         // The two handler variables are declared by hand in src/mujoco/ffi.rs (their types differ).
         .blocklist_item("mju_user_error|mju_user_warning")
         // Engine errors unwind out of MuJoCo (see src/mujoco/callbacks.rs), so the calls that can
         // raise them must be declared "C-unwind".
-        .override_abi(bindgen::Abi::CUnwind, "mj_.*")
+        .override_abi(bindgen::Abi::CUnwind, "mj_.*|mjr_.*|mjv_.*")
         .default_enum_style(bindgen::EnumVariation::Rust { non_exhaustive: false })
         .derive_default(false)
         .layout_tests(false)

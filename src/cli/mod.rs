@@ -3,6 +3,7 @@
 mod bench;
 mod fourrooms;
 mod plot;
+pub mod render;
 mod replay;
 pub mod train;
 
@@ -47,6 +48,8 @@ pub enum Command {
     Summarize(plot::SummarizeArgs),
     /// Benchmarks that print tables of ratios measured in one run.
     Bench(bench::BenchArgs),
+    /// Run a pixel task (oneroom, miniworld-tmaze, sidewalk) and write what the agent sees as PNG.
+    Render(render::RenderArgs),
 }
 
 /// Runs the command line; errors are printed as one clear message.
@@ -66,6 +69,7 @@ pub fn main() -> ExitCode {
         Command::Fourrooms(args) => fourrooms::run(args),
         Command::Plot(args) => plot::run(args),
         Command::Summarize(args) => plot::summarize(args),
+        Command::Render(args) => render::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

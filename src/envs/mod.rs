@@ -6,6 +6,7 @@ mod error;
 mod halfcheetah;
 mod hopper;
 mod humanoid;
+pub mod miniworld;
 mod noise;
 pub mod tmaze;
 pub mod transfer;

@@ -74,6 +74,12 @@ impl Data {
         unsafe { self.ptr.as_ref() }
     }
 
+    /// The raw `mjData`, for the renderer (src/mujoco/render/), which passes it to MuJoCo calls
+    /// under this exclusive borrow.
+    pub(crate) fn raw_mut(&mut self) -> *mut ffi::mjData {
+        self.ptr.as_ptr()
+    }
+
     /// The model this data belongs to.
     pub fn model(&self) -> &Arc<Model> {
         &self.model

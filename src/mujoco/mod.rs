@@ -4,6 +4,7 @@ mod data;
 mod error;
 pub(crate) mod ffi;
 mod model;
+pub mod render;
 
 pub use data::Data;
 pub use error::MjError;

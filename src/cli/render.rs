@@ -1,0 +1,143 @@
+//! `mujoco-train render <task> --seed S --out frame.png [--steps N | --actions a,b,...]
+//! [--top top.png]`: runs a pixel task and writes what the agent sees (and a top-down view) as
+//! PNG, for a person to look at.
+use super::CliResult;
+use crate::algo::seeding::{env_seed, stream_rng, RngStream};
+use crate::envs::miniworld::{make_pixel_env, Action, ActionSet, MiniWorldConfig, PixelEnv, PlacementVersion, PIXEL_TASK_NAMES};
+use clap::Args;
+use rand::Rng;
+use std::path::{Path, PathBuf};
+
+/// Arguments of `render`.
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    /// Pixel task: oneroom, miniworld-tmaze, sidewalk (also miniworld-tmaze-left / -right).
+    pub task: String,
+    /// Root seed; the episode's reset seed derives from it as in training (`env_seed`), random
+    /// actions from its action stream.
+    #[arg(long, default_value_t = 10)]
+    pub seed: u64,
+    /// PNG file for the agent's view after the last step.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Take this many uniformly random actions (from the seed's action stream).
+    #[arg(long, conflicts_with = "actions")]
+    pub steps: Option<usize>,
+    /// Take these actions, comma-separated: names (left, right, forward, back) or indices 0–3.
+    #[arg(long, value_delimiter = ',')]
+    pub actions: Vec<String>,
+    /// Also write the top-down view (whole floor plan, agent as a red triangle) to this PNG.
+    #[arg(long)]
+    pub top: Option<PathBuf>,
+    /// Size of the top-down view, WIDTHxHEIGHT.
+    #[arg(long, default_value = "320x240", value_parser = parse_size)]
+    pub top_size: (usize, usize),
+    /// Enlarge the agent's view by this integer factor (nearest neighbour) in the PNG; 1 writes the
+    /// observation's exact pixels.
+    #[arg(long, default_value_t = 4)]
+    pub scale: usize,
+    /// Action set: 4 (the thesis's: left, right, forward, back) or 3 (MiniWorld's: no back).
+    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u8).range(3..=4))]
+    pub action_set: u8,
+    /// Placement regions: 2020 (gym-miniworld, the thesis's) or 2.1 (miniworld 2.1.0).
+    #[arg(long, default_value = "2020", value_parser = ["2020", "2.1"])]
+    pub placement: String,
+}
+
+fn parse_size(s: &str) -> Result<(usize, usize), String> {
+    let (w, h) = s.split_once('x').ok_or_else(|| format!("{s:?} is not WIDTHxHEIGHT (e.g. 320x240)"))?;
+    let parse = |v: &str| v.parse::<usize>().ok().filter(|&n| (1..=4096).contains(&n)).ok_or_else(|| format!("{v:?} in {s:?} is not a size from 1 to 4096"));
+    Ok((parse(w)?, parse(h)?))
+}
+
+/// Parses one action: a name or an index below `n`.
+pub fn parse_action(s: &str, n: usize) -> Result<usize, String> {
+    let t = s.trim();
+    let index = Action::ALL.iter().find(|a| a.name() == t).map(|&a| a as usize).or_else(|| t.parse::<usize>().ok());
+    match index {
+        Some(i) if i < n => Ok(i),
+        _ => {
+            let valid: Vec<String> = Action::ALL[..n].iter().map(|a| format!("{} ({})", a.name(), *a as usize)).collect();
+            Err(format!("action {t:?} is not one of {}", valid.join(", ")))
+        }
+    }
+}
+
+/// Writes an RGB image (rows top-down) as PNG, each pixel enlarged `scale` × `scale`.
+pub fn write_png(path: &Path, width: usize, height: usize, rgb: &[u8], scale: usize) -> CliResult {
+    let scale = scale.max(1);
+    let (w, h) = (width * scale, height * scale);
+    let mut big = Vec::with_capacity(w * h * 3);
+    for y in 0..h {
+        for x in 0..w {
+            let i = 3 * ((y / scale) * width + x / scale);
+            big.extend_from_slice(&rgb[i..i + 3]);
+        }
+    }
+    let file = std::fs::File::create(path).map_err(|e| format!("cannot create {}: {e}", path.display()))?;
+    let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), w as u32, h as u32);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    let mut writer = encoder.write_header()?;
+    writer.write_image_data(&big)?;
+    writer.finish()?;
+    Ok(())
+}
+
+/// Runs `render`.
+pub fn run(args: RenderArgs) -> CliResult {
+    if !PIXEL_TASK_NAMES.contains(&args.task.as_str()) {
+        return Err(format!("unknown pixel task {:?}; valid tasks: {}", args.task, PIXEL_TASK_NAMES.join(", ")).into());
+    }
+    let config = MiniWorldConfig {
+        actions: if args.action_set == 3 { ActionSet::Miniworld3 } else { ActionSet::Thesis4 },
+        placement: if args.placement == "2.1" { PlacementVersion::Miniworld2_1 } else { PlacementVersion::Miniworld2020 },
+        top_view_size: if args.top.is_some() { args.top_size } else { (0, 0) },
+        ..MiniWorldConfig::default()
+    };
+    let mut env = make_pixel_env(&args.task, config)?;
+    let n = env.spec().n_actions;
+    let actions: Vec<usize> = match args.steps {
+        Some(steps) => {
+            let mut rng = stream_rng(args.seed, RngStream::Actions);
+            (0..steps).map(|_| rng.gen_range(0..n)).collect()
+        }
+        None => args.actions.iter().map(|a| parse_action(a, n)).collect::<Result<_, _>>()?,
+    };
+    let reset_seed = env_seed(args.seed);
+    env.reset(Some(reset_seed))?;
+    let mut total = 0.0;
+    let mut ended = None;
+    for (i, &a) in actions.iter().enumerate() {
+        let out = env.step(a)?;
+        total += out.reward;
+        if out.terminated || out.truncated {
+            ended = Some((i + 1, out.terminated, out.truncated));
+            break;
+        }
+    }
+    let spec = env.spec().clone();
+    write_png(&args.out, spec.width, spec.height, env.obs(), args.scale)?;
+    let s = env.state();
+    println!("task {} | root seed {} -> reset seed {} | {}", spec.name, args.seed, reset_seed, env.renderer_description());
+    println!(
+        "steps {} | agent at ({:.3}, {:.3}) yaw {:.1} deg | goal at ({:.3}, {:.3}) | return {:.4}",
+        s.step_count,
+        s.agent_pos[0],
+        s.agent_pos[1],
+        s.agent_dir.to_degrees(),
+        s.goal_pos[0],
+        s.goal_pos[1],
+        total
+    );
+    if let Some((at, terminated, truncated)) = ended {
+        println!("the episode ended at step {at} (terminated {terminated}, truncated {truncated}); later actions were not taken");
+    }
+    println!("wrote {} ({}x{} observation, scale {})", args.out.display(), spec.width, spec.height, args.scale.max(1));
+    if let Some(top) = &args.top {
+        let rgb = env.top_view()?;
+        write_png(top, args.top_size.0, args.top_size.1, &rgb, 1)?;
+        println!("wrote {} (top view {}x{})", top.display(), args.top_size.0, args.top_size.1);
+    }
+    Ok(())
+}

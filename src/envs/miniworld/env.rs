@@ -1,0 +1,319 @@
+//! The MiniWorld engine around a task: reset (placement, camera), step (movement, collision,
+//! rules, reward) and the first-person observation rendered by MuJoCo (pixel-tasks.md §2 "Step
+//! order", "Goal test", "Observation").
+use super::agent::{Action, Agent, AgentCamera};
+use super::assets::Assets;
+use super::config::MiniWorldConfig;
+use super::error::MiniWorldError;
+use super::mjcf::{to_mujoco, world_xml, MeshModel, WorldModelSpec, AGENT_GROUP, CEILING_GROUP, FAR, NEAR, SKYBOX_FRACTION};
+use super::task::{MiniWorldTask, Placer};
+use super::world::{EntityKind, World, AGENT_RADIUS};
+use super::{EpisodeState, PixelEnv, PixelSpec};
+use crate::envs::StepOutcome;
+use crate::mujoco::render::{CameraPose, Renderer};
+use crate::mujoco::{Data, Model};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use std::sync::Arc;
+
+/// Success reward: 1 − 0.2 · step_count / max_episode_steps (MiniWorld's `_reward`).
+pub fn success_reward(step_count: u32, max_episode_steps: u32) -> f64 {
+    1.0 - 0.2 * f64::from(step_count) / f64::from(max_episode_steps)
+}
+
+/// Height of the top-view camera above the floor (m): far enough that its perspective is
+/// nearly MiniWorld's orthographic top view (a 2.74 m wall top appears 0.3 % larger).
+const TOP_VIEW_HEIGHT: f64 = 1000.0;
+
+/// A MiniWorld task with its world, agent, RNG and renderer.
+pub struct MiniWorldEnv {
+    task: Box<dyn MiniWorldTask>,
+    config: MiniWorldConfig,
+    spec: PixelSpec,
+    empty_world: World,
+    world: World,
+    mesh_radii: Vec<f64>,
+    agent: Agent,
+    rng: ChaCha8Rng,
+    step_count: u32,
+    needs_reset: bool,
+    data: Data,
+    renderer: Renderer,
+    top_renderer: Option<Renderer>,
+    obs: Vec<u8>,
+}
+
+/// Writes a free joint's pose: MiniWorld (x, z) and yaw → MuJoCo position (x, −z, 0) and the
+/// quaternion of a rotation by `yaw` about +z.
+fn write_pose(qpos: &mut [f64], body: usize, pos: [f64; 2], yaw: f64) {
+    let q = &mut qpos[7 * body..7 * body + 7];
+    let p = to_mujoco([pos[0], 0.0, pos[1]]);
+    q[..3].copy_from_slice(&p);
+    q[3..].copy_from_slice(&[(yaw / 2.0).cos(), 0.0, 0.0, (yaw / 2.0).sin()]);
+}
+
+impl MiniWorldEnv {
+    /// Builds the task's world and model and makes the renderer (on this thread).
+    pub fn new(task: Box<dyn MiniWorldTask>, config: MiniWorldConfig) -> Result<MiniWorldEnv, MiniWorldError> {
+        if config.obs_width == 0 || config.obs_height == 0 {
+            return Err(MiniWorldError::BadSetting { setting: "obs_width x obs_height", value: format!("{}x{}", config.obs_width, config.obs_height), expected: "both at least 1" });
+        }
+        let assets = Assets::locate(config.assets_dir.as_deref());
+        let rooms = task.rooms()?;
+        let mut meshes = Vec::new();
+        let mut mesh_radii = Vec::new();
+        for m in task.meshes() {
+            let extents = assets.mesh_extents(m.name)?;
+            let scale = extents.scale_for_height(m.height);
+            meshes.push(MeshModel { name: m.name, scale, shift: extents.shift });
+            mesh_radii.push(extents.radius(scale));
+        }
+        let offscreen = (config.obs_width.max(config.top_view_size.0), config.obs_height.max(config.top_view_size.1));
+        let xml = world_xml(&WorldModelSpec { name: task.name(), rooms: &rooms, meshes: &meshes, offscreen, samples: config.msaa_samples }, &assets)?;
+        let model = Arc::new(Model::from_xml_str_named(&xml, &format!("generated MJCF of {}", task.name()))?);
+        let data = Data::new(model.clone())?;
+        let renderer = Renderer::new(model, config.obs_width, config.obs_height)?;
+        let spec = PixelSpec {
+            name: task.name(),
+            width: config.obs_width,
+            height: config.obs_height,
+            n_actions: config.actions.len(),
+            max_episode_steps: task.max_episode_steps(),
+        };
+        let empty_world = World::new(rooms);
+        let p = &config.params;
+        let camera = AgentCamera { height: p.cam_height.default, fwd_disp: p.cam_fwd_disp.default, pitch_deg: p.cam_pitch.default, fov_y_deg: p.cam_fov_y.default };
+        Ok(MiniWorldEnv {
+            obs: vec![0; renderer.frame_len()],
+            world: empty_world.clone(),
+            empty_world,
+            task,
+            spec,
+            mesh_radii,
+            agent: Agent { pos: [0.0, 0.0], dir: 0.0, camera },
+            rng: ChaCha8Rng::seed_from_u64(0),
+            step_count: 0,
+            needs_reset: true,
+            data,
+            renderer,
+            top_renderer: None,
+            config,
+        })
+    }
+
+    /// The world of the current episode (rooms, wall segments, entities).
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// The agent.
+    pub fn agent(&self) -> &Agent {
+        &self.agent
+    }
+
+    /// The settings.
+    pub fn config(&self) -> &MiniWorldConfig {
+        &self.config
+    }
+
+    /// GL vendor, renderer and version, for provenance.
+    pub fn renderer_description(&self) -> &str {
+        self.renderer.description()
+    }
+
+    /// The goal box's position (x, z) (MiniWorld's `info["goal_pos"]` in TMaze).
+    pub fn goal_pos(&self) -> [f64; 2] {
+        self.world.entities.iter().find(|e| e.kind == EntityKind::GoalBox).map_or([f64::NAN; 2], |e| e.pos)
+    }
+
+    /// MiniWorld's `near(box)`: distance to the box < box radius + agent radius + 1.1 · max_forward_step.
+    pub fn near_goal(&self) -> bool {
+        let threshold = |r: f64| r + AGENT_RADIUS + 1.1 * self.config.params.max_forward_step();
+        self.world.entities.iter().filter(|e| e.kind == EntityKind::GoalBox).any(|e| (e.pos[0] - self.agent.pos[0]).hypot(e.pos[1] - self.agent.pos[1]) < threshold(e.radius))
+    }
+
+    /// Puts the agent at `agent_pos` with yaw `agent_dir` and the entities at `entity_poses`
+    /// ((x, z), yaw), in placement order, without collision checks, and renders the observation
+    /// (for reference comparisons and tests; the step count is kept).
+    pub fn set_poses(&mut self, agent_pos: [f64; 2], agent_dir: f64, entity_poses: &[([f64; 2], f64)]) -> Result<&[u8], MiniWorldError> {
+        if entity_poses.len() != self.world.entities.len() {
+            return Err(MiniWorldError::BadSetting { setting: "entity poses", value: entity_poses.len().to_string(), expected: "one pose per entity of the episode (call reset first)" });
+        }
+        for (e, &(pos, dir)) in self.world.entities.iter_mut().zip(entity_poses) {
+            e.pos = pos;
+            e.dir = dir;
+        }
+        self.agent.pos = agent_pos;
+        self.agent.dir = agent_dir;
+        self.render_obs()?;
+        Ok(&self.obs)
+    }
+
+    /// Body index of an entity in the generated model: the box is body 0 of the free bodies,
+    /// meshes follow, the agent marker is last.
+    fn body_of(&self, kind: EntityKind) -> usize {
+        match kind {
+            EntityKind::GoalBox => 0,
+            EntityKind::Mesh(i) => 1 + i,
+        }
+    }
+
+    fn write_poses(&mut self) {
+        let agent_body = 1 + self.mesh_radii.len();
+        let poses: Vec<(usize, [f64; 2], f64)> = self.world.entities.iter().map(|e| (self.body_of(e.kind), e.pos, e.dir)).collect();
+        let qpos = self.data.qpos_mut();
+        for (body, pos, dir) in poses {
+            write_pose(qpos, body, pos, dir);
+        }
+        write_pose(qpos, agent_body, self.agent.pos, self.agent.dir);
+    }
+
+    /// The first-person camera: eye and look direction from the agent, up +y, MiniWorld's fov.
+    fn agent_camera(&self) -> CameraPose {
+        CameraPose {
+            eye: to_mujoco(self.agent.eye()),
+            forward: to_mujoco(self.agent.look()),
+            up: [0.0, 0.0, 1.0],
+            fovy_deg: self.agent.camera.fov_y_deg,
+            near: NEAR,
+            far: FAR / SKYBOX_FRACTION,
+        }
+    }
+
+    fn render_obs(&mut self) -> Result<(), MiniWorldError> {
+        self.write_poses();
+        let camera = self.agent_camera();
+        self.renderer.render(&mut self.data, &camera, &mut self.obs)?;
+        Ok(())
+    }
+
+    /// The top-down view at `config.top_view_size`: MiniWorld's `render_top_view` (the floor plan
+    /// ± 1 m, widened to the frame's aspect, north up, ceilings hidden, the agent as a red
+    /// triangle), from a camera 1 km up with a narrow field of view instead of an orthographic one.
+    pub fn top_view(&mut self) -> Result<Vec<u8>, MiniWorldError> {
+        let (w, h) = self.config.top_view_size;
+        if w == 0 || h == 0 {
+            return Err(MiniWorldError::BadSetting { setting: "top_view_size", value: format!("{w}x{h}"), expected: "a size of at least 1x1, set before the task is made (it sizes the offscreen buffer)" });
+        }
+        if self.top_renderer.is_none() {
+            let mut r = Renderer::new(self.data.model().clone(), w, h)?;
+            r.set_geom_group(CEILING_GROUP, false);
+            r.set_geom_group(AGENT_GROUP, true);
+            r.set_skybox(false);
+            self.top_renderer = Some(r);
+        }
+        let (x0, x1, z0, z1) = self.world.bounds();
+        let (mut x0, mut x1, mut z0, mut z1) = (x0 - 1.0, x1 + 1.0, z0 - 1.0, z1 + 1.0);
+        let (width, height) = (x1 - x0, z1 - z0);
+        let fb_aspect = w as f64 / h as f64;
+        if width / height > fb_aspect {
+            let extra = width / fb_aspect - height;
+            z0 -= extra / 2.0;
+            z1 += extra / 2.0;
+        } else {
+            let extra = height * fb_aspect - width;
+            x0 -= extra / 2.0;
+            x1 += extra / 2.0;
+        }
+        let centre = to_mujoco([(x0 + x1) / 2.0, 0.0, (z0 + z1) / 2.0]);
+        let half_height = (z1 - z0) / 2.0;
+        let camera = CameraPose {
+            eye: [centre[0], centre[1], TOP_VIEW_HEIGHT],
+            forward: [0.0, 0.0, -1.0],
+            // North (−z in MiniWorld, +y in MuJoCo) at the top of the image.
+            up: [0.0, 1.0, 0.0],
+            fovy_deg: 2.0 * (half_height / TOP_VIEW_HEIGHT).atan().to_degrees(),
+            near: TOP_VIEW_HEIGHT - 10.0,
+            far: TOP_VIEW_HEIGHT + 10.0,
+        };
+        self.write_poses();
+        let r = self.top_renderer.as_mut().expect("made above");
+        let mut rgb = vec![0; r.frame_len()];
+        r.render(&mut self.data, &camera, &mut rgb)?;
+        Ok(rgb)
+    }
+}
+
+impl PixelEnv for MiniWorldEnv {
+    fn spec(&self) -> &PixelSpec {
+        &self.spec
+    }
+
+    /// Seeds the RNG if `seed` is given, places everything in MiniWorld's order, draws the
+    /// camera parameters (randomisation only) and renders the first observation.
+    fn reset(&mut self, seed: Option<u64>) -> Result<&[u8], MiniWorldError> {
+        if let Some(s) = seed {
+            self.rng = ChaCha8Rng::seed_from_u64(s);
+        }
+        self.world = self.empty_world.clone();
+        let mut placer = Placer { world: &mut self.world, rng: &mut self.rng, version: self.config.placement, mesh_radii: &self.mesh_radii };
+        let (pos, dir) = self.task.place(&mut placer)?;
+        let p = self.config.params;
+        let mut rng = self.config.domain_rand.then_some(&mut self.rng);
+        let camera = AgentCamera {
+            height: p.cam_height.sample(rng.as_deref_mut()),
+            fwd_disp: p.cam_fwd_disp.sample(rng.as_deref_mut()),
+            pitch_deg: p.cam_pitch.sample(rng.as_deref_mut()),
+            fov_y_deg: p.cam_fov_y.sample(rng.as_deref_mut()),
+        };
+        self.agent = Agent { pos, dir, camera };
+        self.step_count = 0;
+        self.render_obs()?;
+        self.needs_reset = false;
+        Ok(&self.obs)
+    }
+
+    /// MiniWorld's step: count, sample the movement parameters, act, render, then truncation at
+    /// the limit (reward 0), the task's rule (reward 0, terminated), the goal test (reward +=
+    /// 1 − 0.2·t/T, terminated). Both flags can be true on the last step.
+    fn step(&mut self, action: usize) -> Result<StepOutcome, MiniWorldError> {
+        if self.needs_reset {
+            return Err(MiniWorldError::NeedsReset { task: self.spec.name });
+        }
+        let act = Action::from_index(action).filter(|_| action < self.spec.n_actions).ok_or(MiniWorldError::BadAction { task: self.spec.name, action, n: self.spec.n_actions })?;
+        self.step_count += 1;
+        let p = self.config.params;
+        let mut rng = self.config.domain_rand.then_some(&mut self.rng);
+        let forward = p.forward_step.sample(rng.as_deref_mut());
+        let drift = p.forward_drift.sample(rng.as_deref_mut());
+        let turn = p.turn_step.sample(rng.as_deref_mut());
+        match act {
+            Action::MoveForward => {
+                self.agent.try_move(&self.world, forward, drift);
+            }
+            Action::MoveBack => {
+                self.agent.try_move(&self.world, -forward, drift);
+            }
+            Action::TurnLeft => self.agent.turn(turn),
+            Action::TurnRight => self.agent.turn(-turn),
+        }
+        self.render_obs()?;
+        let truncated = self.step_count >= self.spec.max_episode_steps;
+        let mut reward = 0.0;
+        let mut terminated = false;
+        if self.task.fails(&self.world, self.agent.pos) {
+            terminated = true;
+        }
+        let mut terms = Vec::new();
+        if self.near_goal() {
+            let r = success_reward(self.step_count, self.spec.max_episode_steps);
+            reward += r;
+            terms.push(("goal", r));
+            terminated = true;
+        }
+        self.needs_reset = terminated || truncated;
+        Ok(StepOutcome { reward, terminated, truncated, terms })
+    }
+
+    fn obs(&self) -> &[u8] {
+        &self.obs
+    }
+
+    fn state(&self) -> EpisodeState {
+        EpisodeState { agent_pos: self.agent.pos, agent_dir: self.agent.dir, goal_pos: self.goal_pos(), step_count: self.step_count }
+    }
+
+    fn top_view(&mut self) -> Result<Vec<u8>, MiniWorldError> {
+        MiniWorldEnv::top_view(self)
+    }
+}

@@ -1,0 +1,114 @@
+//! MiniWorld's OneRoom, TMaze and Sidewalk (thesis 4.1.3; facts in pixel-tasks.md), rebuilt on
+//! MuJoCo: the worlds are generated MJCF rendered offscreen by MuJoCo ([`crate::mujoco::render`]),
+//! movement, collision, placement, rewards and episode rules are MiniWorld's, in Rust.
+//! Observations are 80 × 60 × 3 u8 RGB, row 0 at the top.
+//!
+//! These tasks have their own interface, [`PixelEnv`] (pixels and discrete actions), not [`crate::envs::Env`].
+//!
+//! Decisions the spec left open:
+//! - Placement follows the 2020 release (the thesis's) by default; 2.1.0's regions are
+//!   [`PlacementVersion::Miniworld2_1`]. Draw order is MiniWorld's, but the RNG is this crate's
+//!   (ChaCha8 seeded by `reset(Some(seed))`, as every task here), so a seed gives other episodes
+//!   than numpy's MT19937 or PCG64 would.
+//! - The 4 thesis actions by default ([`ActionSet::Thesis4`]); an action outside the set is an
+//!   error (MiniWorld ignores it).
+//! - Domain randomisation (off by default, as in all three tasks) covers the per-step movement
+//!   parameters and the per-reset camera; MiniWorld's sky, light, colour and texture
+//!   randomisation is not implemented.
+//! - Pixels are MuJoCo's, not MiniWorld's: geometry, camera, texture coordinates and the
+//!   lighting formula are matched (see [`mjcf`]); MSAA is 4 samples (what Mesa gave
+//!   MiniWorld's request for 8).
+//! - The top view is a near-orthographic perspective from 1 km up (MuJoCo 2.2 has no
+//!   orthographic camera); its background is black, not the sky colour.
+//! - The assets (Apache-2.0) ship in `mjcf/miniworld/` with MiniWorld's licence (NOTICE.md).
+pub mod agent;
+pub mod assets;
+pub mod config;
+pub mod env;
+pub mod error;
+pub mod mjcf;
+pub mod oneroom;
+pub mod params;
+pub mod room;
+pub mod sidewalk;
+pub mod task;
+pub mod tmaze;
+pub mod world;
+
+pub use agent::{Action, Agent};
+pub use config::{ActionSet, MiniWorldConfig, PlacementVersion};
+pub use env::{success_reward, MiniWorldEnv};
+pub use error::MiniWorldError;
+pub use oneroom::OneRoom;
+pub use sidewalk::Sidewalk;
+pub use tmaze::{TMaze, TMazeGoal};
+
+use crate::envs::StepOutcome;
+
+/// Names of the pixel tasks, as typed on the command line.
+pub const PIXEL_TASK_NAMES: [&str; 5] = [oneroom::ONEROOM_NAME, tmaze::TMAZE_NAME, sidewalk::SIDEWALK_NAME, tmaze::TMAZE_LEFT_NAME, tmaze::TMAZE_RIGHT_NAME];
+
+/// Sizes of a pixel task.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct PixelSpec {
+    /// Task name.
+    pub name: &'static str,
+    /// Observation width (pixels).
+    pub width: usize,
+    /// Observation height (pixels).
+    pub height: usize,
+    /// Number of discrete actions.
+    pub n_actions: usize,
+    /// Episode length limit (truncation).
+    pub max_episode_steps: u32,
+}
+
+impl PixelSpec {
+    /// Bytes of one observation (height × width × 3).
+    pub fn obs_len(&self) -> usize {
+        self.width * self.height * 3
+    }
+}
+
+/// Where things are in the current episode (MiniWorld's frame: (x, z), yaw in rad).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EpisodeState {
+    /// Agent position.
+    pub agent_pos: [f64; 2],
+    /// Agent yaw (not wrapped).
+    pub agent_dir: f64,
+    /// Goal box position.
+    pub goal_pos: [f64; 2],
+    /// Steps taken this episode.
+    pub step_count: u32,
+}
+
+/// A task observed through pixels, with discrete actions.
+pub trait PixelEnv {
+    /// Sizes.
+    fn spec(&self) -> &PixelSpec;
+    /// Starts an episode; `Some(seed)` reseeds the task's RNG first, `None` continues its
+    /// stream. Returns the first observation (height × width × 3 RGB, row 0 at the top).
+    fn reset(&mut self, seed: Option<u64>) -> Result<&[u8], MiniWorldError>;
+    /// Applies action `action` (an index into the action set) for one step.
+    fn step(&mut self, action: usize) -> Result<StepOutcome, MiniWorldError>;
+    /// The current observation.
+    fn obs(&self) -> &[u8];
+    /// Agent and goal positions.
+    fn state(&self) -> EpisodeState;
+    /// A top-down view of the whole world at the configured size.
+    fn top_view(&mut self) -> Result<Vec<u8>, MiniWorldError>;
+}
+
+/// Builds a pixel task by name; an unknown name lists the valid ones.
+pub fn make_pixel_env(name: &str, config: MiniWorldConfig) -> Result<MiniWorldEnv, MiniWorldError> {
+    let task: Box<dyn task::MiniWorldTask> = match name {
+        oneroom::ONEROOM_NAME => Box::new(OneRoom),
+        tmaze::TMAZE_NAME => Box::new(TMaze { goal: TMazeGoal::RandomArm }),
+        tmaze::TMAZE_LEFT_NAME => Box::new(TMaze { goal: TMazeGoal::Left }),
+        tmaze::TMAZE_RIGHT_NAME => Box::new(TMaze { goal: TMazeGoal::Right }),
+        sidewalk::SIDEWALK_NAME => Box::new(Sidewalk),
+        _ => return Err(MiniWorldError::UnknownTask { name: name.to_string(), valid: PIXEL_TASK_NAMES.join(", ") }),
+    };
+    MiniWorldEnv::new(task, config)
+}
