@@ -142,7 +142,7 @@ pub fn world_xml(spec: &WorldModelSpec<'_>, assets: &Assets) -> Result<String, M
   <option gravity="0 0 0"/>
   <visual>
     <global offwidth="{ow}" offheight="{oh}" fovy="60"/>
-    <quality offsamples="{samples}"/>
+    <quality offsamples="{samples}" shadowsize="0"/>
     <headlight active="0" ambient="0 0 0" diffuse="0 0 0" specular="0 0 0"/>
   </visual>
   <default><geom contype="0" conaffinity="0"/></default>
