@@ -1,3 +1,4 @@
 //! Benchmarks that print tables of ratios measured in one run (`mujoco-train bench ...`).
 pub mod physics;
+pub mod pixels;
 pub mod train;

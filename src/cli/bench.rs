@@ -27,6 +27,20 @@ pub enum BenchKind {
         #[arg(long, default_value_t = 0)]
         seed: u64,
     },
+    /// Pixel tasks: frames/s of rendering alone and env steps/s, with and without MSAA.
+    Pixels {
+        /// Tasks to measure (default: oneroom, miniworld-tmaze, sidewalk).
+        tasks: Vec<String>,
+        /// Frames and env steps per round.
+        #[arg(long, default_value_t = 2000)]
+        steps: usize,
+        /// Alternating rounds (best of each is reported).
+        #[arg(long, default_value_t = 3)]
+        rounds: usize,
+        /// Seed of the random actions and resets.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+    },
     /// Training steps/s of PPO and TDEOC vs pure physics, update vs rollout time, peak RSS.
     Train {
         /// Task.
@@ -57,6 +71,10 @@ pub fn run(args: BenchArgs) -> CliResult {
         BenchKind::Physics { tasks, steps, rounds, seed } => {
             let rows = crate::bench::physics::run(&tasks, steps, rounds, seed)?;
             print!("{}", crate::bench::physics::table(&rows));
+        }
+        BenchKind::Pixels { tasks, steps, rounds, seed } => {
+            let rows = crate::bench::pixels::run(&tasks, steps, rounds, seed)?;
+            print!("{}", crate::bench::pixels::table(&rows));
         }
         BenchKind::Train { task, iterations, algos } => {
             let exe = std::env::current_exe()?;

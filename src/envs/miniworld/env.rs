@@ -132,6 +132,12 @@ impl MiniWorldEnv {
         self.world.entities.iter().filter(|e| e.kind == EntityKind::GoalBox).any(|e| (e.pos[0] - self.agent.pos[0]).hypot(e.pos[1] - self.agent.pos[1]) < threshold(e.radius))
     }
 
+    /// Renders the observation of the current state again (rendering alone, for benchmarks).
+    pub fn rerender(&mut self) -> Result<&[u8], MiniWorldError> {
+        self.render_obs()?;
+        Ok(&self.obs)
+    }
+
     /// Puts the agent at `agent_pos` with yaw `agent_dir` and the entities at `entity_poses`
     /// ((x, z), yaw), in placement order, without collision checks, and renders the observation
     /// (for reference comparisons and tests; the step count is kept).
