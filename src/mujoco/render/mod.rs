@@ -76,7 +76,12 @@ impl CameraPose {
 
 /// A safe offscreen renderer for one model: owns its EGL context, `mjrContext`, `mjvScene`,
 /// `mjvOption`, `mjvCamera` and `mjvPerturb`. Bound to the thread that made it (not Send or
-/// Sync: its GL context and the GL objects MuJoCo made in it belong to that thread).
+/// Sync: its GL context and the GL objects MuJoCo made in it belong to that thread):
+///
+/// ```compile_fail
+/// fn needs_send<T: Send>() {}
+/// needs_send::<deoc::mujoco::render::Renderer>();
+/// ```
 pub struct Renderer {
     model: Arc<Model>,
     width: usize,
