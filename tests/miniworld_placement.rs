@@ -57,7 +57,7 @@ fn oneroom_placement() {
             fills("agent", s.iter().map(|x| x.2[axis]), 0.4, 9.6, false);
         }
         let min_gap = s.iter().map(|x| (x.0[0] - x.2[0]).hypot(x.0[1] - x.2[1])).fold(f64::INFINITY, f64::min);
-        assert!(min_gap >= 0.965685 && min_gap < 1.05, "{min_gap}");
+        assert!((0.965685..1.05).contains(&min_gap), "{min_gap}");
         yaws("box yaw", &s, -PI, PI, false);
         yaws("agent yaw", &s, -PI, PI, true);
         // The agent can start within goal range (distance < 1.152685).
@@ -124,8 +124,8 @@ fn wall_segments_are_the_specs() {
         v.sort();
         v
     };
-    let k = |c: [f64; 4]| c.map(|x| (x * 1000.0) as i64);
-    let mut expect = |list: Vec<[f64; 4]>| { let mut v: Vec<[i64; 4]> = list.into_iter().map(k).collect(); v.sort(); v };
+    let k = |c: [f64; 4]| c.map(|x| (x * 1000.0).round() as i64);
+    let expect = |list: Vec<[f64; 4]>| { let mut v: Vec<[i64; 4]> = list.into_iter().map(k).collect(); v.sort(); v };
     assert_eq!(round(&World::new(OneRoom.rooms().unwrap())), expect(vec![[0.0, 0.0, 0.0, 10.0], [0.0, 0.0, 10.0, 0.0], [0.0, 10.0, 10.0, 10.0], [10.0, 0.0, 10.0, 10.0]]));
     // TMaze: z = ±2 (x −1..8), x = −1, x = 12 (z −8..8), z = ±8 (x 8..12), x = 8 over z −8..−2 and 2..8.
     assert_eq!(

@@ -229,7 +229,8 @@ impl MiniWorldEnv {
             // North (−z in MiniWorld, +y in MuJoCo) at the top of the image.
             up: [0.0, 1.0, 0.0],
             fovy_deg: 2.0 * (half_height / TOP_VIEW_HEIGHT).atan().to_degrees(),
-            near: TOP_VIEW_HEIGHT - 10.0,
+            // The building is 30 m tall; nothing is higher.
+            near: TOP_VIEW_HEIGHT - 50.0,
             far: TOP_VIEW_HEIGHT + 10.0,
         };
         self.write_poses();
@@ -257,10 +258,10 @@ impl PixelEnv for MiniWorldEnv {
         let p = self.config.params;
         let mut rng = self.config.domain_rand.then_some(&mut self.rng);
         let camera = AgentCamera {
-            height: p.cam_height.sample(rng.as_deref_mut()),
-            fwd_disp: p.cam_fwd_disp.sample(rng.as_deref_mut()),
-            pitch_deg: p.cam_pitch.sample(rng.as_deref_mut()),
-            fov_y_deg: p.cam_fov_y.sample(rng.as_deref_mut()),
+            height: p.cam_height.sample(rng.as_mut()),
+            fwd_disp: p.cam_fwd_disp.sample(rng.as_mut()),
+            pitch_deg: p.cam_pitch.sample(rng.as_mut()),
+            fov_y_deg: p.cam_fov_y.sample(rng.as_mut()),
         };
         self.agent = Agent { pos, dir, camera };
         self.step_count = 0;
@@ -280,9 +281,9 @@ impl PixelEnv for MiniWorldEnv {
         self.step_count += 1;
         let p = self.config.params;
         let mut rng = self.config.domain_rand.then_some(&mut self.rng);
-        let forward = p.forward_step.sample(rng.as_deref_mut());
-        let drift = p.forward_drift.sample(rng.as_deref_mut());
-        let turn = p.turn_step.sample(rng.as_deref_mut());
+        let forward = p.forward_step.sample(rng.as_mut());
+        let drift = p.forward_drift.sample(rng.as_mut());
+        let turn = p.turn_step.sample(rng.as_mut());
         match act {
             Action::MoveForward => {
                 self.agent.try_move(&self.world, forward, drift);

@@ -20,6 +20,8 @@
 //!   bodies with free joints, in that order, so body k's pose is qpos[7k..7k+7].
 //! - Geom groups: 0 floors, walls, entities; 1 ceilings (hidden in the top view); 3 the agent
 //!   marker (shown only in the top view).
+//! - No shadow map (`shadowsize="0"`): MiniWorld has no shadows, and MuJoCo's default 4096²
+//!   depth texture would cost 64 MB and time per renderer.
 use super::assets::Assets;
 use super::error::MiniWorldError;
 use super::room::{Point3, Polygon, Room};
@@ -90,10 +92,22 @@ fn fmt3(p: [f64; 3]) -> String {
     format!("{} {} {}", p[0], p[1], p[2])
 }
 
-/// Vertices, normals, texture coordinates and faces of the slab behind `poly`, in MuJoCo's
-/// frame: the face (MiniWorld's vertices, normal and texture coordinates with v negated), a
-/// copy `SLAB_THICKNESS` behind it, and the sides.
-pub fn slab_mesh(poly: &Polygon) -> (Vec<Point3>, Vec<Point3>, Vec<[f64; 2]>, Vec<[usize; 3]>) {
+/// A closed triangle mesh in MuJoCo's frame, with per-vertex normals and texture coordinates.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SlabMesh {
+    /// Vertex positions.
+    pub vertices: Vec<Point3>,
+    /// Per-vertex normals.
+    pub normals: Vec<Point3>,
+    /// Per-vertex texture coordinates (s, t).
+    pub texcoords: Vec<[f64; 2]>,
+    /// Triangles, counter-clockwise seen from outside.
+    pub faces: Vec<[usize; 3]>,
+}
+
+/// The slab behind `poly`, in MuJoCo's frame: the face (MiniWorld's vertices, normal and
+/// texture coordinates with v negated), a copy `SLAB_THICKNESS` behind it, and the sides.
+pub fn slab_mesh(poly: &Polygon) -> SlabMesh {
     let n = poly.vertices.len();
     let normal = to_mujoco(poly.normal);
     let front: Vec<Point3> = poly.vertices.iter().map(|&v| to_mujoco(v)).collect();
@@ -112,7 +126,7 @@ pub fn slab_mesh(poly: &Polygon) -> (Vec<Point3>, Vec<Point3>, Vec<[f64; 2]>, Ve
         faces.push([i, n + i, n + j]);
         faces.push([i, n + j, j]);
     }
-    (vertices, normals, texcoords, faces)
+    SlabMesh { vertices, normals, texcoords, faces }
 }
 
 fn join<T>(items: &[T], f: impl Fn(&T) -> String) -> String {
@@ -168,14 +182,14 @@ pub fn world_xml(spec: &WorldModelSpec<'_>, assets: &Assets) -> Result<String, M
         }
     }
     for (i, poly) in polygons.iter().enumerate() {
-        let (v, n, t, f) = slab_mesh(poly);
+        let m = slab_mesh(poly);
         let _ = writeln!(
             x,
             r#"    <mesh name="poly{i}" vertex="{}" normal="{}" texcoord="{}" face="{}"/>"#,
-            join(&v, |p| fmt3(*p)),
-            join(&n, |p| fmt3(*p)),
-            join(&t, |p| format!("{} {}", p[0], p[1])),
-            join(&f, |p| format!("{} {} {}", p[0], p[1], p[2])),
+            join(&m.vertices, |p| fmt3(*p)),
+            join(&m.normals, |p| fmt3(*p)),
+            join(&m.texcoords, |p| format!("{} {}", p[0], p[1])),
+            join(&m.faces, |p| format!("{} {} {}", p[0], p[1], p[2])),
         );
     }
     // The agent's top-view triangle (MiniWorld's Agent.render): tip at +radius forward, the
@@ -184,8 +198,8 @@ pub fn world_xml(spec: &WorldModelSpec<'_>, assets: &Assets) -> Result<String, M
     let r = AGENT_RADIUS;
     let tri = vec![[r, 0.0, 0.0], [-0.75 * r, 0.0, -0.75 * r], [-0.75 * r, 0.0, 0.75 * r]];
     let marker = Polygon { texture: "", vertices: tri, texcoords: vec![[0.0, 0.0]; 3], normal: [0.0, 1.0, 0.0], ceiling: false };
-    let (v, n, _, f) = slab_mesh(&marker);
-    let _ = writeln!(x, r#"    <mesh name="agent_marker" vertex="{}" normal="{}" face="{}"/>"#, join(&v, |p| fmt3(*p)), join(&n, |p| fmt3(*p)), join(&f, |p| format!("{} {} {}", p[0], p[1], p[2])));
+    let m = slab_mesh(&marker);
+    let _ = writeln!(x, r#"    <mesh name="agent_marker" vertex="{}" normal="{}" face="{}"/>"#, join(&m.vertices, |p| fmt3(*p)), join(&m.normals, |p| fmt3(*p)), join(&m.faces, |p| format!("{} {} {}", p[0], p[1], p[2])));
     let toward = to_mujoco(light_direction(LIGHT_POS));
     let shine = fmt3([-toward[0], -toward[1], -toward[2]]);
     let (a, d) = (LIGHT_AMBIENT, LIGHT_DIFFUSE);

@@ -17,7 +17,13 @@
 //!   randomisation is not implemented.
 //! - Pixels are MuJoCo's, not MiniWorld's: geometry, camera, texture coordinates and the
 //!   lighting formula are matched (see [`mjcf`]); MSAA is 4 samples (what Mesa gave
-//!   MiniWorld's request for 8).
+//!   MiniWorld's request for 8). For the same poses the frames equal MiniWorld's to rounding
+//!   (tests/miniworld_reference.rs).
+//! - MiniWorld's light is directional, from (1, 3.5, 1), not the positional light at
+//!   (0, 2.5, 0) that pixel-tasks.md §2 describes: MiniWorld's code adds 1 to `light_pos`
+//!   through a numpy broadcast and leaves w = 0 (see [`mjcf`]). The code is followed, since
+//!   that is what the thesis's agents saw; with the spec's light the frames differed by
+//!   25/255 on average.
 //! - The top view is a near-orthographic perspective from 1 km up (MuJoCo 2.2 has no
 //!   orthographic camera); its background is black, not the sky colour.
 //! - The assets (Apache-2.0) ship in `mjcf/miniworld/` with MiniWorld's licence (NOTICE.md).

@@ -122,34 +122,50 @@ impl Renderer {
         let egl = egl::EglContext::new()?;
         // SAFETY: mjrContext, mjvScene, mjvOption, mjvCamera and mjvPerturb are plain C structs
         // (ints, floats, fixed arrays, raw pointers) for which zero is valid; the mjr/mjv
-        // default functions then initialise them as MuJoCo expects.
-        let (mut context, mut scene, mut option, mut camera, mut perturb) =
-            unsafe { (zeroed_box::<ffi::mjrContext>(), zeroed_box::<ffi::mjvScene>(), zeroed_box::<ffi::mjvOption>(), zeroed_box::<ffi::mjvCamera>(), zeroed_box::<ffi::mjvPerturb>()) };
-        let m = model.raw();
-        let origin = model.origin().to_string();
+        // default functions then initialise them as MuJoCo expects. Defaulted, they can be
+        // freed by `Drop` whether or not the make calls below succeed.
+        let mut r = unsafe {
+            let mut r = Renderer {
+                model,
+                width,
+                height,
+                context: zeroed_box(),
+                scene: zeroed_box(),
+                option: zeroed_box(),
+                camera: zeroed_box(),
+                perturb: zeroed_box(),
+                egl,
+                _thread_bound: PhantomData,
+            };
+            ffi::mjv_defaultOption(&mut *r.option);
+            ffi::mjv_defaultCamera(&mut *r.camera);
+            ffi::mjv_defaultPerturb(&mut *r.perturb);
+            ffi::mjv_defaultScene(&mut *r.scene);
+            ffi::mjr_defaultContext(&mut *r.context);
+            r
+        };
+        let m = r.model.raw();
+        let origin = r.model.origin().to_string();
+        let (scene, context) = (&mut *r.scene, &mut *r.context);
         guarded(
             || format!("making the offscreen rendering context for {origin}"),
             || {
-                // SAFETY: all pointers are to live, exclusively owned boxes; `m` is a valid
-                // model. The EGL context was made current on this thread above, which
-                // mjr_makeContext requires (it creates GL objects in the current context).
-                // mjr_makeContext raises mju_error (caught by `guarded`) if GL lacks features.
+                // SAFETY: the pointers are to live, exclusively borrowed boxes initialised
+                // above; `m` is a valid model. The EGL context was made current on this thread,
+                // which mjr_makeContext requires (it creates GL objects in the current context).
+                // It raises mju_error (caught by `guarded`) if GL lacks features; `Drop` then
+                // frees what was made.
                 unsafe {
-                    ffi::mjv_defaultOption(&mut *option);
-                    ffi::mjv_defaultCamera(&mut *camera);
-                    ffi::mjv_defaultPerturb(&mut *perturb);
-                    ffi::mjv_defaultScene(&mut *scene);
-                    ffi::mjr_defaultContext(&mut *context);
-                    ffi::mjv_makeScene(m, &mut *scene, (*m).ngeom.max(1) + 16);
-                    ffi::mjr_makeContext(m, &mut *context, 100);
-                    ffi::mjr_setBuffer(ffi::mjtFramebuffer::mjFB_OFFSCREEN as i32, &mut *context);
+                    ffi::mjv_makeScene(m, scene, (*m).ngeom.max(1) + 16);
+                    ffi::mjr_makeContext(m, context, 100);
+                    ffi::mjr_setBuffer(ffi::mjtFramebuffer::mjFB_OFFSCREEN as i32, context);
                 }
             },
         )?;
-        camera.type_ = ffi::mjtCamera::mjCAMERA_USER as i32;
-        scene.flags[ffi::mjtRndFlag::mjRND_SHADOW as usize] = 0;
-        scene.flags[ffi::mjtRndFlag::mjRND_REFLECTION as usize] = 0;
-        Ok(Renderer { model, width, height, context, scene, option, camera, perturb, egl, _thread_bound: PhantomData })
+        r.camera.type_ = ffi::mjtCamera::mjCAMERA_USER as i32;
+        r.scene.flags[ffi::mjtRndFlag::mjRND_SHADOW as usize] = 0;
+        r.scene.flags[ffi::mjtRndFlag::mjRND_REFLECTION as usize] = 0;
+        Ok(r)
     }
 
     /// Frame width (pixels).
@@ -227,6 +243,9 @@ impl Renderer {
 
 /// Reverses the order of the rows of an image (`row_len` bytes each), in place.
 pub fn flip_rows(image: &mut [u8], row_len: usize) {
+    if row_len == 0 {
+        return;
+    }
     let rows = image.len() / row_len;
     for r in 0..rows / 2 {
         let (top, bottom) = image.split_at_mut((rows - 1 - r) * row_len);
@@ -239,8 +258,10 @@ impl Drop for Renderer {
         // GL objects must be freed with their context current; if it cannot be made current
         // the GL objects are left to die with the context (destroyed right after).
         let current = self.egl.make_current().is_ok();
-        // SAFETY: the scene and context were made in `new` and are freed exactly once here;
-        // mjr_freeContext only touches GL when the context is current (checked above).
+        // SAFETY: the scene and context were defaulted (and possibly made) in `new` and are
+        // freed exactly once here; both free functions accept defaulted or partly made structs
+        // (they free non-null pointers and non-zero GL names only); mjr_freeContext runs only
+        // with the context current (checked above).
         unsafe {
             ffi::mjv_freeScene(&mut *self.scene);
             if current {
