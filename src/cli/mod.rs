@@ -2,8 +2,8 @@
 //! `fourrooms`, `plot` and `bench-physics`.
 mod bench;
 mod fourrooms;
-mod plot;
 pub mod render;
+mod plot;
 mod replay;
 pub mod train;
 
@@ -38,6 +38,8 @@ pub enum Command {
     HopperIcewall(train::TrainArgs),
     /// Train on the sparse TMaze whose most-visited goal is removed mid-run (transfer task).
     Tmaze(train::TrainArgs),
+    /// Run a pixel task (oneroom, miniworld-tmaze, sidewalk) and write what the agent sees as PNG.
+    Render(render::RenderArgs),
     /// Replay an action sequence through a task and print JSON Lines (one line per step).
     Replay(replay::ReplayArgs),
     /// The tabular four-rooms OC vs TDEOC transfer experiment (thesis Fig. 4.1, 4.2).
@@ -48,8 +50,6 @@ pub enum Command {
     Summarize(plot::SummarizeArgs),
     /// Benchmarks that print tables of ratios measured in one run.
     Bench(bench::BenchArgs),
-    /// Run a pixel task (oneroom, miniworld-tmaze, sidewalk) and write what the agent sees as PNG.
-    Render(render::RenderArgs),
 }
 
 /// Runs the command line; errors are printed as one clear message.
@@ -64,12 +64,12 @@ pub fn main() -> ExitCode {
         Command::HalfcheetahHurdle(args) => train::run_task("halfcheetah-hurdle", args),
         Command::HopperIcewall(args) => train::run_task("hopper-icewall", args),
         Command::Tmaze(args) => train::run_task("tmaze", args),
+        Command::Render(args) => render::run(args),
         Command::Replay(args) => replay::run(args),
         Command::Bench(args) => bench::run(args),
         Command::Fourrooms(args) => fourrooms::run(args),
         Command::Plot(args) => plot::run(args),
         Command::Summarize(args) => plot::summarize(args),
-        Command::Render(args) => render::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
