@@ -224,3 +224,18 @@ fn domain_randomisation_draws_movement_within_the_ranges() {
     assert!(spread(turns) > 8.0, "turns are not randomised");
 }
 
+
+#[test]
+fn missing_assets_are_named_with_the_fix() {
+    let dir = std::env::temp_dir().join(format!("deoc-no-assets-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = MiniWorldConfig { assets_dir: Some(dir.clone()), ..Default::default() };
+    let err = make_pixel_env("sidewalk", cfg).err().expect("no assets, yet the task was built");
+    let text = err.to_string();
+    assert!(matches!(err, MiniWorldError::Asset { .. }), "{err:?}");
+    assert!(text.contains("meshes/building.obj") && text.contains("DEOC_MINIWORLD_ASSETS"), "{text}");
+    let cfg = MiniWorldConfig { assets_dir: Some(dir.clone()), ..Default::default() };
+    let text = make_pixel_env("oneroom", cfg).err().expect("no textures").to_string();
+    assert!(text.contains("textures/"), "{text}");
+    std::fs::remove_dir_all(dir).unwrap();
+}

@@ -34,8 +34,8 @@ pub struct RenderArgs {
     pub top_size: (usize, usize),
     /// Enlarge the agent's view by this integer factor (nearest neighbour) in the PNG; 1 writes the
     /// observation's exact pixels.
-    #[arg(long, default_value_t = 4)]
-    pub scale: usize,
+    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u16).range(1..=64))]
+    pub scale: u16,
     /// Action set: 4 (the thesis's: left, right, forward, back) or 3 (MiniWorld's: no back).
     #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u8).range(3..=4))]
     pub action_set: u8,
@@ -117,7 +117,7 @@ pub fn run(args: RenderArgs) -> CliResult {
         }
     }
     let spec = env.spec().clone();
-    write_png(&args.out, spec.width, spec.height, env.obs(), args.scale)?;
+    write_png(&args.out, spec.width, spec.height, env.obs(), usize::from(args.scale))?;
     let s = env.state();
     println!("task {} | root seed {} -> reset seed {} | {}", spec.name, args.seed, reset_seed, env.renderer_description());
     println!(
@@ -133,7 +133,7 @@ pub fn run(args: RenderArgs) -> CliResult {
     if let Some((at, terminated, truncated)) = ended {
         println!("the episode ended at step {at} (terminated {terminated}, truncated {truncated}); later actions were not taken");
     }
-    println!("wrote {} ({}x{} observation, scale {})", args.out.display(), spec.width, spec.height, args.scale.max(1));
+    println!("wrote {} ({}x{} observation, scale {})", args.out.display(), spec.width, spec.height, args.scale);
     if let Some(top) = &args.top {
         let rgb = env.top_view()?;
         write_png(top, args.top_size.0, args.top_size.1, &rgb, 1)?;

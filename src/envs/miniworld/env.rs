@@ -64,6 +64,8 @@ impl MiniWorldEnv {
         let mut mesh_radii = Vec::new();
         for m in task.meshes() {
             let extents = assets.mesh_extents(m.name)?;
+            // Read its texture's header too, so a missing PNG is named here, not by MuJoCo's compiler.
+            Assets::png_size(&assets.mesh_texture_path(m.name))?;
             let scale = extents.scale_for_height(m.height);
             meshes.push(MeshModel { name: m.name, scale, shift: extents.shift });
             mesh_radii.push(extents.radius(scale));
