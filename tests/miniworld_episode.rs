@@ -38,6 +38,15 @@ fn a_seeded_episode_repeats_frame_for_frame() {
 }
 
 #[test]
+fn envs_on_two_threads_at_once_render_the_same_episode() {
+    let run = || std::thread::spawn(|| rollout("oneroom", MiniWorldConfig::default(), 11, 60));
+    let (a, b) = (run(), run());
+    let (a, b) = (a.join().unwrap(), b.join().unwrap());
+    assert!(a == b, "two threads rendering the same seeded episode disagree");
+    assert_eq!(a, rollout("oneroom", MiniWorldConfig::default(), 11, 60), "the main thread disagrees");
+}
+
+#[test]
 fn reset_without_a_seed_continues_the_stream() {
     let mut env = make_pixel_env("oneroom", MiniWorldConfig::default()).unwrap();
     let first = env.reset(Some(5)).unwrap().to_vec();
