@@ -2,6 +2,7 @@
 //! `fourrooms`, `plot`, `summarize`, `report` and `bench-physics`.
 mod bench;
 mod fourrooms;
+pub mod render;
 mod plot;
 mod replay;
 mod sweep;
@@ -39,6 +40,8 @@ pub enum Command {
     HopperIcewall(train::TrainArgs),
     /// Train on the sparse TMaze whose most-visited goal is removed mid-run (transfer task).
     Tmaze(train::TrainArgs),
+    /// Run a pixel task (oneroom, miniworld-tmaze, sidewalk) and write what the agent sees as PNG.
+    Render(render::RenderArgs),
     /// Replay an action sequence through a task and print JSON Lines (one line per step).
     Replay(replay::ReplayArgs),
     /// The tabular four-rooms OC vs TDEOC transfer experiment (thesis Fig. 4.1, 4.2).
@@ -67,6 +70,7 @@ pub fn main() -> ExitCode {
         Command::HalfcheetahHurdle(args) => train::run_task("halfcheetah-hurdle", args),
         Command::HopperIcewall(args) => train::run_task("hopper-icewall", args),
         Command::Tmaze(args) => train::run_task("tmaze", args),
+        Command::Render(args) => render::run(args),
         Command::Replay(args) => replay::run(args),
         Command::Bench(args) => bench::run(args),
         Command::Fourrooms(args) => fourrooms::run(args),
