@@ -5,9 +5,18 @@ Reads FILE with mcap's streaming reader (tolerating a truncated file), checks ev
 (encoding "jsonschema", JSON that parses), every channel (encoding "json", known schema), every
 message (JSON object that validates against its schema's required fields and property types)
 and every metadata record, then prints a JSON summary on stdout.
+
+A run resumed from a checkpoint is several files ("parts": RUN.mcap, RUN.part2.mcap, ...);
+given any of them, every part is checked (under "parts", the first part's summary also at the
+top level) and the parts are joined under "joined" as the harness joins them: part k starts
+with a `resumed` event at iteration i and step g, and replaces what earlier parts logged from
+iteration i on (iterations >= i, episodes that ended after step g, events of iterations >= i
+other than run_start/interrupted/error/resumed, other messages with an `iteration` >= i).
 Exit codes: 0 all valid, 1 problems found, 2 usage/unreadable, 3 `mcap` package missing.
 """
 import json
+import os
+import re
 import sys
 
 try:
@@ -54,15 +63,57 @@ def message_errors(msg, schema):
     return errs
 
 
-def main():
-    if len(sys.argv) != 2:
-        print("usage: check_mcap.py FILE.mcap", file=sys.stderr)
-        return 2
-    summary = {"file": sys.argv[1], "truncated": True, "truncation_error": None,
+PART = re.compile(r"^(?P<stem>.+?)(?:\.part(?P<n>[0-9]+))?\.mcap$")
+LIFECYCLE = {"run_start", "interrupted", "error", "resumed"}
+
+
+def part_files(path):
+    """(part number, path) of every part of the run `path` belongs to, in order."""
+    folder, name = os.path.split(path)
+    m = PART.match(name)
+    if not m:
+        return [(1, path)]
+    stem = m.group("stem")
+    parts = []
+    for other in os.listdir(folder or "."):
+        o = PART.match(other)
+        if o and o.group("stem") == stem:
+            n = int(o.group("n") or 1)
+            if n >= 2 or o.group("n") is None:
+                parts.append((n, os.path.join(folder, other)))
+    return sorted(parts) or [(1, path)]
+
+
+def join(parts):
+    """The joined record of a run's parts: lists of the decoded messages per topic."""
+    joined = {"iterations": [], "episodes": [], "events": [], "other": {}, "resumed_from": []}
+    for messages in parts:
+        events = messages.get("/event", [])
+        resumed = next((e for e in events if e.get("kind") == "resumed"), None)
+        if resumed is not None and joined["iterations"] is not None:
+            i, g = resumed["iteration"], resumed["global_step"]
+            joined["resumed_from"].append([i, g])
+            joined["iterations"] = [m for m in joined["iterations"] if m["iteration"] < i]
+            joined["episodes"] = [m for m in joined["episodes"] if m["global_step"] <= g]
+            joined["events"] = [e for e in joined["events"] if e["iteration"] < i or e["kind"] in LIFECYCLE]
+            for topic, msgs in joined["other"].items():
+                joined["other"][topic] = [m for m in msgs if not (isinstance(m.get("iteration"), int) and m["iteration"] >= i)]
+        joined["iterations"] += messages.get("/train/iteration", [])
+        joined["episodes"] += messages.get("/train/episode", [])
+        joined["events"] += events
+        for topic, msgs in messages.items():
+            if topic not in ("/train/iteration", "/train/episode", "/event"):
+                joined["other"].setdefault(topic, []).extend(msgs)
+    return joined
+
+
+def check_file(path):
+    """Summary of one file and its decoded messages by topic; None if it cannot be read."""
+    summary = {"file": path, "truncated": True, "truncation_error": None,
                "schemas": {}, "channels": {}, "metadata": {}, "errors": []}
-    schemas, channels = {}, {}
+    schemas, channels, decoded = {}, {}, {}
     try:
-        with open(sys.argv[1], "rb") as f:
+        with open(path, "rb") as f:
             for record in StreamReader(f, record_size_limit=None).records:
                 if isinstance(record, Schema):
                     info = {"name": record.name, "encoding": record.encoding, "parses": False}
@@ -94,6 +145,8 @@ def main():
                     try:
                         msg = json.loads(record.data)
                         errs = message_errors(msg, schema or {}) if isinstance(msg, dict) else ["not an object"]
+                        if isinstance(msg, dict):
+                            decoded.setdefault(chan.topic, []).append(msg)
                     except ValueError as e:
                         errs = [f"not JSON ({e})"]
                     if errs:
@@ -111,14 +164,43 @@ def main():
                 elif isinstance(record, Footer):
                     summary["truncated"] = False
     except InvalidMagic:
-        print(f"{sys.argv[1]} is not an MCAP file (bad magic)", file=sys.stderr)
-        return 2
+        print(f"{path} is not an MCAP file (bad magic)", file=sys.stderr)
+        return None, None
     except OSError as e:
-        print(f"cannot read {sys.argv[1]}: {e}", file=sys.stderr)
-        return 2
+        print(f"cannot read {path}: {e}", file=sys.stderr)
+        return None, None
     except (McapError, EOFError, ValueError) as e:
         # A killed run ends mid-record: everything before it was read.
         summary["truncation_error"] = f"{type(e).__name__}: {e}"
+    return summary, decoded
+
+
+def main():
+    if len(sys.argv) != 2:
+        print("usage: check_mcap.py FILE.mcap", file=sys.stderr)
+        return 2
+    files = part_files(sys.argv[1]) if os.path.exists(sys.argv[1]) else [(1, sys.argv[1])]
+    summaries, decoded = [], []
+    for number, path in files:
+        s, d = check_file(path)
+        if s is None:
+            return 2
+        s["part"] = number
+        summaries.append(s)
+        decoded.append(d)
+    summary = dict(summaries[0])
+    summary["errors"] = [e for s in summaries for e in s["errors"]]
+    summary["parts"] = summaries
+    j = join(decoded)
+    summary["joined"] = {
+        "parts": len(summaries),
+        "truncated": summaries[-1]["truncated"],
+        "resumed_from": j["resumed_from"],
+        "iterations": [[m["iteration"], m["global_step"]] for m in j["iterations"]],
+        "episodes": len(j["episodes"]),
+        "event_kinds": [e["kind"] for e in j["events"]],
+        "other_topics": {t: len(m) for t, m in j["other"].items()},
+    }
     print(json.dumps(summary, indent=1, sort_keys=True))
     return 1 if summary["errors"] else 0
 

@@ -13,6 +13,9 @@ use std::process::{Command, Stdio};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
+mod mcap_check;
+use mcap_check::check_with_python;
+
 fn tmp(name: &str) -> PathBuf {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("train_resume_{name}"));
     let _ = std::fs::remove_dir_all(&dir);
@@ -268,4 +271,15 @@ fn sigterm_and_kill_9_to_the_cli_then_resume_give_the_uninterrupted_run() {
     let (i, _) = joined.parts[1].resumed_from.unwrap();
     assert!(i % 3 == 0 && i <= killed.iterations.len() as u64, "resumed from a checkpoint: {i}");
     assert_same_run(&reference, &joined, "kill -9 then --resume");
+
+    // The independent reader (PyPI mcap) checks both parts and joins them the same way.
+    let py = check_with_python(&only_first_part(&dir));
+    assert_eq!(py["errors"], serde_json::json!([]), "{py}");
+    assert_eq!(py["joined"]["parts"], 2);
+    assert_eq!(py["parts"][0]["truncated"], true, "the killed part has no footer");
+    assert_eq!(py["joined"]["truncated"], false);
+    let rust: Vec<serde_json::Value> = joined.iterations.iter().map(|m| serde_json::json!([m.iteration, m.global_step])).collect();
+    assert_eq!(py["joined"]["iterations"], serde_json::Value::Array(rust));
+    assert_eq!(py["joined"]["episodes"], joined.episodes.len());
+    assert_eq!(py["joined"]["resumed_from"], serde_json::json!([[i, joined.parts[1].resumed_from.unwrap().1]]));
 }

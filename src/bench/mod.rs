@@ -1,4 +1,6 @@
 //! Benchmarks that print tables of ratios measured in one run (`mujoco-train bench ...`).
+pub mod checkpoint;
+pub mod parallel;
 pub mod physics;
 pub mod pixels;
 pub mod train;

@@ -37,6 +37,12 @@ pub enum TrainBenchError {
     /// Configuration error.
     #[error(transparent)]
     Config(#[from] crate::algo::error::ConfigError),
+    /// Checkpoint error.
+    #[error(transparent)]
+    Checkpoint(#[from] crate::checkpoint::CheckpointError),
+    /// A scratch folder could not be made.
+    #[error("{0}: {1}")]
+    Io(String, #[source] std::io::Error),
 }
 
 /// Peak RSS of this process in MiB (0 if /proc is unavailable).

@@ -1,4 +1,4 @@
-//! `mujoco-train bench physics|train`: benchmark tables (ratios measured in one run).
+//! `mujoco-train bench physics|pixels|train|checkpoint|parallel`: benchmark tables (ratios measured in one run).
 use super::CliResult;
 use clap::{Args, Subcommand};
 
@@ -53,6 +53,41 @@ pub enum BenchKind {
         #[arg(long, default_value = "ppo,tdeoc", value_delimiter = ',')]
         algos: Vec<String>,
     },
+    /// Checkpoint cost per task: bytes, write time, iteration time, share of a run.
+    Checkpoint {
+        /// Tasks (default: the five locomotion tasks).
+        tasks: Vec<String>,
+        /// Algorithm.
+        #[arg(long, default_value = "tdeoc")]
+        algo: String,
+        /// Iterations before checkpointing (fills the reuse stores) and timing.
+        #[arg(long, default_value_t = 3)]
+        iterations: u64,
+        /// Checkpoint writes per task (median reported).
+        #[arg(long, default_value_t = 5)]
+        saves: usize,
+        /// Iterations between checkpoints for the share column.
+        #[arg(long, default_value_t = crate::train::DEFAULT_CHECKPOINT_EVERY)]
+        every: u64,
+    },
+    /// Training steps/s of one run alone vs N identical runs at once (each its own process).
+    Parallel {
+        /// Task.
+        #[arg(default_value = "hopper")]
+        task: String,
+        /// Algorithm.
+        #[arg(long, default_value = "ppo")]
+        algo: String,
+        /// Iterations per run.
+        #[arg(long, default_value_t = 10)]
+        iterations: u64,
+        /// Runs at once.
+        #[arg(long, default_value_t = 2)]
+        runs: usize,
+        /// Alternating rounds.
+        #[arg(long, default_value_t = 3)]
+        rounds: usize,
+    },
     /// One measurement of `bench train`, run in a child process (prints one JSON line).
     #[command(hide = true)]
     TrainOne {
@@ -87,6 +122,19 @@ pub fn run(args: BenchArgs) -> CliResult {
                 rows.push(serde_json::from_slice::<crate::bench::train::TrainMeasurement>(&out.stdout)?);
             }
             print!("{}", crate::bench::train::table(&task, &rows));
+        }
+        BenchKind::Checkpoint { tasks, algo, iterations, saves, every } => {
+            let tasks = if tasks.is_empty() { ["halfcheetah", "hopper", "walker2d", "ant", "humanoid"].map(String::from).to_vec() } else { tasks };
+            let algo = algo.parse()?;
+            let mut rows = Vec::new();
+            for t in &tasks {
+                rows.push(crate::bench::checkpoint::measure(t, algo, iterations, saves)?);
+            }
+            print!("{}", crate::bench::checkpoint::table(&rows, every));
+        }
+        BenchKind::Parallel { task, algo, iterations, runs, rounds } => {
+            let rows = crate::bench::parallel::measure(&std::env::current_exe()?, &task, &algo, iterations, runs, rounds)?;
+            print!("{}", crate::bench::parallel::table(&task, &algo, runs, &rows));
         }
         BenchKind::TrainOne { task, what, iterations } => {
             let m = if what == "physics" {
