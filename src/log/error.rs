@@ -6,7 +6,7 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum LogError {
     /// The log directory could not be created or is not writable.
-    #[error("log directory {path} is not usable: {source}; pass a writable directory (e.g. --log-dir runs/) or fix its permissions")]
+    #[error("log directory {path} is not usable: {source}; pass a writable directory (e.g. --out runs/) or fix its permissions")]
     DirNotWritable {
         /// The directory that was asked for.
         path: PathBuf,
