@@ -137,3 +137,53 @@ fn multi_iteration_sequence() {
         ]
     );
 }
+
+/// `reuse_rule = original` (spec §9 row 10): a short store (s < m) with a new batch of at least m
+/// trains on the NEW batch only and keeps only it; every other cell is the spec's.
+#[test]
+fn original_rule_trains_on_the_new_batch_when_it_alone_reaches_min() {
+    use deoc::algo::config::SpecOrOriginal;
+    let original = |s: usize| {
+        let mut st = OptionStore::with_rule(160, SpecOrOriginal::Original);
+        st.decide(batch(1, s));
+        assert_eq!(st.len(), s);
+        st
+    };
+    // s = 30 < m, n = 200 ≥ m: the spec trains on 230, the original on the 200 new.
+    let mut st = original(30);
+    assert_eq!(st.rule(), SpecOrOriginal::Original);
+    assert_eq!(st.decide(batch(2, 200)), ReuseDecision::TrainNew(batch(2, 200)));
+    assert_eq!(st.samples(), &batch(2, 200)[..]);
+    assert_eq!(store_with(160, 30).decide(batch(2, 200)).into_samples().map(|v| v.len()), Some(230));
+    // Boundary n = m exactly is "at least m": new only (the spec: 30 + 160 = 190).
+    assert_eq!(original(30).decide(batch(2, 160)), ReuseDecision::TrainNew(batch(2, 160)));
+    // n = m − 1 with s + n ≥ m: both rules concatenate.
+    let want: Vec<u32> = batch(1, 30).into_iter().chain(batch(2, 159)).collect();
+    assert_eq!(original(30).decide(batch(2, 159)), ReuseDecision::TrainConcatenated(want));
+    // First iteration with a large batch: the same samples either way (the store was empty).
+    assert_eq!(original(0).decide(batch(2, 500)), ReuseDecision::TrainNew(batch(2, 500)));
+    // The other branches are unchanged.
+    assert_eq!(original(50).decide(batch(2, 100)), ReuseDecision::SkipAppended);
+    assert_eq!(original(300).decide(batch(2, 20)), ReuseDecision::SkipReplaced);
+    assert_eq!(original(300).decide(batch(2, 250)), ReuseDecision::TrainNew(batch(2, 250)));
+    // The default constructor is the spec's rule.
+    assert_eq!(OptionStore::<u32>::new(160).rule(), SpecOrOriginal::Spec);
+}
+
+#[test]
+fn reuse_rule_is_a_config_setting_with_the_spec_default() {
+    use deoc::algo::config::{Algo, SpecOrOriginal, TrainConfig};
+    let cfg = TrainConfig::for_task("hopper", Algo::Oc).unwrap();
+    assert_eq!((cfg.reuse_rule, cfg.head_init), (SpecOrOriginal::Spec, SpecOrOriginal::Spec));
+    let json = serde_json::to_value(&cfg).unwrap();
+    assert_eq!((json["reuse_rule"].as_str(), json["head_init"].as_str()), (Some("spec"), Some("spec")));
+    // A logged config without the fields (older logs) reads back with the defaults.
+    let mut obj = json.as_object().unwrap().clone();
+    obj.remove("reuse_rule");
+    obj.remove("head_init");
+    let back: TrainConfig = serde_json::from_value(serde_json::Value::Object(obj)).unwrap();
+    assert_eq!(back, cfg);
+    let mut orig = cfg.clone();
+    orig.reuse_rule = SpecOrOriginal::Original;
+    assert_eq!(serde_json::from_value::<TrainConfig>(serde_json::to_value(&orig).unwrap()).unwrap().reuse_rule, SpecOrOriginal::Original);
+}

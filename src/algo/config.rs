@@ -133,6 +133,43 @@ impl FromStr for LrSchedule {
     }
 }
 
+/// A behaviour where the original code differs from the spec (spec §9): the spec's (default) or
+/// the original code's.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SpecOrOriginal {
+    /// The spec's behaviour (the harness default).
+    #[default]
+    Spec,
+    /// The original code's behaviour.
+    Original,
+}
+
+impl SpecOrOriginal {
+    /// Config / CLI name (`spec`, `original`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            SpecOrOriginal::Spec => "spec",
+            SpecOrOriginal::Original => "original",
+        }
+    }
+
+    /// Parses `spec` or `original` for the named setting.
+    pub fn parse_for(setting: &'static str, s: &str) -> Result<Self, ConfigError> {
+        match s {
+            "spec" => Ok(SpecOrOriginal::Spec),
+            "original" => Ok(SpecOrOriginal::Original),
+            _ => Err(ConfigError::UnknownSpecOrOriginal { setting, name: s.to_string() }),
+        }
+    }
+}
+
+impl fmt::Display for SpecOrOriginal {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
 /// All hyper-parameters of one training run (spec §2–§9, thesis Appendix A).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -211,6 +248,14 @@ pub struct TrainConfig {
     pub head_init_gain: f64,
     /// Normc gain of the Gaussian mean head (0.01; spec §2).
     pub mean_head_init_gain: f64,
+    /// Init of the Q, β and Gaussian-mean heads: `spec` = per-output-unit normc (§2); `original`
+    /// = the original's `dense3D2` normc over the option axis (§9 row 9; `nn::init`).
+    #[serde(default)]
+    pub head_init: SpecOrOriginal,
+    /// Reuse store when the store is short but the new batch alone reaches the minimum: `spec`
+    /// trains on store + new, `original` on the new batch only (§9 row 10; `algo::reuse`).
+    #[serde(default)]
+    pub reuse_rule: SpecOrOriginal,
     /// Initial value of the per-option log-std parameters (0; spec §2).
     pub log_std_init: f64,
     /// Clip of normalised observations to ±obs_clip (5; spec §2).

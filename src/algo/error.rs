@@ -69,6 +69,18 @@ pub enum ConfigError {
         /// Comma-separated list of valid schedule names.
         valid: String,
     },
+    /// A `spec | original` setting (spec §9) got another value.
+    #[error("unknown value `{name}` for {setting}; valid values: spec, original")]
+    UnknownSpecOrOriginal {
+        /// The setting (e.g. `head_init`).
+        setting: &'static str,
+        /// The value given.
+        name: String,
+    },
+    /// `head_init = original` describes the option learners' `dense3D2` heads; PPO (K = 1) used
+    /// baselines ppo1's plain dense heads.
+    #[error("head_init = original reproduces the option-critic code's per-option heads; PPO (K = 1) used plain dense heads, so use head_init = spec")]
+    OriginalHeadInitWithoutOptions,
     /// K = 0 options.
     #[error("num_options must be at least 1, got 0")]
     NoOptions,

@@ -76,7 +76,7 @@ impl Learner {
         let (obs_dim, act_dim, k) = (env.spec().obs_dim, env.spec().act_dim, cfg.num_options);
         let mut init_rng = stream_rng(cfg.seed, RngStream::Init);
         let mut net = OptionCriticNet::new(obs_dim, act_dim, k, &cfg.hidden_sizes, &mut init_rng)?;
-        apply_init_settings(&cfg, &mut net);
+        apply_init_settings(&cfg, &mut net, &mut init_rng);
         let norm = ObsNormalizer::new(
             obs_dim,
             ObsNormalizerConfig { init_count: cfg.obs_norm_init_count, var_floor: cfg.obs_std_floor.powi(2), clip: cfg.obs_clip },
@@ -86,7 +86,7 @@ impl Learner {
             net.param_groups(cfg.lr, cfg.termination_lr),
             AdamConfig { beta1: cfg.adam_beta1, beta2: cfg.adam_beta2, eps: cfg.adam_eps, variant: AdamVariant::Baselines },
         )?;
-        let stores = (0..k).map(|_| OptionStore::new(cfg.reuse_min_samples())).collect();
+        let stores = (0..k).map(|_| OptionStore::with_rule(cfg.reuse_min_samples(), cfg.reuse_rule)).collect();
         let collector = Collector::new(env, k, cfg.seed);
         let rng_minibatch = stream_rng(cfg.seed, RngStream::Minibatch);
         Ok(Learner { cfg, net, norm, adam, stores, collector, rng_minibatch, iteration: 0, global_step: 0, started: Instant::now() })
@@ -191,8 +191,9 @@ impl Learner {
 }
 
 /// Applies the configured init gains and log-std (the network is built with the spec's
-/// gains; normc with gain g is the gain-1 draw scaled by g, and biases start at 0).
-fn apply_init_settings(cfg: &TrainConfig, net: &mut OptionCriticNet) {
+/// gains; normc with gain g is the gain-1 draw scaled by g, and biases start at 0), and
+/// `head_init = original` (spec §9 row 9) with further draws from the init stream.
+fn apply_init_settings(cfg: &TrainConfig, net: &mut OptionCriticNet, init_rng: &mut ChaCha8Rng) {
     use crate::nn::option_critic::{GAIN_HIDDEN, GAIN_MEAN};
     let l = net.layout();
     let scale = [
@@ -210,5 +211,8 @@ fn apply_init_settings(cfg: &TrainConfig, net: &mut OptionCriticNet) {
         }
     }
     p[l.log_std].iter_mut().for_each(|w| *w = cfg.log_std_init);
+    if cfg.head_init == crate::algo::config::SpecOrOriginal::Original {
+        crate::nn::init::original_head_init(net, cfg.head_init_gain, cfg.mean_head_init_gain, init_rng);
+    }
 }
 

@@ -16,7 +16,7 @@
 //!   on the transfer tasks twice the switch point, so the switch is mid-run: hurdle 2000
 //!   iterations, ice wall 1000, TMaze 200 (× 2048 steps).
 
-use super::config::{Algo, LrSchedule, TrainConfig};
+use super::config::{Algo, LrSchedule, SpecOrOriginal, TrainConfig};
 use super::diversity::DiversityEstimator;
 use super::error::ConfigError;
 
@@ -149,6 +149,8 @@ impl TrainConfig {
             hidden_init_gain: 1.0,
             head_init_gain: 1.0,
             mean_head_init_gain: 0.01,
+            head_init: SpecOrOriginal::Spec,
+            reuse_rule: SpecOrOriginal::Spec,
             log_std_init: 0.0,
             obs_clip: 5.0,
             obs_std_floor: 0.1,

@@ -27,6 +27,15 @@
 //!   training on every later iteration, because a used store is never trained on again.)
 //! - First iteration (empty store, s = 0): the table applies, so an option with n < m samples is
 //!   not trained but kept. (The original trained on the first batch whatever its size.)
+//!
+//! `reuse_rule = original` (spec §9 row 10) changes one cell: with s < m and n ≥ m the original's
+//! trailing `if` (new batch and dataset both above the minimum) overwrote the concatenation it had
+//! just built, so it trained on the NEW batch only and kept only that; the rule gives
+//! [`ReuseDecision::TrainNew`] there and the store holds the new samples (still ≥ m, so the
+//! invariant holds). With s + n ≥ m and n < m both rules train on the concatenation. The
+//! boundary fix of §9 item 7 is kept under both rules ("at least m" = n ≥ m, as row 10 reads).
+
+use super::config::SpecOrOriginal;
 
 /// What to do with one option this iteration.
 #[derive(Debug, Clone, PartialEq)]
@@ -63,16 +72,29 @@ impl<S> ReuseDecision<S> {
 #[derive(Debug, Clone, PartialEq)]
 pub struct OptionStore<S: Clone> {
     min_samples: usize,
+    rule: SpecOrOriginal,
     samples: Vec<S>,
 }
 
 impl<S: Clone> OptionStore<S> {
-    /// An empty store with the minimum m (160 for K < 3, 200 for K ≥ 3; `TrainConfig::reuse_min_samples`).
+    /// An empty store with the minimum m (160 for K < 3, 200 for K ≥ 3; `TrainConfig::reuse_min_samples`)
+    /// and the spec's rule.
     pub fn new(min_samples: usize) -> Self {
+        Self::with_rule(min_samples, SpecOrOriginal::Spec)
+    }
+
+    /// An empty store with the minimum m and the given `reuse_rule` (see the module doc).
+    pub fn with_rule(min_samples: usize, rule: SpecOrOriginal) -> Self {
         OptionStore {
             min_samples,
+            rule,
             samples: Vec::new(),
         }
+    }
+
+    /// The reuse rule (`spec` or `original`).
+    pub fn rule(&self) -> SpecOrOriginal {
+        self.rule
     }
 
     /// The minimum number of samples m needed to train.
@@ -100,7 +122,7 @@ impl<S: Clone> OptionStore<S> {
         let m = self.min_samples;
         let s = self.samples.len();
         let n = new.len();
-        if s >= m {
+        if s >= m || (self.rule == SpecOrOriginal::Original && n >= m) {
             self.samples = new;
             if n < m {
                 ReuseDecision::SkipReplaced

@@ -1,7 +1,7 @@
 //! `TrainConfig::validate`: typed errors for impossible settings (spec §1 and value ranges).
 //! Checks run in field order and the first violation is returned. NaN fails every range check.
 
-use super::config::{Algo, TrainConfig};
+use super::config::{Algo, SpecOrOriginal, TrainConfig};
 use super::error::ConfigError;
 
 impl TrainConfig {
@@ -83,6 +83,9 @@ impl TrainConfig {
                 })
             }
             _ => {}
+        }
+        if self.head_init == SpecOrOriginal::Original && k < 2 {
+            return Err(ConfigError::OriginalHeadInitWithoutOptions);
         }
         closed_unit("tau", self.tau)?;
         if !self.algorithm.augments_reward() && self.tau != 0.0 {

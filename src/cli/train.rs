@@ -2,7 +2,7 @@
 //! [--out DIR]` plus an override for each hyper-parameter. Defaults come from the spec's
 //! tables for the task and algorithm (`TrainConfig::for_task`).
 use super::CliResult;
-use crate::algo::config::{Algo, TrainConfig};
+use crate::algo::config::{Algo, SpecOrOriginal, TrainConfig};
 use crate::algo::diversity::DiversityEstimator;
 use crate::envs::{EnvOptions, ObstacleChange, TransferSwitch};
 use crate::train::{run, Display};
@@ -113,6 +113,16 @@ pub struct Overrides {
     /// Hidden layer widths of each trunk, comma-separated (default 64,64).
     #[arg(long, value_delimiter = ',')]
     pub hidden: Option<Vec<usize>>,
+    /// Init of the Q, β and mean heads: spec (per-unit normc) or original (normc over the option axis; §9 row 9).
+    #[arg(long, value_parser = |s: &str| parse_spec_or_original("head_init", s))]
+    pub head_init: Option<SpecOrOriginal>,
+    /// Sample reuse when the store is short but the new batch reaches the minimum: spec (store + new) or original (new only; §9 row 10).
+    #[arg(long, value_parser = |s: &str| parse_spec_or_original("reuse_rule", s))]
+    pub reuse_rule: Option<SpecOrOriginal>,
+}
+
+fn parse_spec_or_original(setting: &'static str, s: &str) -> Result<SpecOrOriginal, String> {
+    SpecOrOriginal::parse_for(setting, s).map_err(|e| e.to_string())
 }
 
 fn parse_algo(s: &str) -> Result<Algo, String> {
@@ -141,7 +151,8 @@ pub fn build_config(task: &str, args: &TrainArgs) -> Result<TrainConfig, Box<dyn
     set!(termination_lr <- termination_lr, tau <- tau, clip_eps <- clip_eps, gamma <- gamma, gae_lambda <- gae_lambda,
          epochs <- epochs, minibatch_size <- minibatch, steps_per_iteration <- steps_per_iteration, ent_coef <- ent_coef,
          vf_coef <- vf_coef, omega_ent_coef <- omega_ent_coef, reward_scale <- reward_scale, bonus_scale <- bonus_scale,
-         d_scale <- d_scale, deliberation_cost <- deliberation_cost, hidden_sizes <- hidden);
+         d_scale <- d_scale, deliberation_cost <- deliberation_cost, hidden_sizes <- hidden, head_init <- head_init,
+         reuse_rule <- reuse_rule);
     if let Some(d) = &h.diversity {
         c.diversity = d.parse::<DiversityEstimator>()?;
     }
