@@ -94,7 +94,7 @@ fn both_learners_learn_to_reach_the_goal() {
 }
 
 fn run(steps: Vec<u32>) -> RunResult {
-    RunResult { steps_per_episode: steps, moved_goal: None, termination_at_snapshot: vec![vec![0.2, 0.4]], termination_final: vec![vec![1.0, 0.0]] }
+    RunResult { initial_goal: 62, steps_per_episode: steps, moved_goal: None, termination_at_snapshot: vec![vec![0.2, 0.4]], termination_final: vec![vec![1.0, 0.0]] }
 }
 
 #[test]

@@ -64,6 +64,30 @@ pub enum PairSampling {
     OriginalWithReplacement,
 }
 
+impl PairSampling {
+    /// All choices, in CLI order.
+    pub const ALL: [PairSampling; 2] = [PairSampling::WithoutReplacement, PairSampling::OriginalWithReplacement];
+
+    /// Config / CLI name (`without-replacement`, `original-with-replacement`).
+    pub fn name(self) -> &'static str {
+        match self {
+            PairSampling::WithoutReplacement => "without-replacement",
+            PairSampling::OriginalWithReplacement => "original-with-replacement",
+        }
+    }
+}
+
+impl FromStr for PairSampling {
+    type Err = FourRoomsError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Self::ALL.into_iter().find(|p| p.name() == s).ok_or_else(|| FourRoomsError::UnknownChoice {
+            setting: "bonus_pair_sampling",
+            value: s.to_string(),
+            valid: Self::ALL.map(PairSampling::name).join(", "),
+        })
+    }
+}
+
 /// The tabular agent's hyper-parameters (spec section 10 / Table A.1).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct AgentConfig {
@@ -148,6 +172,20 @@ impl AgentConfig {
         if !(0.0..=1.0).contains(&self.discount) {
             return bad("discount", self.discount.to_string(), "must be in [0, 1]");
         }
+        for (field, v) in [
+            ("lr_critic", self.lr_critic),
+            ("lr_action_critic", self.lr_action_critic),
+            ("lr_intra", self.lr_intra),
+            ("lr_term_oc", self.lr_term_oc),
+            ("lr_term_tdeoc", self.lr_term_tdeoc),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return bad(field, v.to_string(), "learning rate must be finite and >= 0");
+            }
+        }
+        if !self.termination_init.is_finite() {
+            return bad("termination_init", self.termination_init.to_string(), "must be finite");
+        }
         if self.bonus_pairs == 0 {
             return bad("bonus_pairs", "0".into(), "must be at least 1");
         }
@@ -155,6 +193,39 @@ impl AgentConfig {
             return bad("bonus_prob_clip", self.bonus_prob_clip.to_string(), "must be in (0, 1]");
         }
         Ok(())
+    }
+}
+
+/// The Table A.1 learning rates of one algorithm: the values `fourrooms --tune` searches over.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct LearningRates {
+    /// Critic Q_Ω.
+    pub critic: f64,
+    /// Action-critic Q_U.
+    pub action_critic: f64,
+    /// Intra-option policies.
+    pub intra: f64,
+    /// Terminations (the algorithm's own: `lr_term_oc` or `lr_term_tdeoc`).
+    pub termination: f64,
+}
+
+impl AgentConfig {
+    /// The learning rates `algorithm` uses.
+    pub fn learning_rates(&self, algorithm: Algorithm) -> LearningRates {
+        LearningRates { critic: self.lr_critic, action_critic: self.lr_action_critic, intra: self.lr_intra, termination: self.lr_term(algorithm) }
+    }
+
+    /// A copy with `algorithm`'s learning rates replaced by `lr`.
+    pub fn with_learning_rates(&self, algorithm: Algorithm, lr: LearningRates) -> AgentConfig {
+        let mut c = self.clone();
+        c.lr_critic = lr.critic;
+        c.lr_action_critic = lr.action_critic;
+        c.lr_intra = lr.intra;
+        match algorithm {
+            Algorithm::Oc => c.lr_term_oc = lr.termination,
+            Algorithm::Tdeoc => c.lr_term_tdeoc = lr.termination,
+        }
+        c
     }
 }
 
@@ -197,12 +268,37 @@ pub struct ExperimentConfig {
     pub snapshot_after_episodes: usize,
     /// Root seed of every run's RNG.
     pub root_seed: u64,
+    /// Reproduce the original's goal carry-over (spec §9 row 11): the environment was made once,
+    /// so each run after the first started with the previous run's moved goal. Runs of one
+    /// algorithm are then chained (run i+1 starts at run i's last goal) and run one after another.
+    pub goal_carry_over: bool,
+    /// Bootstrap resamples of the runs for the 95 % confidence intervals of the summary.
+    pub bootstrap_resamples: usize,
     /// Worker threads (0 = available parallelism).
     pub threads: usize,
     /// Agent hyper-parameters.
     pub agent: AgentConfig,
+    /// Per-algorithm agent settings that replace `agent` for that algorithm (`fourrooms --tune`
+    /// puts each algorithm's chosen learning rates here); empty = `agent` for every algorithm.
+    pub agent_overrides: Vec<AlgorithmAgent>,
     /// Environment settings.
     pub env: EnvConfig,
+}
+
+/// An algorithm's own agent settings (see `ExperimentConfig::agent_overrides`).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct AlgorithmAgent {
+    /// The algorithm.
+    pub algorithm: Algorithm,
+    /// Its settings.
+    pub agent: AgentConfig,
+}
+
+impl ExperimentConfig {
+    /// The agent settings `algorithm` runs with.
+    pub fn agent_for(&self, algorithm: Algorithm) -> &AgentConfig {
+        self.agent_overrides.iter().find(|o| o.algorithm == algorithm).map_or(&self.agent, |o| &o.agent)
+    }
 }
 
 impl Default for ExperimentConfig {
@@ -214,8 +310,11 @@ impl Default for ExperimentConfig {
             goal_move_episode: Some(1000),
             snapshot_after_episodes: 1000,
             root_seed: 0,
+            goal_carry_over: false,
+            bootstrap_resamples: 10_000,
             threads: 0,
             agent: AgentConfig::default(),
+            agent_overrides: Vec::new(),
             env: EnvConfig::default(),
         }
     }

@@ -32,6 +32,22 @@ pub enum FourRoomsError {
     /// An algorithm name that is neither `oc` nor `tdeoc`.
     #[error("unknown four-rooms algorithm {0:?} (expected \"oc\" or \"tdeoc\")")]
     UnknownAlgorithm(String),
+    /// A named choice got a value that is not one of its choices.
+    #[error("unknown value {value:?} for {setting}; valid values: {valid}")]
+    UnknownChoice {
+        /// The setting.
+        setting: &'static str,
+        /// The value given.
+        value: String,
+        /// The valid values, comma-separated.
+        valid: String,
+    },
+    /// Tuning and evaluation would use the same seed (the thesis evaluated on fresh seeds).
+    #[error("the evaluation seed {seed} equals the tuning seed; pass a different --seed or --tune-seed so the chosen settings are evaluated on fresh runs")]
+    TuneSeedReused {
+        /// The seed given for both.
+        seed: u64,
+    },
     /// A worker thread panicked (a bug, reported rather than propagated).
     #[error("worker thread failed: {0}")]
     Worker(String),

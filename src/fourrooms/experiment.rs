@@ -12,6 +12,12 @@
 //! the next run). Termination maps are snapshotted after `snapshot_after_episodes` (default
 //! 1000) episodes are complete — i.e. before the goal move, the original's `episode == 999`
 //! render — and again at the end of the run.
+//!
+//! `goal_carry_over` (spec §9 row 11) reproduces the original's carry-over: run i + 1 of an
+//! algorithm starts with the goal where run i ended (its moved goal), run 0 at `initial_goal`.
+//! The runs of one algorithm then form a chain run in index order on one thread (the
+//! algorithms' chains in parallel); each run keeps its own seeded RNG, so only the start goal
+//! differs from the default mode. Each algorithm runs with `config.agent_for(algorithm)`.
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
@@ -21,13 +27,15 @@ use rand_chacha::ChaCha8Rng;
 
 use super::agent::OptionCriticAgent;
 use super::config::{Algorithm, ExperimentConfig};
-use super::env::FourRooms;
+use super::env::{FourRooms, NUM_STATES};
 use super::episode::run_episode;
 use super::error::FourRoomsError;
 
 /// The result of one run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunResult {
+    /// The goal at the start of the run (`env.initial_goal`, or the carried-over goal).
+    pub initial_goal: usize,
     /// Environment steps of every episode.
     pub steps_per_episode: Vec<u32>,
     /// Where the goal moved to (`None` if it never moved).
@@ -85,15 +93,29 @@ pub fn validate(config: &ExperimentConfig) -> Result<(), FourRoomsError> {
     if config.runs > u32::MAX as usize {
         return bad("runs", config.runs.to_string(), "run index must fit in 32 bits for seeding");
     }
-    config.agent.validate()
+    if config.bootstrap_resamples == 0 {
+        return bad("bootstrap_resamples", "0".into(), "must be at least 1");
+    }
+    for &cell in std::iter::once(&config.env.initial_goal).chain(&config.env.goal_move_cells) {
+        if cell >= NUM_STATES {
+            return bad("goal cell", cell.to_string(), "goals must be free cells 0..=103 (row-major over the free cells)");
+        }
+    }
+    config.agent.validate()?;
+    config.agent_overrides.iter().try_for_each(|o| o.agent.validate())
 }
 
-/// Runs one seeded run of one algorithm.
+/// Runs one seeded run of one algorithm, starting with the goal at `env.initial_goal`.
 pub fn run_single(config: &ExperimentConfig, algorithm: Algorithm, run_index: usize) -> Result<RunResult, FourRoomsError> {
+    run_from_goal(config, algorithm, run_index, config.env.initial_goal)
+}
+
+/// Runs one seeded run of one algorithm, starting with the goal at `initial_goal`.
+pub fn run_from_goal(config: &ExperimentConfig, algorithm: Algorithm, run_index: usize, initial_goal: usize) -> Result<RunResult, FourRoomsError> {
     let mut rng = run_rng(config.root_seed, algorithm, run_index);
     let mut env = FourRooms::new(config.env.slip_probability, config.env.max_steps)?;
-    env.set_goal(config.env.initial_goal)?;
-    let mut agent = OptionCriticAgent::new(algorithm, &config.agent, env.num_states())?;
+    env.set_goal(initial_goal)?;
+    let mut agent = OptionCriticAgent::new(algorithm, config.agent_for(algorithm), env.num_states())?;
     let mut steps_per_episode = Vec::with_capacity(config.episodes);
     let mut moved_goal = None;
     let mut termination_at_snapshot = if config.snapshot_after_episodes == 0 { agent.termination_map() } else { Vec::new() };
@@ -109,7 +131,7 @@ pub fn run_single(config: &ExperimentConfig, algorithm: Algorithm, run_index: us
             termination_at_snapshot = agent.termination_map();
         }
     }
-    Ok(RunResult { steps_per_episode, moved_goal, termination_at_snapshot, termination_final: agent.termination_map() })
+    Ok(RunResult { initial_goal, steps_per_episode, moved_goal, termination_at_snapshot, termination_final: agent.termination_map() })
 }
 
 /// Runs every (algorithm, run) job on `config.threads` threads (0 = all cores), calling
@@ -126,24 +148,38 @@ pub fn run_experiment(
         .flat_map(|(ai, &alg)| (0..config.runs).map(move |r| (ai, alg, r)))
         .collect();
     let total = jobs.len();
+    // Work units: one run each, or (carry-over) one chain of all runs per algorithm.
+    let chains: Vec<std::ops::Range<usize>> = if config.goal_carry_over {
+        (0..config.algorithms.len()).map(|ai| ai * config.runs..(ai + 1) * config.runs).collect()
+    } else {
+        (0..total).map(|j| j..j + 1).collect()
+    };
     let threads = match config.threads {
         0 => std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
         n => n,
     }
-    .min(total.max(1));
+    .min(chains.len().max(1));
     let next = AtomicUsize::new(0);
     let done = AtomicUsize::new(0);
     let slots: Mutex<Vec<Option<Result<RunResult, FourRoomsError>>>> = Mutex::new(vec![None; total]);
     std::thread::scope(|scope| {
         for _ in 0..threads {
             scope.spawn(|| loop {
-                let j = next.fetch_add(1, Ordering::Relaxed);
-                let Some(&(_, alg, run)) = jobs.get(j) else { break };
-                let result = run_single(config, alg, run);
-                if let Ok(mut s) = slots.lock() {
-                    s[j] = Some(result);
+                let c = next.fetch_add(1, Ordering::Relaxed);
+                let Some(range) = chains.get(c) else { break };
+                // Within a chain (carry-over), each run starts where the previous one ended.
+                let mut goal = config.env.initial_goal;
+                for j in range.clone() {
+                    let (_, alg, run) = jobs[j];
+                    let result = run_from_goal(config, alg, run, if config.goal_carry_over { goal } else { config.env.initial_goal });
+                    if let Ok(r) = &result {
+                        goal = r.moved_goal.unwrap_or(r.initial_goal);
+                    }
+                    if let Ok(mut s) = slots.lock() {
+                        s[j] = Some(result);
+                    }
+                    progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
                 }
-                progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
             });
         }
     });

@@ -8,5 +8,7 @@ pub mod episode;
 pub mod error;
 pub mod experiment;
 pub mod outputs;
+pub mod recovery;
 pub mod softmax;
 pub mod summary;
+pub mod tune;

@@ -1,7 +1,10 @@
 //! What a four-rooms experiment leaves behind: the MCAP log (per-run steps per episode and
-//! termination maps), Fig. 4.2 and Fig. 4.1 (PNG and SVG), and the summary table.
+//! termination maps, the recovery statistics, the tuning search), Fig. 4.2 and Fig. 4.1 (PNG and
+//! SVG), and the summary tables.
 use super::config::{Algorithm, ExperimentConfig};
 use super::experiment::ExperimentResult;
+use super::recovery::RecoveryStats;
+use super::tune::TuneResult;
 use super::summary::{mean_termination_map, moving_average_segments, oc_minus_tdeoc, steps_mean_std, window_table};
 use crate::log::messages::{event_kind, Event};
 use crate::log::naming::unix_time_ns;
@@ -14,6 +17,10 @@ use std::time::SystemTime;
 
 /// Topic of the per-run records.
 pub const RUN_TOPIC: &str = "/fourrooms/run";
+/// Topic of the recovery statistics (one message, `recovery::RecoveryStats`).
+pub const RECOVERY_TOPIC: &str = "/fourrooms/recovery";
+/// Topic of the tuning search (one message per algorithm, `tune::AlgorithmTuning` plus the search settings).
+pub const TUNE_TOPIC: &str = "/fourrooms/tune";
 
 /// One run's record on [`RUN_TOPIC`].
 #[derive(Debug, Serialize)]
@@ -22,6 +29,8 @@ pub struct RunMessage<'a> {
     pub algo: &'a str,
     /// Run index.
     pub run: usize,
+    /// The goal at the start of the run (free-cell index; differs from 62 only with goal carry-over).
+    pub initial_goal: usize,
     /// Where the goal moved (free-cell index), if it moved.
     pub moved_goal: Option<usize>,
     /// Steps of every episode.
@@ -40,18 +49,68 @@ fn run_topic() -> Topic {
         "properties": {
             "algo": {"type": "string", "description": "oc or tdeoc"},
             "run": {"type": "integer", "description": "Run index."},
+            "initial_goal": {"type": "integer", "description": "Free-cell index of the goal at the start of the run."},
             "moved_goal": {"type": ["integer", "null"], "description": "Free-cell index the goal moved to."},
             "steps_per_episode": {"type": "array", "items": {"type": "integer"}, "description": "Steps of every episode."},
             "termination_at_snapshot": {"type": "array", "items": {"type": "array", "items": {"type": "number"}}, "description": "beta[option][cell] after 1000 episodes."},
             "termination_final": {"type": "array", "items": {"type": "array", "items": {"type": "number"}}, "description": "beta[option][cell] at the end."}
         },
-        "required": ["algo", "run", "moved_goal", "steps_per_episode", "termination_at_snapshot", "termination_final"]
+        "required": ["algo", "run", "initial_goal", "moved_goal", "steps_per_episode", "termination_at_snapshot", "termination_final"]
     });
     Topic::new(RUN_TOPIC, "deoc.FourRoomsRun", &schema.to_string())
 }
 
-/// Writes the experiment's MCAP log into `dir`; returns its path.
-pub fn write_log(result: &ExperimentResult, dir: &Path, wall_time_s: f64) -> Result<PathBuf, LogError> {
+fn recovery_topic() -> Topic {
+    let estimate = serde_json::json!({"type": "object", "properties": {"value": {"type": "number"}, "ci_low": {"type": "number"}, "ci_high": {"type": "number"}}, "required": ["value", "ci_low", "ci_high"]});
+    let recovery = serde_json::json!({
+        "type": "object",
+        "properties": {
+            "peak": {"type": "object", "properties": {"episode": {"type": "integer"}, "steps": estimate}, "required": ["episode", "steps"]},
+            "windows": {"type": "array", "items": {"type": "object", "properties": {"start": {"type": "integer"}, "end": {"type": "integer"}, "mean": estimate}, "required": ["start", "end", "mean"]}}
+        },
+        "required": ["peak", "windows"]
+    });
+    let schema = serde_json::json!({
+        "type": "object",
+        "title": "deoc.FourRoomsRecovery",
+        "description": "Steps after the goal move: peak per-episode mean over runs in the 30 episodes after the move and window means, per algorithm and OC - TDEOC, with 95% bootstrap CIs over runs.",
+        "properties": {
+            "move_episode": {"type": "integer"},
+            "peak_episodes": {"type": "integer"},
+            "resamples": {"type": "integer"},
+            "confidence": {"type": "number"},
+            "algorithms": {"type": "array", "items": {"type": "object", "properties": {"algorithm": {"type": "string"}, "runs": {"type": "integer"}, "recovery": recovery}, "required": ["algorithm", "runs", "recovery"]}},
+            "gap": {"oneOf": [recovery, {"type": "null"}], "description": "OC minus TDEOC (positive: TDEOC faster)."}
+        },
+        "required": ["move_episode", "peak_episodes", "resamples", "confidence", "algorithms", "gap"]
+    });
+    Topic::new(RECOVERY_TOPIC, "deoc.FourRoomsRecovery", &schema.to_string())
+}
+
+fn tune_topic() -> Topic {
+    let rates = serde_json::json!({"type": "object", "properties": {"critic": {"type": "number"}, "action_critic": {"type": "number"}, "intra": {"type": "number"}, "termination": {"type": "number"}}, "required": ["critic", "action_critic", "intra", "termination"]});
+    let schema = serde_json::json!({
+        "type": "object",
+        "title": "deoc.FourRoomsTuning",
+        "description": "One algorithm's learning-rate grid search: every point's score (mean steps over the window after the move) and the chosen point.",
+        "properties": {
+            "factors": {"type": "array", "items": {"type": "number"}},
+            "runs": {"type": "integer"},
+            "seed": {"type": "integer"},
+            "window": {"type": "array", "items": {"type": "integer"}},
+            "algorithm": {"type": "string"},
+            "points": {"type": "array", "items": {"type": "object", "properties": {"learning_rates": rates, "score": {"type": "number"}, "std_error": {"type": "number"}}, "required": ["learning_rates", "score", "std_error"]}},
+            "chosen": {"type": "integer"},
+            "untuned": {"type": ["integer", "null"]}
+        },
+        "required": ["factors", "runs", "seed", "window", "algorithm", "points", "chosen", "untuned"]
+    });
+    Topic::new(TUNE_TOPIC, "deoc.FourRoomsTuning", &schema.to_string())
+}
+
+/// Writes the experiment's MCAP log into `dir` (with the recovery statistics and, after
+/// `--tune`, the search); returns its path.
+pub fn write_log(result: &ExperimentResult, dir: &Path, wall_time_s: f64, recovery: Option<&RecoveryStats>, tuning: Option<&TuneResult>) -> Result<PathBuf, LogError> {
     let cfg = &result.config;
     let algos: Vec<&str> = cfg.algorithms.iter().map(|a| a.name()).collect();
     let stem = format!("fourrooms-{}-s{}-{}", algos.join("+"), cfg.root_seed, crate::log::utc_compact(SystemTime::now()));
@@ -66,11 +125,25 @@ pub fn write_log(result: &ExperimentResult, dir: &Path, wall_time_s: f64) -> Res
             let msg = RunMessage {
                 algo: a.algorithm.name(),
                 run: i,
+                initial_goal: r.initial_goal,
                 moved_goal: r.moved_goal,
                 steps_per_episode: &r.steps_per_episode,
                 termination_at_snapshot: &r.termination_at_snapshot,
                 termination_final: &r.termination_final,
             };
+            log.log(&topic, t, &msg)?;
+        }
+    }
+    if let Some(stats) = recovery {
+        log.log(&recovery_topic(), t, stats)?;
+    }
+    if let Some(tuning) = tuning {
+        let topic = tune_topic();
+        for a in &tuning.algorithms {
+            let msg = serde_json::json!({
+                "factors": tuning.config.factors, "runs": tuning.config.runs, "seed": tuning.config.seed, "window": [tuning.window.0, tuning.window.1],
+                "algorithm": a.algorithm, "points": a.points, "chosen": a.chosen, "untuned": a.untuned,
+            });
             log.log(&topic, t, &msg)?;
         }
     }

@@ -57,15 +57,19 @@ pub struct WindowMean {
     pub std_error: f64,
 }
 
-/// The [`WindowMean`] of a set of runs (`None` if there are no runs or the window is empty).
-pub fn window_mean(runs: &[RunResult], start: usize, end: usize) -> Option<WindowMean> {
-    let per_run: Vec<f64> = runs
-        .iter()
+/// Each run's mean steps over episodes `[start, end)` (runs whose window is empty are left out).
+pub fn per_run_window_means(runs: &[RunResult], start: usize, end: usize) -> Vec<f64> {
+    runs.iter()
         .filter_map(|r| {
             let w = r.steps_per_episode.get(start..end.min(r.steps_per_episode.len()))?;
             (!w.is_empty()).then(|| w.iter().map(|&s| f64::from(s)).sum::<f64>() / w.len() as f64)
         })
-        .collect();
+        .collect()
+}
+
+/// The [`WindowMean`] of a set of runs (`None` if there are no runs or the window is empty).
+pub fn window_mean(runs: &[RunResult], start: usize, end: usize) -> Option<WindowMean> {
+    let per_run = per_run_window_means(runs, start, end);
     if per_run.is_empty() {
         return None;
     }
