@@ -187,3 +187,16 @@ fn reuse_rule_is_a_config_setting_with_the_spec_default() {
     orig.reuse_rule = SpecOrOriginal::Original;
     assert_eq!(serde_json::from_value::<TrainConfig>(serde_json::to_value(&orig).unwrap()).unwrap().reuse_rule, SpecOrOriginal::Original);
 }
+
+#[test]
+fn the_rule_is_saved_with_the_store() {
+    use deoc::algo::config::SpecOrOriginal;
+    let mut st = OptionStore::with_rule(160, SpecOrOriginal::Original);
+    st.decide(batch(1, 30));
+    let json = serde_json::to_value(&st).unwrap();
+    assert_eq!(json["rule"], "original");
+    assert_eq!(serde_json::from_value::<OptionStore<u32>>(json.clone()).unwrap(), st);
+    let mut old = json;
+    old.as_object_mut().unwrap().remove("rule");
+    assert_eq!(serde_json::from_value::<OptionStore<u32>>(old).unwrap().rule(), SpecOrOriginal::Spec, "a store saved before the setting existed");
+}

@@ -68,10 +68,12 @@ impl<S> ReuseDecision<S> {
     }
 }
 
-/// Per-option store of owned samples carried across iterations (spec §7).
-#[derive(Debug, Clone, PartialEq)]
+/// Per-option store of owned samples carried across iterations (spec §7); serialisable for
+/// checkpoints (a saved store without a rule reads back with the spec's).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct OptionStore<S: Clone> {
     min_samples: usize,
+    #[serde(default)]
     rule: SpecOrOriginal,
     samples: Vec<S>,
 }
