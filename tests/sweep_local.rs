@@ -91,7 +91,7 @@ fn a_sweep_runs_everything_once_and_a_stopped_sweep_resumes_exactly() {
 
     // Stopped by SIGTERM while the first two runs are under way: each checkpoints, the sweep exits 75.
     let out = dir.join("stopped");
-    let mut child = bin().args(["sweep", "run"]).arg(&file).args(["--jobs", "2", "--out"]).arg(&out).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
+    let child = bin().args(["sweep", "run"]).arg(&file).args(["--jobs", "2", "--out"]).arg(&out).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
     let start = Instant::now();
     let progress = out.join("resume").join(RUNS[0]).join("progress.json");
     loop {

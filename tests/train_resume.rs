@@ -241,7 +241,7 @@ fn sigterm_and_kill_9_to_the_cli_then_resume_give_the_uninterrupted_run() {
 
     // SIGTERM: the run finishes its iteration, writes a checkpoint, ends the log, exits 75.
     let dir = tmp("cli_term");
-    let mut child = cli(&dir, &[]).spawn().unwrap();
+    let child = cli(&dir, &[]).spawn().unwrap();
     wait_for_iterations(&dir, 4);
     Command::new("kill").args(["-TERM", &child.id().to_string()]).status().unwrap();
     let out = child.wait_with_output().unwrap();

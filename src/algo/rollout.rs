@@ -202,9 +202,9 @@ impl Collector {
     }
 
     /// The state to save between iterations (see [`CollectorState`]).
-    pub fn save_state(&self) -> CollectorState {
-        CollectorState {
-            env: self.env.save_state(),
+    pub fn save_state(&self) -> Result<CollectorState, EnvError> {
+        Ok(CollectorState {
+            env: self.env.save_state()?,
             option: self.option,
             episode_return: self.episode_return,
             episode_length: self.episode_length,
@@ -215,7 +215,7 @@ impl Collector {
             first_reset_seed: self.first_reset_seed,
             trajectory: self.trajectory.clone(),
             task_switched: self.task_switched,
-        }
+        })
     }
 
     /// Continues from a saved state (the network outputs are recomputed at the next collect).

@@ -61,7 +61,7 @@ pub fn measure(task: &str, algo: Algo, iterations: u64, saves: usize) -> Result<
     for _ in 0..saves.max(1) {
         let t = Instant::now();
         // The learner's state is taken inside the timing, as the training loop does.
-        let c = Checkpoint { header: header.clone(), spec: spec.clone(), learner: learner.save_state() };
+        let c = Checkpoint { header: header.clone(), spec: spec.clone(), learner: learner.save_state()? };
         let path = checkpoint::save(&dir, "bench", &c)?;
         times.push(t.elapsed().as_secs_f64());
         bytes = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);

@@ -256,8 +256,8 @@ impl<R: TaskRules> Env for LocomotionEnv<R> {
     fn model(&self) -> &Arc<Model> {
         self.data.model()
     }
-    fn save_state(&self) -> EnvState {
-        EnvState::Locomotion(self.save())
+    fn save_state(&self) -> Result<EnvState, EnvError> {
+        Ok(EnvState::Locomotion(self.save()))
     }
     fn restore_state(&mut self, state: &EnvState) -> Result<(), EnvError> {
         match state {

@@ -70,6 +70,12 @@ pub enum EnvError {
         /// The task.
         task: String,
     },
+    /// The task does not implement saving its state (`Env::save_state`).
+    #[error("task {task} cannot save its state, so runs on it cannot checkpoint or evaluate on a copy (implement Env::save_state and Env::restore_state)")]
+    NoSavedState {
+        /// The task.
+        task: String,
+    },
     /// A saved state (checkpoint) does not belong to this task or model.
     #[error("the saved task state does not fit {task}: {reason}")]
     StateMismatch {

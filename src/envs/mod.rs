@@ -113,11 +113,16 @@ pub trait Env: Send {
     fn take_task_switch(&mut self) -> Option<TaskSwitch> {
         None
     }
-    /// Everything needed to continue exactly from here (mid-episode included), for checkpoints.
-    fn save_state(&self) -> EnvState;
+    /// Everything needed to continue exactly from here (mid-episode included), for checkpoints
+    /// (a task that cannot be saved says so; runs on it cannot checkpoint).
+    fn save_state(&self) -> Result<EnvState, EnvError> {
+        Err(EnvError::NoSavedState { task: self.spec().name.clone() })
+    }
     /// Continues from a state saved by the same task on the same model; the next `step` gives
     /// bit for bit what it would have given without the save.
-    fn restore_state(&mut self, state: &EnvState) -> Result<(), EnvError>;
+    fn restore_state(&mut self, _state: &EnvState) -> Result<(), EnvError> {
+        Err(EnvError::NoSavedState { task: self.spec().name.clone() })
+    }
 }
 
 /// A task's saved state (see [`Env::save_state`]); one variant per kind of task.

@@ -275,8 +275,8 @@ impl Env for TMaze {
     fn take_task_switch(&mut self) -> Option<TaskSwitch> {
         self.pending.take()
     }
-    fn save_state(&self) -> EnvState {
-        EnvState::TMaze(TMazeState {
+    fn save_state(&self) -> Result<EnvState, EnvError> {
+        Ok(EnvState::TMaze(TMazeState {
             physics: self.data.physics_state(),
             obs: self.obs,
             elapsed: self.elapsed,
@@ -287,7 +287,7 @@ impl Env for TMaze {
             reached_this_episode: self.reached_this_episode,
             switched: self.switched,
             rng: self.rng.clone(),
-        })
+        }))
     }
     fn restore_state(&mut self, state: &EnvState) -> Result<(), EnvError> {
         let EnvState::TMaze(s) = state else {

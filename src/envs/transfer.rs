@@ -519,8 +519,8 @@ impl Env for ObstacleEnv {
     fn take_task_switch(&mut self) -> Option<TaskSwitch> {
         self.pending.take()
     }
-    fn save_state(&self) -> EnvState {
-        EnvState::Obstacle { base: self.inner.save(), switched: self.switched }
+    fn save_state(&self) -> Result<EnvState, EnvError> {
+        Ok(EnvState::Obstacle { base: self.inner.save(), switched: self.switched })
     }
     fn restore_state(&mut self, state: &EnvState) -> Result<(), EnvError> {
         let EnvState::Obstacle { base, switched } = state else {

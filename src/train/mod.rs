@@ -198,7 +198,7 @@ struct Checkpointer<'a> {
 }
 
 impl Checkpointer<'_> {
-    fn save(&mut self, learner: &Learner, last_return_mean: Option<f64>) -> Result<(), CheckpointError> {
+    fn save(&mut self, learner: &Learner, last_return_mean: Option<f64>) -> Result<(), RunError> {
         let t = Instant::now();
         let header = CheckpointHeader {
             format_version: checkpoint::FORMAT_VERSION,
@@ -212,7 +212,7 @@ impl Checkpointer<'_> {
             last_return_mean,
             created_utc: utc_iso8601(SystemTime::now()),
         };
-        let c = Checkpoint { header, spec: self.spec.clone(), learner: learner.save_state() };
+        let c = Checkpoint { header, spec: self.spec.clone(), learner: learner.save_state().map_err(RunError::Setup)? };
         self.path = checkpoint::save(self.dir, &self.stem, &c)?;
         self.count += 1;
         self.seconds += t.elapsed().as_secs_f64();
