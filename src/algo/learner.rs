@@ -83,7 +83,7 @@ pub struct IterationOutput {
     pub task_switches: Vec<(u64, crate::envs::TaskSwitch)>,
     /// Paths of episodes that ended this iteration, if it was sampled (see
     /// [`Learner::set_trajectory_every`]).
-    pub trajectories: Vec<crate::algo::trajectory::Trajectory>,
+    pub trajectories: Vec<crate::log::TrajectoryRecord>,
 }
 
 /// The option-critic learner (PPO when K = 1).

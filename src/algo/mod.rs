@@ -37,6 +37,5 @@ pub mod rollout;
 pub mod sample;
 pub mod seeding;
 pub mod termination;
-pub mod trajectory;
 pub mod update;
 mod validate;

@@ -5,7 +5,7 @@ use super::config::TrainConfig;
 use super::diversity::{diversity_bonus, DiversityParams};
 use super::error::AlgoError;
 use super::seeding::{env_seed, stream_rng, RngStream};
-use super::trajectory::{position, Trajectory};
+use crate::log::TrajectoryRecord;
 use crate::envs::{Env, EnvError, EnvState, TaskSwitch};
 use crate::mujoco::MjError;
 use crate::nn::{ActOutputs, NnError, ObsNormalizer, OptionCriticNet};
@@ -77,7 +77,7 @@ pub struct Rollout {
     pub option_segments: u64,
     /// Paths of the episodes that ended in this rollout, if it was a sampled one (see
     /// [`Collector::set_trajectory_recording`]).
-    pub trajectories: Vec<Trajectory>,
+    pub trajectories: Vec<TrajectoryRecord>,
 }
 
 impl Rollout {
@@ -95,6 +95,12 @@ impl Rollout {
         self.next_obs.clear();
         self.actions.clear();
     }
+}
+
+/// The agent's position for episode paths: its first two generalised coordinates (x–y on the
+/// TMaze, Ant and Humanoid; x and height on the planar tasks).
+fn position(qpos: &[f64]) -> [f64; 2] {
+    [qpos.first().copied().unwrap_or(0.0), qpos.get(1).copied().unwrap_or(0.0)]
 }
 
 /// Draws an index from a discrete distribution (probabilities summing to 1).
@@ -134,7 +140,7 @@ pub struct CollectorState {
     pub first_reset_seed: Option<u64>,
     /// The path of the current episode so far, if trajectories are recorded.
     #[serde(default)]
-    pub trajectory: Option<Trajectory>,
+    pub trajectory: Option<TrajectoryRecord>,
     /// A task switch (transfer tasks) has happened.
     #[serde(default)]
     pub task_switched: bool,
@@ -158,7 +164,7 @@ pub struct Collector {
     buffer: Rollout,
     /// Record episode paths (always, while on) and keep those ending in this rollout.
     recording: Option<bool>,
-    trajectory: Option<Trajectory>,
+    trajectory: Option<TrajectoryRecord>,
     task_switched: bool,
 }
 
@@ -247,7 +253,7 @@ impl Collector {
             self.task_switched = true;
         }
         if self.recording.is_some() {
-            self.trajectory = Some(Trajectory::start(position(self.env.qpos()), self.task_switched));
+            self.trajectory = Some(TrajectoryRecord::start(position(self.env.qpos()), self.task_switched));
         }
         Self::evaluate(net, norm, self.env.obs(), &mut self.obs_norm_buf, &mut self.out)?;
         self.option = draw(&self.out.pi_omega, &mut self.rng_options);
@@ -334,6 +340,7 @@ impl Collector {
                 if episode_end {
                     let mut done = self.trajectory.take().expect("recording");
                     if self.recording == Some(true) {
+                        // The iteration is filled in by the training loop, which knows it.
                         done.global_step = step;
                         b.trajectories.push(done);
                     }

@@ -256,6 +256,7 @@ pub struct EvalEpisodeRecord {
     /// Length in steps.
     pub length: u64,
     /// Steps each option was active (length K).
+    #[serde(default)]
     pub option_steps: Vec<u64>,
 }
 
@@ -297,6 +298,26 @@ pub struct TrajectoryRecord {
 }
 
 impl TrajectoryRecord {
+    /// A path starting at `position` (x, y of s_0); `iteration` and `global_step` are set when
+    /// the episode ends.
+    pub fn start(position: [f64; 2], task_switched: bool) -> TrajectoryRecord {
+        TrajectoryRecord { x: vec![position[0]], y: vec![position[1]], task_switched, ..Default::default() }
+    }
+
+    /// Adds one step: the option that acted, the position reached, and whether it terminated there.
+    pub fn push(&mut self, option: usize, position: [f64; 2], terminated: bool) {
+        self.option.push(option as u64);
+        self.x.push(position[0]);
+        self.y.push(position[1]);
+        self.terminated.push(terminated);
+    }
+
+    /// Whether the array lengths agree (n + 1 positions, n options and terminations).
+    pub fn is_consistent(&self) -> bool {
+        let n = self.option.len();
+        self.x.len() == n + 1 && self.y.len() == n + 1 && self.terminated.len() == n
+    }
+
     /// Field table of the `/train/trajectory` schema.
     pub const FIELDS: &'static [FieldSpec] = &[
         FieldSpec::req("iteration", T::Integer, "Index of the training iteration in which the episode ended."),

@@ -85,7 +85,7 @@ pub fn eval_rounds(episodes: &[EvalEpisode]) -> Vec<EvalRound> {
     let mut rounds: BTreeMap<u64, (u64, Vec<f64>)> = BTreeMap::new();
     for e in episodes {
         let r = rounds.entry(e.iteration).or_insert((e.global_step, Vec::new()));
-        r.1.extend(e.episode_return.filter(|v| v.is_finite()));
+        r.1.extend(Some(e.r#return).filter(|v| v.is_finite()));
     }
     rounds
         .into_iter()

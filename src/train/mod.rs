@@ -328,9 +328,8 @@ pub fn run_request(req: &RunRequest, stop: &dyn StopSource) -> Result<RunSummary
         for e in &out.episodes {
             log.log_message(t, e)?;
         }
-        for tr in &out.trajectories {
-            let record = TrajectoryRecord { iteration: out.metrics.iteration, global_step: tr.global_step, x: tr.x.clone(), y: tr.y.clone(), option: tr.option.clone(), terminated: tr.terminated.clone(), task_switched: tr.task_switched };
-            log.log_message(t, &record)?;
+        for path in &out.trajectories {
+            log.log_message(t, &TrajectoryRecord { iteration: out.metrics.iteration, ..path.clone() })?;
         }
         log.log_message(t, &out.metrics)?;
         if let Some((settings, env)) = eval_env.as_mut() {
