@@ -105,6 +105,7 @@ fn a_sweep_runs_everything_once_and_a_stopped_sweep_resumes_exactly() {
     Command::new("kill").args(["-TERM", &child.id().to_string()]).status().unwrap();
     let o = child.wait_with_output().unwrap();
     assert_eq!(o.status.code(), Some(75), "{}", text(&o));
+    assert!(text(&o).contains("sweep stopped by SIGTERM") && text(&o).contains("(resumable)"), "{}", text(&o));
     let states: Vec<String> = status_json(&file, &out).iter().map(|r| r["state"].as_str().unwrap().to_string()).collect();
     assert!(states.iter().any(|s| s == "resumable"), "{states:?}");
     assert!(states.iter().any(|s| s == "pending"), "{states:?}");

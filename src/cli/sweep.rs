@@ -161,7 +161,14 @@ fn run_sweep(a: RunArgs) -> CliResult {
         dir.display()
     );
     if !s.interrupted.is_empty() || !s.not_started.is_empty() {
-        return Err(Box::new(super::train::Interrupted { reason: crate::log::StopReason::Interrupt, steps: 0, how: format!("mujoco-train sweep run {}", a.file.display()) }));
+        let signal = crate::log::StopSource::stop_reason(&stop).map_or("a signal", |r| r.signal_name());
+        let message = format!(
+            "sweep stopped by {signal}: {} runs checkpointed, {} not started; run the same command again to resume (mujoco-train sweep run {})",
+            s.interrupted.len(),
+            s.not_started.len(),
+            a.file.display()
+        );
+        return Err(Box::new(super::train::Interrupted { message }));
     }
     if !s.failed.is_empty() || !s.skipped_failed.is_empty() {
         let names: Vec<&str> = s.failed.iter().map(|f| f.0.as_str()).chain(s.skipped_failed.iter().map(String::as_str)).collect();

@@ -239,19 +239,18 @@ pub fn report_summary(summary: &RunSummary, how: &str) -> CliResult {
     println!("log: {}", summary.log.display());
     println!("checkpoint: {}", summary.checkpoint.display());
     match summary.stop_reason {
-        Some(reason) => Err(Box::new(Interrupted { reason, steps: summary.global_step, how: how.to_string() })),
+        Some(reason) => Err(Box::new(Interrupted {
+            message: format!("stopped by {} after {} steps; the checkpoint and the log are complete up to there (continue with {how})", reason.signal_name(), summary.global_step),
+        })),
         None => Ok(()),
     }
 }
 
-/// A run stopped by a signal after writing its checkpoint (not a failure: it can be resumed).
+/// A run (or sweep) stopped by a signal after writing its checkpoint(s): not a failure, it can
+/// be resumed (exit code 75).
 #[derive(Debug, thiserror::Error)]
-#[error("stopped by {} after {steps} steps; the checkpoint and the log are complete up to there (continue with {how})", reason.signal_name())]
+#[error("{message}")]
 pub struct Interrupted {
-    /// The signal.
-    pub reason: crate::log::StopReason,
-    /// Steps done.
-    pub steps: u64,
-    /// How to continue.
-    pub how: String,
+    /// What stopped and how to continue.
+    pub message: String,
 }
