@@ -16,3 +16,4 @@ pub mod replay;
 pub mod report;
 pub mod sweep;
 pub mod train;
+pub mod video;

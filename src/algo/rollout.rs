@@ -98,7 +98,7 @@ impl Rollout {
 }
 
 /// Draws an index from a discrete distribution (probabilities summing to 1).
-fn draw(probs: &[f64], rng: &mut impl Rng) -> usize {
+pub(crate) fn draw(probs: &[f64], rng: &mut impl Rng) -> usize {
     let u: f64 = rng.gen();
     let mut acc = 0.0;
     for (i, p) in probs.iter().enumerate() {

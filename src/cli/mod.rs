@@ -1,5 +1,5 @@
 //! The `mujoco-train` command line: one subcommand per task (training), plus `replay`,
-//! `fourrooms`, `plot`, `summarize`, `report` and `bench-physics`.
+//! `fourrooms`, `plot`, `summarize`, `report`, `video` and `bench-physics`.
 mod bench;
 mod fourrooms;
 pub mod render;
@@ -8,6 +8,7 @@ mod replay;
 mod sweep;
 mod report;
 pub mod train;
+pub mod video;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -42,6 +43,8 @@ pub enum Command {
     Tmaze(train::TrainArgs),
     /// Run a pixel task (oneroom, miniworld-tmaze, sidewalk) and write what the agent sees as PNG.
     Render(render::RenderArgs),
+    /// Render episodes of a trained policy to .gif or .mp4 (ffmpeg) with the active option as a colour bar, and a filmstrip PNG.
+    Video(video::VideoArgs),
     /// Replay an action sequence through a task and print JSON Lines (one line per step).
     Replay(replay::ReplayArgs),
     /// The tabular four-rooms OC vs TDEOC transfer experiment (thesis Fig. 4.1, 4.2).
@@ -71,6 +74,7 @@ pub fn main() -> ExitCode {
         Command::HopperIcewall(args) => train::run_task("hopper-icewall", args),
         Command::Tmaze(args) => train::run_task("tmaze", args),
         Command::Render(args) => render::run(args),
+        Command::Video(args) => video::run(args),
         Command::Replay(args) => replay::run(args),
         Command::Bench(args) => bench::run(args),
         Command::Fourrooms(args) => fourrooms::run(args),

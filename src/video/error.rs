@@ -1,0 +1,150 @@
+//! Typed errors of making videos and filmstrips; each names the file, task or package concerned.
+use crate::algo::learner::TrainError;
+use crate::algo::rollout::RolloutError;
+use crate::checkpoint::CheckpointError;
+use crate::envs::EnvError;
+use crate::mujoco::render::RenderError;
+use crate::mujoco::MjError;
+use crate::plot::PlotError;
+use std::path::PathBuf;
+
+/// Everything that can stop a video or a filmstrip from being written.
+#[derive(Debug, thiserror::Error)]
+pub enum VideoError {
+    /// The task is not one `video` knows.
+    #[error("unknown task {task:?}; videos can be made of {valid}")]
+    UnknownTask {
+        /// The name given.
+        task: String,
+        /// The tasks with videos.
+        valid: String,
+    },
+    /// A pixel task: no learner trains on pixels yet, so there is no policy to film.
+    #[error("{task} is a pixel task; no learner trains on pixels yet, so there is no checkpoint to film (`mujoco-train render {task} --out frame.png` shows what the agent sees)")]
+    PixelTask {
+        /// The task.
+        task: String,
+    },
+    /// The task has no camera set up for it.
+    #[error("no camera is set up for task {task}")]
+    NoShot {
+        /// The task.
+        task: String,
+    },
+    /// The checkpoint was trained on another task.
+    #[error("{path} is a checkpoint of a {found} run, not {task}; run `mujoco-train video {found} --checkpoint {}`", path.display())]
+    TaskMismatch {
+        /// The checkpoint file.
+        path: PathBuf,
+        /// The task asked for.
+        task: String,
+        /// The checkpoint's task.
+        found: String,
+    },
+    /// `--checkpoint` names nothing.
+    #[error("no checkpoint at {path}: it is neither a checkpoint file (<run>.ckpt) nor a run folder; pass the file or the --out folder of the training run")]
+    NoCheckpoint {
+        /// The path given.
+        path: PathBuf,
+    },
+    /// Reading the checkpoint failed (missing, corrupt, another format version, …).
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
+    /// The checkpoint's learner state does not build a learner.
+    #[error("the checkpoint's learner does not load: {0}")]
+    Learner(#[from] TrainError),
+    /// The task could not be made or put in the checkpoint's state.
+    #[error(transparent)]
+    Env(#[from] EnvError),
+    /// An episode failed.
+    #[error(transparent)]
+    Rollout(#[from] RolloutError),
+    /// Rendering failed (EGL, the offscreen buffer, …).
+    #[error(transparent)]
+    Render(#[from] RenderError),
+    /// MuJoCo failed while positioning a state.
+    #[error(transparent)]
+    Mujoco(#[from] MjError),
+    /// The model lacks the body the camera tracks.
+    #[error("model {model} has no body named {body:?} for the tracking camera to follow")]
+    NoBody {
+        /// The body's name.
+        body: &'static str,
+        /// The model's origin.
+        model: String,
+    },
+    /// The output's extension names no format this command writes.
+    #[error("{path}: unsupported extension {ext:?}; write a video to .gif or .mp4 (MP4 needs ffmpeg) and a filmstrip to .png", path = path.display())]
+    Extension {
+        /// The path given.
+        path: PathBuf,
+        /// Its extension (lower case, "" if none).
+        ext: String,
+    },
+    /// An output file cannot be created or written.
+    #[error("cannot write {path}: {source} (check that its folder exists and is writable)", path = path.display())]
+    Output {
+        /// The file.
+        path: PathBuf,
+        /// The OS error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The encoder refused a frame.
+    #[error("encoding {path} failed: {reason}", path = path.display())]
+    Encode {
+        /// The file.
+        path: PathBuf,
+        /// The encoder's message.
+        reason: String,
+    },
+    /// `ffmpeg` is not installed.
+    #[error("writing MP4 needs ffmpeg, but {program} was not found; install the Debian package ffmpeg (`apt-get install ffmpeg`) or write a .gif instead", program = program.display())]
+    NoFfmpeg {
+        /// The program looked for.
+        program: PathBuf,
+    },
+    /// `ffmpeg` could not be started.
+    #[error("cannot start {program}: {source}", program = program.display())]
+    FfmpegStart {
+        /// The program.
+        program: PathBuf,
+        /// The OS error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// `ffmpeg` failed.
+    #[error("{program} failed writing {path} ({status}): {stderr}", program = program.display(), path = path.display())]
+    Ffmpeg {
+        /// The program.
+        program: PathBuf,
+        /// The output.
+        path: PathBuf,
+        /// Its exit status.
+        status: String,
+        /// What it printed.
+        stderr: String,
+    },
+    /// H.264 with 4:2:0 chroma needs even frame sides.
+    #[error("an MP4 frame must have an even width and height, not {width}x{height}; choose an even --size")]
+    OddSize {
+        /// Frame width.
+        width: usize,
+        /// Frame height.
+        height: usize,
+    },
+    /// A filmstrip step beyond the episode.
+    #[error("filmstrip step {step} is beyond the episode, which has states 0 to {length}")]
+    FilmstripStep {
+        /// The step asked for.
+        step: usize,
+        /// The episode's length.
+        length: usize,
+    },
+    /// The caption font could not be loaded.
+    #[error(transparent)]
+    Font(#[from] PlotError),
+    /// Drawing text failed.
+    #[error("drawing a caption failed: {0}")]
+    Draw(String),
+}
