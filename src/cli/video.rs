@@ -53,9 +53,10 @@ pub struct VideoArgs {
     /// Panels of the filmstrip.
     #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(1..=64))]
     pub filmstrip_frames: u32,
-    /// Which states the filmstrip shows: terminations (the first option terminations, filled up
-    /// evenly) or even (evenly spaced over the episode).
-    #[arg(long, default_value = "terminations", value_parser = ["terminations", "even"])]
+    /// Which states the filmstrip shows: switches (the first states where the option changed),
+    /// terminations (where an option terminated, re-picked or not), each filled up with evenly
+    /// spaced states if there are fewer; or even (evenly spaced over the episode).
+    #[arg(long, default_value = "switches", value_parser = ["switches", "terminations", "even"])]
     pub filmstrip_at: String,
     /// Show exactly these states (steps) in the filmstrip, comma-separated.
     #[arg(long, value_delimiter = ',', conflicts_with_all = ["filmstrip_at", "filmstrip_frames"])]
@@ -92,11 +93,21 @@ pub fn request(args: &VideoArgs) -> VideoRequest {
     r.filmstrip_pick = match (args.filmstrip_steps.is_empty(), args.filmstrip_at.as_str()) {
         (false, _) => FilmstripPick::Steps(args.filmstrip_steps.clone()),
         (true, "even") => FilmstripPick::Even,
-        _ => FilmstripPick::Terminations,
+        (true, "terminations") => FilmstripPick::Terminations,
+        _ => FilmstripPick::Switches,
     };
     r.filmstrip_columns = args.filmstrip_columns as usize;
     r.ffmpeg = args.ffmpeg.clone();
     r
+}
+
+/// The first `n` numbers of `v`, and how many more.
+fn list_start(v: &[usize], n: usize) -> String {
+    let head: Vec<String> = v.iter().take(n).map(usize::to_string).collect();
+    match v.len().saturating_sub(n) {
+        0 => format!("[{}]", head.join(", ")),
+        more => format!("[{}, … {more} more]", head.join(", ")),
+    }
 }
 
 /// Runs `video`.
@@ -118,18 +129,17 @@ pub fn run(args: VideoArgs) -> CliResult {
         s.reset_seed
     );
     for (i, e) in s.episodes.iter().enumerate() {
-        let terminations = e.termination_states();
-        let switches = terminations.iter().filter(|&&t| e.options[t] != e.options[t - 1]).count();
+        let switches = e.switch_states();
         println!(
-            "episode {}: return {:.2}, {} steps{}, option steps {:?}, {} terminations ({} changed the option) at states {:?}",
+            "episode {}: return {:.2}, {} steps{}, option steps {:?}, {} terminations, {} switches at states {}",
             i + 1,
             e.total_return(),
             e.len(),
             if e.cut { " (cut at --max-steps)" } else { "" },
             e.option_steps(s.num_options),
-            terminations.len(),
-            switches,
-            terminations
+            e.termination_states().len(),
+            switches.len(),
+            list_start(&switches, 12)
         );
     }
     let total: usize = s.frames.iter().sum();

@@ -5,9 +5,9 @@ use super::encode::{create_output, FrameSink, GifSink, Mp4Sink, VideoFormat};
 use super::error::VideoError;
 use super::filmstrip::{self, FilmstripPick, FilmstripText};
 use super::load::{load_checkpoint, policy_and_env};
-use super::overlay::{self, FrameInfo, FUTURE};
+use super::overlay::{self, FrameInfo, FUTURE, REPICK_TICK};
 use super::policy::Sampled;
-use super::trace::{record_episodes, EpisodeTrace};
+use super::trace::{record_episodes, EpisodeTrace, Mark};
 use super::view::{MujocoView, StateView};
 use crate::algo::evaluate::{Deterministic, EpisodeStepper};
 use crate::algo::seeding::eval_seed;
@@ -55,7 +55,7 @@ pub struct VideoRequest {
 
 impl VideoRequest {
     /// The defaults: one deterministic episode at 480×360, every step that keeps ≤ 30 fps, a
-    /// filmstrip of 8 termination moments in rows of 4 next to the video (`<out>.filmstrip.png`).
+    /// filmstrip of 8 option switches in rows of 4 next to the video (`<out>.filmstrip.png`).
     pub fn new(task: &str, checkpoint: &Path, out: &Path) -> VideoRequest {
         VideoRequest {
             task: task.to_string(),
@@ -69,7 +69,7 @@ impl VideoRequest {
             every: None,
             max_steps: None,
             filmstrip_frames: 8,
-            filmstrip_pick: FilmstripPick::Terminations,
+            filmstrip_pick: FilmstripPick::Switches,
             filmstrip_columns: 4,
             ffmpeg: PathBuf::from("ffmpeg"),
         }
@@ -189,7 +189,7 @@ fn film(req: &VideoRequest, format: VideoFormat, file: std::fs::File, loaded: &c
         VideoFormat::Mp4 => 1.0 / (every as f64 * dt),
     };
     let mut reserved: Vec<[u8; 3]> = (0..k).map(option_rgb).collect();
-    reserved.extend([PAPER, INK, HIGHLIGHT, FUTURE, [0, 0, 0]]);
+    reserved.extend([PAPER, INK, HIGHLIGHT, FUTURE, REPICK_TICK]);
     let mut sink: Box<dyn FrameSink> = match format {
         VideoFormat::Gif => Box::new(GifSink::new(file, &req.out, frame_size.0, frame_size.1, delay_cs, reserved)?),
         VideoFormat::Mp4 => {
@@ -205,8 +205,8 @@ fn film(req: &VideoRequest, format: VideoFormat, file: std::fs::File, loaded: &c
         let mut previous = 0;
         for &t in &states {
             view.render(e, t, &mut picture)?;
-            let terminated = (previous + 1..=t).any(|s| e.terminated[s]);
-            let info = FrameInfo { episode: e, t, terminated, index: (i, episodes.len()) };
+            let mark = (previous + 1..=t).map(|s| e.mark_at(s)).max().unwrap_or(Mark::None);
+            let info = FrameInfo { episode: e, t, mark, index: (i, episodes.len()) };
             let frame = overlay::compose(&picture, w, h, &info, &view.note())?;
             sink.push(&frame, if t == e.len() { hold } else { 1 })?;
             previous = t;

@@ -1,9 +1,10 @@
 //! A filmstrip: chosen states of one episode side by side (a grid), each captioned with its
-//! step, time and option; states at which an option terminated are framed in [`HIGHLIGHT`] and
-//! captioned with the switch (thesis Fig. 4.15). A title and a legend of the option colours on top.
+//! step, time and option; states at which the option switched are framed in [`HIGHLIGHT`] (thick)
+//! and captioned with the switch, those where it terminated and was picked again framed thin
+//! (thesis Fig. 4.15). A title and a legend of the option colours on top.
 use super::canvas::{option_rgb, Canvas, HIGHLIGHT, INK, PAPER};
 use super::error::VideoError;
-use super::trace::EpisodeTrace;
+use super::trace::{EpisodeTrace, Mark};
 use super::view::StateView;
 use std::path::Path;
 
@@ -13,14 +14,18 @@ pub const CAPTION_HEIGHT: usize = 42;
 pub const TITLE_HEIGHT: usize = 58;
 /// Space between panels and around the grid.
 pub const GAP: usize = 8;
-/// Width of the termination frame around a panel's picture.
+/// Width of the frame around a panel's picture at a switch.
 pub const PANEL_BORDER: usize = 6;
+/// Width of the frame at a termination that picked the same option again.
+pub const REPICK_BORDER: usize = 2;
 
 /// Which states the filmstrip shows.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum FilmstripPick {
-    /// The first N states at which an option terminated (filled up with evenly spaced states
-    /// when the episode has fewer terminations).
+    /// The first N states at which the option switched (filled up with evenly spaced states
+    /// when the episode has fewer switches).
+    Switches,
+    /// The first N states at which an option terminated, switching or not (filled up likewise).
     Terminations,
     /// N states evenly spaced from the first to the last.
     Even,
@@ -48,8 +53,9 @@ pub fn pick_states(e: &EpisodeTrace, n: usize, pick: &FilmstripPick) -> Result<V
             steps.clone()
         }
         FilmstripPick::Even => even(last, n.min(last + 1)),
-        FilmstripPick::Terminations => {
-            let mut s: Vec<usize> = e.termination_states().into_iter().take(n).collect();
+        FilmstripPick::Switches | FilmstripPick::Terminations => {
+            let events = if *pick == FilmstripPick::Switches { e.switch_states() } else { e.termination_states() };
+            let mut s: Vec<usize> = events.into_iter().take(n).collect();
             let want = n.min(last + 1);
             // Fill up with evenly spaced states, denser each round, until there are enough.
             let mut k = want;
@@ -97,9 +103,11 @@ pub fn compose(view: &mut dyn StateView, e: &EpisodeTrace, states: &[usize], col
         view.render(e, t, &mut picture)?;
         c.paste(x, y, w, h, &picture);
         let option = e.option_at(t);
-        let terminated = e.terminated[t];
-        if terminated {
-            c.border(x, y, w, h, PANEL_BORDER, HIGHLIGHT);
+        let mark = e.mark_at(t);
+        match mark {
+            Mark::Switched => c.border(x, y, w, h, PANEL_BORDER, HIGHLIGHT),
+            Mark::Terminated => c.border(x, y, w, h, REPICK_BORDER, HIGHLIGHT),
+            Mark::None => {}
         }
         let note = view.note();
         let mut line1 = format!("step {t}   {:.2} s", t as f64 * text.dt);
@@ -108,9 +116,11 @@ pub fn compose(view: &mut dyn StateView, e: &EpisodeTrace, states: &[usize], col
         }
         c.text(x + 2, y + h + 4, 14, INK, &line1)?;
         c.fill(x + 2, y + h + 23, 14, 14, option_rgb(option));
-        let line2 = if terminated {
+        let line2 = if mark == Mark::Switched {
             c.border(x + 2, y + h + 23, 14, 14, 3, HIGHLIGHT);
             format!("option {} terminated here, option {option} picked", e.options[t - 1])
+        } else if mark == Mark::Terminated {
+            format!("option {option} terminated here and was picked again")
         } else if t == e.len() {
             format!("option {option} (episode end)")
         } else {
@@ -130,7 +140,9 @@ fn legend(c: &mut Canvas, x: usize, y: usize, num_options: usize) -> Result<(), 
     }
     c.fill(at, y, 14, 14, PAPER);
     c.border(at, y, 14, 14, 4, HIGHLIGHT);
-    c.text(at + 20, y, 14, INK, "frame: an option terminated at this state")?;
+    at += 20 + c.text(at + 20, y, 14, INK, "thick frame: the option switched at this state")? + 16;
+    c.border(at, y, 14, 14, 1, HIGHLIGHT);
+    c.text(at + 20, y, 14, INK, "thin frame: it terminated and was picked again")?;
     Ok(())
 }
 

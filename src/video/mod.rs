@@ -18,10 +18,12 @@
 //! - Frames: states s_0 … s_L; every `every`-th state is a frame plus the last, held for 1 s.
 //!   The default stride is the smallest that plays at ≤ 30 fps in real time (Hopper: 5 steps,
 //!   0.04 s); GIF delays are whole centiseconds (at least 2), so a GIF may play slightly off
-//!   real time (the command prints the rate). A frame is marked when an option terminated at
-//!   any state since the previous frame; the timeline shows every step.
-//! - A termination is an event of β (thresholded or drawn), marked even when the same option
-//!   is picked again; the filmstrip's caption says which option followed.
+//!   real time (the command prints the rate). A frame is marked by the strongest event at any
+//!   state since the previous frame; the timeline shows every step.
+//! - A termination is an event of β (thresholded or drawn). The deterministic policy re-picks
+//!   the same option for as long as β > 0.5 and π_Ω's argmax stays, so terminations come in
+//!   runs; a *switch* (the option changed) is marked strongly (thick frame, black tick), a
+//!   re-picking termination weakly (thin frame, grey tick). The filmstrip shows switches by default.
 //! - Colours: option o has `plot::colours::option_colour(o)` everywhere (video, filmstrip,
 //!   trajectory figures); terminations are yellow ([`canvas::HIGHLIGHT`]).
 //! - The models carry no textures (materials are dropped in `mjcf/`), so the floor renders

@@ -1,11 +1,12 @@
 //! A video frame: the rendered state with a band below it. The band's left block is the
 //! colour bar of the active option (its colour and name); beside it the step, the return so far
 //! and the view's note; under it the episode's timeline (each step in the colour of the option
-//! that acted, black ticks at terminations). A frame at which an option terminated (since the
-//! previous frame) gets a [`HIGHLIGHT`] border around the picture.
+//! that acted; full-height black ticks at switches, short grey ones at terminations that picked
+//! the same option again). A frame at which the option switched since the previous frame gets a
+//! thick [`HIGHLIGHT`] border around the picture, one with only re-picking terminations a thin one.
 use super::canvas::{ink_on, option_rgb, Canvas, HIGHLIGHT, INK, PAPER};
 use super::error::VideoError;
-use super::trace::EpisodeTrace;
+use super::trace::{EpisodeTrace, Mark};
 
 /// Height of the band below the picture (pixels; even, as H.264 needs).
 pub const BAND_HEIGHT: usize = 40;
@@ -13,8 +14,12 @@ pub const BAND_HEIGHT: usize = 40;
 pub const BAR_HEIGHT: usize = 26;
 /// Width of the colour bar block.
 pub const BAR_WIDTH: usize = 104;
-/// Width of the termination border.
-pub const BORDER: usize = 5;
+/// Width of the border of a switch.
+pub const SWITCH_BORDER: usize = 5;
+/// Width of the border of a termination that picked the same option again.
+pub const TERMINATION_BORDER: usize = 2;
+/// Ticks of terminations that picked the same option again.
+pub const REPICK_TICK: [u8; 3] = [110, 110, 110];
 /// Not-yet-played steps on the timeline.
 pub const FUTURE: [u8; 3] = [222, 222, 222];
 /// Text size in the band.
@@ -27,8 +32,8 @@ pub struct FrameInfo<'a> {
     pub episode: &'a EpisodeTrace,
     /// The state shown.
     pub t: usize,
-    /// An option terminated at a state after the previous frame, up to this one.
-    pub terminated: bool,
+    /// The strongest mark of the states after the previous frame, up to this one.
+    pub mark: Mark,
     /// Which episode (0-based) of how many.
     pub index: (usize, usize),
 }
@@ -43,8 +48,10 @@ pub fn compose(picture: &[u8], width: usize, height: usize, info: &FrameInfo<'_>
     let (fw, fh) = frame_size(width, height);
     let mut c = Canvas::new(fw, fh, PAPER);
     c.paste(0, 0, width, height, picture);
-    if info.terminated {
-        c.border(0, 0, width, height, BORDER, HIGHLIGHT);
+    match info.mark {
+        Mark::Switched => c.border(0, 0, width, height, SWITCH_BORDER, HIGHLIGHT),
+        Mark::Terminated => c.border(0, 0, width, height, TERMINATION_BORDER, HIGHLIGHT),
+        Mark::None => {}
     }
     let e = info.episode;
     let option = e.option_at(info.t);
@@ -76,6 +83,9 @@ fn timeline(c: &mut Canvas, e: &EpisodeTrace, t: usize, y: usize, h: usize) {
         c.fill(x0, y + 2, (x_of(s + 1) - x0).max(1), h - 4, option_rgb(e.options[s]));
     }
     for s in e.termination_states().into_iter().filter(|&s| s <= t) {
-        c.fill(x_of(s).saturating_sub(1), y, 2, h, INK);
+        match e.mark_at(s) {
+            Mark::Switched => c.fill(x_of(s).saturating_sub(1), y, 2, h, INK),
+            _ => c.fill(x_of(s), y, 1, h / 2, REPICK_TICK),
+        }
     }
 }

@@ -39,11 +39,12 @@ pub enum Shot {
 pub fn shot_for(task: &str) -> Option<Shot> {
     let side = |distance, lookat_z| Shot::Tracking { body: "torso", distance, azimuth_deg: 90.0, elevation_deg: -20.0, lookat_z };
     Some(match task {
-        // Gymnasium v4: Hopper distance 3, Walker2d 4, lookat height 1.15, elevation −20.
-        "hopper" | "hopper-icewall" => side(3.0, 1.15),
-        "walker2d" => side(4.0, 1.15),
+        // Gymnasium v4: Hopper distance 3 (Walker2d 4, closer here so its thin legs read at
+        // 480×360), lookat height 1.15, elevation −20; HalfCheetah 4, which also shows the
+        // hurdle ~2 m ahead.
+        "hopper" | "hopper-icewall" | "walker2d" => side(3.0, 1.15),
         "halfcheetah" | "halfcheetah-hurdle" => side(4.0, 0.6),
-        "humanoid" => side(4.5, 1.2),
+        "humanoid" => side(4.0, 1.2),
         // The ant walks in the plane: seen from behind-left and above, so its legs do not hide each other.
         "ant" => Shot::Tracking { body: "torso", distance: 5.0, azimuth_deg: 45.0, elevation_deg: -35.0, lookat_z: 0.5 },
         // The maze spans x ∈ [−0.42, 0.42], y ∈ [−0.22, 0.47] (mjcf/tmaze.xml).

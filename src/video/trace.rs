@@ -11,6 +11,17 @@ use crate::envs::Env;
 use crate::mujoco::Model;
 use std::sync::Arc;
 
+/// What happened to the option at a state (ordered: a switch outranks a re-pick).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Mark {
+    /// The option went on.
+    None,
+    /// The option terminated and was picked again.
+    Terminated,
+    /// The option terminated and another one was picked.
+    Switched,
+}
+
 /// One recorded episode.
 #[derive(Debug, Clone)]
 pub struct EpisodeTrace {
@@ -55,6 +66,18 @@ impl EpisodeTrace {
     pub fn termination_states(&self) -> Vec<usize> {
         (0..self.terminated.len()).filter(|&t| self.terminated[t]).collect()
     }
+    /// The states at which an option terminated and another one was picked (a switch).
+    pub fn switch_states(&self) -> Vec<usize> {
+        self.termination_states().into_iter().filter(|&t| self.options[t] != self.options[t - 1]).collect()
+    }
+    /// What happened at state t: nothing, a termination re-picking the same option, or a switch.
+    pub fn mark_at(&self, t: usize) -> Mark {
+        match self.terminated.get(t) {
+            Some(true) if self.options[t] != self.options[t - 1] => Mark::Switched,
+            Some(true) => Mark::Terminated,
+            _ => Mark::None,
+        }
+    }
     /// Steps each option acted.
     pub fn option_steps(&self, num_options: usize) -> Vec<u64> {
         let mut steps = vec![0; num_options];
@@ -84,7 +107,9 @@ pub fn record_episodes<R: OptionRule>(stepper: &mut EpisodeStepper<'_, R>, env: 
         };
         loop {
             if max_steps.is_some_and(|m| e.len() >= m) {
+                // The option picked at the last state never acts: that state carries no mark.
                 e.cut = true;
+                *e.terminated.last_mut().expect("s_0 is recorded") = false;
                 break;
             }
             let s = stepper.step(env)?;
