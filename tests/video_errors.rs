@@ -98,6 +98,29 @@ fn unwritable_outputs_and_unsupported_extensions() {
     assert!(!dir.join("odd.mp4").exists(), "a failed video leaves no file");
 }
 
+#[test]
+fn settings_out_of_range() {
+    let dir = tmp("errors_settings");
+    let cases: [(&str, fn(&mut VideoRequest)); 4] = [
+        ("--episodes must be at least 1", |r| r.episodes = 0),
+        ("--max-steps must be at least 1", |r| r.max_steps = Some(0)),
+        ("--every must be at least 1", |r| r.every = Some(0)),
+        ("--size must be at least 1x1, not 0x72", |r| r.size = (0, 72)),
+    ];
+    for (message, set) in cases {
+        let mut r = request(&dir, "a.gif");
+        set(&mut r);
+        let e = make_video(&r).unwrap_err();
+        assert!(matches!(e, VideoError::Setting { .. }) && e.to_string().starts_with(message), "{e}");
+    }
+    // The models' offscreen buffer is 640x480: a larger picture names the MJCF setting.
+    let mut r = request(&dir, "a.gif");
+    r.size = (800, 600);
+    let e = make_video(&r).unwrap_err();
+    assert!(matches!(e, VideoError::Render(_)) && e.to_string().contains("offwidth=\"800\""), "{e}");
+    assert!(!dir.join("a.gif").exists());
+}
+
 fn ffmpeg_installed() -> bool {
     Command::new("ffmpeg").arg("-version").output().is_ok_and(|o| o.status.success())
 }

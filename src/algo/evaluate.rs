@@ -114,16 +114,6 @@ impl<'a, R: OptionRule> EpisodeStepper<'a, R> {
         self.option
     }
 
-    /// The action of the last step.
-    pub fn last_action(&self) -> &[f64] {
-        &self.action
-    }
-
-    /// The rule the stepper acts by.
-    pub fn rule(&self) -> &R {
-        &self.rule
-    }
-
     fn observe(&mut self, env: &dyn Env) -> Result<(), RolloutError> {
         self.norm.normalize_into(env.obs(), &mut self.buf)?;
         self.net.act_outputs(&self.buf, &mut self.out)?;

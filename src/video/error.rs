@@ -141,6 +141,16 @@ pub enum VideoError {
         /// The episode's length.
         length: usize,
     },
+    /// A setting of the request is out of range.
+    #[error("{name} must be {requirement}, not {value}")]
+    Setting {
+        /// The setting (as on the command line).
+        name: &'static str,
+        /// What it must be.
+        requirement: &'static str,
+        /// What it was.
+        value: String,
+    },
     /// The caption font could not be loaded.
     #[error(transparent)]
     Font(#[from] PlotError),

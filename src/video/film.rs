@@ -140,8 +140,29 @@ pub fn frame_states(len: usize, every: usize) -> Vec<usize> {
     s
 }
 
+fn check_settings(req: &VideoRequest) -> Result<(), VideoError> {
+    let bad = |name, requirement, value: String| Err(VideoError::Setting { name, requirement, value });
+    if req.episodes == 0 {
+        return bad("--episodes", "at least 1", "0".into());
+    }
+    if req.max_steps == Some(0) {
+        return bad("--max-steps", "at least 1", "0".into());
+    }
+    if req.every == Some(0) {
+        return bad("--every", "at least 1", "0".into());
+    }
+    if req.size.0 == 0 || req.size.1 == 0 {
+        return bad("--size", "at least 1x1", format!("{}x{}", req.size.0, req.size.1));
+    }
+    if req.filmstrip_frames == 0 && !matches!(req.filmstrip_pick, FilmstripPick::Steps(_)) {
+        return bad("--filmstrip-frames", "at least 1", "0".into());
+    }
+    Ok(())
+}
+
 /// Runs the checkpoint's policy and writes the video (and the filmstrip).
 pub fn make_video(req: &VideoRequest) -> Result<VideoSummary, VideoError> {
+    check_settings(req)?;
     let format = VideoFormat::of(&req.out)?;
     if let Some(p) = &req.filmstrip {
         let ext = p.extension().map(|e| e.to_string_lossy().to_lowercase()).unwrap_or_default();

@@ -43,11 +43,6 @@ impl MujocoView {
         Ok(MujocoView { shot, width, height, bound: None, body_pos: [0.0; 3] })
     }
 
-    /// The shot.
-    pub fn shot(&self) -> &Shot {
-        &self.shot
-    }
-
     fn bind(&mut self, model: &Arc<Model>) -> Result<&mut Bound, VideoError> {
         let stale = self.bound.as_ref().is_none_or(|b| !Arc::ptr_eq(b.data.model(), model));
         if stale {
