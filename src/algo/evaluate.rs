@@ -73,10 +73,8 @@ pub struct PolicyStep {
     /// The episode ended with this step (terminated, truncated, or a physics warning).
     pub end: bool,
     /// The option terminated at the state this step reached and the next one was picked (it
-    /// may be the same option again); never set at an episode end.
+    /// may be the same option again, see [`EpisodeStepper::option`]); never set at an episode end.
     pub terminated: bool,
-    /// The option active at the state this step reached (= `option` unless it terminated).
-    pub next_option: usize,
 }
 
 /// Steps a policy over options through episodes of an env, one step at a time: the one
@@ -133,14 +131,14 @@ impl<'a, R: OptionRule> EpisodeStepper<'a, R> {
             Err(source) => return Err(RolloutError::Env { step: self.length, source }),
         };
         if end {
-            return Ok(PolicyStep { option, reward, end, terminated: false, next_option: option });
+            return Ok(PolicyStep { option, reward, end, terminated: false });
         }
         self.observe(env)?;
         let terminated = self.net.num_options() > 1 && self.rule.terminates(&self.out, option);
         if terminated {
             self.option = self.rule.pick_option(&self.out);
         }
-        Ok(PolicyStep { option, reward, end, terminated, next_option: self.option })
+        Ok(PolicyStep { option, reward, end, terminated })
     }
 }
 

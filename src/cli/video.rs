@@ -16,7 +16,7 @@ pub struct VideoArgs {
     /// Task of the checkpoint: halfcheetah, hopper, walker2d, ant, humanoid, halfcheetah-hurdle,
     /// hopper-icewall, tmaze.
     pub task: String,
-    /// A checkpoint file (<run>.ckpt) or a run folder (its latest checkpoint, as --resume finds it).
+    /// A checkpoint file (RUN.ckpt) or a run folder (its latest checkpoint, as --resume finds it).
     #[arg(long)]
     pub checkpoint: PathBuf,
     /// The video: .gif (gif crate) or .mp4 (needs ffmpeg, Debian package `ffmpeg`).
@@ -44,7 +44,7 @@ pub struct VideoArgs {
     /// Stop each episode after this many steps.
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
     pub max_steps: Option<u32>,
-    /// The filmstrip PNG of the first episode (default: <out>.filmstrip.png beside the video).
+    /// The filmstrip PNG of the first episode (default: beside the video, NAME.filmstrip.png for NAME.gif).
     #[arg(long)]
     pub filmstrip: Option<PathBuf>,
     /// Write no filmstrip.
