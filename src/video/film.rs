@@ -241,7 +241,7 @@ fn film(req: &VideoRequest, format: VideoFormat, file: std::fs::File, loaded: &c
             let states = filmstrip::pick_states(e, req.filmstrip_frames, &req.filmstrip_pick)?;
             let policy = if req.stochastic { "sampled policy" } else { "deterministic policy" };
             let title = format!(
-                "{} · {} K={} · seed {} · iteration {} ({} steps) · {policy} · return {:.1} in {} steps",
+                "{} · {} K={} · seed {} · iteration {} ({} steps) · {policy} · return {:.1} in {} steps{}",
                 req.task,
                 c.spec.config.algorithm,
                 k,
@@ -249,7 +249,8 @@ fn film(req: &VideoRequest, format: VideoFormat, file: std::fs::File, loaded: &c
                 c.header.iteration,
                 c.header.global_step,
                 e.total_return(),
-                e.len()
+                e.len(),
+                if e.cut { " (cut)" } else { "" }
             );
             let text = FilmstripText { title, num_options: k, dt };
             let canvas = filmstrip::compose(&mut view, e, &states, req.filmstrip_columns, &text)?;
