@@ -24,10 +24,11 @@ pub const EXTRA_COLOURS: [RGBColor; 6] = [
     RGBColor(127, 127, 127),
 ];
 
-/// The dominant option in option-activity figures (thesis Fig. 4.7).
-pub const DOMINANT_OPTION: RGBColor = RGBColor(214, 39, 40);
-/// All other options together in option-activity figures.
-pub const OTHER_OPTIONS: RGBColor = RGBColor(31, 119, 180);
+/// The dominant option in option-activity figures (thesis Fig. 4.7): near-black, so that no
+/// algorithm's colour means something else here.
+pub const DOMINANT_OPTION: RGBColor = RGBColor(40, 40, 40);
+/// All other options together in option-activity figures (a neutral grey).
+pub const OTHER_OPTIONS: RGBColor = RGBColor(150, 150, 150);
 
 /// Colours of option indices 0, 1, 2, … in trajectory figures (cycled).
 pub const OPTION_COLOURS: [RGBColor; 6] = [
