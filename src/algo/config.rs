@@ -219,6 +219,9 @@ pub struct TrainConfig {
     pub obs_std_floor: f64,
     /// Initial count and sum-of-squares of the observation normaliser (1e-2; spec §2).
     pub obs_norm_init_count: f64,
+    /// Float type of the networks and the optimiser: `f32` (default, as the original TensorFlow
+    /// code) or `f64` (`src/nn/float.rs`).
+    pub precision: crate::nn::Precision,
 }
 
 impl TrainConfig {

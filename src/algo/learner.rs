@@ -8,10 +8,10 @@ use super::rollout::{Collector, CollectorState, Rollout, RolloutError};
 use super::evaluate::{evaluate, EvalEpisode};
 use super::sample::Sample;
 use super::seeding::{eval_seed, stream_rng, RngStream};
-use super::update::{update, UpdateError, UpdateStats};
+use super::update::{update, UpdateBuffers, UpdateError, UpdateStats};
 use crate::envs::Env;
 use crate::log::messages::{EpisodeRecord, IterationMetrics};
-use crate::nn::{Adam, AdamConfig, AdamVariant, NnError, ObsNormalizer, ObsNormalizerConfig, OptionCriticNet};
+use crate::nn::{Adam, AdamConfig, AdamVariant, Float, NnError, ObsNormalizer, ObsNormalizerConfig, OptionCriticNet, Precision};
 use rand_chacha::ChaCha8Rng;
 use std::time::Instant;
 
@@ -56,10 +56,8 @@ pub struct LearnerState {
     pub global_step: u64,
     /// Wall-clock seconds of training so far (for `wall_time_s`).
     pub wall_time_s: f64,
-    /// Network parameters (flat, `OptionCriticNet::params` order).
-    pub params: Vec<f64>,
-    /// Both Adam groups' moments, step count and learning rates.
-    pub adam: Adam,
+    /// Network parameters and both Adam groups' moments, at the run's precision.
+    pub model: ModelState,
     /// The observation normaliser.
     pub normalizer: ObsNormalizer,
     /// The per-option reuse stores (spec §7).
@@ -68,6 +66,98 @@ pub struct LearnerState {
     pub rng_minibatch: ChaCha8Rng,
     /// The rollout's persistent state (RNG streams, option, the task mid-episode).
     pub collector: CollectorState,
+}
+
+/// Network parameters (flat, `OptionCriticNet::params` order) and the Adam state (moments, step
+/// count, learning rates), in the float type of the run: saved bit for bit.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub enum ModelState {
+    /// float32 networks.
+    F32 {
+        /// Parameters.
+        params: Vec<f32>,
+        /// Optimiser.
+        adam: Adam<f32>,
+    },
+    /// float64 networks.
+    F64 {
+        /// Parameters.
+        params: Vec<f64>,
+        /// Optimiser.
+        adam: Adam<f64>,
+    },
+}
+
+impl ModelState {
+    /// The precision of the saved model.
+    pub fn precision(&self) -> Precision {
+        match self {
+            ModelState::F32 { .. } => Precision::F32,
+            ModelState::F64 { .. } => Precision::F64,
+        }
+    }
+}
+
+/// The network, its optimiser and the update's buffers, in one float type.
+struct Model<T> {
+    net: OptionCriticNet<T>,
+    adam: Adam<T>,
+    buffers: UpdateBuffers<T>,
+}
+
+impl<T: Float> Model<T> {
+    fn new(cfg: &TrainConfig, obs_dim: usize, act_dim: usize) -> Result<Self, TrainError> {
+        let mut init_rng = stream_rng(cfg.seed, RngStream::Init);
+        let mut net = OptionCriticNet::<T>::new(obs_dim, act_dim, cfg.num_options, &cfg.hidden_sizes, &mut init_rng)?;
+        apply_init_settings(cfg, &mut net);
+        let adam = Adam::new(
+            net.num_params(),
+            net.param_groups(cfg.lr, cfg.termination_lr),
+            AdamConfig { beta1: cfg.adam_beta1, beta2: cfg.adam_beta2, eps: cfg.adam_eps, variant: AdamVariant::Baselines },
+        )?;
+        Ok(Model { net, adam, buffers: UpdateBuffers::default() })
+    }
+
+    /// Restores parameters and Adam state after checking their sizes.
+    fn restore(&mut self, params: &[T], adam: &Adam<T>) -> Result<(), TrainError> {
+        let n = self.net.num_params();
+        if params.len() != n {
+            return Err(mismatch("network parameters", n, params.len()));
+        }
+        if adam.len() != n || adam.groups.len() != self.adam.groups.len() {
+            return Err(mismatch("Adam moments", n, adam.len()));
+        }
+        self.net.params_mut().copy_from_slice(params);
+        self.adam = adam.clone();
+        Ok(())
+    }
+
+    /// Mean log-std of each option.
+    fn log_std_mean(&self) -> Vec<f64> {
+        let (k, ad) = (self.net.num_options(), self.net.act_dim());
+        let start = self.net.layout().log_std.start;
+        (0..k).map(|o| self.net.params()[start + o * ad..start + (o + 1) * ad].iter().map(|v| v.as_f64()).sum::<f64>() / ad as f64).collect()
+    }
+}
+
+/// The model in the configured precision.
+enum Models {
+    F32(Model<f32>),
+    F64(Model<f64>),
+}
+
+/// Runs `$body` with `$m` bound to the model of either precision (the body is compiled twice).
+macro_rules! with_model {
+    ($models:expr, |$m:ident| $body:expr) => {
+        match $models {
+            Models::F32($m) => $body,
+            Models::F64($m) => $body,
+        }
+    };
+}
+
+fn mismatch(what: &str, expected: usize, got: usize) -> TrainError {
+    TrainError::StateMismatch(format!("{what}: expected {expected}, the state has {got}"))
 }
 
 /// Everything one iteration produced.
@@ -84,14 +174,15 @@ pub struct IterationOutput {
     /// Paths of episodes that ended this iteration, if it was sampled (see
     /// [`Learner::set_trajectory_every`]).
     pub trajectories: Vec<crate::algo::trajectory::Trajectory>,
+    /// Floating-point operations of the update's matrix products (benchmarks: GFLOP/s).
+    pub update_flops: f64,
 }
 
 /// The option-critic learner (PPO when K = 1).
 pub struct Learner {
     cfg: TrainConfig,
-    net: OptionCriticNet,
+    model: Models,
     norm: ObsNormalizer,
-    adam: Adam,
     stores: Vec<OptionStore<Sample>>,
     collector: Collector,
     rng_minibatch: ChaCha8Rng,
@@ -112,35 +203,29 @@ impl Learner {
             return Err(TrainError::TaskMismatch { config: cfg.task.clone(), env: env.spec().name.clone() });
         }
         let (obs_dim, act_dim, k) = (env.spec().obs_dim, env.spec().act_dim, cfg.num_options);
-        let mut init_rng = stream_rng(cfg.seed, RngStream::Init);
-        let mut net = OptionCriticNet::new(obs_dim, act_dim, k, &cfg.hidden_sizes, &mut init_rng)?;
-        apply_init_settings(&cfg, &mut net);
+        let model = match cfg.precision {
+            Precision::F32 => Models::F32(Model::new(&cfg, obs_dim, act_dim)?),
+            Precision::F64 => Models::F64(Model::new(&cfg, obs_dim, act_dim)?),
+        };
         let norm = ObsNormalizer::new(
             obs_dim,
             ObsNormalizerConfig { init_count: cfg.obs_norm_init_count, var_floor: cfg.obs_std_floor.powi(2), clip: cfg.obs_clip },
         );
-        let adam = Adam::new(
-            net.num_params(),
-            net.param_groups(cfg.lr, cfg.termination_lr),
-            AdamConfig { beta1: cfg.adam_beta1, beta2: cfg.adam_beta2, eps: cfg.adam_eps, variant: AdamVariant::Baselines },
-        )?;
         let stores = (0..k).map(|_| OptionStore::new(cfg.reuse_min_samples())).collect();
         let collector = Collector::new(env, k, cfg.seed);
         let rng_minibatch = stream_rng(cfg.seed, RngStream::Minibatch);
-        Ok(Learner { cfg, net, norm, adam, stores, collector, rng_minibatch, iteration: 0, global_step: 0, started: Instant::now(), wall_time_before_s: 0.0, trajectory_every: None })
+        Ok(Learner { cfg, model, norm, stores, collector, rng_minibatch, iteration: 0, global_step: 0, started: Instant::now(), wall_time_before_s: 0.0, trajectory_every: None })
     }
 
     /// A learner for `cfg` on `env` that continues from `state` (saved by [`Learner::save_state`]
     /// under the same configuration); sizes are checked.
     pub fn from_state(cfg: TrainConfig, env: Box<dyn Env>, state: &LearnerState) -> Result<Learner, TrainError> {
         let mut l = Learner::new(cfg, env)?;
-        let mismatch = |what: &str, expected: usize, got: usize| TrainError::StateMismatch(format!("{what}: expected {expected}, the state has {got}"));
         let k = l.cfg.num_options;
-        if state.params.len() != l.net.num_params() {
-            return Err(mismatch("network parameters", l.net.num_params(), state.params.len()));
-        }
-        if state.adam.len() != l.net.num_params() || state.adam.groups.len() != l.adam.groups.len() {
-            return Err(mismatch("Adam moments", l.net.num_params(), state.adam.len()));
+        match (&mut l.model, &state.model) {
+            (Models::F32(m), ModelState::F32 { params, adam }) => m.restore(params, adam)?,
+            (Models::F64(m), ModelState::F64 { params, adam }) => m.restore(params, adam)?,
+            (_, saved) => return Err(TrainError::StateMismatch(format!("precision: the configuration has {}, the state {}", l.cfg.precision, saved.precision()))),
         }
         if state.normalizer.obs_dim() != l.norm.obs_dim() {
             return Err(mismatch("normaliser dimensions", l.norm.obs_dim(), state.normalizer.obs_dim()));
@@ -151,8 +236,6 @@ impl Learner {
         if state.collector.option >= k {
             return Err(mismatch("active option below K", k, state.collector.option));
         }
-        l.net.params_mut().copy_from_slice(&state.params);
-        l.adam = state.adam.clone();
         l.norm = state.normalizer.clone();
         l.stores = state.stores.clone();
         l.rng_minibatch = state.rng_minibatch.clone();
@@ -169,8 +252,10 @@ impl Learner {
             iteration: self.iteration,
             global_step: self.global_step,
             wall_time_s: self.wall_time_s(),
-            params: self.net.params().to_vec(),
-            adam: self.adam.clone(),
+            model: match &self.model {
+                Models::F32(m) => ModelState::F32 { params: m.net.params().to_vec(), adam: m.adam.clone() },
+                Models::F64(m) => ModelState::F64 { params: m.net.params().to_vec(), adam: m.adam.clone() },
+            },
             normalizer: self.norm.clone(),
             stores: self.stores.clone(),
             rng_minibatch: self.rng_minibatch.clone(),
@@ -187,13 +272,12 @@ impl Learner {
     pub fn config(&self) -> &TrainConfig {
         &self.cfg
     }
-    /// The network (for evaluation and tests).
-    pub fn net(&self) -> &OptionCriticNet {
-        &self.net
-    }
-    /// Mutable network access (tests set weights by hand).
-    pub fn net_mut(&mut self) -> &mut OptionCriticNet {
-        &mut self.net
+    /// The float type of the networks and the optimiser.
+    pub fn precision(&self) -> Precision {
+        match self.model {
+            Models::F32(_) => Precision::F32,
+            Models::F64(_) => Precision::F64,
+        }
     }
     /// The observation normaliser.
     pub fn normalizer(&self) -> &ObsNormalizer {
@@ -227,7 +311,8 @@ impl Learner {
     pub fn evaluate(&mut self, env: &mut dyn Env, episodes: usize) -> Result<Vec<EvalEpisode>, TrainError> {
         env.restore_state(&self.collector.env().save_state())?;
         let seed = eval_seed(self.cfg.seed, self.iteration);
-        Ok(evaluate(&mut self.net, &self.norm, env, episodes, seed)?)
+        let norm = &self.norm;
+        Ok(with_model!(&mut self.model, |m| evaluate(&mut m.net, norm, env, episodes, seed))?)
     }
 
     /// One rollout of T steps and one update.
@@ -237,23 +322,29 @@ impl Learner {
         }
         let t0 = Instant::now();
         let steps = self.cfg.steps_per_iteration;
-        let rollout = self.collector.collect(&self.cfg, &mut self.net, &self.norm, steps, self.global_step)?.clone();
+        let Learner { cfg, model, norm, stores, collector, rng_minibatch, global_step, .. } = self;
+        // The rollout stays in the collector's buffer (no copy); the update reads it there.
+        let rollout = with_model!(&mut *model, |m| collector.collect(cfg, &mut m.net, norm, steps, *global_step))?;
         let rollout_s = t0.elapsed().as_secs_f64();
         // Share of the budget used before this iteration (ppo1's timesteps_so_far): the first
         // update runs at the full lr under a linear schedule.
-        let progress = self.global_step as f64 / self.cfg.total_steps.max(1) as f64;
-        self.global_step += rollout.len() as u64;
+        let progress = *global_step as f64 / cfg.total_steps.max(1) as f64;
+        *global_step += rollout.len() as u64;
         let t1 = Instant::now();
-        let stats = update(&self.cfg, &mut self.net, &mut self.norm, &mut self.adam, &mut self.stores, &rollout, &mut self.rng_minibatch, progress)?;
+        let stats = with_model!(&mut *model, |m| update(cfg, &mut m.net, norm, &mut m.adam, stores, rollout, rng_minibatch, progress, &mut m.buffers))?;
         let update_s = t1.elapsed().as_secs_f64();
-        let metrics = self.metrics(&rollout, &stats, rollout_s, update_s);
+        let log_std_mean = with_model!(&*model, |m| m.log_std_mean());
+        let wall_time_s = self.wall_time_s();
+        let rollout = self.collector.last_rollout();
+        let metrics = Self::metrics(&self.cfg, self.iteration, self.global_step, wall_time_s, log_std_mean, rollout, &stats, rollout_s, update_s);
         self.iteration += 1;
         let episodes = rollout.episodes.iter().map(|&(global_step, ret, length)| EpisodeRecord { global_step, r#return: ret, length, option_steps: None }).collect();
-        Ok(IterationOutput { metrics, episodes, physics_warnings: rollout.physics_warnings.clone(), task_switches: rollout.task_switches.clone(), trajectories: rollout.trajectories.clone() })
+        Ok(IterationOutput { metrics, episodes, physics_warnings: rollout.physics_warnings.clone(), task_switches: rollout.task_switches.clone(), trajectories: rollout.trajectories.clone(), update_flops: stats.flops })
     }
 
-    fn metrics(&self, r: &Rollout, u: &UpdateStats, rollout_s: f64, update_s: f64) -> IterationMetrics {
-        let k = self.cfg.num_options;
+    #[allow(clippy::too_many_arguments)]
+    fn metrics(cfg: &TrainConfig, iteration: u64, global_step: u64, wall_time_s: f64, log_std_mean: Vec<f64>, r: &Rollout, u: &UpdateStats, rollout_s: f64, update_s: f64) -> IterationMetrics {
+        let k = cfg.num_options;
         let options = k > 1;
         let n = r.len();
         let mut option_steps = vec![0u64; k];
@@ -267,14 +358,11 @@ impl Learner {
         let decisions: Vec<usize> = (0..n).filter(|&i| !(r.terminated[i] || r.truncated[i])).collect();
         let terminations = decisions.iter().filter(|&&i| r.switched[i]).count();
         let betas: Vec<f64> = decisions.iter().map(|&i| r.beta_next[i]).collect();
-        let log_std = self.net.layout().log_std;
-        let ad = self.net.act_dim();
-        let log_std_mean = (0..k).map(|o| self.net.params()[log_std.start + o * ad..log_std.start + (o + 1) * ad].iter().sum::<f64>() / ad as f64).collect();
-        let bonus_used = options && self.cfg.algorithm.needs_diversity_bonus();
+        let bonus_used = options && cfg.algorithm.needs_diversity_bonus();
         IterationMetrics {
-            iteration: self.iteration,
-            global_step: self.global_step,
-            wall_time_s: self.wall_time_s(),
+            iteration,
+            global_step,
+            wall_time_s,
             episode_return_mean: mean(&returns),
             episode_length_mean: mean(&lengths),
             episodes: r.episodes.len() as u64,
@@ -304,7 +392,7 @@ impl Learner {
 
 /// Applies the configured init gains and log-std (the network is built with the spec's
 /// gains; normc with gain g is the gain-1 draw scaled by g, and biases start at 0).
-fn apply_init_settings(cfg: &TrainConfig, net: &mut OptionCriticNet) {
+fn apply_init_settings<T: Float>(cfg: &TrainConfig, net: &mut OptionCriticNet<T>) {
     use crate::nn::option_critic::{GAIN_HIDDEN, GAIN_MEAN};
     let l = net.layout();
     let scale = [
@@ -318,9 +406,9 @@ fn apply_init_settings(cfg: &TrainConfig, net: &mut OptionCriticNet) {
     let p = net.params_mut();
     for (range, s) in scale {
         if s != 1.0 {
-            p[range].iter_mut().for_each(|w| *w *= s);
+            p[range].iter_mut().for_each(|w| *w = T::of_f64(w.as_f64() * s));
         }
     }
-    p[l.log_std].iter_mut().for_each(|w| *w = cfg.log_std_init);
+    p[l.log_std].iter_mut().for_each(|w| *w = T::of_f64(cfg.log_std_init));
 }
 

@@ -159,6 +159,7 @@ impl TrainConfig {
             obs_clip: 5.0,
             obs_std_floor: 0.1,
             obs_norm_init_count: 1e-2,
+            precision: crate::nn::Precision::F32,
         })
     }
 }

@@ -8,7 +8,7 @@ use super::seeding::{env_seed, stream_rng, RngStream};
 use super::trajectory::{position, Trajectory};
 use crate::envs::{Env, EnvError, EnvState, TaskSwitch};
 use crate::mujoco::MjError;
-use crate::nn::{ActOutputs, NnError, ObsNormalizer, OptionCriticNet};
+use crate::nn::{ActOutputs, Float, NnError, ObsNormalizer, OptionCriticNet};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
@@ -201,6 +201,11 @@ impl Collector {
         self.env.as_ref()
     }
 
+    /// The rollout of the last [`Collector::collect`].
+    pub fn last_rollout(&self) -> &Rollout {
+        &self.buffer
+    }
+
     /// The state to save between iterations (see [`CollectorState`]).
     pub fn save_state(&self) -> CollectorState {
         CollectorState {
@@ -234,12 +239,12 @@ impl Collector {
         Ok(())
     }
 
-    fn evaluate(net: &mut OptionCriticNet, norm: &ObsNormalizer, obs: &[f64], buf: &mut [f64], out: &mut ActOutputs) -> Result<(), NnError> {
+    fn evaluate<T: Float>(net: &mut OptionCriticNet<T>, norm: &ObsNormalizer, obs: &[f64], buf: &mut [f64], out: &mut ActOutputs) -> Result<(), NnError> {
         norm.normalize_into(obs, buf)?;
         net.act_outputs(buf, out)
     }
 
-    fn reset_episode(&mut self, net: &mut OptionCriticNet, norm: &ObsNormalizer, step: u64) -> Result<(), RolloutError> {
+    fn reset_episode<T: Float>(&mut self, net: &mut OptionCriticNet<T>, norm: &ObsNormalizer, step: u64) -> Result<(), RolloutError> {
         let seed = self.first_reset_seed.take();
         self.env.reset(seed).map_err(|source| RolloutError::Env { step, source })?;
         if let Some(switch) = self.env.take_task_switch() {
@@ -258,10 +263,10 @@ impl Collector {
     }
 
     /// Collects `steps` transitions with the current network and normaliser.
-    pub fn collect(
+    pub fn collect<T: Float>(
         &mut self,
         cfg: &TrainConfig,
-        net: &mut OptionCriticNet,
+        net: &mut OptionCriticNet<T>,
         norm: &ObsNormalizer,
         steps: usize,
         global_step: u64,

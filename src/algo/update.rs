@@ -1,6 +1,12 @@
 //! One update from a rollout (spec §5–§7): normaliser update, GAE over option values,
 //! standardised advantages and D, per-option training sets with the reuse store, then
 //! 10 epochs of shuffled full minibatches per option with Adam (main + termination groups).
+//!
+//! Each option's training set is a row-major table of the network's float type (normalised
+//! s_t and s_{t+1}, a_t, π_old's log-prob, A, ret, termination weight, terminal flag), kept in
+//! [`UpdateBuffers`] across iterations. An epoch's shuffle permutes the table's rows in place;
+//! a minibatch is then a block of consecutive rows, read by the network without a copy. PPO
+//! (K = 1) builds its table straight from the rollout; options go through the reuse store.
 use super::config::{LrSchedule, TerminationObjective, TrainConfig};
 use super::diversity::d_signal;
 use super::error::AlgoError;
@@ -10,8 +16,7 @@ use super::reward::augmented_reward;
 use super::rollout::Rollout;
 use super::sample::Sample;
 use super::termination::termination_weight;
-use crate::nn::{Adam, LossCoefs, LossStats, Minibatch, NnError, ObsNormalizer, OptionCriticNet};
-use nalgebra::DMatrix;
+use crate::nn::{Adam, Float, LossCoefs, LossStats, MinibatchRows, NnError, ObsNormalizer, OptionCriticNet, SampleTable, TableLayout, TerminationWeights};
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 
@@ -39,6 +44,8 @@ pub struct UpdateStats {
     pub d_mean_std: Option<(f64, f64)>,
     /// Per option: whether it was trained this iteration (reuse store decision).
     pub trained: Vec<bool>,
+    /// Floating-point operations of the update's matrix products (for GFLOP/s).
+    pub flops: f64,
 }
 
 /// Mean and population std.
@@ -48,44 +55,47 @@ pub fn mean_std(x: &[f64]) -> (f64, f64) {
     (m, (x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / n).sqrt())
 }
 
-fn rows(data: &[&[f64]], dim: usize, norm: &ObsNormalizer, normalise: bool) -> Result<DMatrix<f64>, NnError> {
-    let mut m = DMatrix::zeros(data.len(), dim);
-    let mut buf = vec![0.0; dim];
-    for (i, r) in data.iter().enumerate() {
-        if normalise {
-            norm.normalize_into(r, &mut buf)?;
-        } else {
-            buf.copy_from_slice(r);
-        }
-        for (j, v) in buf.iter().enumerate() {
-            m[(i, j)] = *v;
-        }
-    }
-    Ok(m)
+/// Buffers of the update kept across iterations: one training table per option, the gradient,
+/// the permutation and the normalisation row (no allocation once they have grown).
+#[derive(Debug, Clone, Default)]
+pub struct UpdateBuffers<T> {
+    tables: Vec<SampleTable<T>>,
+    grad: Vec<T>,
+    perm: Vec<usize>,
+    spare: Vec<T>,
+    seen: Vec<bool>,
+    obs_buf: Vec<f64>,
 }
 
-/// One option's training set, with the matrices and the old log-probabilities fixed at the
-/// start of the update (π_old = the weights before any gradient step of this iteration).
-struct TrainingSet {
-    option: usize,
-    samples: Vec<Sample>,
-    obs: DMatrix<f64>,
-    next_obs: DMatrix<f64>,
-    actions: DMatrix<f64>,
-    old_log_prob: Vec<f64>,
+/// Normalised `obs` and `next_obs`, the action and the targets of one sample, as table row `row`.
+#[allow(clippy::too_many_arguments)]
+fn write_row<T: Float>(row: &mut [T], layout: TableLayout, norm: &ObsNormalizer, buf: &mut Vec<f64>, obs: &[f64], next_obs: &[f64], action: &[f64], adv: f64, ret: f64, weight: f64, terminal: bool) -> Result<(), NnError> {
+    let od = layout.obs_dim;
+    buf.resize(od, 0.0);
+    norm.normalize_into(obs, buf)?;
+    crate::nn::float::convert_into(buf, &mut row[..od]);
+    norm.normalize_into(next_obs, buf)?;
+    crate::nn::float::convert_into(buf, &mut row[layout.next_obs()..layout.next_obs() + od]);
+    crate::nn::float::convert_into(action, &mut row[layout.action()..layout.action() + layout.act_dim]);
+    row[layout.advantage()] = T::of_f64(adv);
+    row[layout.ret()] = T::of_f64(ret);
+    row[layout.termination_weight()] = T::of_f64(weight);
+    row[layout.terminal()] = if terminal { T::ONE } else { T::ZERO };
+    Ok(())
 }
 
 /// Runs the update for one rollout; `stores` hold the reuse stores, one per option.
 #[allow(clippy::too_many_arguments)]
-pub fn update(
+pub fn update<T: Float>(
     cfg: &TrainConfig,
-    net: &mut OptionCriticNet,
+    net: &mut OptionCriticNet<T>,
     norm: &mut ObsNormalizer,
-    adam: &mut Adam,
+    adam: &mut Adam<T>,
     stores: &mut [OptionStore<Sample>],
     rollout: &Rollout,
     rng: &mut ChaCha8Rng,
     progress: f64,
+    buffers: &mut UpdateBuffers<T>,
 ) -> Result<UpdateStats, UpdateError> {
     let (k, obs_dim, act_dim) = (net.num_options(), net.obs_dim(), net.act_dim());
     let t = rollout.len();
@@ -102,7 +112,8 @@ pub fn update(
     if cfg.standardize_advantages {
         standardize(&mut adv);
     }
-    let d = if cfg.algorithm.termination_objective() == TerminationObjective::Diversity && k > 1 {
+    let objective = cfg.algorithm.termination_objective();
+    let d = if objective == TerminationObjective::Diversity && k > 1 {
         let d = d_signal(&rollout.bonus, cfg.d_scale);
         stats.d_mean_std = Some(mean_std(&d));
         d
@@ -113,44 +124,57 @@ pub fn update(
     // Normaliser: once per iteration with the whole batch, before the gradient steps (§2, §9.8).
     norm.update(&rollout.obs)?;
 
-    // Training sets per option through the reuse store (§7), then π_old's log-probs.
-    let mut by_option: Vec<Vec<Sample>> = vec![Vec::new(); k];
-    for i in 0..t {
-        by_option[rollout.options[i]].push(Sample {
-            obs: rollout.obs[i * obs_dim..(i + 1) * obs_dim].to_vec(),
-            action: rollout.actions[i * act_dim..(i + 1) * act_dim].to_vec(),
-            advantage: adv[i],
-            ret: ret[i],
-            next_obs: rollout.next_obs[i * obs_dim..(i + 1) * obs_dim].to_vec(),
-            d: d[i],
-            // No termination decision at a terminal s' (nor at a truncation treated as terminal).
-            terminal: rollout.terminated[i] || (rollout.truncated[i] && !cfg.bootstrap_truncation),
-        });
-    }
-    let mut sets = Vec::new();
-    for (option, new) in by_option.into_iter().enumerate() {
+    // Training tables per option (PPO: the whole rollout; options: through the reuse store, §7),
+    // then π_old's log-probs.
+    let layout = net.table_layout();
+    let dc = cfg.deliberation_cost;
+    // No termination decision at a terminal s' (nor at a truncation treated as terminal).
+    let terminal = |i: usize| rollout.terminated[i] || (rollout.truncated[i] && !cfg.bootstrap_truncation);
+    let UpdateBuffers { tables, grad, perm, spare, seen, obs_buf } = buffers;
+    tables.resize_with(k, || SampleTable::new(layout));
+    let mut train = Vec::new();
+    if k == 1 {
         // PPO (K = 1) has no under-selected option: it trains on every batch (§7 is for options).
-        let samples = if k == 1 { new } else {
-            let Some(samples) = stores[option].decide(new).into_samples() else { continue };
-            samples
-        };
-        if samples.len() < cfg.minibatch_size {
-            continue;
+        let table = &mut tables[0];
+        table.resize(t);
+        for i in 0..t {
+            let w = termination_weight(objective, 0.0, 0.0, d[i], dc, terminal(i));
+            write_row(table.row_mut(i), layout, norm, obs_buf, &rollout.obs[i * obs_dim..(i + 1) * obs_dim], &rollout.next_obs[i * obs_dim..(i + 1) * obs_dim], &rollout.actions[i * act_dim..(i + 1) * act_dim], adv[i], ret[i], w, terminal(i))?;
         }
-        let obs_rows: Vec<&[f64]> = samples.iter().map(|s| s.obs.as_slice()).collect();
-        let next_rows: Vec<&[f64]> = samples.iter().map(|s| s.next_obs.as_slice()).collect();
-        let act_rows: Vec<&[f64]> = samples.iter().map(|s| s.action.as_slice()).collect();
-        let obs = rows(&obs_rows, obs_dim, norm, true)?;
-        let actions = rows(&act_rows, act_dim, norm, false)?;
-        let old_log_prob = net.log_probs(&obs, &actions, option)?;
-        sets.push(TrainingSet {
-            option,
-            obs,
-            next_obs: rows(&next_rows, obs_dim, norm, true)?,
-            actions,
-            old_log_prob,
-            samples,
-        });
+        if t >= cfg.minibatch_size {
+            train.push(0);
+        }
+    } else {
+        let mut by_option: Vec<Vec<Sample>> = vec![Vec::new(); k];
+        for i in 0..t {
+            by_option[rollout.options[i]].push(Sample {
+                obs: rollout.obs[i * obs_dim..(i + 1) * obs_dim].to_vec(),
+                action: rollout.actions[i * act_dim..(i + 1) * act_dim].to_vec(),
+                advantage: adv[i],
+                ret: ret[i],
+                next_obs: rollout.next_obs[i * obs_dim..(i + 1) * obs_dim].to_vec(),
+                d: d[i],
+                terminal: terminal(i),
+            });
+        }
+        for (option, new) in by_option.into_iter().enumerate() {
+            let Some(samples) = stores[option].decide(new).into_samples() else { continue };
+            if samples.len() < cfg.minibatch_size {
+                continue;
+            }
+            let table = &mut tables[option];
+            table.resize(samples.len());
+            for (i, s) in samples.iter().enumerate() {
+                let w = termination_weight(objective, 0.0, 0.0, s.d, dc, s.terminal);
+                write_row(table.row_mut(i), layout, norm, obs_buf, &s.obs, &s.next_obs, &s.action, s.advantage, s.ret, w, s.terminal)?;
+            }
+            train.push(option);
+        }
+    }
+    for &option in &train {
+        net.write_old_log_probs(&mut tables[option], option)?;
+        // π_old's forward: the policy trunk and option o's mean block per sample.
+        stats.flops += (tables[option].rows() * net.old_log_prob_flops_per_sample()) as f64;
     }
 
     if cfg.lr_schedule == LrSchedule::Linear {
@@ -161,25 +185,32 @@ pub fn update(
         }
     }
     let coefs = LossCoefs { clip_eps: cfg.clip_eps, ent_coef: cfg.ent_coef, vf_coef: cfg.vf_coef, omega_ent_coef: cfg.omega_ent_coef, ..Default::default() };
-    let mut grad = vec![0.0; net.num_params()];
+    grad.resize(net.num_params(), T::ZERO);
+    let oc_weights = objective == TerminationObjective::OptionCriticAdvantage && k > 1;
+    let flops_per_sample = net.minibatch_flops_per_sample(oc_weights) as f64;
     let mut sum = LossStats::default();
-    let empty = || DMatrix::zeros(0, 0);
-    let mut mb = Minibatch { option: 0, obs: empty(), actions: empty(), old_log_prob: Vec::new(), advantages: Vec::new(), returns: Vec::new(), next_obs: empty(), termination_weight: Vec::new() };
-    for set in &sets {
-        stats.trained[set.option] = true;
-        let n = set.samples.len();
-        let mut idx: Vec<usize> = (0..n).collect();
+    let mb = cfg.minibatch_size;
+    for &option in &train {
+        stats.trained[option] = true;
+        let table = &mut tables[option];
+        let n = table.rows();
         for _ in 0..cfg.epochs {
-            idx.shuffle(rng);
-            for chunk in idx.chunks_exact(cfg.minibatch_size) {
-                fill_minibatch(cfg, net, set, chunk, &mut mb)?;
-                let l = net.loss_and_grad(&mb, &coefs, &mut grad)?;
-                if let Some(max) = cfg.max_grad_norm {
-                    clip_global_norm(&mut grad, max);
-                }
-                adam.step(net.params_mut(), &grad)?;
+            perm.clear();
+            perm.extend(0..n);
+            perm.shuffle(rng);
+            table.permute_rows(perm, spare, seen)?;
+            let table = &*table;
+            // OC/DEOC: Q(s',o) − V(s') + dc from the current weights, a constant for the gradient (§6).
+            let live_weight = |row: usize, q_next: f64, v_next: f64| termination_weight(objective, q_next, v_next, 0.0, dc, table.get(row, layout.terminal()) != T::ZERO);
+            for start in (0..n / mb * mb).step_by(mb) {
+                let termination = if oc_weights { TerminationWeights::FromValues(&live_weight) } else { TerminationWeights::Column };
+                let rows = MinibatchRows { option, table, rows: start..start + mb, termination };
+                let l = net.minibatch_loss(&rows, &coefs, Some(grad))?;
+                let scale = cfg.max_grad_norm.map_or(1.0, |max| clip_scale(grad, max));
+                adam.step_scaled(net.params_mut(), grad, scale)?;
                 accumulate(&mut sum, &l);
                 stats.minibatches += 1;
+                stats.flops += flops_per_sample * mb as f64;
             }
         }
     }
@@ -187,56 +218,13 @@ pub fn update(
     Ok(stats)
 }
 
-/// Fills `mb` with one minibatch (reusing its buffers); the termination weights come from
-/// [`termination_weight`], the OC advantage evaluated with the current weights (§6).
-fn fill_minibatch(cfg: &TrainConfig, net: &mut OptionCriticNet, set: &TrainingSet, chunk: &[usize], mb: &mut Minibatch) -> Result<(), NnError> {
-    let o = set.option;
-    mb.option = o;
-    select_rows_into(&set.obs, chunk, &mut mb.obs);
-    select_rows_into(&set.next_obs, chunk, &mut mb.next_obs);
-    select_rows_into(&set.actions, chunk, &mut mb.actions);
-    let samples = || chunk.iter().map(|&i| &set.samples[i]);
-    mb.old_log_prob.clear();
-    mb.old_log_prob.extend(chunk.iter().map(|&i| set.old_log_prob[i]));
-    mb.advantages.clear();
-    mb.advantages.extend(samples().map(|s| s.advantage));
-    mb.returns.clear();
-    mb.returns.extend(samples().map(|s| s.ret));
-    mb.termination_weight.clear();
-    let objective = cfg.algorithm.termination_objective();
-    let dc = cfg.deliberation_cost;
-    if objective == TerminationObjective::OptionCriticAdvantage {
-        // Q(s',o) − V(s') with the current weights, a constant for the gradient (§6).
-        let next = net.evaluate(&mb.next_obs)?;
-        let v = next.value();
-        mb.termination_weight.extend(samples().enumerate().map(|(i, s)| termination_weight(objective, next.q[(i, o)], v[i], s.d, dc, s.terminal)));
-    } else {
-        mb.termination_weight.extend(samples().map(|s| termination_weight(objective, 0.0, 0.0, s.d, dc, s.terminal)));
-    }
-    Ok(())
-}
-
-/// `dst` (resized to idx.len() × cols) = the rows `idx` of `src`, reallocating only on a new shape.
-fn select_rows_into(src: &DMatrix<f64>, idx: &[usize], dst: &mut DMatrix<f64>) {
-    let (rows, cols) = (src.nrows(), src.ncols());
-    if dst.shape() != (idx.len(), cols) {
-        *dst = DMatrix::zeros(idx.len(), cols);
-    }
-    let n = idx.len();
-    let (s, d) = (src.as_slice(), dst.as_mut_slice());
-    for j in 0..cols {
-        let (sc, dc) = (&s[j * rows..(j + 1) * rows], &mut d[j * n..(j + 1) * n]);
-        for (x, &i) in dc.iter_mut().zip(idx) {
-            *x = sc[i];
-        }
-    }
-}
-
-fn clip_global_norm(grad: &mut [f64], max: f64) {
-    let norm = grad.iter().map(|g| g * g).sum::<f64>().sqrt();
+/// The factor that brings the gradient's global norm down to `max` (1 if it is below).
+fn clip_scale<T: Float>(grad: &[T], max: f64) -> f64 {
+    let norm = grad.iter().map(|g| g.as_f64() * g.as_f64()).sum::<f64>().sqrt();
     if norm > max {
-        let s = max / norm;
-        grad.iter_mut().for_each(|g| *g *= s);
+        max / norm
+    } else {
+        1.0
     }
 }
 

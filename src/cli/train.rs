@@ -132,6 +132,13 @@ pub struct Overrides {
     /// Hidden layer widths of each trunk, comma-separated (default 64,64).
     #[arg(long, value_delimiter = ',')]
     pub hidden: Option<Vec<usize>>,
+    /// Float type of the networks and the optimiser: f32 (default) or f64.
+    #[arg(long, value_parser = parse_precision)]
+    pub precision: Option<crate::nn::Precision>,
+}
+
+fn parse_precision(s: &str) -> Result<crate::nn::Precision, String> {
+    s.parse().map_err(|e: crate::nn::float::UnknownPrecision| e.to_string())
 }
 
 fn parse_algo(s: &str) -> Result<Algo, String> {
@@ -160,7 +167,7 @@ pub fn build_config(task: &str, args: &TrainArgs) -> Result<TrainConfig, Box<dyn
     set!(termination_lr <- termination_lr, tau <- tau, clip_eps <- clip_eps, gamma <- gamma, gae_lambda <- gae_lambda,
          epochs <- epochs, minibatch_size <- minibatch, steps_per_iteration <- steps_per_iteration, ent_coef <- ent_coef,
          vf_coef <- vf_coef, omega_ent_coef <- omega_ent_coef, reward_scale <- reward_scale, bonus_scale <- bonus_scale,
-         d_scale <- d_scale, deliberation_cost <- deliberation_cost, hidden_sizes <- hidden);
+         d_scale <- d_scale, deliberation_cost <- deliberation_cost, hidden_sizes <- hidden, precision <- precision);
     if let Some(d) = &h.diversity {
         c.diversity = d.parse::<DiversityEstimator>()?;
     }

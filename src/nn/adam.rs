@@ -1,12 +1,16 @@
 //! Adam over a flat parameter vector with parameter groups (spec §7; §9 item 3: the
-//! termination parameters form their own group with their own learning rate).
+//! termination parameters form their own group with their own learning rate). The moments are
+//! kept in the network's float type `T`; one step is one fused, vectorised pass per group range
+//! (moments, bias-corrected update and an optional gradient scale, e.g. a norm clip, together).
 
 use std::ops::Range;
 
 use pulp::{Arch, Simd, WithSimd};
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 use super::error::NnError;
+use super::float::Float;
 
 /// Where ε enters the bias-corrected update.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -51,19 +55,20 @@ pub struct ParamGroup {
     pub lr: f64,
 }
 
-/// Adam state: moments for every parameter, one step counter, the groups.
+/// Adam state: moments for every parameter (in `T`), one step counter, the groups.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Adam {
+#[serde(bound(serialize = "T: Serialize", deserialize = "T: DeserializeOwned"))]
+pub struct Adam<T = f64> {
     /// Hyper-parameters.
     pub config: AdamConfig,
     /// Parameter groups (disjoint); parameters in no group are never updated.
     pub groups: Vec<ParamGroup>,
-    m: Vec<f64>,
-    v: Vec<f64>,
+    m: Vec<T>,
+    v: Vec<T>,
     t: u64,
 }
 
-impl Adam {
+impl<T: Float> Adam<T> {
     /// Optimiser for `num_params` parameters; groups must be in bounds and disjoint.
     pub fn new(
         num_params: usize,
@@ -93,8 +98,8 @@ impl Adam {
         Ok(Self {
             config,
             groups,
-            m: vec![0.0; num_params],
-            v: vec![0.0; num_params],
+            m: vec![T::ZERO; num_params],
+            v: vec![T::ZERO; num_params],
             t: 0,
         })
     }
@@ -129,7 +134,12 @@ impl Adam {
     }
 
     /// One Adam step θ ← θ − update(grad) on every grouped parameter.
-    pub fn step(&mut self, params: &mut [f64], grad: &[f64]) -> Result<(), NnError> {
+    pub fn step(&mut self, params: &mut [T], grad: &[T]) -> Result<(), NnError> {
+        self.step_scaled(params, grad, 1.0)
+    }
+
+    /// One Adam step with the gradient `grad_scale`·grad (a global-norm clip), in the same pass.
+    pub fn step_scaled(&mut self, params: &mut [T], grad: &[T], grad_scale: f64) -> Result<(), NnError> {
         let n = self.m.len();
         if params.len() != n || grad.len() != n {
             return Err(NnError::ShapeMismatch {
@@ -166,11 +176,14 @@ impl Adam {
                     grad: &grad[r.clone()],
                     m: &mut self.m[r.clone()],
                     v: &mut self.v[r.clone()],
-                    beta1,
-                    beta2,
-                    eps,
-                    scale,
-                    sqrt_bc2,
+                    beta1: T::of_f64(beta1),
+                    beta2: T::of_f64(beta2),
+                    one_minus_beta1: T::of_f64(1.0 - beta1),
+                    one_minus_beta2: T::of_f64(1.0 - beta2),
+                    eps: T::of_f64(eps),
+                    scale: T::of_f64(scale),
+                    sqrt_bc2: T::of_f64(sqrt_bc2),
+                    grad_scale: (grad_scale != 1.0).then(|| T::of_f64(grad_scale)),
                     pytorch: variant == AdamVariant::PyTorch,
                 });
             }
@@ -180,54 +193,63 @@ impl Adam {
 }
 
 /// The element-wise Adam update over one range, compiled once per instruction set by `pulp`.
-struct AdamKernel<'a> {
-    params: &'a mut [f64],
-    grad: &'a [f64],
-    m: &'a mut [f64],
-    v: &'a mut [f64],
-    beta1: f64,
-    beta2: f64,
-    eps: f64,
+struct AdamKernel<'a, T> {
+    params: &'a mut [T],
+    grad: &'a [T],
+    m: &'a mut [T],
+    v: &'a mut [T],
+    beta1: T,
+    beta2: T,
+    one_minus_beta1: T,
+    one_minus_beta2: T,
+    eps: T,
     /// Baselines: lr·√(1−β2ᵗ)/(1−β1ᵗ); PyTorch: lr/(1−β1ᵗ).
-    scale: f64,
+    scale: T,
     /// PyTorch: √(1−β2ᵗ) (unused for Baselines).
-    sqrt_bc2: f64,
+    sqrt_bc2: T,
+    /// Factor on the gradient (None: 1, no multiplication).
+    grad_scale: Option<T>,
     pytorch: bool,
 }
 
-impl WithSimd for AdamKernel<'_> {
+impl<T: Float> WithSimd for AdamKernel<'_, T> {
     type Output = ();
 
     #[inline(always)]
     fn with_simd<S: Simd>(self, _simd: S) {
-        let Self {
-            params,
-            grad,
-            m,
-            v,
-            beta1,
-            beta2,
-            eps,
-            scale,
-            sqrt_bc2,
-            pytorch,
-        } = self;
-        let it = params
-            .iter_mut()
-            .zip(grad)
-            .zip(m.iter_mut())
-            .zip(v.iter_mut());
-        if pytorch {
-            for (((p, &g), m), v) in it {
-                *m = beta1 * *m + (1.0 - beta1) * g;
-                *v = beta2 * *v + (1.0 - beta2) * g * g;
-                *p -= scale * *m / (v.sqrt() / sqrt_bc2 + eps);
+        let Self { params, grad, m, v, beta1, beta2, one_minus_beta1, one_minus_beta2, eps, scale, sqrt_bc2, grad_scale, pytorch } = self;
+        let it = params.iter_mut().zip(grad).zip(m.iter_mut()).zip(v.iter_mut());
+        // Four loops with the branches outside (each one vectorises).
+        match (pytorch, grad_scale) {
+            (false, None) => {
+                for (((p, &g), m), v) in it {
+                    *m = beta1 * *m + one_minus_beta1 * g;
+                    *v = beta2 * *v + one_minus_beta2 * g * g;
+                    *p -= scale * *m / (v.root() + eps);
+                }
             }
-        } else {
-            for (((p, &g), m), v) in it {
-                *m = beta1 * *m + (1.0 - beta1) * g;
-                *v = beta2 * *v + (1.0 - beta2) * g * g;
-                *p -= scale * *m / (v.sqrt() + eps);
+            (false, Some(c)) => {
+                for (((p, &g), m), v) in it {
+                    let g = g * c;
+                    *m = beta1 * *m + one_minus_beta1 * g;
+                    *v = beta2 * *v + one_minus_beta2 * g * g;
+                    *p -= scale * *m / (v.root() + eps);
+                }
+            }
+            (true, None) => {
+                for (((p, &g), m), v) in it {
+                    *m = beta1 * *m + one_minus_beta1 * g;
+                    *v = beta2 * *v + one_minus_beta2 * g * g;
+                    *p -= scale * *m / (v.root() / sqrt_bc2 + eps);
+                }
+            }
+            (true, Some(c)) => {
+                for (((p, &g), m), v) in it {
+                    let g = g * c;
+                    *m = beta1 * *m + one_minus_beta1 * g;
+                    *v = beta2 * *v + one_minus_beta2 * g * g;
+                    *p -= scale * *m / (v.root() / sqrt_bc2 + eps);
+                }
             }
         }
     }

@@ -1,15 +1,21 @@
-//! Small numeric kernels of the network hot paths: a branch-free, vectorised tanh over slices,
-//! a row-major mat-vec for the single-observation rollout forward, and sums with fixed partial
-//! sums. The loops are compiled once per instruction set by `pulp` and picked at run time.
+//! Small numeric kernels of the network hot paths, generic over f32/f64: a branch-free,
+//! vectorised tanh (alone, fused with the bias add of a layer's forward, and its derivative fused
+//! with the bias gradient of the backward), a row-major mat-vec for the single-observation rollout
+//! forward, and sums with fixed partial sums. The loops are compiled once per instruction set by
+//! `pulp` (AVX-512, AVX2+FMA, scalar) and picked at run time.
 //!
 //! `tanh_slice` computes tanh(x) = expm1(2|x|)/(expm1(2|x|)+2) with the sign of x, where expm1
 //! uses Cody–Waite reduction by ln 2 and a degree-13 Taylor polynomial on |s| ≤ ln2/2 (Estrin
 //! scheme); its error is below 3 ulp (tests/nn_kernels.rs checks it against `f64::tanh`), the
 //! same order as reassociating the sums of a layer. NaN propagates, ±∞ gives ±1, −0 gives −0.
+//! The f32 tanh is the same formula in f32 (reduction constants for f32, degree-7 Taylor
+//! polynomial, saturation at |x| > 9); its error is a few f32 ulp (tests/nn_kernels.rs).
 //! The SIMD paths use FMA, the scalar fallback does not: results may differ in the last bits
 //! between CPUs with and without AVX2/FMA, never between runs on one machine.
 
 use pulp::{Arch, Simd, WithSimd};
+
+use super::float::Float;
 
 /// ln 2 split for Cody–Waite reduction: high part with trailing zero bits (q·LN2_HI is exact
 /// for the |q| ≤ 64 used here) and the low remainder.
@@ -39,9 +45,9 @@ const EXPM1_POLY: [f64; 12] = [
     1.0 / 6_227_020_800.0,
 ];
 
-/// tanh of one value, branch-free; `fused` evaluates a·b+c as one rounding (FMA).
+/// tanh of one f64, branch-free; `fused` evaluates a·b+c as one rounding (FMA).
 #[inline(always)]
-fn tanh_impl(x: f64, fused: bool) -> f64 {
+pub(crate) fn tanh_f64(x: f64, fused: bool) -> f64 {
     let madd = |a: f64, b: f64, c: f64| if fused { a.mul_add(b, c) } else { a * b + c };
     let a = x.abs();
     // NaN stays NaN (the comparison is false), ±∞ and large |x| clamp to the saturation point.
@@ -77,41 +83,141 @@ fn tanh_impl(x: f64, fused: bool) -> f64 {
     y.copysign(x)
 }
 
+/// f32 constants of the same reduction: ln 2 split (q·LN2_HI_F32 exact for q ≤ 26), 1.5·2²³.
+const LN2_HI_F32: f32 = 0.693_145_751_953_125;
+const LN2_LO_F32: f32 = 1.428_606_765_330_187e-6;
+const ROUND_MAGIC_F32: f32 = 12_582_912.0;
+/// |x| above which tanh(x) rounds to ±1 in single precision.
+const TANH_SAT_F32: f32 = 9.0;
+/// Taylor coefficients 1/n! for n = 2 to 7: truncation below 2e-8 relative on |s| ≤ ln2/2.
+const EXPM1_POLY_F32: [f32; 6] = [0.5, 1.0 / 6.0, 1.0 / 24.0, 1.0 / 120.0, 1.0 / 720.0, 1.0 / 5_040.0];
+
+/// tanh of one f32, the formula of [`tanh_f64`] with f32 constants.
+#[inline(always)]
+pub(crate) fn tanh_f32(x: f32, fused: bool) -> f32 {
+    let madd = |a: f32, b: f32, c: f32| if fused { a.mul_add(b, c) } else { a * b + c };
+    let a = x.abs();
+    let a = if a > TANH_SAT_F32 { TANH_SAT_F32 } else { a };
+    let d = 2.0 * a;
+    let t = madd(d, std::f32::consts::LOG2_E, ROUND_MAGIC_F32);
+    let q = t - ROUND_MAGIC_F32;
+    let s = madd(-q, LN2_LO_F32, madd(-q, LN2_HI_F32, d));
+    let c = &EXPM1_POLY_F32;
+    let s2 = s * s;
+    let s4 = s2 * s2;
+    let a0 = madd(c[1], s, c[0]);
+    let a1 = madd(c[3], s, c[2]);
+    let a2 = madd(c[5], s, c[4]);
+    let p = madd(a2, s4, madd(a1, s2, a0));
+    let em1_s = madd(s2, p, s);
+    let qi = t.to_bits().wrapping_sub(ROUND_MAGIC_F32.to_bits());
+    let pow2 = f32::from_bits(qi.wrapping_add(127) << 23);
+    let em1 = madd(pow2, em1_s, pow2 - 1.0);
+    let y = em1 / (em1 + 2.0);
+    y.copysign(x)
+}
+
 /// tanh of every element in place, vectorised with the best instruction set of the CPU
 /// (with FMA where the CPU has it, which changes results in the last bits only).
-pub fn tanh_slice(xs: &mut [f64]) {
+pub fn tanh_slice<T: Float>(xs: &mut [T]) {
     Arch::new().dispatch(TanhOp(xs));
 }
 
 /// The loop of [`tanh_slice`], compiled once per instruction set by `pulp`.
-struct TanhOp<'a>(&'a mut [f64]);
+struct TanhOp<'a, T>(&'a mut [T]);
 
-impl WithSimd for TanhOp<'_> {
+impl<T: Float> WithSimd for TanhOp<'_, T> {
     type Output = ();
 
     #[inline(always)]
     fn with_simd<S: Simd>(self, _simd: S) {
-        // Every SIMD level pulp dispatches to (x86-64-v3, NEON, …) has FMA; scalar may not.
+        // Every SIMD level pulp dispatches to (x86-64-v3/v4, NEON, …) has FMA; scalar may not.
         let fused = !S::IS_SCALAR;
         for x in self.0.iter_mut() {
-            *x = tanh_impl(*x, fused);
+            *x = x.tanh_kernel(fused);
+        }
+    }
+}
+
+/// A tanh layer's activation in one pass: every row of `z` (rows of `bias.len()` values, the
+/// pre-activations without bias) becomes tanh(z + bias).
+pub fn bias_tanh<T: Float>(z: &mut [T], bias: &[T]) {
+    Arch::new().dispatch(BiasTanh { z, bias });
+}
+
+struct BiasTanh<'a, T> {
+    z: &'a mut [T],
+    bias: &'a [T],
+}
+
+impl<T: Float> WithSimd for BiasTanh<'_, T> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: Simd>(self, _simd: S) {
+        let fused = !S::IS_SCALAR;
+        let n = self.bias.len().max(1);
+        for row in self.z.chunks_exact_mut(n) {
+            for (x, b) in row.iter_mut().zip(self.bias) {
+                *x = (*x + *b).tanh_kernel(fused);
+            }
+        }
+    }
+}
+
+/// A tanh layer's backward in one pass: `d` (rows of `h`'s width, dL/dh) becomes dL/dz =
+/// dL/dh ⊙ (1 − h²), and `db` (one value per column) is overwritten with the column sums of
+/// dL/dz, the bias gradient (rows added in order).
+pub fn tanh_backward<T: Float>(d: &mut [T], h: &[T], db: &mut [T]) {
+    Arch::new().dispatch(TanhBackward { d, h, db });
+}
+
+struct TanhBackward<'a, T> {
+    d: &'a mut [T],
+    h: &'a [T],
+    db: &'a mut [T],
+}
+
+impl<T: Float> WithSimd for TanhBackward<'_, T> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: Simd>(self, _simd: S) {
+        let n = self.db.len().max(1);
+        self.db.iter_mut().for_each(|v| *v = T::ZERO);
+        for (drow, hrow) in self.d.chunks_exact_mut(n).zip(self.h.chunks_exact(n)) {
+            for ((dv, hv), g) in drow.iter_mut().zip(hrow).zip(self.db.iter_mut()) {
+                *dv *= T::ONE - *hv * *hv;
+                *g += *dv;
+            }
+        }
+    }
+}
+
+/// `db` (one value per column) = the column sums of `d` (rows of `db.len()` values, in order).
+pub fn column_sums<T: Float>(d: &[T], db: &mut [T]) {
+    let n = db.len().max(1);
+    db.iter_mut().for_each(|v| *v = T::ZERO);
+    for row in d.chunks_exact(n) {
+        for (g, v) in db.iter_mut().zip(row) {
+            *g += *v;
         }
     }
 }
 
 /// Dot product with four interleaved partial sums (so it vectorises); the tail is added last.
 #[inline(always)]
-pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+pub fn dot<T: Float>(a: &[T], b: &[T]) -> T {
     dot_impl(a, b, false)
 }
 
 /// [`dot`], with a·b+c in one rounding when `fused`.
 #[inline(always)]
-fn dot_impl(a: &[f64], b: &[f64], fused: bool) -> f64 {
-    let madd = |a: f64, b: f64, c: f64| if fused { a.mul_add(b, c) } else { a * b + c };
+fn dot_impl<T: Float>(a: &[T], b: &[T], fused: bool) -> T {
+    let madd = |a: T, b: T, c: T| if fused { a.fma(b, c) } else { a * b + c };
     let n = a.len().min(b.len());
     let (a, b) = (&a[..n], &b[..n]);
-    let mut acc = [0.0f64; 4];
+    let mut acc = [T::ZERO; 4];
     let mut ca = a.chunks_exact(4);
     let mut cb = b.chunks_exact(4);
     for (x, y) in (&mut ca).zip(&mut cb) {
@@ -120,7 +226,7 @@ fn dot_impl(a: &[f64], b: &[f64], fused: bool) -> f64 {
         acc[2] = madd(x[2], y[2], acc[2]);
         acc[3] = madd(x[3], y[3], acc[3]);
     }
-    let mut tail = 0.0;
+    let mut tail = T::ZERO;
     for (x, y) in ca.remainder().iter().zip(cb.remainder()) {
         tail = madd(*x, *y, tail);
     }
@@ -129,8 +235,8 @@ fn dot_impl(a: &[f64], b: &[f64], fused: bool) -> f64 {
 
 /// Sum with four interleaved partial sums (so it vectorises); the tail is added last.
 #[inline(always)]
-pub fn sum(a: &[f64]) -> f64 {
-    let mut acc = [0.0f64; 4];
+pub fn sum<T: Float>(a: &[T]) -> T {
+    let mut acc = [T::ZERO; 4];
     let mut ca = a.chunks_exact(4);
     for x in &mut ca {
         acc[0] += x[0];
@@ -138,13 +244,13 @@ pub fn sum(a: &[f64]) -> f64 {
         acc[2] += x[2];
         acc[3] += x[3];
     }
-    let tail: f64 = ca.remainder().iter().sum();
+    let tail: T = ca.remainder().iter().copied().sum();
     (acc[0] + acc[2]) + (acc[1] + acc[3]) + tail
 }
 
 /// y = W·x + b for W out×in stored row-major in `w` (out·in values) and b in `b` (out values).
 /// Each output is b_j + [`dot`](W_j, x), with FMA where the CPU has it.
-pub fn matvec_bias(w: &[f64], b: &[f64], x: &[f64], y: &mut [f64]) {
+pub fn matvec_bias<T: Float>(w: &[T], b: &[T], x: &[T], y: &mut [T]) {
     assert!(
         w.len() == x.len() * y.len() && b.len() == y.len(),
         "matvec_bias shapes"
@@ -154,20 +260,20 @@ pub fn matvec_bias(w: &[f64], b: &[f64], x: &[f64], y: &mut [f64]) {
 
 /// The loop of [`matvec_bias`]: four rows at a time (four independent sum chains of four
 /// partial sums each), compiled once per instruction set by `pulp`.
-struct MatVec<'a> {
-    w: &'a [f64],
-    b: &'a [f64],
-    x: &'a [f64],
-    y: &'a mut [f64],
+struct MatVec<'a, T> {
+    w: &'a [T],
+    b: &'a [T],
+    x: &'a [T],
+    y: &'a mut [T],
 }
 
-impl WithSimd for MatVec<'_> {
+impl<T: Float> WithSimd for MatVec<'_, T> {
     type Output = ();
 
     #[inline(always)]
     fn with_simd<S: Simd>(self, _simd: S) {
         let fused = !S::IS_SCALAR;
-        let madd = |a: f64, b: f64, c: f64| if fused { a.mul_add(b, c) } else { a * b + c };
+        let madd = |a: T, b: T, c: T| if fused { a.fma(b, c) } else { a * b + c };
         let Self { w, b, x, y } = self;
         let n = x.len();
         if n == 0 {
@@ -185,7 +291,7 @@ impl WithSimd for MatVec<'_> {
             };
             let rs = [r0, r1, r2, r3];
             // Same partial sums as `dot_impl`, for four rows at once.
-            let mut acc = [[0.0f64; 4]; 4];
+            let mut acc = [[T::ZERO; 4]; 4];
             let mut i = 0;
             while i < full {
                 for (a, r) in acc.iter_mut().zip(&rs) {
@@ -197,15 +303,15 @@ impl WithSimd for MatVec<'_> {
                 i += 4;
             }
             for ((yj, bj), (a, r)) in y4.iter_mut().zip(b4).zip(acc.iter().zip(&rs)) {
-                let mut tail = 0.0;
+                let mut tail = T::ZERO;
                 for k in full..n {
                     tail = madd(r[k], x[k], tail);
                 }
-                *yj = bj + ((a[0] + a[2]) + (a[1] + a[3]) + tail);
+                *yj = *bj + ((a[0] + a[2]) + (a[1] + a[3]) + tail);
             }
         }
         for ((yj, bj), r) in yb.into_remainder().iter_mut().zip(bb.remainder()).zip(rows) {
-            *yj = bj + dot_impl(r, x, fused);
+            *yj = *bj + dot_impl(r, x, fused);
         }
     }
 }

@@ -1,15 +1,17 @@
 //! Affine layer Y = X·Wᵀ + 1·bᵀ over a flat parameter vector (spec §2).
 //!
 //! W is out×in stored row-major at `offset` (each output unit's incoming weights contiguous,
-//! which is also the column-major storage of Wᵀ, in×out), followed by b (out).
+//! which is also the column-major storage of Wᵀ, in×out), followed by b (out). Batched data is
+//! row-major (one sample a row); the products go through `gemm.rs` on views, without copies.
 
 use std::ops::Range;
 
-use nalgebra::{DMatrix, DMatrixView, DMatrixViewMut, DVector, Dyn};
 use rand::Rng;
 
+use super::float::Float;
+use super::gemm::{matmul, MatMut, MatRef};
 use super::init::normc;
-use super::kernels::{matvec_bias, sum};
+use super::kernels::{column_sums, matvec_bias};
 
 /// A linear layer whose parameters live in a shared flat vector.
 #[derive(Debug, Clone, PartialEq)]
@@ -22,14 +24,24 @@ pub struct Linear {
     pub offset: usize,
 }
 
+/// Some consecutive output units of a [`Linear`] (all of them, or one option's block of a head):
+/// where their weights and biases are, and the batched products over them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Affine {
+    /// Input width.
+    pub in_dim: usize,
+    /// Number of output units.
+    pub out_dim: usize,
+    /// Their weights (out_dim·in_dim, row-major).
+    pub weights: Range<usize>,
+    /// Their biases (out_dim).
+    pub biases: Range<usize>,
+}
+
 impl Linear {
     /// A layer at `offset` of the flat vector.
     pub fn new(in_dim: usize, out_dim: usize, offset: usize) -> Self {
-        Self {
-            in_dim,
-            out_dim,
-            offset,
-        }
+        Self { in_dim, out_dim, offset }
     }
 
     /// Number of parameters (out·in weights + out biases).
@@ -53,9 +65,16 @@ impl Linear {
         s..s + self.out_dim
     }
 
-    /// Wᵀ (in×out) as a view into the flat vector.
-    pub fn weight_t<'a>(&self, params: &'a [f64]) -> DMatrixView<'a, f64> {
-        DMatrixView::from_slice(&params[self.weight_range()], self.in_dim, self.out_dim)
+    /// All output units.
+    pub fn affine(&self) -> Affine {
+        self.units(0, self.out_dim)
+    }
+
+    /// Output units `first..first + n`.
+    pub fn units(&self, first: usize, n: usize) -> Affine {
+        let w = self.offset + first * self.in_dim;
+        let b = self.bias_range().start + first;
+        Affine { in_dim: self.in_dim, out_dim: n, weights: w..w + n * self.in_dim, biases: b..b + n }
     }
 
     /// normc-initialises W with norm `gain` per output unit and sets b = 0 (spec §2).
@@ -64,88 +83,51 @@ impl Linear {
         params[self.bias_range()].iter_mut().for_each(|b| *b = 0.0);
     }
 
-    /// Batched forward: `y` (resized to B×out) = x (B×in)·Wᵀ + b.
-    pub fn forward(&self, params: &[f64], x: &DMatrix<f64>, y: &mut DMatrix<f64>) {
-        ensure_shape(y, x.nrows(), self.out_dim);
-        y.gemm(1.0, x, &self.weight_t(params), 0.0);
-        let bias = &params[self.bias_range()];
-        let rows = x.nrows();
-        for (col, b) in y.as_mut_slice().chunks_exact_mut(rows.max(1)).zip(bias) {
-            col.iter_mut().for_each(|v| *v += b);
-        }
-    }
-
-    /// Single-sample forward: `y` (resized to out) = W·x + b, allocation-free once sized.
-    pub fn forward_single(&self, params: &[f64], x: &DVector<f64>, y: &mut DVector<f64>) {
-        if y.len() != self.out_dim {
-            *y = DVector::zeros(self.out_dim);
-        }
-        matvec_bias(
-            &params[self.weight_range()],
-            &params[self.bias_range()],
-            x.as_slice(),
-            y.as_mut_slice(),
-        );
-    }
-
-    /// Batched backward for dL/dY = `dy` (B×out): accumulates dL/dW and dL/db into `grad`
-    /// (flat layout) and, when `dx` is given, writes dL/dX = dy·W (B×in) into it.
-    pub fn backward(
-        &self,
-        params: &[f64],
-        x: &DMatrix<f64>,
-        dy: &DMatrix<f64>,
-        grad: &mut [f64],
-        dx: Option<&mut DMatrix<f64>>,
-    ) {
-        let b = x.nrows();
-        // Products with every dimension above nalgebra's small-size threshold go to its
-        // matrixmultiply path; transposes are strided views, not copies.
-        let big = b > SMALL_DIM && self.in_dim > SMALL_DIM && self.out_dim > SMALL_DIM;
-        // dWᵀ (in×out) += Xᵀ·dY.
-        {
-            let mut gw = DMatrixViewMut::from_slice(
-                &mut grad[self.weight_range()],
-                self.in_dim,
-                self.out_dim,
-            );
-            if big {
-                gw.gemm(1.0, &transposed(x), dy, 1.0);
-            } else {
-                gw.gemm_tr(1.0, x, dy, 1.0);
-            }
-        }
-        let gb = &mut grad[self.bias_range()];
-        for (g, col) in gb.iter_mut().zip(dy.as_slice().chunks_exact(b.max(1))) {
-            *g += sum(col);
-        }
-        if let Some(dx) = dx {
-            ensure_shape(dx, b, self.in_dim);
-            // W (out×in) is the row-major block: a view with row stride `in`.
-            let w = DMatrixView::from_slice_with_strides(
-                &params[self.weight_range()],
-                self.out_dim,
-                self.in_dim,
-                self.in_dim,
-                1,
-            );
-            dx.gemm(1.0, dy, &w, 0.0);
-        }
+    /// Single-sample forward y = W·x + b (y has out_dim values), allocation-free.
+    pub fn forward_single<T: Float>(&self, params: &[T], x: &[T], y: &mut [T]) {
+        matvec_bias(&params[self.weight_range()], &params[self.bias_range()], x, y);
     }
 }
 
-/// nalgebra uses matrixmultiply only when every dimension exceeds this (its `SMALL_DIM`).
-const SMALL_DIM: usize = 5;
+impl Affine {
+    /// Wᵀ (in×out) as a view of the flat vector.
+    fn weight_t<'a, T>(&self, params: &'a [T]) -> MatRef<'a, T> {
+        MatRef::row_major(&params[self.weights.clone()], self.out_dim, self.in_dim, self.in_dim).t()
+    }
 
-/// Xᵀ of a column-major matrix as a strided view (no copy).
-fn transposed(x: &DMatrix<f64>) -> DMatrixView<'_, f64, Dyn, Dyn> {
-    let (r, c) = x.shape();
-    DMatrixView::from_slice_with_strides(x.as_slice(), c, r, r, 1)
-}
+    /// `z` (B×out, row-major) = x·Wᵀ, without the bias (the caller adds it, fused with tanh).
+    pub fn forward_linear<T: Float>(&self, params: &[T], x: MatRef<'_, T>, z: &mut [T]) {
+        let b = x.rows;
+        matmul(MatMut::row_major(&mut z[..b * self.out_dim], b, self.out_dim), x, self.weight_t(params), false);
+    }
 
-/// Resizes `m` to rows×cols (reallocating only when the shape changes).
-pub(crate) fn ensure_shape(m: &mut DMatrix<f64>, rows: usize, cols: usize) {
-    if m.shape() != (rows, cols) {
-        *m = DMatrix::zeros(rows, cols);
+    /// `y` (B×out, row-major) = x·Wᵀ + b.
+    pub fn forward<T: Float>(&self, params: &[T], x: MatRef<'_, T>, y: &mut [T]) {
+        self.forward_linear(params, x, y);
+        let bias = &params[self.biases.clone()];
+        for row in y[..x.rows * self.out_dim].chunks_exact_mut(self.out_dim.max(1)) {
+            row.iter_mut().zip(bias).for_each(|(v, b)| *v += *b);
+        }
+    }
+
+    /// dL/dW = dyᵀ·x written (not accumulated) into `grad` at this block's weights, for dL/dY =
+    /// `dy` (B×out, row-major) and input `x`.
+    pub fn weight_grad<T: Float>(&self, x: MatRef<'_, T>, dy: &[T], grad: &mut [T]) {
+        let b = x.rows;
+        let dyt = MatRef::row_major(&dy[..b * self.out_dim], b, self.out_dim, self.out_dim).t();
+        matmul(MatMut::row_major(&mut grad[self.weights.clone()], self.out_dim, self.in_dim), dyt, x, false);
+    }
+
+    /// The weight gradient ([`Affine::weight_grad`]) and the bias gradient (column sums of `dy`).
+    pub fn backward_params<T: Float>(&self, x: MatRef<'_, T>, dy: &[T], grad: &mut [T]) {
+        self.weight_grad(x, dy, grad);
+        column_sums(&dy[..x.rows * self.out_dim], &mut grad[self.biases.clone()]);
+    }
+
+    /// `dx` (B×in, row-major) = dy·W: dL/dX for dL/dY = `dy` (B×out).
+    pub fn input_grad<T: Float>(&self, params: &[T], dy: &[T], batch: usize, dx: &mut [T]) {
+        let w = MatRef::row_major(&params[self.weights.clone()], self.out_dim, self.in_dim, self.in_dim);
+        let dyv = MatRef::row_major(&dy[..batch * self.out_dim], batch, self.out_dim, self.out_dim);
+        matmul(MatMut::row_major(&mut dx[..batch * self.in_dim], batch, self.in_dim), dyv, w, false);
     }
 }

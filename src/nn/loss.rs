@@ -1,6 +1,15 @@
-//! Inputs, coefficients and statistics of the per-option minibatch loss (spec §6).
+//! Inputs, coefficients and statistics of the per-option minibatch loss (spec §6): the
+//! training table (one row a sample, every per-sample input of the loss side by side, so that a
+//! minibatch is a block of rows and the epoch's shuffle one in-place row permutation), and the
+//! float64 `Minibatch` of the tests, which is copied into a table.
+
+use std::ops::Range;
 
 use nalgebra::DMatrix;
+
+use super::error::NnError;
+use super::float::Float;
+use super::gemm::MatRef;
 
 /// One minibatch of one option o (the learner trains per option, spec §7).
 #[derive(Debug, Clone, PartialEq)]
@@ -107,4 +116,192 @@ pub struct LossStats {
     pub approx_kl: f64,
     /// Share of samples with |ρ − 1| > ε.
     pub clip_fraction: f64,
+}
+
+/// Column positions of a [`SampleTable`]: s_t, s_{t+1}, a_t, then one column each for
+/// log π_old, A, ret, the termination weight and the terminal flag (1 = s_{t+1} terminal).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TableLayout {
+    /// Observation width.
+    pub obs_dim: usize,
+    /// Action width.
+    pub act_dim: usize,
+}
+
+impl TableLayout {
+    /// First column of s_t.
+    pub const OBS: usize = 0;
+    /// First column of s_{t+1}.
+    pub fn next_obs(&self) -> usize {
+        self.obs_dim
+    }
+    /// First column of a_t.
+    pub fn action(&self) -> usize {
+        2 * self.obs_dim
+    }
+    /// Column of log π_old(a_t|s_t,o).
+    pub fn old_log_prob(&self) -> usize {
+        2 * self.obs_dim + self.act_dim
+    }
+    /// Column of the standardised advantage A_t.
+    pub fn advantage(&self) -> usize {
+        self.old_log_prob() + 1
+    }
+    /// Column of the critic target ret_t.
+    pub fn ret(&self) -> usize {
+        self.old_log_prob() + 2
+    }
+    /// Column of the constant termination weight (used when the weights are not computed from
+    /// the current values).
+    pub fn termination_weight(&self) -> usize {
+        self.old_log_prob() + 3
+    }
+    /// Column of the terminal flag of s_{t+1} (1 or 0).
+    pub fn terminal(&self) -> usize {
+        self.old_log_prob() + 4
+    }
+    /// Values per row.
+    pub fn width(&self) -> usize {
+        self.old_log_prob() + 5
+    }
+}
+
+/// One option's training samples as a row-major table of `T` (see [`TableLayout`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SampleTable<T> {
+    layout: TableLayout,
+    rows: usize,
+    data: Vec<T>,
+}
+
+impl<T: Float> SampleTable<T> {
+    /// An empty table.
+    pub fn new(layout: TableLayout) -> Self {
+        Self { layout, rows: 0, data: Vec::new() }
+    }
+
+    /// Its columns.
+    pub fn layout(&self) -> TableLayout {
+        self.layout
+    }
+
+    /// Number of samples.
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
+    /// Sets the number of rows (new rows are zero; the allocation is kept when shrinking).
+    pub fn resize(&mut self, rows: usize) {
+        self.rows = rows;
+        self.data.resize(rows * self.layout.width(), T::ZERO);
+    }
+
+    /// Row i, mutable.
+    pub fn row_mut(&mut self, i: usize) -> &mut [T] {
+        let w = self.layout.width();
+        &mut self.data[i * w..(i + 1) * w]
+    }
+
+    /// Value at row i, column c.
+    pub fn get(&self, i: usize, c: usize) -> T {
+        self.data[i * self.layout.width() + c]
+    }
+
+    /// Sets the value at row i, column c.
+    pub fn set(&mut self, i: usize, c: usize, v: T) {
+        let w = self.layout.width();
+        self.data[i * w + c] = v;
+    }
+
+    /// Rows `rows`, columns `first..first + cols` as a view (row stride = table width).
+    pub fn block(&self, rows: Range<usize>, first: usize, cols: usize) -> MatRef<'_, T> {
+        let w = self.layout.width();
+        let n = rows.len();
+        let start = rows.start * w + first;
+        let end = if n == 0 { start } else { start + (n - 1) * w + cols };
+        MatRef::row_major(&self.data[start..end], n, cols, w)
+    }
+
+    /// Reorders the rows in place: new row i = old row `perm[i]` (a permutation of 0..rows),
+    /// following its cycles with one spare row (`spare` and `seen` are reused buffers).
+    pub fn permute_rows(&mut self, perm: &[usize], spare: &mut Vec<T>, seen: &mut Vec<bool>) -> Result<(), NnError> {
+        if perm.len() != self.rows {
+            return Err(NnError::ShapeMismatch { what: "permutation length", expected: self.rows, got: perm.len() });
+        }
+        let w = self.layout.width();
+        seen.clear();
+        seen.resize(self.rows, false);
+        spare.resize(w, T::ZERO);
+        for start in 0..self.rows {
+            if seen[start] {
+                continue;
+            }
+            spare.copy_from_slice(&self.data[start * w..(start + 1) * w]);
+            let mut j = start;
+            loop {
+                seen[j] = true;
+                let k = perm[j];
+                if k >= self.rows || (seen[k] && k != start) {
+                    return Err(NnError::ShapeMismatch { what: "permutation entry (not a permutation)", expected: self.rows, got: k });
+                }
+                if k == start {
+                    self.data[j * w..(j + 1) * w].copy_from_slice(spare);
+                    break;
+                }
+                self.data.copy_within(k * w..(k + 1) * w, j * w);
+                j = k;
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Minibatch {
+    /// The minibatch as a training table of `T` (rows in order, termination weights in their
+    /// column); shapes are checked by the loss.
+    pub fn to_table<T: Float>(&self, obs_dim: usize, act_dim: usize) -> SampleTable<T> {
+        let layout = TableLayout { obs_dim, act_dim };
+        let mut t = SampleTable::new(layout);
+        let b = self.obs.nrows();
+        t.resize(b);
+        let get = |m: &DMatrix<f64>, i: usize, j: usize| if i < m.nrows() && j < m.ncols() { m[(i, j)] } else { 0.0 };
+        let at = |v: &[f64], i: usize| v.get(i).copied().unwrap_or(0.0);
+        for i in 0..b {
+            let row = t.row_mut(i);
+            for j in 0..obs_dim {
+                row[j] = T::of_f64(get(&self.obs, i, j));
+                row[obs_dim + j] = T::of_f64(get(&self.next_obs, i, j));
+            }
+            for j in 0..act_dim {
+                row[2 * obs_dim + j] = T::of_f64(get(&self.actions, i, j));
+            }
+            let c = layout.old_log_prob();
+            row[c] = T::of_f64(at(&self.old_log_prob, i));
+            row[c + 1] = T::of_f64(at(&self.advantages, i));
+            row[c + 2] = T::of_f64(at(&self.returns, i));
+            row[c + 3] = T::of_f64(at(&self.termination_weight, i));
+        }
+        t
+    }
+}
+
+/// Where the termination weights of a minibatch come from.
+pub enum TerminationWeights<'a> {
+    /// The table's termination-weight column (TDEOC's −D(s'), tests).
+    Column,
+    /// From the current weights (OC, DEOC): `f(table row, Q(s',o), V(s'))`, a constant for the
+    /// gradient (spec §6).
+    FromValues(&'a dyn Fn(usize, f64, f64) -> f64),
+}
+
+/// A minibatch of one option o: a block of rows of a training table.
+pub struct MinibatchRows<'a, T> {
+    /// The option o whose samples these are.
+    pub option: usize,
+    /// The table.
+    pub table: &'a SampleTable<T>,
+    /// Its rows in the minibatch.
+    pub rows: Range<usize>,
+    /// Where the termination weights come from.
+    pub termination: TerminationWeights<'a>,
 }

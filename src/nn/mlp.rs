@@ -1,13 +1,18 @@
 //! tanh MLP trunk (spec §2: two hidden layers of 64 by default) with cached activations and
-//! hand-written backprop over the whole minibatch.
+//! hand-written backprop over the whole minibatch. Batched data is row-major (a sample a row).
+//!
+//! A trunk maps an input view (B×in) to features (B×out) and backpropagates dL/d(features);
+//! `option_critic.rs` only uses that interface, so another trunk type (a CNN for pixels) can
+//! stand beside this one.
 
 use std::ops::Range;
 
-use nalgebra::{DMatrix, DVector};
 use rand::Rng;
 
-use super::kernels::tanh_slice;
-use super::linear::{ensure_shape, Linear};
+use super::float::Float;
+use super::gemm::MatRef;
+use super::kernels::{bias_tanh, tanh_backward, tanh_slice};
+use super::linear::Linear;
 
 /// Default hidden sizes of each trunk (spec §2).
 pub const DEFAULT_HIDDEN: [usize; 2] = [64, 64];
@@ -19,15 +24,24 @@ pub struct Mlp {
     pub layers: Vec<Linear>,
 }
 
-/// Per-trunk scratch: post-tanh activations of every layer and the backprop deltas.
+/// Per-trunk scratch: post-tanh activations of every layer and the backprop deltas, each
+/// row-major B×hidden_i; buffers grow to the largest batch seen and are then reused.
 #[derive(Debug, Clone, Default)]
-pub struct MlpCache {
-    /// `acts[i]` = tanh output of layer i (B×hidden_i).
-    pub acts: Vec<DMatrix<f64>>,
+pub struct MlpCache<T> {
+    /// `acts[i]` = tanh output of layer i.
+    pub acts: Vec<Vec<T>>,
     /// `deltas[i]` = dL/d(output of layer i), overwritten in place by dL/d(pre-activation).
-    pub deltas: Vec<DMatrix<f64>>,
+    pub deltas: Vec<Vec<T>>,
     /// Single-sample activations (rollout hot path).
-    pub single: Vec<DVector<f64>>,
+    pub single: Vec<Vec<T>>,
+    /// Batch size of the last forward.
+    pub batch: usize,
+}
+
+/// `v` resized to `n` values (reallocating only when it grows past its capacity).
+pub(crate) fn sized<T: Float>(v: &mut Vec<T>, n: usize) -> &mut [T] {
+    v.resize(n, T::ZERO);
+    &mut v[..n]
 }
 
 impl Mlp {
@@ -62,6 +76,16 @@ impl Mlp {
         self.layers.last().map_or(0, |l| l.out_dim)
     }
 
+    /// FLOPs of one sample's forward (2 per multiply-add of the products).
+    pub fn forward_flops(&self) -> usize {
+        self.layers.iter().map(|l| 2 * l.in_dim * l.out_dim).sum()
+    }
+
+    /// FLOPs of one sample's backward (weight gradients, and input gradients above layer 0).
+    pub fn backward_flops(&self) -> usize {
+        self.layers.iter().enumerate().map(|(i, l)| 2 * l.in_dim * l.out_dim * if i == 0 { 1 } else { 2 }).sum()
+    }
+
     /// normc init with gain `gain` (1.0 for hidden layers, spec §2), biases 0.
     pub fn init_normc(&self, params: &mut [f64], gain: f64, rng: &mut impl Rng) {
         for l in &self.layers {
@@ -69,100 +93,71 @@ impl Mlp {
         }
     }
 
-    /// Batched forward of x (B×in); activations cached in `cache`, features = `cache.acts.last()`.
-    pub fn forward(&self, params: &[f64], x: &DMatrix<f64>, cache: &mut MlpCache) {
-        cache
-            .acts
-            .resize_with(self.layers.len(), || DMatrix::zeros(0, 0));
+    /// Batched forward of x (B×in); activations cached in `cache`, features = [`Mlp::features`].
+    pub fn forward<T: Float>(&self, params: &[T], x: MatRef<'_, T>, cache: &mut MlpCache<T>) {
+        let b = x.rows;
+        cache.batch = b;
+        cache.acts.resize_with(self.layers.len(), Vec::new);
         for (i, l) in self.layers.iter().enumerate() {
             let (before, rest) = cache.acts.split_at_mut(i);
-            let input = if i == 0 { x } else { &before[i - 1] };
-            l.forward(params, input, &mut rest[0]);
-            tanh_slice(rest[0].as_mut_slice());
+            let out = sized(&mut rest[0], b * l.out_dim);
+            let input = if i == 0 { x } else { MatRef::row_major(&before[i - 1][..b * l.in_dim], b, l.in_dim, l.in_dim) };
+            l.affine().forward_linear(params, input, out);
+            bias_tanh(out, &params[l.bias_range()]);
         }
     }
 
-    /// Output features of the last forward (B×out_dim).
-    pub fn features<'a>(&self, cache: &'a MlpCache) -> &'a DMatrix<f64> {
-        &cache.acts[self.layers.len() - 1]
+    /// Output features of the last forward (B×out_dim, row-major).
+    pub fn features<'a, T>(&self, cache: &'a MlpCache<T>) -> &'a [T] {
+        &cache.acts[self.layers.len() - 1][..cache.batch * self.out_dim()]
     }
 
-    /// Buffer (B×out_dim) the caller fills with dL/d(features) before `backward`.
-    pub fn top_delta<'a>(&self, cache: &'a mut MlpCache, batch: usize) -> &'a mut DMatrix<f64> {
-        cache
-            .deltas
-            .resize_with(self.layers.len(), || DMatrix::zeros(0, 0));
-        let d = &mut cache.deltas[self.layers.len() - 1];
-        ensure_shape(d, batch, self.out_dim());
-        d
+    /// Buffer (B×out_dim) the caller fills with dL/d(features) before [`Mlp::backward`].
+    pub fn top_delta<'a, T: Float>(&self, cache: &'a mut MlpCache<T>) -> &'a mut [T] {
+        let n = cache.batch * self.out_dim();
+        cache.deltas.resize_with(self.layers.len(), Vec::new);
+        sized(&mut cache.deltas[self.layers.len() - 1], n)
     }
 
-    /// Backprop of the delta in `top_delta` through all layers, accumulating into `grad`.
-    /// `x` must be the input of the last `forward`.
-    pub fn backward(
-        &self,
-        params: &[f64],
-        x: &DMatrix<f64>,
-        cache: &mut MlpCache,
-        grad: &mut [f64],
-    ) {
+    /// Features and the top-delta buffer at once (heads read one and write the other).
+    pub fn features_and_top_delta<'a, T: Float>(&self, cache: &'a mut MlpCache<T>) -> (&'a [T], &'a mut [T]) {
+        let n = cache.batch * self.out_dim();
+        let last = self.layers.len() - 1;
+        cache.deltas.resize_with(self.layers.len(), Vec::new);
+        let MlpCache { acts, deltas, .. } = cache;
+        (&acts[last][..n], sized(&mut deltas[last], n))
+    }
+
+    /// Backprop of the delta in `top_delta` through all layers, writing (not accumulating) the
+    /// trunk's gradient into `grad`. `x` must be the input of the last `forward`.
+    pub fn backward<T: Float>(&self, params: &[T], x: MatRef<'_, T>, cache: &mut MlpCache<T>, grad: &mut [T]) {
+        let b = cache.batch;
         let MlpCache { acts, deltas, .. } = cache;
         for i in (0..self.layers.len()).rev() {
+            let l = &self.layers[i];
             let (lower, upper) = deltas.split_at_mut(i);
-            let d = &mut upper[0];
-            // through tanh: dL/dz = dL/dh ⊙ (1 − h²)
-            for (dv, h) in d.as_mut_slice().iter_mut().zip(acts[i].as_slice()) {
-                *dv *= 1.0 - h * h;
+            let d = &mut upper[0][..b * l.out_dim];
+            // through tanh, with the bias gradient in the same pass: dz = dh ⊙ (1 − h²), db = Σ dz
+            tanh_backward(d, &acts[i][..b * l.out_dim], &mut grad[l.bias_range()]);
+            let input = if i == 0 { x } else { MatRef::row_major(&acts[i - 1][..b * l.in_dim], b, l.in_dim, l.in_dim) };
+            let a = l.affine();
+            a.weight_grad(input, d, grad);
+            if i > 0 {
+                a.input_grad(params, d, b, sized(&mut lower[i - 1], b * l.in_dim));
             }
-            let input = if i == 0 { x } else { &acts[i - 1] };
-            let dx = if i == 0 {
-                None
-            } else {
-                Some(&mut lower[i - 1])
-            };
-            self.layers[i].backward(params, input, d, grad, dx);
         }
     }
 
     /// Single-sample forward (allocation-free once sized); returns the output features.
-    pub fn forward_single<'a>(
-        &self,
-        params: &[f64],
-        x: &DVector<f64>,
-        cache: &'a mut MlpCache,
-    ) -> &'a DVector<f64> {
-        cache
-            .single
-            .resize_with(self.layers.len(), || DVector::zeros(0));
+    pub fn forward_single<'a, T: Float>(&self, params: &[T], x: &[T], cache: &'a mut MlpCache<T>) -> &'a [T] {
+        cache.single.resize_with(self.layers.len(), Vec::new);
         for (i, l) in self.layers.iter().enumerate() {
             let (before, rest) = cache.single.split_at_mut(i);
-            let input = if i == 0 { x } else { &before[i - 1] };
-            l.forward_single(params, input, &mut rest[0]);
-            tanh_slice(rest[0].as_mut_slice());
+            let out = sized(&mut rest[0], l.out_dim);
+            let input: &[T] = if i == 0 { x } else { &before[i - 1] };
+            l.forward_single(params, input, out);
+            tanh_slice(out);
         }
         &cache.single[self.layers.len() - 1]
-    }
-
-    /// Backprop of a head reading this trunk's features: accumulates the head's gradient for
-    /// dL/d(head output) = `d_head`, then backprops dL/d(features) through the trunk.
-    pub fn backward_from_head(
-        &self,
-        params: &[f64],
-        x: &DMatrix<f64>,
-        cache: &mut MlpCache,
-        head: &Linear,
-        d_head: &DMatrix<f64>,
-        grad: &mut [f64],
-    ) {
-        let last = self.layers.len() - 1;
-        self.top_delta(cache, x.nrows());
-        head.backward(
-            params,
-            &cache.acts[last],
-            d_head,
-            grad,
-            Some(&mut cache.deltas[last]),
-        );
-        self.backward(params, x, cache, grad);
     }
 }

@@ -1,20 +1,26 @@
-//! The option-critic network (spec §2): layout, init, forward paths (the loss and its backprop
-//! are in `option_critic_loss.rs`). K = 1 is plain PPO: no β and no π_Ω heads exist.
+//! The option-critic network (spec §2): layout, init, forward paths (the loss and its fused
+//! backprop are in `option_critic_loss.rs`). K = 1 is plain PPO: no β and no π_Ω heads exist.
+//! Generic over the float type `T` of its parameters and activations (`float.rs`); its inputs
+//! and outputs at the boundary (observations, [`ActOutputs`], [`BatchOutputs`]) are f64.
 //!
 //! Flat parameter layout (in this order): value trunk, Q head (K), policy trunk,
 //! Gaussian mean head (K·act_dim, option-major), log-std (K·act_dim), π_Ω head (K), β head (K).
+//! The parameters are drawn in f64 (normc, spec §2) and rounded to `T` once.
 
 use std::ops::Range;
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 use rand::Rng;
 use rand_distr::StandardNormal;
 
 use super::adam::ParamGroup;
 use super::dist::{gaussian_log_prob, sigmoid, softmax};
 use super::error::NnError;
+use super::float::Float;
+use super::gemm::MatRef;
 use super::linear::Linear;
-use super::mlp::{Mlp, MlpCache};
+use super::loss::{SampleTable, TableLayout};
+use super::mlp::{sized, Mlp, MlpCache};
 
 /// normc gain of hidden layers and of the Q, β and π_Ω heads (spec §2).
 pub const GAIN_HIDDEN: f64 = 1.0;
@@ -126,36 +132,45 @@ impl BatchOutputs {
     }
 }
 
-/// Reusable buffers so repeated calls do not reallocate.
+/// Reusable buffers so repeated calls do not reallocate (row-major, B rows each).
 #[derive(Debug, Clone, Default)]
-pub(super) struct Scratch {
-    pub(super) value: MlpCache,
-    pub(super) value_next: MlpCache,
-    pub(super) policy: MlpCache,
-    pub(super) q: DMatrix<f64>,
-    pub(super) means: DMatrix<f64>,
-    pub(super) omega_logits: DMatrix<f64>,
-    pub(super) beta_logits: DMatrix<f64>,
-    pub(super) d_q: DMatrix<f64>,
-    pub(super) d_means: DMatrix<f64>,
-    pub(super) d_omega: DMatrix<f64>,
-    pub(super) d_beta: DMatrix<f64>,
-    pub(super) x: DVector<f64>,
-    pub(super) head: DVector<f64>,
+pub(super) struct Scratch<T> {
+    pub(super) value: MlpCache<T>,
+    pub(super) value_next: MlpCache<T>,
+    pub(super) policy: MlpCache<T>,
+    pub(super) policy_next: MlpCache<T>,
+    /// Q(s,o) (B) and its gradient.
+    pub(super) q: Vec<T>,
+    pub(super) d_q: Vec<T>,
+    /// Option o's Gaussian means (B×act_dim) and their gradient.
+    pub(super) means: Vec<T>,
+    pub(super) d_means: Vec<T>,
+    /// π_Ω logits (B×K) and their gradient.
+    pub(super) omega_logits: Vec<T>,
+    pub(super) d_omega: Vec<T>,
+    /// β(s',o) logits (B) and their gradient.
+    pub(super) beta_logits: Vec<T>,
+    pub(super) d_beta: Vec<T>,
+    /// Q(s',·) and π_Ω logits at s' (B×K) for the option-critic termination weights.
+    pub(super) q_next: Vec<T>,
+    pub(super) omega_next: Vec<T>,
+    /// Single observation in `T`, head outputs of the single path.
+    pub(super) x: Vec<T>,
+    pub(super) head: Vec<T>,
+    /// f64 rows of the element-wise parts.
     pub(super) row: Vec<f64>,
     pub(super) row2: Vec<f64>,
-    pub(super) d_mean_row: Vec<f64>,
+    pub(super) inv_std: Vec<f64>,
     pub(super) d_log_std_row: Vec<f64>,
-    pub(super) d_ls_sample: Vec<f64>,
 }
 
-/// Option-critic network with K options (spec §2); all parameters in one flat vector.
+/// Option-critic network with K options (spec §2); all parameters in one flat vector of `T`.
 #[derive(Debug, Clone)]
-pub struct OptionCriticNet {
+pub struct OptionCriticNet<T = f64> {
     pub(super) obs_dim: usize,
     pub(super) act_dim: usize,
     pub(super) num_options: usize,
-    pub(super) params: Vec<f64>,
+    pub(super) params: Vec<T>,
     pub(super) value_trunk: Mlp,
     pub(super) q_head: Linear,
     pub(super) policy_trunk: Mlp,
@@ -163,10 +178,10 @@ pub struct OptionCriticNet {
     pub(super) log_std: Range<usize>,
     pub(super) pi_omega_head: Option<Linear>,
     pub(super) beta_head: Option<Linear>,
-    pub(super) scratch: Scratch,
+    pub(super) scratch: Scratch<T>,
 }
 
-impl OptionCriticNet {
+impl<T: Float> OptionCriticNet<T> {
     /// Builds and normc-initialises the network (spec §2). `hidden` are the sizes of each trunk.
     pub fn new(
         obs_dim: usize,
@@ -211,23 +226,23 @@ impl OptionCriticNet {
         } else {
             (None, None, log_std.end)
         };
-        let mut params = vec![0.0; end];
-        value_trunk.init_normc(&mut params, GAIN_HIDDEN, rng);
-        q_head.init_normc(&mut params, GAIN_HIDDEN, rng);
-        policy_trunk.init_normc(&mut params, GAIN_HIDDEN, rng);
-        mean_head.init_normc(&mut params, GAIN_MEAN, rng);
+        let mut init = vec![0.0; end];
+        value_trunk.init_normc(&mut init, GAIN_HIDDEN, rng);
+        q_head.init_normc(&mut init, GAIN_HIDDEN, rng);
+        policy_trunk.init_normc(&mut init, GAIN_HIDDEN, rng);
+        mean_head.init_normc(&mut init, GAIN_MEAN, rng);
         // log-std starts at 0 (already zero).
         if let Some(pi) = &pi_omega_head {
-            pi.init_normc(&mut params, GAIN_HIDDEN, rng);
+            pi.init_normc(&mut init, GAIN_HIDDEN, rng);
         }
         if let Some(beta) = &beta_head {
-            beta.init_normc(&mut params, GAIN_HIDDEN, rng);
+            beta.init_normc(&mut init, GAIN_HIDDEN, rng);
         }
         Ok(Self {
             obs_dim,
             act_dim,
             num_options,
-            params,
+            params: init.iter().map(|v| T::of_f64(*v)).collect(),
             value_trunk,
             q_head,
             policy_trunk,
@@ -260,13 +275,41 @@ impl OptionCriticNet {
     }
 
     /// The flat parameter vector.
-    pub fn params(&self) -> &[f64] {
+    pub fn params(&self) -> &[T] {
         &self.params
     }
 
     /// The flat parameter vector, mutable (optimiser steps, checkpoint loading).
-    pub fn params_mut(&mut self) -> &mut [f64] {
+    pub fn params_mut(&mut self) -> &mut [T] {
         &mut self.params
+    }
+
+    /// The columns of this network's training tables.
+    pub fn table_layout(&self) -> TableLayout {
+        TableLayout { obs_dim: self.obs_dim, act_dim: self.act_dim }
+    }
+
+    /// FLOPs of the products of one minibatch sample of the loss and its gradient (2 per
+    /// multiply-add): both trunks forward and backward, the heads, the value trunk at s' and,
+    /// with `option_critic_termination`, the policy trunk at s' too (the OC/DEOC weights).
+    pub fn minibatch_flops_per_sample(&self, option_critic_termination: bool) -> usize {
+        let (v, p) = (&self.value_trunk, &self.policy_trunk);
+        let (h, k, ad) = (v.out_dim(), self.num_options, self.act_dim);
+        let trunks = v.forward_flops() + v.backward_flops() + p.forward_flops() + p.backward_flops();
+        // Q(s,o): forward, weight and input gradients; mean block the same; π_Ω forward + weights.
+        let mut heads = 3 * 2 * h + 3 * 2 * h * ad;
+        if k >= 2 {
+            heads += 2 * 2 * h * k + v.forward_flops() + 2 * 2 * h;
+            if option_critic_termination {
+                heads += p.forward_flops() + 2 * 2 * h * k;
+            }
+        }
+        trunks + heads
+    }
+
+    /// FLOPs of π_old's log-prob of one sample (policy trunk and one option's mean block).
+    pub fn old_log_prob_flops_per_sample(&self) -> usize {
+        self.policy_trunk.forward_flops() + 2 * self.policy_trunk.out_dim() * self.act_dim
     }
 
     /// Named ranges of the flat vector.
@@ -294,12 +337,8 @@ impl OptionCriticNet {
 
     /// Range of option o's rows of the mean head (its weights, then its biases).
     pub fn mean_head_option_ranges(&self, option: usize) -> [Range<usize>; 2] {
-        let w = self.mean_head.weight_range().start + option * self.act_dim * self.mean_head.in_dim;
-        let b = self.mean_head.bias_range().start + option * self.act_dim;
-        [
-            w..w + self.act_dim * self.mean_head.in_dim,
-            b..b + self.act_dim,
-        ]
+        let a = self.mean_head.units(option * self.act_dim, self.act_dim);
+        [a.weights, a.biases]
     }
 
     /// The two Adam groups (spec §7, §9 item 3): [main (everything but β), termination (β head)].
@@ -348,32 +387,34 @@ impl OptionCriticNet {
             policy,
             x,
             head,
+            row,
             ..
         } = scratch;
-        if x.len() != obs.len() {
-            *x = DVector::zeros(obs.len());
-        }
-        x.copy_from_slice(obs);
+        let x = sized(x, obs.len());
+        super::float::convert_into(obs, x);
+        let widen = |src: &[T], dst: &mut [f64]| dst.iter_mut().zip(src).for_each(|(d, s)| *d = s.as_f64());
         let hv = value_trunk.forward_single(params, x, value);
-        q_head.forward_single(params, hv, head);
-        out.q.copy_from_slice(head.as_slice());
+        q_head.forward_single(params, hv, sized(head, k));
+        widen(&head[..k], &mut out.q);
         match beta_head {
             Some(bh) => {
-                bh.forward_single(params, hv, head);
+                bh.forward_single(params, hv, sized(head, k));
                 for (b, z) in out.beta.iter_mut().zip(head.iter()) {
-                    *b = sigmoid(*z);
+                    *b = sigmoid(z.as_f64());
                 }
             }
             None => out.beta.iter_mut().for_each(|b| *b = 0.0),
         }
         let hp = policy_trunk.forward_single(params, x, policy);
-        mean_head.forward_single(params, hp, head);
-        out.mean.copy_from_slice(head.as_slice());
-        out.log_std.copy_from_slice(&params[log_std.clone()]);
+        mean_head.forward_single(params, hp, sized(head, k * ad));
+        widen(&head[..k * ad], &mut out.mean);
+        widen(&params[log_std.clone()], &mut out.log_std);
         match pi_omega_head {
             Some(ph) => {
-                ph.forward_single(params, hp, head);
-                softmax(head.as_slice(), &mut out.pi_omega);
+                ph.forward_single(params, hp, sized(head, k));
+                row.clear();
+                row.extend(head[..k].iter().map(|v| v.as_f64()));
+                softmax(row, &mut out.pi_omega);
             }
             None => out.pi_omega.iter_mut().for_each(|p| *p = 1.0),
         }
@@ -385,61 +426,40 @@ impl OptionCriticNet {
         out.log_prob(option, action)
     }
 
-    /// log π(a_i|s_i,o) of every row of normalised observations `obs` (B×obs_dim) and actions
-    /// (B×act_dim) with the current weights: the batched form of `act_outputs` + `log_prob`.
-    pub fn log_probs(
-        &mut self,
-        obs: &DMatrix<f64>,
-        actions: &DMatrix<f64>,
-        option: usize,
-    ) -> Result<Vec<f64>, NnError> {
-        if obs.ncols() != self.obs_dim {
-            return Err(NnError::ShapeMismatch {
-                what: "obs columns",
-                expected: self.obs_dim,
-                got: obs.ncols(),
-            });
-        }
-        if actions.shape() != (obs.nrows(), self.act_dim) {
-            return Err(NnError::ShapeMismatch {
-                what: "actions shape (rows, act_dim)",
-                expected: self.act_dim,
-                got: actions.ncols(),
-            });
+    /// Writes log π(a_i|s_i,o) with the current weights into the old-log-prob column of every
+    /// row of `table` (π_old of the update), in blocks of at most 256 rows.
+    pub fn write_old_log_probs(&mut self, table: &mut SampleTable<T>, option: usize) -> Result<(), NnError> {
+        if table.layout() != self.table_layout() {
+            return Err(NnError::ShapeMismatch { what: "training table observation width", expected: self.obs_dim, got: table.layout().obs_dim });
         }
         if option >= self.num_options {
-            return Err(NnError::OptionOutOfRange {
-                option,
-                num_options: self.num_options,
-            });
+            return Err(NnError::OptionOutOfRange { option, num_options: self.num_options });
         }
-        let ad = self.act_dim;
-        let log_std_o = self.log_std_range(option);
-        let Self {
-            params,
-            policy_trunk,
-            mean_head,
-            scratch,
-            ..
-        } = self;
-        policy_trunk.forward(params, obs, &mut scratch.policy);
-        mean_head.forward(
-            params,
-            policy_trunk.features(&scratch.policy),
-            &mut scratch.means,
-        );
-        let log_std = &params[log_std_o];
-        scratch.row.resize(ad, 0.0);
-        scratch.row2.resize(ad, 0.0);
-        let mut out = Vec::with_capacity(obs.nrows());
-        for i in 0..obs.nrows() {
-            for d in 0..ad {
-                scratch.row[d] = actions[(i, d)];
-                scratch.row2[d] = scratch.means[(i, option * ad + d)];
+        let (ad, layout) = (self.act_dim, table.layout());
+        let log_std: Vec<f64> = self.params[self.log_std_range(option)].iter().map(|v| v.as_f64()).collect();
+        let block = self.mean_head.units(option * ad, ad);
+        let mut start = 0;
+        while start < table.rows() {
+            let rows = start..(start + 256).min(table.rows());
+            let n = rows.len();
+            let Self { params, policy_trunk, scratch, .. } = self;
+            policy_trunk.forward(params, table.block(rows.clone(), TableLayout::OBS, layout.obs_dim), &mut scratch.policy);
+            let feats = policy_trunk.features(&scratch.policy);
+            let means = sized(&mut scratch.means, n * ad);
+            block.forward(params, MatRef::row_major(feats, n, policy_trunk.out_dim(), policy_trunk.out_dim()), means);
+            scratch.row.resize(ad, 0.0);
+            scratch.row2.resize(ad, 0.0);
+            for i in 0..n {
+                for d in 0..ad {
+                    scratch.row[d] = table.get(start + i, layout.action() + d).as_f64();
+                    scratch.row2[d] = means[i * ad + d].as_f64();
+                }
+                let lp = gaussian_log_prob(&scratch.row, &scratch.row2, &log_std);
+                table.set(start + i, layout.old_log_prob(), T::of_f64(lp));
             }
-            out.push(gaussian_log_prob(&scratch.row, &scratch.row2, log_std));
+            start = rows.end;
         }
-        Ok(out)
+        Ok(())
     }
 
     /// Batched Q, β and π_Ω of normalised observations (B×obs_dim) with the current weights.
@@ -451,7 +471,9 @@ impl OptionCriticNet {
                 got: obs.ncols(),
             });
         }
-        let (b, k) = (obs.nrows(), self.num_options);
+        let (b, k, od) = (obs.nrows(), self.num_options, self.obs_dim);
+        let x: Vec<T> = (0..b).flat_map(|i| (0..od).map(move |j| T::of_f64(obs[(i, j)]))).collect();
+        let xv = MatRef::row_major(&x, b, od, od);
         let Self {
             params,
             value_trunk,
@@ -462,29 +484,31 @@ impl OptionCriticNet {
             scratch,
             ..
         } = self;
-        value_trunk.forward(params, obs, &mut scratch.value);
-        let hv = value_trunk.features(&scratch.value);
-        let mut q = DMatrix::zeros(b, k);
-        q_head.forward(params, hv, &mut q);
+        let h = value_trunk.out_dim();
+        value_trunk.forward(params, xv, &mut scratch.value);
+        let hv = MatRef::row_major(value_trunk.features(&scratch.value), b, h, h);
+        let to_matrix = |v: &[T], f: &dyn Fn(f64) -> f64| DMatrix::from_fn(b, k, |i, j| f(v[i * k + j].as_f64()));
+        let mut head = vec![T::ZERO; b * k];
+        q_head.affine().forward(params, hv, &mut head);
+        let q = to_matrix(&head, &|v| v);
         let mut beta = DMatrix::zeros(b, k);
         if let Some(bh) = beta_head {
-            bh.forward(params, hv, &mut beta);
-            beta.apply(|z| *z = sigmoid(*z));
+            bh.affine().forward(params, hv, &mut head);
+            beta = to_matrix(&head, &sigmoid);
         }
         let mut pi_omega = DMatrix::from_element(b, k, 1.0);
         if let Some(ph) = pi_omega_head {
-            policy_trunk.forward(params, obs, &mut scratch.policy);
-            let mut logits = DMatrix::zeros(b, k);
-            ph.forward(params, policy_trunk.features(&scratch.policy), &mut logits);
-            scratch.row.resize(k, 0.0);
-            scratch.row2.resize(k, 0.0);
+            policy_trunk.forward(params, xv, &mut scratch.policy);
+            let hp = MatRef::row_major(policy_trunk.features(&scratch.policy), b, h, h);
+            ph.affine().forward(params, hp, &mut head);
+            let (mut logits, mut p) = (vec![0.0; k], vec![0.0; k]);
             for i in 0..b {
                 for o in 0..k {
-                    scratch.row[o] = logits[(i, o)];
+                    logits[o] = head[i * k + o].as_f64();
                 }
-                softmax(&scratch.row, &mut scratch.row2);
+                softmax(&logits, &mut p);
                 for o in 0..k {
-                    pi_omega[(i, o)] = scratch.row2[o];
+                    pi_omega[(i, o)] = p[o];
                 }
             }
         }

@@ -1,14 +1,29 @@
 //! The per-option minibatch loss of the option-critic network and its hand-written backprop
 //! (spec §6): clipped surrogate, critic, policy over options, termination, with the
-//! stop-gradients of spec §2.
+//! stop-gradients of spec §2 — one fused pass over a block of rows of a training table:
+//! both trunks forward once, only the head units the loss reads (Q(s,o), option o's means,
+//! all K π_Ω logits, β(s',o)), the value trunk at s' once (and the policy trunk at s' when the
+//! termination weights come from the current values), then every parameter block's gradient
+//! written exactly once (blocks the minibatch does not move are zeroed), so the gradient
+//! buffer needs no clearing pass.
+//!
+//! The element-wise parts (log-probabilities, ratios, softmax, sigmoid, the statistics) are
+//! evaluated in f64 from the network's outputs; their gradients are rounded to `T`.
 
-use super::dist::{gaussian_entropy, gaussian_log_prob_grad, log_softmax, sigmoid};
+use super::dist::{log_softmax, sigmoid, softmax, HALF_LN_2PI};
 use super::error::NnError;
-use super::linear::ensure_shape;
-use super::loss::{LossCoefs, LossStats, Minibatch};
+use super::float::Float;
+use super::gemm::MatRef;
+use super::loss::{LossCoefs, LossStats, Minibatch, MinibatchRows, TableLayout, TerminationWeights};
+use super::mlp::sized;
 use super::option_critic::OptionCriticNet;
 
-impl OptionCriticNet {
+/// B×h row-major features as a view.
+fn rows_of<T>(h: usize, b: usize, f: &[T]) -> MatRef<'_, T> {
+    MatRef::row_major(f, b, h, h)
+}
+
+impl<T: Float> OptionCriticNet<T> {
     fn check_minibatch(&self, mb: &Minibatch, coefs: &LossCoefs) -> Result<usize, NnError> {
         let b = mb.obs.nrows();
         if b == 0 {
@@ -47,7 +62,10 @@ impl OptionCriticNet {
 
     /// Loss of one minibatch of one option (spec §6) without gradient.
     pub fn loss(&mut self, mb: &Minibatch, coefs: &LossCoefs) -> Result<LossStats, NnError> {
-        self.loss_impl(mb, coefs, None)
+        self.check_minibatch(mb, coefs)?;
+        let table = mb.to_table::<T>(self.obs_dim, self.act_dim);
+        let rows = MinibatchRows { option: mb.option, table: &table, rows: 0..table.rows(), termination: TerminationWeights::Column };
+        self.minibatch_loss(&rows, coefs, None)
     }
 
     /// Loss of one minibatch of one option (spec §6) and its gradient, overwritten into `grad`
@@ -58,28 +76,47 @@ impl OptionCriticNet {
         &mut self,
         mb: &Minibatch,
         coefs: &LossCoefs,
-        grad: &mut [f64],
+        grad: &mut [T],
     ) -> Result<LossStats, NnError> {
-        if grad.len() != self.params.len() {
-            return Err(NnError::ShapeMismatch {
-                what: "grad length",
-                expected: self.params.len(),
-                got: grad.len(),
-            });
-        }
-        grad.iter_mut().for_each(|g| *g = 0.0);
-        self.loss_impl(mb, coefs, Some(grad))
+        self.check_minibatch(mb, coefs)?;
+        let table = mb.to_table::<T>(self.obs_dim, self.act_dim);
+        let rows = MinibatchRows { option: mb.option, table: &table, rows: 0..table.rows(), termination: TerminationWeights::Column };
+        self.minibatch_loss(&rows, coefs, Some(grad))
     }
 
-    fn loss_impl(
+    /// The loss of a block of rows of a training table (the update's path) and, with `grad`,
+    /// its gradient overwritten into `grad` (see [`OptionCriticNet::loss_and_grad`]).
+    pub fn minibatch_loss(
         &mut self,
-        mb: &Minibatch,
+        mb: &MinibatchRows<'_, T>,
         coefs: &LossCoefs,
-        mut grad: Option<&mut [f64]>,
+        mut grad: Option<&mut [T]>,
     ) -> Result<LossStats, NnError> {
-        let b = self.check_minibatch(mb, coefs)?;
+        let b = mb.rows.len();
+        if b == 0 {
+            return Err(NnError::EmptyMinibatch);
+        }
+        if mb.option >= self.num_options {
+            return Err(NnError::OptionOutOfRange { option: mb.option, num_options: self.num_options });
+        }
+        if mb.table.layout() != self.table_layout() {
+            return Err(NnError::ShapeMismatch { what: "training table observation width", expected: self.obs_dim, got: mb.table.layout().obs_dim });
+        }
+        if mb.rows.end > mb.table.rows() {
+            return Err(NnError::ShapeMismatch { what: "minibatch rows end (table rows)", expected: mb.table.rows(), got: mb.rows.end });
+        }
+        if let Some(g) = grad.as_deref() {
+            if g.len() != self.params.len() {
+                return Err(NnError::ShapeMismatch { what: "grad length", expected: self.params.len(), got: g.len() });
+            }
+        }
         let (k, ad, o) = (self.num_options, self.act_dim, mb.option);
         let bf = b as f64;
+        let layout = mb.table.layout();
+        let (table, rows) = (mb.table, mb.rows.clone());
+        let col = |i: usize, c: usize| table.get(rows.start + i, c).as_f64();
+        let obs = table.block(rows.clone(), TableLayout::OBS, layout.obs_dim);
+        let next_obs = table.block(rows.clone(), layout.next_obs(), layout.obs_dim);
         let log_std_o = self.log_std_range(o);
         let Self {
             params,
@@ -87,170 +124,198 @@ impl OptionCriticNet {
             q_head,
             policy_trunk,
             mean_head,
+            log_std: log_std_all,
             pi_omega_head,
             beta_head,
-            scratch,
+            scratch: s,
             ..
         } = self;
-        let params: &[f64] = params;
+        let params: &[T] = params;
+        let h = value_trunk.out_dim();
+        let zero = |g: &mut [T], r: std::ops::Range<usize>| g[r].iter_mut().for_each(|v| *v = T::ZERO);
         let mut stats = LossStats::default();
 
         // Critic: vf_coef·mean((Q(s,o) − ret)²) — value trunk + Q head.
         if coefs.terms.value {
-            value_trunk.forward(params, &mb.obs, &mut scratch.value);
-            q_head.forward(params, value_trunk.features(&scratch.value), &mut scratch.q);
-            ensure_shape(&mut scratch.d_q, b, k);
-            scratch.d_q.fill(0.0);
+            value_trunk.forward(params, obs, &mut s.value);
+            let q_o = q_head.units(o, 1);
+            let q = sized(&mut s.q, b);
+            q_o.forward(params, rows_of(h, b, value_trunk.features(&s.value)), q);
+            let d_q = sized(&mut s.d_q, b);
             let mut sq = 0.0;
             for i in 0..b {
-                let diff = scratch.q[(i, o)] - mb.returns[i];
+                let diff = q[i].as_f64() - col(i, layout.ret());
                 sq += diff * diff;
-                scratch.d_q[(i, o)] = 2.0 * coefs.vf_coef * diff / bf;
+                d_q[i] = T::of_f64(2.0 * coefs.vf_coef * diff / bf);
             }
             stats.value_loss = coefs.vf_coef * sq / bf;
             if let Some(g) = grad.as_deref_mut() {
-                value_trunk.backward_from_head(
-                    params,
-                    &mb.obs,
-                    &mut scratch.value,
-                    q_head,
-                    &scratch.d_q,
-                    g,
-                );
+                zero(g, q_head.range());
+                let (hv, top) = value_trunk.features_and_top_delta(&mut s.value);
+                q_o.backward_params(rows_of(h, b, hv), d_q, g);
+                q_o.input_grad(params, d_q, b, top);
+                value_trunk.backward(params, obs, &mut s.value, g);
             }
+        } else if let Some(g) = grad.as_deref_mut() {
+            zero(g, value_trunk.range());
+            zero(g, q_head.range());
         }
 
-        let need_policy_trunk =
-            coefs.terms.policy || (coefs.terms.omega && pi_omega_head.is_some());
+        let need_policy_trunk = coefs.terms.policy || (coefs.terms.omega && pi_omega_head.is_some());
         if need_policy_trunk {
-            policy_trunk.forward(params, &mb.obs, &mut scratch.policy);
+            policy_trunk.forward(params, obs, &mut s.policy);
         }
 
         // Intra-option policy: clipped surrogate (spec §6) — policy trunk, mean head, log-std of o.
         if coefs.terms.policy {
-            mean_head.forward(
-                params,
-                policy_trunk.features(&scratch.policy),
-                &mut scratch.means,
-            );
-            ensure_shape(&mut scratch.d_means, b, k * ad);
-            scratch.d_means.fill(0.0);
-            let log_std = &params[log_std_o.clone()];
-            scratch.row.resize(ad, 0.0);
-            scratch.row2.resize(ad, 0.0);
-            scratch.d_mean_row.resize(ad, 0.0);
-            scratch.d_ls_sample.resize(ad, 0.0);
-            scratch.d_log_std_row.resize(ad, 0.0);
-            scratch.d_log_std_row.iter_mut().for_each(|v| *v = 0.0);
+            let block = mean_head.units(o * ad, ad);
+            let means = sized(&mut s.means, b * ad);
+            block.forward(params, rows_of(h, b, policy_trunk.features(&s.policy)), means);
+            let d_means = sized(&mut s.d_means, b * ad);
+            s.inv_std.clear();
+            s.inv_std.extend(params[log_std_o.clone()].iter().map(|ls| (-ls.as_f64()).exp()));
+            let log_std_sum: f64 = params[log_std_o.clone()].iter().map(|ls| ls.as_f64()).sum();
+            s.d_log_std_row.clear();
+            s.d_log_std_row.resize(ad, 0.0);
             let (eps, mut surr, mut kl, mut clipped) = (coefs.clip_eps, 0.0, 0.0, 0usize);
             for i in 0..b {
+                // log N(a; μ, σ²) = −½Σz² − Σlogσ − ½·d·ln(2π), z = (a − μ)/σ
+                let mut half_z2 = 0.0;
                 for d in 0..ad {
-                    scratch.row[d] = mb.actions[(i, d)];
-                    scratch.row2[d] = scratch.means[(i, o * ad + d)];
+                    let z = (col(i, layout.action() + d) - means[i * ad + d].as_f64()) * s.inv_std[d];
+                    half_z2 += 0.5 * z * z;
                 }
-                let logp = gaussian_log_prob_grad(
-                    &scratch.row,
-                    &scratch.row2,
-                    log_std,
-                    &mut scratch.d_mean_row,
-                    &mut scratch.d_ls_sample,
-                );
-                let ratio = (logp - mb.old_log_prob[i]).exp();
-                let a = mb.advantages[i];
+                let logp = -half_z2 - log_std_sum - ad as f64 * HALF_LN_2PI;
+                let old = col(i, layout.old_log_prob());
+                let ratio = (logp - old).exp();
+                let a = col(i, layout.advantage());
                 let unclipped = ratio * a;
                 let clipped_term = ratio.clamp(1.0 - eps, 1.0 + eps) * a;
                 surr += unclipped.min(clipped_term);
-                kl += mb.old_log_prob[i] - logp;
+                kl += old - logp;
                 if (ratio - 1.0).abs() > eps {
                     clipped += 1;
                 }
                 // d(−min)/dρ = −A where the unclipped term is the minimum, else 0.
-                let d_logp = if unclipped <= clipped_term {
-                    -a * ratio / bf
-                } else {
-                    0.0
-                };
-                if d_logp != 0.0 {
-                    for d in 0..ad {
-                        scratch.d_means[(i, o * ad + d)] = d_logp * scratch.d_mean_row[d];
-                        scratch.d_log_std_row[d] += d_logp * scratch.d_ls_sample[d];
-                    }
+                let d_logp = if unclipped <= clipped_term { -a * ratio / bf } else { 0.0 };
+                for d in 0..ad {
+                    let z = (col(i, layout.action() + d) - means[i * ad + d].as_f64()) * s.inv_std[d];
+                    // d logp/dμ = z/σ, d logp/dlogσ = z² − 1
+                    d_means[i * ad + d] = T::of_f64(d_logp * z * s.inv_std[d]);
+                    s.d_log_std_row[d] += d_logp * (z * z - 1.0);
                 }
             }
-            let entropy = gaussian_entropy(log_std);
+            // H = Σ(logσ + ½ln(2πe)); its gradient wrt each logσ is 1.
+            let entropy = log_std_sum + ad as f64 * (HALF_LN_2PI + 0.5);
             stats.entropy = entropy;
             stats.policy_loss = -surr / bf - coefs.ent_coef * entropy;
             stats.approx_kl = kl / bf;
             stats.clip_fraction = clipped as f64 / bf;
             if let Some(g) = grad.as_deref_mut() {
-                for (gi, d) in g[log_std_o.clone()].iter_mut().zip(&scratch.d_log_std_row) {
-                    *gi += d - coefs.ent_coef;
+                zero(g, mean_head.range());
+                zero(g, log_std_all.clone());
+                for (gi, d) in g[log_std_o.clone()].iter_mut().zip(&s.d_log_std_row) {
+                    *gi = T::of_f64(d - coefs.ent_coef);
                 }
-                policy_trunk.backward_from_head(
-                    params,
-                    &mb.obs,
-                    &mut scratch.policy,
-                    mean_head,
-                    &scratch.d_means,
-                    g,
-                );
+                let (hp, top) = policy_trunk.features_and_top_delta(&mut s.policy);
+                block.backward_params(rows_of(h, b, hp), d_means, g);
+                block.input_grad(params, d_means, b, top);
+                policy_trunk.backward(params, obs, &mut s.policy, g);
             }
+        } else if let Some(g) = grad.as_deref_mut() {
+            zero(g, policy_trunk.range());
+            zero(g, mean_head.range());
+            zero(g, log_std_all.clone());
         }
 
         // Policy over options: −mean(log π_Ω(o|s)·A) − c_Ω·mean(H) — π_Ω head only.
-        if let (true, Some(ph)) = (coefs.terms.omega, pi_omega_head.as_ref()) {
-            let feats = policy_trunk.features(&scratch.policy);
-            ph.forward(params, feats, &mut scratch.omega_logits);
-            ensure_shape(&mut scratch.d_omega, b, k);
-            scratch.row.resize(k, 0.0);
-            scratch.row2.resize(k, 0.0);
-            let c = coefs.omega_ent_coef;
-            let (mut pg, mut ent) = (0.0, 0.0);
-            for i in 0..b {
-                for j in 0..k {
-                    scratch.row[j] = scratch.omega_logits[(i, j)];
+        if let Some(ph) = pi_omega_head.as_ref() {
+            if coefs.terms.omega {
+                let hp = rows_of(h, b, policy_trunk.features(&s.policy));
+                let logits = sized(&mut s.omega_logits, b * k);
+                ph.affine().forward(params, hp, logits);
+                let d_omega = sized(&mut s.d_omega, b * k);
+                s.row.resize(k, 0.0);
+                s.row2.resize(k, 0.0);
+                let c = coefs.omega_ent_coef;
+                let (mut pg, mut ent) = (0.0, 0.0);
+                for i in 0..b {
+                    for j in 0..k {
+                        s.row[j] = logits[i * k + j].as_f64();
+                    }
+                    log_softmax(&s.row, &mut s.row2);
+                    let hh: f64 = -s.row2.iter().map(|lp| lp.exp() * lp).sum::<f64>();
+                    let a = col(i, layout.advantage());
+                    pg += s.row2[o] * a;
+                    ent += hh;
+                    for j in 0..k {
+                        let (lp, p) = (s.row2[j], s.row2[j].exp());
+                        let d_logp_o = if j == o { 1.0 } else { 0.0 } - p;
+                        let d_h = -p * (lp + hh);
+                        d_omega[i * k + j] = T::of_f64((-a * d_logp_o - c * d_h) / bf);
+                    }
                 }
-                log_softmax(&scratch.row, &mut scratch.row2);
-                let h: f64 = -scratch.row2.iter().map(|lp| lp.exp() * lp).sum::<f64>();
-                let a = mb.advantages[i];
-                pg += scratch.row2[o] * a;
-                ent += h;
-                for j in 0..k {
-                    let (lp, p) = (scratch.row2[j], scratch.row2[j].exp());
-                    let d_logp_o = if j == o { 1.0 } else { 0.0 } - p;
-                    let d_h = -p * (lp + h);
-                    scratch.d_omega[(i, j)] = (-a * d_logp_o - c * d_h) / bf;
+                stats.omega_entropy = ent / bf;
+                stats.omega_loss = -pg / bf - c * ent / bf;
+                if let Some(g) = grad.as_deref_mut() {
+                    ph.affine().backward_params(hp, d_omega, g);
                 }
-            }
-            stats.omega_entropy = ent / bf;
-            stats.omega_loss = -pg / bf - c * ent / bf;
-            if let Some(g) = grad.as_deref_mut() {
-                ph.backward(params, feats, &scratch.d_omega, g, None);
+            } else if let Some(g) = grad.as_deref_mut() {
+                zero(g, ph.range());
             }
         }
 
         // Termination: mean(β(s',o)·w), w constant — β head only (value features of s' stopped).
-        if let (true, Some(bh)) = (coefs.terms.termination, beta_head.as_ref()) {
-            value_trunk.forward(params, &mb.next_obs, &mut scratch.value_next);
-            let feats = value_trunk.features(&scratch.value_next);
-            bh.forward(params, feats, &mut scratch.beta_logits);
-            ensure_shape(&mut scratch.d_beta, b, k);
-            scratch.d_beta.fill(0.0);
-            let mut sum = 0.0;
-            for i in 0..b {
-                let beta = sigmoid(scratch.beta_logits[(i, o)]);
-                let w = mb.termination_weight[i];
-                sum += beta * w;
-                scratch.d_beta[(i, o)] = w * beta * (1.0 - beta) / bf;
-            }
-            stats.termination_loss = sum / bf;
-            if let Some(g) = grad {
-                bh.backward(params, feats, &scratch.d_beta, g, None);
+        if let Some(bh) = beta_head.as_ref() {
+            if coefs.terms.termination {
+                value_trunk.forward(params, next_obs, &mut s.value_next);
+                let hv_next = rows_of(h, b, value_trunk.features(&s.value_next));
+                let beta_o = bh.units(o, 1);
+                let logits = sized(&mut s.beta_logits, b);
+                beta_o.forward(params, hv_next, logits);
+                let from_values = match &mb.termination {
+                    TerminationWeights::Column => None,
+                    TerminationWeights::FromValues(f) => Some(f),
+                };
+                if from_values.is_some() {
+                    // Q(s',·) and π_Ω(·|s') with the current weights, for V(s') = Σ π_Ω·Q.
+                    q_head.affine().forward(params, hv_next, sized(&mut s.q_next, b * k));
+                    if let Some(ph) = pi_omega_head.as_ref() {
+                        policy_trunk.forward(params, next_obs, &mut s.policy_next);
+                        ph.affine().forward(params, rows_of(h, b, policy_trunk.features(&s.policy_next)), sized(&mut s.omega_next, b * k));
+                    }
+                }
+                let d_beta = sized(&mut s.d_beta, b);
+                s.row.resize(k, 0.0);
+                s.row2.resize(k, 0.0);
+                let mut sum = 0.0;
+                for i in 0..b {
+                    let w = match from_values {
+                        None => col(i, layout.termination_weight()),
+                        Some(f) => {
+                            for j in 0..k {
+                                s.row[j] = s.omega_next[i * k + j].as_f64();
+                            }
+                            softmax(&s.row, &mut s.row2);
+                            let v: f64 = (0..k).map(|j| s.row2[j] * s.q_next[i * k + j].as_f64()).sum();
+                            f(rows.start + i, s.q_next[i * k + o].as_f64(), v)
+                        }
+                    };
+                    let beta = sigmoid(logits[i].as_f64());
+                    sum += beta * w;
+                    d_beta[i] = T::of_f64(w * beta * (1.0 - beta) / bf);
+                }
+                stats.termination_loss = sum / bf;
+                if let Some(g) = grad.as_deref_mut() {
+                    zero(g, bh.range());
+                    beta_o.backward_params(hv_next, d_beta, g);
+                }
+            } else if let Some(g) = grad.as_deref_mut() {
+                zero(g, bh.range());
             }
         }
 
-        stats.total =
-            stats.policy_loss + stats.value_loss + stats.omega_loss + stats.termination_loss;
+        stats.total = stats.policy_loss + stats.value_loss + stats.omega_loss + stats.termination_loss;
         Ok(stats)
     }
 }

@@ -1,0 +1,233 @@
+//! Matrix products of the batched network passes, C = A·B or C += A·B on strided views, with
+//! two interchangeable backends compared inside the real update (`scripts/bench-gemm`):
+//! - `matrixmultiply` (through nalgebra's safe `gemm`, which packs and runs its AVX-512/AVX2
+//!   kernels once every dimension exceeds 5, and small loops otherwise) — the default;
+//! - `faer` (its `matmul` with `Par::Seq`), compiled in with the cargo feature `faer`.
+//!
+//! Every view the network uses has one unit stride (row-major activations, the transposed
+//! weight blocks of the flat parameter vector, the per-sample rows of the training table), so
+//! both backends take them without copies. The backend is process-wide ([`set_backend`]),
+//! read on every product; it changes results in the last bits only (other summation orders).
+
+use std::sync::atomic::{AtomicU8, Ordering};
+
+use nalgebra::{Dyn, MatrixView, MatrixViewMut};
+
+use super::float::Float;
+
+/// A read-only strided matrix: element (i, j) is `data[i·rs + j·cs]`.
+#[derive(Debug, Clone, Copy)]
+pub struct MatRef<'a, T> {
+    /// Backing slice (starts at element (0, 0)).
+    pub data: &'a [T],
+    /// Number of rows.
+    pub rows: usize,
+    /// Number of columns.
+    pub cols: usize,
+    /// Distance between rows.
+    pub rs: usize,
+    /// Distance between columns.
+    pub cs: usize,
+}
+
+/// A mutable strided matrix: element (i, j) is `data[i·rs + j·cs]`.
+#[derive(Debug)]
+pub struct MatMut<'a, T> {
+    /// Backing slice (starts at element (0, 0)).
+    pub data: &'a mut [T],
+    /// Number of rows.
+    pub rows: usize,
+    /// Number of columns.
+    pub cols: usize,
+    /// Distance between rows.
+    pub rs: usize,
+    /// Distance between columns.
+    pub cs: usize,
+}
+
+impl<'a, T> MatRef<'a, T> {
+    /// Row-major rows×cols with row stride `rs` (≥ cols).
+    pub fn row_major(data: &'a [T], rows: usize, cols: usize, rs: usize) -> Self {
+        Self { data, rows, cols, rs, cs: 1 }
+    }
+
+    /// The transpose (a view, no copy).
+    pub fn t(self) -> Self {
+        Self { data: self.data, rows: self.cols, cols: self.rows, rs: self.cs, cs: self.rs }
+    }
+
+    /// Length of the slice the view needs.
+    fn span(&self) -> usize {
+        if self.rows == 0 || self.cols == 0 {
+            0
+        } else {
+            (self.rows - 1) * self.rs + (self.cols - 1) * self.cs + 1
+        }
+    }
+}
+
+impl<'a, T> MatMut<'a, T> {
+    /// Row-major rows×cols, contiguous.
+    pub fn row_major(data: &'a mut [T], rows: usize, cols: usize) -> Self {
+        Self { data, rows, cols, rs: cols, cs: 1 }
+    }
+}
+
+/// A GEMM implementation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Backend {
+    /// `matrixmultiply` through nalgebra (default).
+    Matrixmultiply,
+    /// `faer` (cargo feature `faer`).
+    Faer,
+}
+
+impl Backend {
+    /// Both backends.
+    pub const ALL: [Backend; 2] = [Backend::Matrixmultiply, Backend::Faer];
+
+    /// Name (`matrixmultiply`, `faer`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Backend::Matrixmultiply => "matrixmultiply",
+            Backend::Faer => "faer",
+        }
+    }
+
+    /// True if this build has the backend.
+    pub fn available(self) -> bool {
+        self == Backend::Matrixmultiply || cfg!(feature = "faer")
+    }
+}
+
+/// A GEMM backend that is unknown or not compiled in.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum BackendError {
+    /// Not a backend name.
+    #[error("unknown GEMM backend {0:?} (valid: matrixmultiply, faer)")]
+    Unknown(String),
+    /// faer requested in a build without it.
+    #[error("this build has no faer backend: build with `cargo build --release --features faer`")]
+    NotCompiled,
+}
+
+impl std::str::FromStr for Backend {
+    type Err = BackendError;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Self::ALL.into_iter().find(|b| b.as_str() == s).ok_or_else(|| BackendError::Unknown(s.to_string()))
+    }
+}
+
+static BACKEND: AtomicU8 = AtomicU8::new(0);
+
+/// Selects the backend for the whole process (benchmarks); an error if it is not compiled in.
+pub fn set_backend(b: Backend) -> Result<(), BackendError> {
+    if !b.available() {
+        return Err(BackendError::NotCompiled);
+    }
+    BACKEND.store(b as u8, Ordering::Relaxed);
+    Ok(())
+}
+
+/// The backend in use.
+pub fn backend() -> Backend {
+    if BACKEND.load(Ordering::Relaxed) == Backend::Faer as u8 {
+        Backend::Faer
+    } else {
+        Backend::Matrixmultiply
+    }
+}
+
+/// The scalar types the faer backend accepts (all f32/f64; no bound without the feature).
+#[cfg(feature = "faer")]
+pub trait GemmScalar: faer::traits::ComplexField {}
+/// The scalar types the faer backend accepts (all f32/f64; no bound without the feature).
+#[cfg(not(feature = "faer"))]
+pub trait GemmScalar {}
+impl GemmScalar for f32 {}
+impl GemmScalar for f64 {}
+
+/// C (m×n) = A (m×k)·B (k×n), or C += A·B when `accumulate`. Panics on inconsistent shapes or
+/// views outside their slices (programming errors: the network builds every view itself).
+pub fn matmul<T: Float>(c: MatMut<'_, T>, a: MatRef<'_, T>, b: MatRef<'_, T>, accumulate: bool) {
+    assert!(a.rows == c.rows && b.cols == c.cols && a.cols == b.rows, "matmul shapes: ({}×{})·({}×{}) into {}×{}", a.rows, a.cols, b.rows, b.cols, c.rows, c.cols);
+    assert!(a.span() <= a.data.len() && b.span() <= b.data.len(), "matmul: view outside its slice");
+    if c.rows == 0 || c.cols == 0 {
+        return;
+    }
+    if a.cols == 0 {
+        if !accumulate {
+            fill(c, T::ZERO);
+        }
+        return;
+    }
+    if c.rows.min(c.cols).min(a.cols) <= SMALL_DIM {
+        // Head-sized products (K, one option's unit, Hopper's 3 actions): plain loops.
+        return small_gemm(c, a, b, accumulate);
+    }
+    match backend() {
+        Backend::Matrixmultiply => nalgebra_gemm(c, a, b, accumulate),
+        #[cfg(feature = "faer")]
+        Backend::Faer => faer_gemm(c, a, b, accumulate),
+        #[cfg(not(feature = "faer"))]
+        Backend::Faer => unreachable!("set_backend refuses faer without the feature"),
+    }
+}
+
+/// Products with a dimension up to this use [`small_gemm`] (nalgebra's own limit for calling
+/// matrixmultiply is 5 as well).
+const SMALL_DIM: usize = 5;
+
+/// C = A·B or C += A·B by loops: each C(i, j) sums its k products in order.
+fn small_gemm<T: Float>(c: MatMut<'_, T>, a: MatRef<'_, T>, b: MatRef<'_, T>, accumulate: bool) {
+    for i in 0..c.rows {
+        for j in 0..c.cols {
+            let mut acc = T::ZERO;
+            for l in 0..a.cols {
+                acc += a.data[i * a.rs + l * a.cs] * b.data[l * b.rs + j * b.cs];
+            }
+            let dst = &mut c.data[i * c.rs + j * c.cs];
+            *dst = if accumulate { *dst + acc } else { acc };
+        }
+    }
+}
+
+fn fill<T: Copy>(c: MatMut<'_, T>, v: T) {
+    for i in 0..c.rows {
+        for j in 0..c.cols {
+            c.data[i * c.rs + j * c.cs] = v;
+        }
+    }
+}
+
+fn nalgebra_gemm<T: Float>(c: MatMut<'_, T>, a: MatRef<'_, T>, b: MatRef<'_, T>, accumulate: bool) {
+    let av = MatrixView::<T, Dyn, Dyn, Dyn, Dyn>::from_slice_with_strides_generic(a.data, Dyn(a.rows), Dyn(a.cols), Dyn(a.rs), Dyn(a.cs));
+    let bv = MatrixView::<T, Dyn, Dyn, Dyn, Dyn>::from_slice_with_strides_generic(b.data, Dyn(b.rows), Dyn(b.cols), Dyn(b.rs), Dyn(b.cs));
+    let mut cv = MatrixViewMut::<T, Dyn, Dyn, Dyn, Dyn>::from_slice_with_strides_generic(c.data, Dyn(c.rows), Dyn(c.cols), Dyn(c.rs), Dyn(c.cs));
+    let beta = if accumulate { T::ONE } else { T::ZERO };
+    cv.gemm(T::ONE, &av, &bv, beta);
+}
+
+#[cfg(feature = "faer")]
+fn faer_gemm<T: Float>(c: MatMut<'_, T>, a: MatRef<'_, T>, b: MatRef<'_, T>, accumulate: bool) {
+    fn view<'a, T>(m: MatRef<'a, T>) -> faer::MatRef<'a, T> {
+        if m.cs == 1 {
+            faer::MatRef::from_row_major_slice_with_stride(&m.data[..m.span()], m.rows, m.cols, m.rs)
+        } else {
+            assert_eq!(m.rs, 1, "faer views need one unit stride");
+            faer::MatRef::from_column_major_slice_with_stride(&m.data[..m.span()], m.rows, m.cols, m.cs)
+        }
+    }
+    let span = if c.rows == 0 || c.cols == 0 { 0 } else { (c.rows - 1) * c.rs + (c.cols - 1) * c.cs + 1 };
+    let data = &mut c.data[..span];
+    let cv = if c.cs == 1 {
+        faer::MatMut::from_row_major_slice_with_stride_mut(data, c.rows, c.cols, c.rs)
+    } else {
+        assert_eq!(c.rs, 1, "faer views need one unit stride");
+        faer::MatMut::from_column_major_slice_with_stride_mut(data, c.rows, c.cols, c.cs)
+    };
+    let accum = if accumulate { faer::Accum::Add } else { faer::Accum::Replace };
+    faer::linalg::matmul::matmul(cv, accum, view(a), view(b), T::ONE, faer::Par::Seq);
+}
