@@ -40,7 +40,7 @@ fn normc_rescales_each_output_unit_to_gain() {
 #[test]
 fn network_init_follows_spec_gains() {
     let mut rng = ChaCha8Rng::seed_from_u64(2);
-    let net = OptionCriticNet::new(OBS_DIM, ACT_DIM, 2, &HIDDEN, &mut rng).unwrap();
+    let net = OptionCriticNet::<f64>::new(OBS_DIM, ACT_DIM, 2, &HIDDEN, &mut rng).unwrap();
     let l = net.layout();
     let p = net.params();
     assert!(p[l.log_std.clone()].iter().all(|v| *v == 0.0));
@@ -86,18 +86,18 @@ fn network_init_follows_spec_gains() {
 fn invalid_sizes_are_typed_errors() {
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     assert!(matches!(
-        OptionCriticNet::new(0, 2, 2, &[4], &mut rng),
+        OptionCriticNet::<f64>::new(0, 2, 2, &[4], &mut rng),
         Err(NnError::InvalidSize {
             what: "obs_dim",
             ..
         })
     ));
     assert!(matches!(
-        OptionCriticNet::new(3, 2, 0, &[4], &mut rng),
+        OptionCriticNet::<f64>::new(3, 2, 0, &[4], &mut rng),
         Err(NnError::InvalidSize { .. })
     ));
-    assert!(OptionCriticNet::new(3, 2, 2, &[4, 0], &mut rng).is_err());
-    let mut net = OptionCriticNet::new(3, 2, 2, &[4], &mut rng).unwrap();
+    assert!(OptionCriticNet::<f64>::new(3, 2, 2, &[4, 0], &mut rng).is_err());
+    let mut net = OptionCriticNet::<f64>::new(3, 2, 2, &[4], &mut rng).unwrap();
     let mut out = ActOutputs::new(2, 2);
     assert!(matches!(
         net.act_outputs(&[0.0; 4], &mut out),
@@ -154,7 +154,7 @@ fn adam_two_steps_two_groups_match_hand_computation() {
         };
         assert_eq!((cfg.beta1, cfg.beta2, cfg.eps), (0.9, 0.999, 1e-5));
         let mut adam = Adam::new(4, groups.clone(), cfg).unwrap();
-        let mut p = [1.0, 2.0, 3.0, -1.0];
+        let mut p = [1.0f64, 2.0, 3.0, -1.0];
         for (g, e) in grads.iter().zip(expect) {
             adam.step(&mut p, g).unwrap();
             for i in 0..4 {
@@ -177,7 +177,7 @@ fn adam_two_steps_two_groups_match_hand_computation() {
 #[test]
 fn adam_rejects_bad_groups_and_lengths() {
     let cfg = AdamConfig::default();
-    assert!(Adam::new(
+    assert!(Adam::<f64>::new(
         3,
         vec![ParamGroup {
             ranges: vec![0..4],
@@ -197,7 +197,7 @@ fn adam_rejects_bad_groups_and_lengths() {
         },
     ];
     assert!(matches!(
-        Adam::new(3, overlap, cfg),
+        Adam::<f64>::new(3, overlap, cfg),
         Err(NnError::InvalidParamGroup { group: 1, .. })
     ));
     let mut adam = Adam::new(

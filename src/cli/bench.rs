@@ -52,6 +52,18 @@ pub enum BenchKind {
         /// Algorithms to measure, comma-separated.
         #[arg(long, default_value = "ppo,tdeoc", value_delimiter = ',')]
         algos: Vec<String>,
+        /// Float type of the networks (default: the configuration's, f32).
+        #[arg(long)]
+        precision: Option<String>,
+        /// GEMM backend: matrixmultiply (default) or faer (needs a build with `--features faer`).
+        #[arg(long, default_value = "matrixmultiply")]
+        gemm: String,
+        /// Python with Stable-Baselines3 for the sb3-ppo row (skipped with a message if it has none).
+        #[arg(long, default_value = "python3")]
+        sb3_python: String,
+        /// Leave out the sb3-ppo row.
+        #[arg(long)]
+        no_sb3: bool,
     },
     /// One measurement of `bench train`, run in a child process (prints one JSON line).
     #[command(hide = true)]
@@ -62,6 +74,12 @@ pub enum BenchKind {
         what: String,
         /// Iterations (training) or iterations' worth of steps (physics).
         iterations: u64,
+        /// Float type of the networks.
+        #[arg(long)]
+        precision: Option<String>,
+        /// GEMM backend.
+        #[arg(long, default_value = "matrixmultiply")]
+        gemm: String,
     },
 }
 
@@ -76,23 +94,40 @@ pub fn run(args: BenchArgs) -> CliResult {
             let rows = crate::bench::pixels::run(&tasks, steps, rounds, seed)?;
             print!("{}", crate::bench::pixels::table(&rows));
         }
-        BenchKind::Train { task, iterations, algos } => {
+        BenchKind::Train { task, iterations, algos, precision, gemm, sb3_python, no_sb3 } => {
+            let precision = precision.as_deref().map(str::parse::<crate::nn::Precision>).transpose()?;
+            gemm.parse::<crate::nn::gemm::Backend>().and_then(crate::nn::gemm::set_backend)?;
             let exe = std::env::current_exe()?;
             let mut rows = Vec::new();
             for what in std::iter::once("physics".to_string()).chain(algos) {
-                let out = std::process::Command::new(&exe).args(["bench", "train-one", &task, &what, &iterations.to_string()]).output()?;
+                let mut cmd = std::process::Command::new(&exe);
+                cmd.args(["bench", "train-one", &task, &what, &iterations.to_string(), "--gemm", &gemm]);
+                if let Some(p) = precision {
+                    cmd.args(["--precision", p.as_str()]);
+                }
+                let out = cmd.output()?;
                 if !out.status.success() {
                     return Err(format!("bench train-one {task} {what} failed: {}", String::from_utf8_lossy(&out.stderr)).into());
                 }
                 rows.push(serde_json::from_slice::<crate::bench::train::TrainMeasurement>(&out.stdout)?);
             }
-            print!("{}", crate::bench::train::table(&task, &rows));
+            let p = precision.unwrap_or_default();
+            let mut note = format!("networks in {p}, GEMM: {gemm}");
+            if !no_sb3 {
+                match crate::bench::train::sb3(&sb3_python, &task, iterations)? {
+                    Ok(m) => rows.push(m),
+                    Err(why) => note += &format!("\nsb3-ppo row skipped: Stable-Baselines3 is not available: {why}. Install it with `python3.10 -m venv sb3 && sb3/bin/pip install mujoco==2.2.2 stable-baselines3`, then pass --sb3-python sb3/bin/python."),
+                }
+            }
+            print!("{}", crate::bench::train::table(&task, &rows, &note));
         }
-        BenchKind::TrainOne { task, what, iterations } => {
+        BenchKind::TrainOne { task, what, iterations, precision, gemm } => {
+            gemm.parse::<crate::nn::gemm::Backend>().and_then(crate::nn::gemm::set_backend)?;
             let m = if what == "physics" {
                 crate::bench::train::physics(&task, (iterations * 2048) as usize, 0)?
             } else {
-                crate::bench::train::training(&task, what.parse()?, iterations, 10)?
+                let precision = precision.as_deref().map(str::parse::<crate::nn::Precision>).transpose()?;
+                crate::bench::train::training(&task, what.parse()?, iterations, 10, precision)?
             };
             println!("{}", serde_json::to_string(&m)?);
         }
