@@ -6,12 +6,15 @@ Settings as the harness's PPO: 2048 steps per iteration, 10 epochs of minibatche
 64x64 tanh trunks, lr 3e-4 (Humanoid 1e-4), clip 0.2 (Humanoid 0.1), gamma 0.99, lambda 0.95,
 vf_coef 1, no entropy bonus, no gradient clipping, running observation normalisation (clip 5).
 Usage: PYTHON sb3_ppo_bench.py TASK ITERATIONS   (exit code 3: SB3 or its dependencies missing)
-Set-up: python3.10 -m venv sb3 && sb3/bin/pip install mujoco==2.2.2 stable-baselines3
+Set-up: python3.10 -m venv sb3 && sb3/bin/pip install mujoco==2.2.2 stable-baselines3 imageio packaging
 """
 import json
+import warnings
 import resource
 import sys
 import time
+
+warnings.filterwarnings("ignore")
 
 try:
     import torch

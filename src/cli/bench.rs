@@ -116,7 +116,7 @@ pub fn run(args: BenchArgs) -> CliResult {
             if !no_sb3 {
                 match crate::bench::train::sb3(&sb3_python, &task, iterations)? {
                     Ok(m) => rows.push(m),
-                    Err(why) => note += &format!("\nsb3-ppo row skipped: Stable-Baselines3 is not available: {why}. Install it with `python3.10 -m venv sb3 && sb3/bin/pip install mujoco==2.2.2 stable-baselines3`, then pass --sb3-python sb3/bin/python."),
+                    Err(why) => note += &format!("\nsb3-ppo row skipped: Stable-Baselines3 is not available: {why}. Install it with `python3.10 -m venv sb3 && sb3/bin/pip install mujoco==2.2.2 stable-baselines3 imageio packaging`, then pass --sb3-python sb3/bin/python."),
                 }
             }
             print!("{}", crate::bench::train::table(&task, &rows, &note));

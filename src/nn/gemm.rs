@@ -180,16 +180,61 @@ pub fn matmul<T: Float>(c: MatMut<'_, T>, a: MatRef<'_, T>, b: MatRef<'_, T>, ac
 /// matrixmultiply is 5 as well).
 const SMALL_DIM: usize = 5;
 
-/// C = A·B or C += A·B by loops: each C(i, j) sums its k products in order.
+/// C = A·B or C += A·B by loops, in the form the strides allow: dot products of contiguous
+/// rows of A and columns of B (a head's forward), or row updates C_i += a_il·B_l over contiguous
+/// rows of B and C (weight and input gradients of a head); a plain triple loop otherwise.
 fn small_gemm<T: Float>(c: MatMut<'_, T>, a: MatRef<'_, T>, b: MatRef<'_, T>, accumulate: bool) {
-    for i in 0..c.rows {
-        for j in 0..c.cols {
-            let mut acc = T::ZERO;
-            for l in 0..a.cols {
-                acc += a.data[i * a.rs + l * a.cs] * b.data[l * b.rs + j * b.cs];
+    pulp::Arch::new().dispatch(SmallGemm { c, a, b, accumulate });
+}
+
+struct SmallGemm<'a, T> {
+    c: MatMut<'a, T>,
+    a: MatRef<'a, T>,
+    b: MatRef<'a, T>,
+    accumulate: bool,
+}
+
+impl<T: Float> pulp::WithSimd for SmallGemm<'_, T> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+        let Self { c, a, b, accumulate } = self;
+        let (m, n, k) = (c.rows, c.cols, a.cols);
+        let set = |dst: &mut T, v: T| *dst = if accumulate { *dst + v } else { v };
+        if a.cs == 1 && b.rs == 1 {
+            for i in 0..m {
+                let ar = &a.data[i * a.rs..i * a.rs + k];
+                for j in 0..n {
+                    let bc = &b.data[j * b.cs..j * b.cs + k];
+                    let v = super::kernels::dot(ar, bc);
+                    set(&mut c.data[i * c.rs + j * c.cs], v);
+                }
             }
-            let dst = &mut c.data[i * c.rs + j * c.cs];
-            *dst = if accumulate { *dst + acc } else { acc };
+        } else if b.cs == 1 && c.cs == 1 {
+            for i in 0..m {
+                let cr = &mut c.data[i * c.rs..i * c.rs + n];
+                if !accumulate {
+                    cr.iter_mut().for_each(|v| *v = T::ZERO);
+                }
+                for l in 0..k {
+                    let x = a.data[i * a.rs + l * a.cs];
+                    let br = &b.data[l * b.rs..l * b.rs + n];
+                    for (cv, bv) in cr.iter_mut().zip(br) {
+                        *cv += x * *bv;
+                    }
+                }
+            }
+        } else {
+            for i in 0..m {
+                for j in 0..n {
+                    let mut acc = T::ZERO;
+                    for l in 0..k {
+                        acc += a.data[i * a.rs + l * a.cs] * b.data[l * b.rs + j * b.cs];
+                    }
+                    set(&mut c.data[i * c.rs + j * c.cs], acc);
+                }
+            }
         }
     }
 }
