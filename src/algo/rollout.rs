@@ -11,6 +11,7 @@ use crate::mujoco::MjError;
 use crate::nn::{ActOutputs, Float, NnError, ObsNormalizer, OptionCriticNet};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
+use std::sync::Arc;
 
 /// Errors during a rollout.
 #[derive(Debug, thiserror::Error)]
@@ -38,13 +39,14 @@ pub enum RolloutError {
     },
 }
 
-/// One rollout of T steps (flattened row-major arrays).
+/// One rollout of T steps (flattened row-major arrays; observations as shared rows).
 #[derive(Debug, Clone, Default)]
 pub struct Rollout {
-    /// Raw observations s_t (T × obs_dim).
-    pub obs: Vec<f64>,
-    /// Raw next observations s_{t+1}, the final observation at episode ends (T × obs_dim).
-    pub next_obs: Vec<f64>,
+    /// Raw observations s_t (T rows of obs_dim).
+    pub obs: Vec<Arc<[f64]>>,
+    /// Raw next observations s_{t+1}, the final observation at episode ends (T rows; within an
+    /// episode the same allocation as the next step's s_t, so each state is stored once).
+    pub next_obs: Vec<Arc<[f64]>>,
     /// Actions (T × act_dim).
     pub actions: Vec<f64>,
     /// Active option o_t.
@@ -94,6 +96,11 @@ impl Rollout {
         self.obs.clear();
         self.next_obs.clear();
         self.actions.clear();
+    }
+
+    /// Raw observation rows s_t as slices.
+    pub fn obs_rows(&self) -> impl Iterator<Item = &[f64]> {
+        self.obs.iter().map(|r| &r[..])
     }
 }
 
@@ -283,6 +290,7 @@ impl Collector {
             Self::evaluate(net, norm, self.env.obs(), &mut self.obs_norm_buf, &mut self.out)?;
         }
         self.buffer.option_segments = 1;
+        let mut state: Arc<[f64]> = Arc::from(self.env.obs());
         for _ in 0..steps {
             let o = self.option;
             self.out.sample_action(o, &mut self.rng_actions, &mut self.action);
@@ -290,7 +298,7 @@ impl Collector {
                 return Err(RolloutError::Diverged { step });
             }
             let b = &mut self.buffer;
-            b.obs.extend_from_slice(self.env.obs());
+            b.obs.push(state.clone());
             b.actions.extend_from_slice(&self.action);
             b.options.push(o);
             b.q.push(self.out.q[o]);
@@ -306,7 +314,8 @@ impl Collector {
                 }
                 Err(source) => return Err(RolloutError::Env { step, source }),
             };
-            b.next_obs.extend_from_slice(self.env.obs());
+            let next: Arc<[f64]> = Arc::from(self.env.obs());
+            b.next_obs.push(next.clone());
             b.rewards.push(reward);
             self.episode_return += reward;
             self.episode_length += 1;
@@ -364,6 +373,7 @@ impl Collector {
                 b.episodes.push((step, self.episode_return, self.episode_length));
                 self.needs_reset = true;
                 self.reset_episode(net, norm, step)?;
+                state = Arc::from(self.env.obs());
                 // A new option segment starts at the reset, unless the rollout ends here.
                 if self.buffer.len() < steps {
                     self.buffer.option_segments += 1;
@@ -371,6 +381,7 @@ impl Collector {
             } else {
                 self.option = next_option;
                 std::mem::swap(&mut self.out, &mut self.next_out);
+                state = next;
             }
         }
         Ok(&self.buffer)

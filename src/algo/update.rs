@@ -97,7 +97,7 @@ pub fn update<T: Float>(
     progress: f64,
     buffers: &mut UpdateBuffers<T>,
 ) -> Result<UpdateStats, UpdateError> {
-    let (k, obs_dim, act_dim) = (net.num_options(), net.obs_dim(), net.act_dim());
+    let (k, act_dim) = (net.num_options(), net.act_dim());
     let t = rollout.len();
     let mut stats = UpdateStats { trained: vec![false; k], ..Default::default() };
 
@@ -122,7 +122,7 @@ pub fn update<T: Float>(
     };
 
     // Normaliser: once per iteration with the whole batch, before the gradient steps (§2, §9.8).
-    norm.update(&rollout.obs)?;
+    norm.update_rows(rollout.obs_rows())?;
 
     // Training tables per option (PPO: the whole rollout; options: through the reuse store, §7),
     // then π_old's log-probs.
@@ -139,7 +139,7 @@ pub fn update<T: Float>(
         table.resize(t);
         for i in 0..t {
             let w = termination_weight(objective, 0.0, 0.0, d[i], dc, terminal(i));
-            write_row(table.row_mut(i), layout, norm, obs_buf, &rollout.obs[i * obs_dim..(i + 1) * obs_dim], &rollout.next_obs[i * obs_dim..(i + 1) * obs_dim], &rollout.actions[i * act_dim..(i + 1) * act_dim], adv[i], ret[i], w, terminal(i))?;
+            write_row(table.row_mut(i), layout, norm, obs_buf, &rollout.obs[i], &rollout.next_obs[i], &rollout.actions[i * act_dim..(i + 1) * act_dim], adv[i], ret[i], w, terminal(i))?;
         }
         if t >= cfg.minibatch_size {
             train.push(0);
@@ -148,11 +148,11 @@ pub fn update<T: Float>(
         let mut by_option: Vec<Vec<Sample>> = vec![Vec::new(); k];
         for i in 0..t {
             by_option[rollout.options[i]].push(Sample {
-                obs: rollout.obs[i * obs_dim..(i + 1) * obs_dim].to_vec(),
+                obs: rollout.obs[i].clone(),
                 action: rollout.actions[i * act_dim..(i + 1) * act_dim].to_vec(),
                 advantage: adv[i],
                 ret: ret[i],
-                next_obs: rollout.next_obs[i * obs_dim..(i + 1) * obs_dim].to_vec(),
+                next_obs: rollout.next_obs[i].clone(),
                 d: d[i],
                 terminal: terminal(i),
             });

@@ -107,6 +107,25 @@ impl ObsNormalizer {
         Ok(())
     }
 
+    /// [`ObsNormalizer::update`] with the batch given as rows (each obs_dim values), in order.
+    pub fn update_rows<'a>(&mut self, rows: impl IntoIterator<Item = &'a [f64]>) -> Result<(), NnError> {
+        let d = self.obs_dim();
+        let mut n = 0usize;
+        for row in rows {
+            if row.len() != d {
+                return Err(NnError::ShapeMismatch { what: "normaliser row length", expected: d, got: row.len() });
+            }
+            for (i, x) in row.iter().enumerate() {
+                self.sum[i] += x;
+                self.sumsq[i] += x * x;
+            }
+            n += 1;
+        }
+        self.count += n as f64;
+        self.recompute();
+        Ok(())
+    }
+
     /// Writes clip((x − mean)/std, −clip, clip) of one observation into `out`.
     pub fn normalize_into(&self, obs: &[f64], out: &mut [f64]) -> Result<(), NnError> {
         let d = self.obs_dim();
