@@ -1,6 +1,10 @@
-//! The hot-path kernels of the network: the vectorisable tanh against `f64::tanh`, the dot
-//! product and the row-major mat-vec against plain loops.
-use deoc::nn::kernels::{dot, matvec_bias, tanh_slice};
+//! The hot-path kernels of the network: the vectorisable tanh (f64 and f32) against `f64::tanh`,
+//! the fused bias+tanh forward and tanh+bias-gradient backward, the dot product and the
+//! row-major mat-vec, and the strided matrix products of both GEMM backends (when built) against
+//! plain loops; the in-place row permutation of the training table.
+use deoc::nn::gemm::{self, matmul, Backend, MatMut, MatRef};
+use deoc::nn::kernels::{bias_tanh, dot, matvec_bias, tanh_backward, tanh_slice};
+use deoc::nn::{SampleTable, TableLayout};
 
 /// tanh of one value through the slice kernel.
 fn tanh(x: f64) -> f64 {
@@ -98,6 +102,140 @@ fn dot_and_matvec_match_plain_loops() {
         let e = bias[j] + (0..inp).map(|i| w[j * inp + i] * x[i]).sum::<f64>();
         assert!((y[j] - e).abs() < 1e-14);
     }
+}
+
+/// Distance in units in the last place between two finite f32 of the same sign.
+fn ulps32(a: f32, b: f32) -> u32 {
+    (a.to_bits() as i32 - b.to_bits() as i32).unsigned_abs()
+}
+
+#[test]
+fn f32_tanh_matches_libm_to_a_few_f32_ulp() {
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let mut xs: Vec<f32> = Vec::new();
+    for scale in [1e-30f32, 1e-6, 1e-3, 0.1, 0.35, 0.5, 1.0, 2.0, 5.0, 8.5, 9.5, 30.0] {
+        for _ in 0..20_000 {
+            xs.push(rng.gen_range(-1.0f32..1.0) * scale);
+        }
+    }
+    for k in 0..30 {
+        let c = (k as f32 + 0.5) * std::f32::consts::LN_2 / 2.0;
+        for i in -50..=50 {
+            xs.push(c + i as f32 * 1e-6);
+        }
+    }
+    xs.extend([0.0, 8.9, 9.0, 9.1, 100.0, f32::MAX, f32::MIN_POSITIVE]);
+    let mut ys = xs.clone();
+    tanh_slice(&mut ys);
+    let mut worst = (0u32, 0.0f32);
+    for (x, y) in xs.iter().zip(&ys) {
+        let e = (*x as f64).tanh() as f32;
+        assert_eq!(y.to_bits() >> 31, e.to_bits() >> 31, "sign at {x}");
+        let u = ulps32(*y, e);
+        if u > worst.0 {
+            worst = (u, *x);
+        }
+    }
+    println!("worst f32 tanh error: {} ulp at x = {:e}", worst.0, worst.1);
+    assert!(worst.0 <= 4, "worst f32 tanh error {} ulp at x = {:e}", worst.0, worst.1);
+    let mut special = [f32::NAN, f32::INFINITY, f32::NEG_INFINITY, -0.0];
+    tanh_slice(&mut special);
+    assert!(special[0].is_nan());
+    assert_eq!((special[1], special[2]), (1.0, -1.0));
+    assert_eq!(special[3].to_bits(), (-0.0f32).to_bits());
+}
+
+#[test]
+fn fused_layer_kernels_match_plain_loops() {
+    let mut rng = ChaCha8Rng::seed_from_u64(6);
+    let (rows, cols) = (7, 13);
+    let z: Vec<f64> = (0..rows * cols).map(|_| rng.gen_range(-3.0..3.0)).collect();
+    let bias: Vec<f64> = (0..cols).map(|_| rng.gen_range(-1.0..1.0)).collect();
+    let mut h = z.clone();
+    bias_tanh(&mut h, &bias);
+    for i in 0..rows {
+        for j in 0..cols {
+            let e = (z[i * cols + j] + bias[j]).tanh();
+            assert!((h[i * cols + j] - e).abs() < 1e-15, "({i},{j})");
+        }
+    }
+    let dh: Vec<f64> = (0..rows * cols).map(|_| rng.gen_range(-1.0..1.0)).collect();
+    let mut d = dh.clone();
+    let mut db = vec![f64::NAN; cols];
+    tanh_backward(&mut d, &h, &mut db);
+    for j in 0..cols {
+        let mut sum = 0.0;
+        for i in 0..rows {
+            let e = dh[i * cols + j] * (1.0 - h[i * cols + j].powi(2));
+            assert!((d[i * cols + j] - e).abs() < 1e-15);
+            sum += e;
+        }
+        assert!((db[j] - sum).abs() < 1e-14, "bias gradient {j}");
+    }
+}
+
+/// C = A·B by the definition, for views with any strides.
+fn reference(a: &MatRef<f64>, b: &MatRef<f64>) -> Vec<f64> {
+    let mut c = vec![0.0; a.rows * b.cols];
+    for i in 0..a.rows {
+        for j in 0..b.cols {
+            c[i * b.cols + j] = (0..a.cols).map(|l| a.data[i * a.rs + l * a.cs] * b.data[l * b.rs + j * b.cs]).sum();
+        }
+    }
+    c
+}
+
+#[test]
+fn matmul_on_strided_views_matches_loops_for_every_backend_and_shape() {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let backends: Vec<Backend> = Backend::ALL.into_iter().filter(|b| b.available()).collect();
+    // The shapes of the network: heads (1, 2, 3 columns), B = 32/64 rows, odd widths.
+    for &(m, k, n) in &[(32, 64, 1), (1, 32, 64), (32, 1, 64), (32, 64, 2), (2, 32, 64), (9, 7, 3), (32, 17, 64), (64, 64, 64), (64, 32, 376), (33, 376, 64), (6, 64, 64)] {
+        // A: rows inside a wider table (row stride k + 5) or transposed storage; B: Wᵀ-style.
+        for (a_t, b_t) in [(false, false), (true, false), (false, true), (true, true)] {
+            let a_store: Vec<f64> = (0..(m + 5) * (k + 5)).map(|_| rng.gen_range(-1.0..1.0)).collect();
+            let b_store: Vec<f64> = (0..(k + 3) * (n + 3)).map(|_| rng.gen_range(-1.0..1.0)).collect();
+            let a = if a_t { MatRef::row_major(&a_store, k, m, m + 5).t() } else { MatRef::row_major(&a_store, m, k, k + 5) };
+            let b = if b_t { MatRef::row_major(&b_store, n, k, k + 3).t() } else { MatRef::row_major(&b_store, k, n, n + 3) };
+            let expect = reference(&a, &b);
+            for &backend in &backends {
+                gemm::set_backend(backend).unwrap();
+                let mut c = vec![0.5; m * n];
+                matmul(MatMut::row_major(&mut c, m, n), a, b, false);
+                let mut acc = vec![0.5; m * n];
+                matmul(MatMut::row_major(&mut acc, m, n), a, b, true);
+                for i in 0..m * n {
+                    assert!((c[i] - expect[i]).abs() < 1e-12, "{backend:?} {m}x{k}x{n} {a_t} {b_t}: {} vs {}", c[i], expect[i]);
+                    assert!((acc[i] - expect[i] - 0.5).abs() < 1e-12, "{backend:?} accumulate");
+                }
+            }
+        }
+    }
+    gemm::set_backend(Backend::Matrixmultiply).unwrap();
+    if !Backend::Faer.available() {
+        assert!(gemm::set_backend(Backend::Faer).unwrap_err().to_string().contains("--features faer"));
+    }
+}
+
+#[test]
+fn table_rows_are_permuted_in_place() {
+    let layout = TableLayout { obs_dim: 2, act_dim: 1 };
+    let mut t = SampleTable::<f32>::new(layout);
+    t.resize(6);
+    for i in 0..6 {
+        t.row_mut(i).iter_mut().enumerate().for_each(|(j, v)| *v = (10 * i + j) as f32);
+    }
+    let perm = [3, 0, 5, 4, 1, 2];
+    t.permute_rows(&perm, &mut Vec::new(), &mut Vec::new()).unwrap();
+    for (i, &p) in perm.iter().enumerate() {
+        assert_eq!(t.get(i, 0), (10 * p) as f32);
+        assert_eq!(t.get(i, layout.width() - 1), (10 * p + layout.width() - 1) as f32);
+    }
+    // the block view of rows 2..4, columns of s_{t+1}
+    let v = t.block(2..4, layout.next_obs(), 2);
+    assert_eq!((v.rows, v.cols, v.rs, v.data[0], v.data[v.rs + 1]), (2, 2, layout.width(), 52.0, 43.0));
+    assert!(t.permute_rows(&[0, 0, 1, 2, 3, 4], &mut Vec::new(), &mut Vec::new()).is_err(), "not a permutation");
+    assert!(t.permute_rows(&[0, 1], &mut Vec::new(), &mut Vec::new()).is_err(), "wrong length");
 }
 
 /// Rough timing of the kernel tanh against `f64::tanh` (`--ignored --nocapture`).
