@@ -4,6 +4,8 @@
 //! records, for ppo, oc and tdeoc and for a transfer task across its switch; refusals of a
 //! checkpoint of another config, a corrupt one (with fallback to the previous), none, or two.
 use deoc::algo::config::{Algo, TrainConfig};
+use deoc::algo::learner::ModelState;
+use deoc::nn::Precision;
 use deoc::checkpoint::{self, CheckpointError};
 use deoc::envs::{EnvOptions, TransferSwitch};
 use deoc::log::{read_run, Event, IterationMetrics, RunRecord, StopReason, StopSource};
@@ -14,9 +16,14 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
 fn tmp(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("train_resume_{name}"));
+    let dir = tmp_keep(name);
     let _ = std::fs::remove_dir_all(&dir);
     dir
+}
+
+/// The folder of `tmp(name)` without clearing it.
+fn tmp_keep(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("train_resume_{name}"))
 }
 
 fn small(task: &str, algo: Algo, seed: u64, iterations: u64) -> TrainConfig {
@@ -88,16 +95,24 @@ fn stopped_and_resumed(cfg: &TrainConfig, options: &EnvOptions, name: &str, k: u
 
 #[test]
 fn stop_and_resume_is_bit_identical_for_ppo_oc_and_tdeoc() {
-    for algo in [Algo::Ppo, Algo::Oc, Algo::Tdeoc] {
-        let cfg = small("hopper", algo, 7, 7);
+    for (algo, precision) in [(Algo::Ppo, Precision::F32), (Algo::Oc, Precision::F32), (Algo::Tdeoc, Precision::F32), (Algo::Ppo, Precision::F64), (Algo::Tdeoc, Precision::F64)] {
+        let mut cfg = small("hopper", algo, 7, 7);
+        cfg.precision = precision;
         let options = EnvOptions::default();
-        let reference = reference_run(&cfg, &options, &format!("ref_{algo}"));
+        let reference = reference_run(&cfg, &options, &format!("ref_{algo}_{precision}"));
         // Stop at 3 with checkpoints every 2: the stop itself writes the checkpoint of iteration 3.
-        let (first, second, joined) = stopped_and_resumed(&cfg, &options, &format!("stop_{algo}"), 3, 2);
+        let (first, second, joined) = stopped_and_resumed(&cfg, &options, &format!("stop_{algo}_{precision}"), 3, 2);
         assert_eq!(joined.parts.len(), 2, "{algo}: two parts");
         assert!(second.log.file_name().unwrap().to_string_lossy().ends_with(".part2.mcap"), "{:?}", second.log);
         assert_eq!(first.log, joined.path);
-        assert_same_run(&reference, &joined, &format!("{algo}"));
+        assert_same_run(&reference, &joined, &format!("{algo} {precision}"));
+        // The checkpoint holds the parameters and Adam moments in the run's own float type.
+        let saved = checkpoint::load_latest(&tmp_keep(&format!("stop_{algo}_{precision}")), &first.run_stem).unwrap().checkpoint.learner.model;
+        assert_eq!(saved.precision(), precision);
+        match saved {
+            ModelState::F32 { params, adam } => assert!(params.len() == adam.len() && params.iter().any(|p| *p != 0.0)),
+            ModelState::F64 { params, adam } => assert!(params.len() == adam.len() && params.iter().any(|p| *p != 0.0)),
+        }
         let kinds: Vec<&str> = joined.events.iter().map(|e| e.kind.as_str()).collect();
         assert_eq!(kinds.first(), Some(&"run_start"));
         assert!(kinds.contains(&"interrupted") && kinds.contains(&"resumed"), "{kinds:?}");
@@ -150,6 +165,11 @@ fn a_resume_with_other_settings_is_refused_naming_them() {
     let text = err.to_string();
     assert!(matches!(err, RunError::Checkpoint(CheckpointError::ConfigMismatch { .. })), "{text}");
     assert!(text.contains("config.lr: 0.0003 -> 0.001") && text.contains("config.total_steps: 2048 -> 4096"), "{text}");
+    // Another precision is another run: refused, and named.
+    let mut f64_run = cfg.clone();
+    f64_run.precision = Precision::F64;
+    let err = run_request(&request(&f64_run, &EnvOptions::default(), &dir, Resume::Required, 2), &no_stop()).unwrap_err();
+    assert!(err.to_string().contains(r#"config.precision: "f32" -> "f64""#), "{err}");
 }
 
 #[test]

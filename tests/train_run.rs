@@ -82,15 +82,24 @@ fn tdeoc_run_log_has_every_channel_schema_and_metadata() {
 
 #[test]
 fn same_seed_and_config_give_identical_metrics() {
-    for algo in [Algo::Ppo, Algo::Oc, Algo::Tdeoc] {
-        let a = read_run(&train(small("hopper", algo, 5, 1024), &tmp(&format!("det_a_{algo}")))).unwrap();
-        let b = read_run(&train(small("hopper", algo, 5, 1024), &tmp(&format!("det_b_{algo}")))).unwrap();
-        let c = read_run(&train(small("hopper", algo, 6, 1024), &tmp(&format!("det_c_{algo}")))).unwrap();
-        let strip = |r: &deoc::log::RunRecord| r.iterations.iter().map(deterministic_part).collect::<Vec<_>>();
-        assert_eq!(strip(&a), strip(&b), "{algo}: same seed must reproduce every metric");
-        assert_eq!(a.episodes, b.episodes, "{algo}: episodes");
-        assert_ne!(strip(&a), strip(&c), "{algo}: another seed gives another run");
+    use deoc::nn::Precision;
+    let strip = |r: &deoc::log::RunRecord| r.iterations.iter().map(deterministic_part).collect::<Vec<_>>();
+    let mut by_precision = Vec::new();
+    for (algo, precision) in [(Algo::Ppo, Precision::F32), (Algo::Oc, Precision::F32), (Algo::Tdeoc, Precision::F32), (Algo::Tdeoc, Precision::F64)] {
+        let cfg = |seed| TrainConfig { precision, ..small("hopper", algo, seed, 1024) };
+        let a = read_run(&train(cfg(5), &tmp(&format!("det_a_{algo}_{precision}")))).unwrap();
+        let b = read_run(&train(cfg(5), &tmp(&format!("det_b_{algo}_{precision}")))).unwrap();
+        let c = read_run(&train(cfg(6), &tmp(&format!("det_c_{algo}_{precision}")))).unwrap();
+        assert_eq!(strip(&a), strip(&b), "{algo} {precision}: same seed must reproduce every metric");
+        assert_eq!(a.episodes, b.episodes, "{algo} {precision}: episodes");
+        assert_ne!(strip(&a), strip(&c), "{algo} {precision}: another seed gives another run");
+        assert_eq!(a.config["precision"], precision.as_str(), "the logged config names the precision");
+        if algo == Algo::Tdeoc {
+            by_precision.push(strip(&a));
+        }
     }
+    // f32 and f64 are two runs (close, not equal: tests/nn_precision.rs bounds the difference).
+    assert_ne!(by_precision[0], by_precision[1]);
 }
 
 #[test]

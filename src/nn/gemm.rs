@@ -265,14 +265,17 @@ fn faer_gemm<T: Float>(c: MatMut<'_, T>, a: MatRef<'_, T>, b: MatRef<'_, T>, acc
             faer::MatRef::from_column_major_slice_with_stride(&m.data[..m.span()], m.rows, m.cols, m.cs)
         }
     }
-    let span = if c.rows == 0 || c.cols == 0 { 0 } else { (c.rows - 1) * c.rs + (c.cols - 1) * c.cs + 1 };
-    let data = &mut c.data[..span];
-    let cv = if c.cs == 1 {
-        faer::MatMut::from_row_major_slice_with_stride_mut(data, c.rows, c.cols, c.rs)
+    // faer 0.24.4 writes past the end of a row-major destination for some shapes (found by
+    // tests/nn_kernels.rs under valgrind), so a row-major C = A·B is computed as the
+    // column-major Cᵀ = Bᵀ·Aᵀ.
+    let (c, a, b) = if c.cs == 1 && c.rs != 1 {
+        (MatMut { data: c.data, rows: c.cols, cols: c.rows, rs: 1, cs: c.rs }, b.t(), a.t())
     } else {
-        assert_eq!(c.rs, 1, "faer views need one unit stride");
-        faer::MatMut::from_column_major_slice_with_stride_mut(data, c.rows, c.cols, c.cs)
+        (c, a, b)
     };
+    assert_eq!(c.rs, 1, "faer destinations are column-major here");
+    let span = if c.rows == 0 || c.cols == 0 { 0 } else { (c.cols - 1) * c.cs + c.rows };
+    let cv = faer::MatMut::from_column_major_slice_with_stride_mut(&mut c.data[..span], c.rows, c.cols, c.cs);
     let accum = if accumulate { faer::Accum::Add } else { faer::Accum::Replace };
     faer::linalg::matmul::matmul(cv, accum, view(a), view(b), T::ONE, faer::Par::Seq);
 }
