@@ -64,6 +64,10 @@ pub enum BenchKind {
         /// Leave out the sb3-ppo row.
         #[arg(long)]
         no_sb3: bool,
+        /// Rounds of (physics, algorithms…) in turn; each row shows its fastest round (a shared
+        /// machine's load only ever slows a run down).
+        #[arg(long, default_value_t = 1)]
+        rounds: usize,
     },
     /// One measurement of `bench train`, run in a child process (prints one JSON line).
     #[command(hide = true)]
@@ -94,25 +98,33 @@ pub fn run(args: BenchArgs) -> CliResult {
             let rows = crate::bench::pixels::run(&tasks, steps, rounds, seed)?;
             print!("{}", crate::bench::pixels::table(&rows));
         }
-        BenchKind::Train { task, iterations, algos, precision, gemm, sb3_python, no_sb3 } => {
+        BenchKind::Train { task, iterations, algos, precision, gemm, sb3_python, no_sb3, rounds } => {
             let precision = precision.as_deref().map(str::parse::<crate::nn::Precision>).transpose()?;
             gemm.parse::<crate::nn::gemm::Backend>().and_then(crate::nn::gemm::set_backend)?;
             let exe = std::env::current_exe()?;
-            let mut rows = Vec::new();
-            for what in std::iter::once("physics".to_string()).chain(algos) {
-                let mut cmd = std::process::Command::new(&exe);
-                cmd.args(["bench", "train-one", &task, &what, &iterations.to_string(), "--gemm", &gemm]);
-                if let Some(p) = precision {
-                    cmd.args(["--precision", p.as_str()]);
+            let whats: Vec<String> = std::iter::once("physics".to_string()).chain(algos).collect();
+            let mut rows: Vec<crate::bench::train::TrainMeasurement> = Vec::new();
+            for _ in 0..rounds.max(1) {
+                for (i, what) in whats.iter().enumerate() {
+                    let mut cmd = std::process::Command::new(&exe);
+                    cmd.args(["bench", "train-one", &task, what, &iterations.to_string(), "--gemm", &gemm]);
+                    if let Some(p) = precision {
+                        cmd.args(["--precision", p.as_str()]);
+                    }
+                    let out = cmd.output()?;
+                    if !out.status.success() {
+                        return Err(format!("bench train-one {task} {what} failed: {}", String::from_utf8_lossy(&out.stderr)).into());
+                    }
+                    let m = serde_json::from_slice::<crate::bench::train::TrainMeasurement>(&out.stdout)?;
+                    match rows.get_mut(i) {
+                        Some(best) if best.steps_per_s >= m.steps_per_s => {}
+                        Some(best) => *best = m,
+                        None => rows.push(m),
+                    }
                 }
-                let out = cmd.output()?;
-                if !out.status.success() {
-                    return Err(format!("bench train-one {task} {what} failed: {}", String::from_utf8_lossy(&out.stderr)).into());
-                }
-                rows.push(serde_json::from_slice::<crate::bench::train::TrainMeasurement>(&out.stdout)?);
             }
             let p = precision.unwrap_or_default();
-            let mut note = format!("networks in {p}, GEMM: {gemm}");
+            let mut note = format!("networks in {p}, GEMM: {gemm}, fastest of {} round(s), load average {}", rounds.max(1), std::fs::read_to_string("/proc/loadavg").unwrap_or_default().split_whitespace().take(3).collect::<Vec<_>>().join(" "));
             if !no_sb3 {
                 match crate::bench::train::sb3(&sb3_python, &task, iterations)? {
                     Ok(m) => rows.push(m),
