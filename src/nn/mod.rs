@@ -2,6 +2,18 @@
 //! trunks, action/option distributions, Adam with parameter groups, the running observation
 //! normaliser and the option-critic network with its hand-written, fused backprop — in f32
 //! (default) or f64 (`float.rs`), with the matrix products on views (`gemm.rs`).
+//!
+//! Decisions the spec leaves open:
+//! - Precision: the parameters, Adam moments, activations and gradients are `T` (f32 default);
+//!   init draws are made in f64 and rounded once; the element-wise loss parts run in f64.
+//! - The update's minibatch pass is fused (`option_critic_loss.rs`): only the head units the
+//!   loss reads are computed (Q(s,o), option o's means, β(s',o)); the value trunk at s' runs once
+//!   for β and, for OC/DEOC, for the termination weights, which used to need a second pass.
+//! - The epoch's shuffle permutes the training table's rows in place (a fresh uniform permutation
+//!   per epoch, the same number of draws from the minibatch stream as before); a minibatch is a
+//!   block of rows, the products read it through strides.
+//! - GEMM: matrixmultiply (through nalgebra) by default; faer (feature `faer`) measured no faster
+//!   at these shapes (`scripts/bench-gemm`).
 
 pub mod adam;
 pub mod dist;
