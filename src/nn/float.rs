@@ -103,57 +103,39 @@ pub trait Float:
     fn tanh_kernel(self, fused: bool) -> Self;
 }
 
-impl Float for f32 {
-    const PRECISION: Precision = Precision::F32;
-    const ZERO: Self = 0.0;
-    const ONE: Self = 1.0;
-    #[inline(always)]
-    fn of_f64(x: f64) -> Self {
-        x as f32
-    }
-    #[inline(always)]
-    fn as_f64(self) -> f64 {
-        self as f64
-    }
-    #[inline(always)]
-    fn fma(self, b: Self, c: Self) -> Self {
-        self.mul_add(b, c)
-    }
-    #[inline(always)]
-    fn root(self) -> Self {
-        self.sqrt()
-    }
-    #[inline(always)]
-    fn tanh_kernel(self, fused: bool) -> Self {
-        super::kernels::tanh_f32(self, fused)
-    }
+/// The two implementations, differing only in the type, its precision and its tanh.
+macro_rules! impl_float {
+    ($t:ty, $precision:expr, $tanh:path) => {
+        impl Float for $t {
+            const PRECISION: Precision = $precision;
+            const ZERO: Self = 0.0;
+            const ONE: Self = 1.0;
+            #[inline(always)]
+            fn of_f64(x: f64) -> Self {
+                x as $t
+            }
+            #[inline(always)]
+            fn as_f64(self) -> f64 {
+                self as f64
+            }
+            #[inline(always)]
+            fn fma(self, b: Self, c: Self) -> Self {
+                self.mul_add(b, c)
+            }
+            #[inline(always)]
+            fn root(self) -> Self {
+                self.sqrt()
+            }
+            #[inline(always)]
+            fn tanh_kernel(self, fused: bool) -> Self {
+                $tanh(self, fused)
+            }
+        }
+    };
 }
 
-impl Float for f64 {
-    const PRECISION: Precision = Precision::F64;
-    const ZERO: Self = 0.0;
-    const ONE: Self = 1.0;
-    #[inline(always)]
-    fn of_f64(x: f64) -> Self {
-        x
-    }
-    #[inline(always)]
-    fn as_f64(self) -> f64 {
-        self
-    }
-    #[inline(always)]
-    fn fma(self, b: Self, c: Self) -> Self {
-        self.mul_add(b, c)
-    }
-    #[inline(always)]
-    fn root(self) -> Self {
-        self.sqrt()
-    }
-    #[inline(always)]
-    fn tanh_kernel(self, fused: bool) -> Self {
-        super::kernels::tanh_f64(self, fused)
-    }
-}
+impl_float!(f32, Precision::F32, super::kernels::tanh_f32);
+impl_float!(f64, Precision::F64, super::kernels::tanh_f64);
 
 /// `src` converted element-wise into `dst` (same length).
 pub fn convert_into<T: Float>(src: &[f64], dst: &mut [T]) {
