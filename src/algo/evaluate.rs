@@ -11,7 +11,7 @@
 use super::rollout::RolloutError;
 use crate::envs::{Env, EnvError};
 use crate::mujoco::MjError;
-use crate::nn::{ActOutputs, Float, ObsNormalizer, OptionCriticNet};
+use crate::nn::{ActOutputs, ObsNormalizer, Policy};
 
 /// β above which the deterministic policy terminates its option.
 pub const EVAL_TERMINATION_THRESHOLD: f64 = 0.5;
@@ -33,7 +33,7 @@ fn argmax(x: &[f64]) -> usize {
 
 /// Runs `episodes` episodes of the deterministic policy on `env`, the first reset seeded with
 /// `seed`.
-pub fn evaluate<T: Float>(net: &mut OptionCriticNet<T>, norm: &ObsNormalizer, env: &mut dyn Env, episodes: usize, seed: u64) -> Result<Vec<EvalEpisode>, RolloutError> {
+pub fn evaluate(net: &mut dyn Policy, norm: &ObsNormalizer, env: &mut dyn Env, episodes: usize, seed: u64) -> Result<Vec<EvalEpisode>, RolloutError> {
     let k = net.num_options();
     let mut out = ActOutputs::new(k, net.act_dim());
     let mut buf = vec![0.0; net.obs_dim()];

@@ -11,7 +11,7 @@ use super::seeding::{eval_seed, stream_rng, RngStream};
 use super::update::{update, UpdateBuffers, UpdateError, UpdateStats};
 use crate::envs::Env;
 use crate::log::messages::{EpisodeRecord, IterationMetrics};
-use crate::nn::{Adam, AdamConfig, AdamVariant, Float, NnError, ObsNormalizer, ObsNormalizerConfig, OptionCriticNet, Precision};
+use crate::nn::{Adam, AdamConfig, AdamVariant, Float, NnError, ObsNormalizer, ObsNormalizerConfig, OptionCriticNet, Policy, Precision};
 use rand_chacha::ChaCha8Rng;
 use std::time::Instant;
 
@@ -271,6 +271,14 @@ impl Learner {
     /// The configuration.
     pub fn config(&self) -> &TrainConfig {
         &self.cfg
+    }
+    /// The network's acting side (evaluation, videos), whatever its precision.
+    pub fn net(&self) -> &dyn Policy {
+        with_model!(&self.model, |m| &m.net as &dyn Policy)
+    }
+    /// The network's acting side, mutable (`act_outputs` keeps scratch buffers).
+    pub fn net_mut(&mut self) -> &mut dyn Policy {
+        with_model!(&mut self.model, |m| &mut m.net as &mut dyn Policy)
     }
     /// The float type of the networks and the optimiser.
     pub fn precision(&self) -> Precision {

@@ -8,7 +8,7 @@ use super::seeding::{env_seed, stream_rng, RngStream};
 use super::trajectory::{position, Trajectory};
 use crate::envs::{Env, EnvError, EnvState, TaskSwitch};
 use crate::mujoco::MjError;
-use crate::nn::{ActOutputs, Float, NnError, ObsNormalizer, OptionCriticNet};
+use crate::nn::{ActOutputs, NnError, ObsNormalizer, Policy};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use std::sync::Arc;
@@ -246,12 +246,12 @@ impl Collector {
         Ok(())
     }
 
-    fn evaluate<T: Float>(net: &mut OptionCriticNet<T>, norm: &ObsNormalizer, obs: &[f64], buf: &mut [f64], out: &mut ActOutputs) -> Result<(), NnError> {
+    fn evaluate(net: &mut dyn Policy, norm: &ObsNormalizer, obs: &[f64], buf: &mut [f64], out: &mut ActOutputs) -> Result<(), NnError> {
         norm.normalize_into(obs, buf)?;
         net.act_outputs(buf, out)
     }
 
-    fn reset_episode<T: Float>(&mut self, net: &mut OptionCriticNet<T>, norm: &ObsNormalizer, step: u64) -> Result<(), RolloutError> {
+    fn reset_episode(&mut self, net: &mut dyn Policy, norm: &ObsNormalizer, step: u64) -> Result<(), RolloutError> {
         let seed = self.first_reset_seed.take();
         self.env.reset(seed).map_err(|source| RolloutError::Env { step, source })?;
         if let Some(switch) = self.env.take_task_switch() {
@@ -270,10 +270,10 @@ impl Collector {
     }
 
     /// Collects `steps` transitions with the current network and normaliser.
-    pub fn collect<T: Float>(
+    pub fn collect(
         &mut self,
         cfg: &TrainConfig,
-        net: &mut OptionCriticNet<T>,
+        net: &mut dyn Policy,
         norm: &ObsNormalizer,
         steps: usize,
         global_step: u64,

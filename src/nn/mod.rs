@@ -36,4 +36,4 @@ pub use linear::{Affine, Linear};
 pub use loss::{LossCoefs, LossStats, LossTerms, Minibatch, MinibatchRows, SampleTable, TableLayout, TerminationWeights};
 pub use mlp::{Mlp, MlpCache};
 pub use normalizer::{ObsNormalizer, ObsNormalizerConfig};
-pub use option_critic::{ActOutputs, BatchOutputs, OptionCriticNet, ParamLayout};
+pub use option_critic::{ActOutputs, BatchOutputs, OptionCriticNet, ParamLayout, Policy};

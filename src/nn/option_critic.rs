@@ -112,6 +112,38 @@ impl ActOutputs {
     }
 }
 
+/// The acting side of an option-critic network of either precision, as rollouts, evaluation
+/// and anything else that only acts use it (object-safe: `&mut dyn Policy`).
+pub trait Policy {
+    /// Observation dimension.
+    fn obs_dim(&self) -> usize;
+    /// Action dimension.
+    fn act_dim(&self) -> usize;
+    /// Number of options K.
+    fn num_options(&self) -> usize;
+    /// Outputs for one normalised observation (see [`OptionCriticNet::act_outputs`]).
+    fn act_outputs(&mut self, obs: &[f64], out: &mut ActOutputs) -> Result<(), NnError>;
+    /// log π(action|s,o) from the outputs of `act_outputs`.
+    fn log_prob(&self, out: &ActOutputs, option: usize, action: &[f64]) -> f64 {
+        out.log_prob(option, action)
+    }
+}
+
+impl<T: Float> Policy for OptionCriticNet<T> {
+    fn obs_dim(&self) -> usize {
+        self.obs_dim
+    }
+    fn act_dim(&self) -> usize {
+        self.act_dim
+    }
+    fn num_options(&self) -> usize {
+        self.num_options
+    }
+    fn act_outputs(&mut self, obs: &[f64], out: &mut ActOutputs) -> Result<(), NnError> {
+        OptionCriticNet::act_outputs(self, obs, out)
+    }
+}
+
 /// Batched outputs with the current weights (B×K each).
 #[derive(Debug, Clone, PartialEq)]
 pub struct BatchOutputs {
