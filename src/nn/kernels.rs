@@ -84,8 +84,8 @@ pub(crate) fn tanh_f64(x: f64, fused: bool) -> f64 {
 }
 
 /// f32 constants of the same reduction: ln 2 split (q·LN2_HI_F32 exact for q ≤ 26), 1.5·2²³.
-const LN2_HI_F32: f32 = 0.693_145_751_953_125;
-const LN2_LO_F32: f32 = 1.428_606_765_330_187e-6;
+const LN2_HI_F32: f32 = 0.693_145_75;
+const LN2_LO_F32: f32 = 1.428_606_8e-6;
 const ROUND_MAGIC_F32: f32 = 12_582_912.0;
 /// |x| above which tanh(x) rounds to ±1 in single precision.
 const TANH_SAT_F32: f32 = 9.0;
