@@ -198,8 +198,8 @@ fn switches_next_option_bootstrap_and_deliberation_cost() {
     let learn: Vec<f64> = (0..6).map(|t| augmented_reward(r.rewards[t], cfg.reward_scale, cfg.deliberation_cost, r.switched[t], r.bonus[t], 0.0)).collect();
     assert_eq!(learn, vec![0.1, 0.1 * 2.0 - 0.5, 0.1 * 3.0 - 0.5, 0.1 * 4.0, 0.1 * 5.0, 0.1 * 6.0]);
     // Observations and actions: s_t and s_{t+1} as the env gave them, one action per step.
-    assert_eq!(r.obs.chunks(2).map(|o| o[0]).collect::<Vec<_>>(), vec![STAY, STAY, SWITCH, SWITCH, STAY, STAY]);
-    assert_eq!(r.next_obs.chunks(2).map(|o| o[0]).collect::<Vec<_>>(), vec![STAY, SWITCH, SWITCH, STAY, STAY, STAY]);
+    assert_eq!(r.obs.iter().map(|o| o[0]).collect::<Vec<_>>(), vec![STAY, STAY, SWITCH, SWITCH, STAY, STAY]);
+    assert_eq!(r.next_obs.iter().map(|o| o[0]).collect::<Vec<_>>(), vec![STAY, SWITCH, SWITCH, STAY, STAY, STAY]);
     let calls = calls.lock().unwrap();
     assert_eq!(calls.resets, vec![Some(env_seed(SEED))], "one reset, seeded from the root seed");
     assert_eq!(calls.actions.len(), 6);
@@ -224,8 +224,8 @@ fn truncation_bootstraps_the_expected_continuation_and_draws_no_termination() {
     assert_eq!((r.truncated[2], r.terminated[2], r.switched[2], r.beta_next[2]), (true, false, false, 0.0));
     assert!((r.next_q[2] - 17.5).abs() < 1e-12, "{}", r.next_q[2]);
     // The final observation is kept as s_{t+1}; the next step starts from the reset observation.
-    assert_eq!(&r.next_obs[4..6], &[EVEN, 0.3]);
-    assert_eq!(&r.obs[6..8], &[SWITCH, 0.0]);
+    assert_eq!(&*r.next_obs[2], &[EVEN, 0.3]);
+    assert_eq!(&*r.obs[3], &[SWITCH, 0.0]);
     // Step 5: terminated and truncated together counts as terminated; no termination drawn.
     assert_eq!((r.terminated[4], r.truncated[4], r.switched[4], r.beta_next[4]), (true, false, false, 0.0));
     assert_eq!(r.next_q[4], 10.0, "Q(s', o) — multiplied by 1 − terminated = 0 in GAE");
@@ -236,11 +236,11 @@ fn truncation_bootstraps_the_expected_continuation_and_draws_no_termination() {
 }
 
 /// R_bonus(s') of every step, recomputed from the recorded s' with a replica of the bonus stream.
-fn replica_bonus(net: &mut OptionCriticNet, cfg: &TrainConfig, states: &[f64]) -> Vec<f64> {
+fn replica_bonus(net: &mut OptionCriticNet, cfg: &TrainConfig, states: &[std::sync::Arc<[f64]>]) -> Vec<f64> {
     let mut rng = stream_rng(SEED, RngStream::Bonus);
     let mut out = ActOutputs::new(2, 2);
     states
-        .chunks(2)
+        .iter()
         .map(|s| {
             net.act_outputs(s, &mut out).unwrap();
             diversity_bonus(&out.mean, &out.log_std, 2, 2, cfg.diversity, &cfg.diversity_params(), &mut rng).unwrap()
@@ -290,7 +290,7 @@ fn the_option_carries_over_to_the_next_iteration() {
     let second = collect(&mut c, &cfg, &mut net, 2, 3);
     assert_eq!(second.options, vec![0, 0], "the option drawn at s3 in the last iteration continues; π_Ω is not asked again");
     assert_eq!(second.q[0], 30.0, "Q(s3, 0) with the NEW weights");
-    assert_eq!(&second.obs[..2], &first.next_obs[4..6], "the episode continues from s3");
+    assert_eq!(&*second.obs[0], &*first.next_obs[2], "the episode continues from s3");
     assert_eq!((second.option_segments, second.option_changes), (1, 0));
     assert!(second.episodes.is_empty());
     let third = collect(&mut c, &cfg, &mut net, 1, 5);
@@ -317,7 +317,7 @@ fn an_episode_ending_at_the_iteration_boundary() {
     set_scripted(&mut net, [30.0, 40.0], -1.0);
     let second = collect(&mut c, &cfg, &mut net, 2, 3);
     assert_eq!(second.options, vec![0, 0]);
-    assert_eq!(&second.obs[..2], &[SWITCH, 0.0], "starts from the new episode's reset observation");
+    assert_eq!(&*second.obs[0], &[SWITCH, 0.0], "starts from the new episode's reset observation");
     assert_eq!(second.q[0], 30.0, "re-evaluated with the new weights");
     assert_eq!((second.option_segments, second.episodes.len()), (1, 0));
     assert_eq!(calls.lock().unwrap().resets.len(), 2, "no second reset at the start of the next iteration");

@@ -3,7 +3,7 @@
 //! output) option vectors have norm g exactly, so Σ_o ‖w_o‖² = in·g² for every output; the
 //! learner applies it only to the Q, β and mean heads; β at init is far more often saturated.
 use deoc::algo::config::{Algo, SpecOrOriginal, TrainConfig};
-use deoc::algo::learner::Learner;
+use deoc::algo::learner::{Learner, ModelState};
 use deoc::envs::{make, EnvOptions};
 use deoc::nn::init::{normc_option_axis, original_head_init};
 use deoc::nn::{ActOutputs, ObsNormalizer, ObsNormalizerConfig, OptionCriticNet};
@@ -70,14 +70,19 @@ fn original_head_init_touches_only_the_q_mean_and_beta_heads() {
 fn learner(head_init: SpecOrOriginal) -> Learner {
     let mut cfg = TrainConfig::for_task("hopper", Algo::Tdeoc).unwrap();
     cfg.head_init = head_init;
+    cfg.precision = deoc::nn::Precision::F64;
     Learner::new(cfg, make("hopper", &EnvOptions::default()).unwrap()).unwrap()
 }
 
 #[test]
 fn learner_applies_the_setting_to_the_heads_only() {
     let (spec, original) = (learner(SpecOrOriginal::Spec), learner(SpecOrOriginal::Original));
-    let l = spec.net().layout();
-    let (a, b) = (spec.net().params(), original.net().params());
+    let l = OptionCriticNet::<f64>::new(11, 3, 2, &[64, 64], &mut ChaCha8Rng::seed_from_u64(0)).unwrap().layout();
+    let params = |learner: &Learner| match learner.save_state().unwrap().model {
+        ModelState::F64 { params, .. } => params,
+        ModelState::F32 { .. } => unreachable!("the learners are built in f64"),
+    };
+    let (a, b) = (&params(&spec), &params(&original));
     for r in [l.value_trunk.clone(), l.policy_trunk.clone(), l.pi_omega_head.clone(), l.log_std.clone()] {
         assert_eq!(a[r.clone()], b[r], "same trunks, π_Ω head and log-std from the same seed");
     }

@@ -15,7 +15,7 @@
 use super::rollout::RolloutError;
 use crate::envs::{Env, EnvError};
 use crate::mujoco::MjError;
-use crate::nn::{ActOutputs, ObsNormalizer, OptionCriticNet};
+use crate::nn::{ActOutputs, ObsNormalizer, Policy};
 
 /// β above which the deterministic policy terminates its option.
 pub const EVAL_TERMINATION_THRESHOLD: f64 = 0.5;
@@ -80,7 +80,7 @@ pub struct PolicyStep {
 /// Steps a policy over options through episodes of an env, one step at a time: the one
 /// implementation of the deterministic policy's episode loop (and of any other [`OptionRule`]).
 pub struct EpisodeStepper<'a, R: OptionRule> {
-    net: &'a mut OptionCriticNet,
+    net: &'a mut dyn Policy,
     norm: &'a ObsNormalizer,
     rule: R,
     out: ActOutputs,
@@ -92,7 +92,7 @@ pub struct EpisodeStepper<'a, R: OptionRule> {
 
 impl<'a, R: OptionRule> EpisodeStepper<'a, R> {
     /// A stepper for the policy of `net` and `norm`, acting by `rule`.
-    pub fn new(net: &'a mut OptionCriticNet, norm: &'a ObsNormalizer, rule: R) -> Self {
+    pub fn new(net: &'a mut dyn Policy, norm: &'a ObsNormalizer, rule: R) -> Self {
         let out = ActOutputs::new(net.num_options(), net.act_dim());
         let (buf, action) = (vec![0.0; net.obs_dim()], vec![0.0; net.act_dim()]);
         EpisodeStepper { net, norm, rule, out, buf, action, option: 0, length: 0 }
@@ -144,7 +144,7 @@ impl<'a, R: OptionRule> EpisodeStepper<'a, R> {
 
 /// Runs `episodes` episodes of the deterministic policy on `env`, the first reset seeded with
 /// `seed`.
-pub fn evaluate(net: &mut OptionCriticNet, norm: &ObsNormalizer, env: &mut dyn Env, episodes: usize, seed: u64) -> Result<Vec<EvalEpisode>, RolloutError> {
+pub fn evaluate(net: &mut dyn Policy, norm: &ObsNormalizer, env: &mut dyn Env, episodes: usize, seed: u64) -> Result<Vec<EvalEpisode>, RolloutError> {
     let k = net.num_options();
     let mut stepper = EpisodeStepper::new(net, norm, Deterministic);
     let mut results = Vec::with_capacity(episodes);

@@ -52,6 +52,22 @@ pub enum BenchKind {
         /// Algorithms to measure, comma-separated.
         #[arg(long, default_value = "ppo,tdeoc", value_delimiter = ',')]
         algos: Vec<String>,
+        /// Float type of the networks (default: the configuration's, f32).
+        #[arg(long)]
+        precision: Option<String>,
+        /// GEMM backend: matrixmultiply (default) or faer (needs a build with `--features faer`).
+        #[arg(long, default_value = "matrixmultiply")]
+        gemm: String,
+        /// Python with Stable-Baselines3 for the sb3-ppo row (skipped with a message if it has none).
+        #[arg(long, default_value = "python3")]
+        sb3_python: String,
+        /// Leave out the sb3-ppo row.
+        #[arg(long)]
+        no_sb3: bool,
+        /// Rounds of (physics, algorithms…) in turn; each row shows its fastest round (a shared
+        /// machine's load only ever slows a run down).
+        #[arg(long, default_value_t = 1)]
+        rounds: usize,
     },
     /// Checkpoint cost per task: bytes, write time, iteration time, share of a run.
     Checkpoint {
@@ -97,6 +113,12 @@ pub enum BenchKind {
         what: String,
         /// Iterations (training) or iterations' worth of steps (physics).
         iterations: u64,
+        /// Float type of the networks.
+        #[arg(long)]
+        precision: Option<String>,
+        /// GEMM backend.
+        #[arg(long, default_value = "matrixmultiply")]
+        gemm: String,
     },
 }
 
@@ -111,17 +133,40 @@ pub fn run(args: BenchArgs) -> CliResult {
             let rows = crate::bench::pixels::run(&tasks, steps, rounds, seed)?;
             print!("{}", crate::bench::pixels::table(&rows));
         }
-        BenchKind::Train { task, iterations, algos } => {
+        BenchKind::Train { task, iterations, algos, precision, gemm, sb3_python, no_sb3, rounds } => {
+            let precision = precision.as_deref().map(str::parse::<crate::nn::Precision>).transpose()?;
+            gemm.parse::<crate::nn::gemm::Backend>().and_then(crate::nn::gemm::set_backend)?;
             let exe = std::env::current_exe()?;
-            let mut rows = Vec::new();
-            for what in std::iter::once("physics".to_string()).chain(algos) {
-                let out = std::process::Command::new(&exe).args(["bench", "train-one", &task, &what, &iterations.to_string()]).output()?;
-                if !out.status.success() {
-                    return Err(format!("bench train-one {task} {what} failed: {}", String::from_utf8_lossy(&out.stderr)).into());
+            let whats: Vec<String> = std::iter::once("physics".to_string()).chain(algos).collect();
+            let mut rows: Vec<crate::bench::train::TrainMeasurement> = Vec::new();
+            for _ in 0..rounds.max(1) {
+                for (i, what) in whats.iter().enumerate() {
+                    let mut cmd = std::process::Command::new(&exe);
+                    cmd.args(["bench", "train-one", &task, what, &iterations.to_string(), "--gemm", &gemm]);
+                    if let Some(p) = precision {
+                        cmd.args(["--precision", p.as_str()]);
+                    }
+                    let out = cmd.output()?;
+                    if !out.status.success() {
+                        return Err(format!("bench train-one {task} {what} failed: {}", String::from_utf8_lossy(&out.stderr)).into());
+                    }
+                    let m = serde_json::from_slice::<crate::bench::train::TrainMeasurement>(&out.stdout)?;
+                    match rows.get_mut(i) {
+                        Some(best) if best.steps_per_s >= m.steps_per_s => {}
+                        Some(best) => *best = m,
+                        None => rows.push(m),
+                    }
                 }
-                rows.push(serde_json::from_slice::<crate::bench::train::TrainMeasurement>(&out.stdout)?);
             }
-            print!("{}", crate::bench::train::table(&task, &rows));
+            let p = precision.unwrap_or_default();
+            let mut note = format!("networks in {p}, GEMM: {gemm}, fastest of {} round(s), load average {}", rounds.max(1), std::fs::read_to_string("/proc/loadavg").unwrap_or_default().split_whitespace().take(3).collect::<Vec<_>>().join(" "));
+            if !no_sb3 {
+                match crate::bench::train::sb3(&sb3_python, &task, iterations)? {
+                    Ok(m) => rows.push(m),
+                    Err(why) => note += &format!("\nsb3-ppo row skipped: Stable-Baselines3 is not available: {why}. Install it with `python3.10 -m venv sb3 && sb3/bin/pip install mujoco==2.2.2 stable-baselines3 imageio packaging`, then pass --sb3-python sb3/bin/python."),
+                }
+            }
+            print!("{}", crate::bench::train::table(&task, &rows, &note));
         }
         BenchKind::Checkpoint { tasks, algo, iterations, saves, every } => {
             let tasks = if tasks.is_empty() { ["halfcheetah", "hopper", "walker2d", "ant", "humanoid"].map(String::from).to_vec() } else { tasks };
@@ -136,11 +181,13 @@ pub fn run(args: BenchArgs) -> CliResult {
             let rows = crate::bench::parallel::measure(&std::env::current_exe()?, &task, &algo, iterations, runs, rounds)?;
             print!("{}", crate::bench::parallel::table(&task, &algo, runs, &rows));
         }
-        BenchKind::TrainOne { task, what, iterations } => {
+        BenchKind::TrainOne { task, what, iterations, precision, gemm } => {
+            gemm.parse::<crate::nn::gemm::Backend>().and_then(crate::nn::gemm::set_backend)?;
             let m = if what == "physics" {
                 crate::bench::train::physics(&task, (iterations * 2048) as usize, 0)?
             } else {
-                crate::bench::train::training(&task, what.parse()?, iterations, 10)?
+                let precision = precision.as_deref().map(str::parse::<crate::nn::Precision>).transpose()?;
+                crate::bench::train::training(&task, what.parse()?, iterations, 10, precision)?
             };
             println!("{}", serde_json::to_string(&m)?);
         }

@@ -138,10 +138,17 @@ pub struct Overrides {
     /// Sample reuse when the store is short but the new batch reaches the minimum: spec (store + new) or original (new only; §9 row 10).
     #[arg(long, value_parser = |s: &str| parse_spec_or_original("reuse_rule", s))]
     pub reuse_rule: Option<SpecOrOriginal>,
+    /// Float type of the networks and the optimiser: f32 (default) or f64.
+    #[arg(long, value_parser = parse_precision)]
+    pub precision: Option<crate::nn::Precision>,
 }
 
 fn parse_spec_or_original(setting: &'static str, s: &str) -> Result<SpecOrOriginal, String> {
     SpecOrOriginal::parse_for(setting, s).map_err(|e| e.to_string())
+}
+
+fn parse_precision(s: &str) -> Result<crate::nn::Precision, String> {
+    s.parse().map_err(|e: crate::nn::float::UnknownPrecision| e.to_string())
 }
 
 fn parse_algo(s: &str) -> Result<Algo, String> {
@@ -171,7 +178,7 @@ pub fn build_config(task: &str, args: &TrainArgs) -> Result<TrainConfig, Box<dyn
          epochs <- epochs, minibatch_size <- minibatch, steps_per_iteration <- steps_per_iteration, ent_coef <- ent_coef,
          vf_coef <- vf_coef, omega_ent_coef <- omega_ent_coef, reward_scale <- reward_scale, bonus_scale <- bonus_scale,
          d_scale <- d_scale, deliberation_cost <- deliberation_cost, hidden_sizes <- hidden, head_init <- head_init,
-         reuse_rule <- reuse_rule);
+         reuse_rule <- reuse_rule, precision <- precision);
     if let Some(d) = &h.diversity {
         c.diversity = d.parse::<DiversityEstimator>()?;
     }

@@ -49,12 +49,14 @@ pub fn normc_option_axis(weights: &mut [f64], num_options: usize, outputs_per_op
 /// Re-initialises the Q, Gaussian-mean and β heads of `net` with [`normc_option_axis`]
 /// (`head_init = original`, spec §9 row 9), in that order from `rng`; biases 0. The π_Ω head
 /// (a plain dense layer in the original) and the trunks are left as they are.
-pub fn original_head_init(net: &mut super::OptionCriticNet, head_gain: f64, mean_gain: f64, rng: &mut impl Rng) {
+pub fn original_head_init<T: super::Float>(net: &mut super::OptionCriticNet<T>, head_gain: f64, mean_gain: f64, rng: &mut impl Rng) {
     let k = net.num_options;
     let act_dim = net.act_dim;
     let heads = [Some((net.q_head.clone(), 1, head_gain)), Some((net.mean_head.clone(), act_dim, mean_gain)), net.beta_head.clone().map(|b| (b, 1, head_gain))];
     for (layer, per_option, gain) in heads.into_iter().flatten() {
-        normc_option_axis(&mut net.params[layer.weight_range()], k, per_option, layer.in_dim, gain, rng);
-        net.params[layer.bias_range()].iter_mut().for_each(|b| *b = 0.0);
+        let mut w = vec![0.0; layer.weight_range().len()];
+        normc_option_axis(&mut w, k, per_option, layer.in_dim, gain, rng);
+        net.params[layer.weight_range()].iter_mut().zip(&w).for_each(|(p, v)| *p = T::of_f64(*v));
+        net.params[layer.bias_range()].iter_mut().for_each(|b| *b = T::of_f64(0.0));
     }
 }
