@@ -161,4 +161,8 @@ fn adaptation_before_after_and_recovery() {
     // Switch before anything was logged: no pre level, no recovery.
     let b = adaptation(&r, 0, 3);
     assert_eq!((b.pre, b.recovery), (None, None));
+    // Nothing learned before the switch (a sparse task at 0): nothing to recover, not "recovered in 0".
+    let z = adaptation(&[(Some(0.0), 3), (Some(0.0), 2), (Some(0.0), 4), (Some(0.0), 1)], 2, 2);
+    assert_eq!((z.pre, z.post, z.recovery, z.nothing_to_recover()), (Some(0.0), Some(0.0), None, true));
+    assert!(!a.nothing_to_recover());
 }

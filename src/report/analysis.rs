@@ -238,16 +238,30 @@ pub fn adaptation_table(task: &TaskRuns, colours: &ColourMap, opt: &StatsOptions
         }
         let pre: Vec<f64> = a.iter().filter_map(|x| x.1.pre).collect();
         let post: Vec<f64> = a.iter().filter_map(|x| x.1.post).collect();
-        // Unrecovered runs count as +∞ in the median (censored at the end of the run).
-        let rec: Vec<f64> = a.iter().map(|x| x.1.recovery.map_or(f64::INFINITY, |k| k as f64)).collect();
+        // Unrecovered runs count as +∞ in the median (censored at the end of the run); runs with
+        // nothing to recover (before-level 0) are left out of the median and the count.
+        let rec: Vec<f64> = a.iter().filter(|x| !x.1.nothing_to_recover()).map(|x| x.1.recovery.map_or(f64::INFINITY, |k| k as f64)).collect();
         let recovered = rec.iter().filter(|v| v.is_finite()).count();
+        let vacuous = a.len() - rec.len();
         let med = median(&rec);
         let fmt = |v: Option<f64>| super::tables::fmt_num(v, d);
-        let per_seed = a.iter().map(|(s, x)| format!("s{s}: {} → {}, {}", fmt(x.pre), fmt(x.post), x.recovery.map_or("—".to_string(), |k| k.to_string()))).collect::<Vec<_>>().join("; ");
-        let med_cell = if med.is_finite() { Cell::num(Some(med), 1) } else { Cell::text(format!("not recovered (> {} logged)", a.iter().map(|x| x.1.after).min().unwrap_or(0))) };
-        t.push(&group_attrs(g), vec![label_cell(g, colours), Cell::num(Some(a.len() as f64), 0), Cell::num((!pre.is_empty()).then(|| mean(&pre)), d), Cell::num((!post.is_empty()).then(|| mean(&post)), d), med_cell, Cell::text(format!("{recovered} of {}", a.len())), Cell::text(per_seed)]);
+        let recovery_text = |x: &Adaptation| match x.recovery {
+            Some(k) => k.to_string(),
+            None if x.nothing_to_recover() => "nothing to recover".to_string(),
+            None => "—".to_string(),
+        };
+        let per_seed = a.iter().map(|(s, x)| format!("s{s}: {} → {}, {}", fmt(x.pre), fmt(x.post), recovery_text(x))).collect::<Vec<_>>().join("; ");
+        let med_cell = if rec.is_empty() {
+            Cell::text("—".to_string())
+        } else if med.is_finite() {
+            Cell::num(Some(med), 1)
+        } else {
+            Cell::text(format!("not recovered (> {} logged)", a.iter().map(|x| x.1.after).min().unwrap_or(0)))
+        };
+        let count = if vacuous > 0 { format!("{recovered} of {} ({vacuous} with nothing to recover)", rec.len()) } else { format!("{recovered} of {}", rec.len()) };
+        t.push(&group_attrs(g), vec![label_cell(g, colours), Cell::num(Some(a.len() as f64), 0), Cell::num((!pre.is_empty()).then(|| mean(&pre)), d), Cell::num((!post.is_empty()).then(|| mean(&post)), d), med_cell, Cell::text(count), Cell::text(per_seed)]);
     }
-    t.note = format!("Before: mean return over the {n} iterations before the switch; after: over the {n} iterations from the switch on (episode-weighted, mean over seeds). Recovery: iterations from the switch until the mean over {n} iterations is back at 90 % of the run's before-level (before − 0.1·|before|); the median counts unrecovered runs as longer than any.");
+    t.note = format!("Before: mean return over the {n} iterations before the switch; after: over the {n} iterations from the switch on (episode-weighted, mean over seeds). Recovery: iterations from the switch until the mean over {n} iterations is back at 90 % of the run's before-level (before − 0.1·|before|); the median counts unrecovered runs as longer than any; a run whose before-level is 0 (nothing learned before the switch) has nothing to recover and is left out of both.");
     (!t.rows.is_empty()).then_some(t)
 }
 

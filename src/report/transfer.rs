@@ -6,7 +6,9 @@
 //! iteration; means are episode-weighted ([`episode_weighted_mean`]); "90 % of the level" is
 //! `pre − 0.1·|pre|` so it also means "10 % worse" when returns are negative; recovery is the
 //! first k ≥ 0 at which the mean over the N iterations [s + k, s + k + N) reaches that level
-//! (so a run that never dropped recovers in 0), and needs a full window inside the run.
+//! (so a run that never dropped recovers in 0), and needs a full window inside the run. A run
+//! whose before-level is exactly 0 (a sparse-reward task where nothing was learned before the
+//! switch) has nothing to recover: its recovery is undefined, not 0.
 
 use super::stats::episode_weighted_mean;
 
@@ -23,6 +25,13 @@ pub struct Adaptation {
     pub after: usize,
 }
 
+impl Adaptation {
+    /// The before-level is 0: nothing was learned before the switch, so nothing can be recovered.
+    pub fn nothing_to_recover(&self) -> bool {
+        self.pre == Some(0.0)
+    }
+}
+
 /// The level that counts as recovered: 90 % of `pre` (`pre − 0.1·|pre|`).
 pub fn recovery_level(pre: f64) -> f64 {
     pre - 0.1 * pre.abs()
@@ -36,7 +45,7 @@ pub fn adaptation(returns: &[(Option<f64>, u64)], switch: usize, n: usize) -> Ad
     let pre = episode_weighted_mean(&returns[s.saturating_sub(n)..s]);
     let post = episode_weighted_mean(&returns[s..(s + n).min(returns.len())]);
     let after = returns.len() - s;
-    let recovery = pre.and_then(|p| {
+    let recovery = pre.filter(|&p| p != 0.0).and_then(|p| {
         let level = recovery_level(p);
         (0..=after.saturating_sub(n)).take_while(|_| after >= n).find(|&k| episode_weighted_mean(&returns[s + k..s + k + n]).is_some_and(|m| m >= level))
     });
