@@ -2,7 +2,7 @@
 //! activity per run, and a tidy `metrics.csv`, from MCAP run logs (see `crate::log`).
 //!
 //! Decisions: learning curves use `/train/iteration` `episode_return_mean` (iterations with no
-//! finished episode are skipped); runs are grouped by (task, algo) from the `config` metadata;
+//! finished episode are skipped); runs are grouped by (task, algo, sweep overrides) from the `config` and `sweep` metadata;
 //! seeds are averaged on a grid of [`GRID_POINTS`] evenly spaced steps with linear
 //! interpolation and no extrapolation (see [`curves::mean_curve`]).
 
@@ -36,6 +36,7 @@ use self::colours::ColourMap;
 use self::learning::learning_figure;
 use self::render::{render_png_svg, safe_name};
 use self::runs::RunSeries;
+use crate::report::collect::group_label;
 use crate::log::read_run;
 
 /// Number of steps on the common grid of a learning curve.
@@ -86,10 +87,11 @@ pub fn load_runs(inputs: &[PathBuf]) -> Result<(Vec<RunSeries>, PlotReport), Plo
     Ok((runs, report))
 }
 
-/// Per algorithm, each seed's (global_step, return) points.
-type AlgoSeeds<'a> = BTreeMap<&'a str, Vec<Vec<(f64, f64)>>>;
+/// Per algorithm (with its sweep overrides, if any), each seed's (global_step, return) points.
+type AlgoSeeds = BTreeMap<String, Vec<Vec<(f64, f64)>>>;
 
-/// One learning-curve figure per task (`learning_curve_<task>.{png,svg}`), one curve per algo.
+/// One learning-curve figure per task (`learning_curve_<task>.{png,svg}`), one curve per algo
+/// and sweep overrides (runs of a grid are never pooled).
 fn learning_curves(runs: &[RunSeries], out_dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
     let mut groups: BTreeMap<&str, AlgoSeeds> = BTreeMap::new();
     for run in runs {
@@ -98,17 +100,18 @@ fn learning_curves(runs: &[RunSeries], out_dir: &Path) -> Result<Vec<PathBuf>, P
             groups
                 .entry(&run.task)
                 .or_default()
-                .entry(&run.algo)
+                .entry(group_label(&run.algo, &run.overrides))
                 .or_default()
                 .push(points);
         }
     }
     let mut figures = Vec::new();
-    let colours = ColourMap::new(runs.iter().map(|r| r.algo.as_str()));
+    let labels: Vec<String> = runs.iter().map(|r| group_label(&r.algo, &r.overrides)).collect();
+    let colours = ColourMap::new(labels.iter().map(String::as_str));
     for (task, algos) in groups {
         let curves: Vec<(String, _)> = algos
             .into_iter()
-            .map(|(algo, seeds)| (algo.to_string(), mean_curve(&seeds, GRID_POINTS)))
+            .map(|(label, seeds)| (label, mean_curve(&seeds, GRID_POINTS)))
             .collect();
         let fig = learning_figure(task, &curves, &colours, Vec::new(), "");
         figures.extend(render_png_svg(
