@@ -238,6 +238,25 @@ pub fn discrete_diversity_bonus(
     Ok(params.bonus_pair_factor * (total / pairs.len() as f64) * params.bonus_scale)
 }
 
+/// R_bonus(s) of a network's intra-option policies at s (spec §4): [`diversity_bonus`] of the
+/// Gaussians' means and log-stds with `estimator`, or [`discrete_diversity_bonus`] of the
+/// softmax distributions (categorical policies; `probs` is a reused buffer).
+pub fn policy_diversity_bonus(
+    out: &crate::nn::ActOutputs,
+    estimator: DiversityEstimator,
+    params: &DiversityParams,
+    rng: &mut impl Rng,
+    probs: &mut Vec<f64>,
+) -> Result<f64, AlgoError> {
+    match out.dist {
+        crate::nn::ActionDist::Gaussian { act_dim } => diversity_bonus(&out.mean, &out.log_std, out.num_options, act_dim, estimator, params, rng),
+        crate::nn::ActionDist::Categorical { n_actions } => {
+            out.action_probs_into(probs);
+            discrete_diversity_bonus(probs, out.num_options, n_actions, params, rng)
+        }
+    }
+}
+
 /// D(s) = (R_bonus(s) − mean_batch)/(std_batch + 1e-8) × d_scale (spec §5), population std.
 ///
 /// The epsilon (as in [`super::gae::standardize`]) makes a constant batch give D = 0, not NaN.

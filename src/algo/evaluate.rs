@@ -2,7 +2,7 @@
 //! policy on a separate environment instance, never touching the training RNG streams, the
 //! training environment or the weights.
 //!
-//! The deterministic policy: the Gaussian's mean action; the option with the largest π_Ω at the
+//! The deterministic policy: the Gaussian's mean action (categorical: the most likely action); the option with the largest π_Ω at the
 //! episode start and after each termination; a termination when β(s', o) > 0.5 (thresholded,
 //! not sampled, so that an evaluation needs no random numbers at all). Each round starts its
 //! first episode with the reset seed `seeding::eval_seed(root, iteration)`; later episodes
@@ -47,7 +47,8 @@ pub trait OptionRule {
     fn action(&mut self, out: &ActOutputs, option: usize, action: &mut [f64]);
 }
 
-/// The deterministic evaluation policy: greedy option, β > [`EVAL_TERMINATION_THRESHOLD`], mean action.
+/// The deterministic evaluation policy: greedy option, β > [`EVAL_TERMINATION_THRESHOLD`], the
+/// mean action (Gaussian) or the most likely one (categorical).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Deterministic;
 
@@ -59,7 +60,7 @@ impl OptionRule for Deterministic {
         out.beta[option] > EVAL_TERMINATION_THRESHOLD
     }
     fn action(&mut self, out: &ActOutputs, option: usize, action: &mut [f64]) {
-        action.copy_from_slice(out.mean_of(option));
+        out.mode_action(option, action);
     }
 }
 
@@ -93,7 +94,7 @@ pub struct EpisodeStepper<'a, R: OptionRule> {
 impl<'a, R: OptionRule> EpisodeStepper<'a, R> {
     /// A stepper for the policy of `net` and `norm`, acting by `rule`.
     pub fn new(net: &'a mut dyn Policy, norm: &'a ObsNormalizer, rule: R) -> Self {
-        let out = ActOutputs::new(net.num_options(), net.act_dim());
+        let out = ActOutputs::with_dist(net.num_options(), net.action_dist());
         let (buf, action) = (vec![0.0; net.obs_dim()], vec![0.0; net.act_dim()]);
         EpisodeStepper { net, norm, rule, out, buf, action, option: 0, length: 0 }
     }

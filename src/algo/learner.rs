@@ -132,8 +132,11 @@ impl<T: Float> Model<T> {
         Ok(())
     }
 
-    /// Mean log-std of each option.
+    /// Mean log-std of each option (none for categorical policies).
     fn log_std_mean(&self) -> Vec<f64> {
+        if self.net.action_dist().is_categorical() {
+            return Vec::new();
+        }
         let (k, ad) = (self.net.num_options(), self.net.act_dim());
         let start = self.net.layout().log_std.start;
         (0..k).map(|o| self.net.params()[start + o * ad..start + (o + 1) * ad].iter().map(|v| v.as_f64()).sum::<f64>() / ad as f64).collect()

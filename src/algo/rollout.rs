@@ -2,7 +2,7 @@
 //! drawn with β(s_{t+1}, o); on termination the deliberation cost and o' ~ π_Ω(·|s_{t+1});
 //! at an episode end: reset and o ~ π_Ω(·|s_0).
 use super::config::TrainConfig;
-use super::diversity::{diversity_bonus, DiversityParams};
+use super::diversity::{policy_diversity_bonus, DiversityParams};
 use super::error::AlgoError;
 use super::seeding::{env_seed, stream_rng, RngStream};
 use crate::log::TrajectoryRecord;
@@ -112,15 +112,7 @@ fn position(qpos: &[f64]) -> [f64; 2] {
 
 /// Draws an index from a discrete distribution (probabilities summing to 1).
 pub(crate) fn draw(probs: &[f64], rng: &mut impl Rng) -> usize {
-    let u: f64 = rng.gen();
-    let mut acc = 0.0;
-    for (i, p) in probs.iter().enumerate() {
-        acc += p;
-        if u < acc {
-            return i;
-        }
-    }
-    probs.len() - 1
+    crate::nn::dist::draw_index(probs.iter().copied(), rng)
 }
 
 /// What of a [`Collector`] persists across iterations, for checkpoints: the RNG streams, the
@@ -159,6 +151,8 @@ pub struct Collector {
     obs_norm_buf: Vec<f64>,
     out: ActOutputs,
     next_out: ActOutputs,
+    /// π(·|s',o) of every option (categorical policies' diversity bonus).
+    probs: Vec<f64>,
     action: Vec<f64>,
     option: usize,
     episode_return: f64,
@@ -184,6 +178,7 @@ impl Collector {
             obs_norm_buf: vec![0.0; obs_dim],
             out: ActOutputs::new(num_options, act_dim),
             next_out: ActOutputs::new(num_options, act_dim),
+            probs: Vec::new(),
             action: vec![0.0; act_dim],
             option: 0,
             episode_return: 0.0,
@@ -327,7 +322,7 @@ impl Collector {
             self.episode_length += 1;
             Self::evaluate(net, norm, self.env.obs(), &mut self.obs_norm_buf, &mut self.next_out)?;
             let bonus = if needs_bonus {
-                diversity_bonus(&self.next_out.mean, &self.next_out.log_std, k, self.next_out.act_dim, cfg.diversity, &bonus_params, &mut self.rng_bonus)?
+                policy_diversity_bonus(&self.next_out, cfg.diversity, &bonus_params, &mut self.rng_bonus, &mut self.probs)?
             } else {
                 0.0
             };

@@ -95,3 +95,84 @@ pub fn sigmoid(x: f64) -> f64 {
 pub fn sigmoid_grad_from_value(s: f64) -> f64 {
     s * (1.0 - s)
 }
+
+/// The intra-option policies' action distribution: a diagonal Gaussian per option over
+/// `act_dim` continuous actions (locomotion), or a softmax per option over `n_actions`
+/// discrete actions (four-rooms-style and pixel tasks). A discrete action is stored as one
+/// value, its index.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+pub enum ActionDist {
+    /// Gaussian with a state-independent log-std vector per option.
+    Gaussian {
+        /// Action dimension.
+        act_dim: usize,
+    },
+    /// Categorical: softmax over the logits of option o's block of the policy head.
+    Categorical {
+        /// Number of discrete actions.
+        n_actions: usize,
+    },
+}
+
+impl ActionDist {
+    /// Policy-head outputs per option: the means (Gaussian) or the logits (categorical).
+    pub fn head_width(self) -> usize {
+        match self {
+            ActionDist::Gaussian { act_dim } => act_dim,
+            ActionDist::Categorical { n_actions } => n_actions,
+        }
+    }
+
+    /// Values of one stored action: act_dim (Gaussian) or 1, the index (categorical).
+    pub fn action_width(self) -> usize {
+        match self {
+            ActionDist::Gaussian { act_dim } => act_dim,
+            ActionDist::Categorical { .. } => 1,
+        }
+    }
+
+    /// log-std parameters per option: act_dim (Gaussian) or none (categorical).
+    pub fn log_std_len(self) -> usize {
+        match self {
+            ActionDist::Gaussian { act_dim } => act_dim,
+            ActionDist::Categorical { .. } => 0,
+        }
+    }
+
+    /// True for the categorical distribution.
+    pub fn is_categorical(self) -> bool {
+        matches!(self, ActionDist::Categorical { .. })
+    }
+}
+
+/// The index a stored discrete action holds, if it is a valid index below `n_actions`.
+pub fn action_index(value: f64, n_actions: usize) -> Option<usize> {
+    (value >= 0.0 && value.fract() == 0.0 && value < n_actions as f64).then_some(value as usize)
+}
+
+/// Draws an index from a discrete distribution (probabilities summing to 1) with one uniform
+/// draw; the last index if rounding leaves the sum below the draw.
+pub fn draw_index(probs: impl IntoIterator<Item = f64>, rng: &mut impl rand::Rng) -> usize {
+    let u: f64 = rng.gen();
+    let mut acc = 0.0;
+    let mut last = 0;
+    for (i, p) in probs.into_iter().enumerate() {
+        acc += p;
+        last = i;
+        if u < acc {
+            return i;
+        }
+    }
+    last
+}
+
+/// One sample's PPO clipped surrogate (spec §6, ε = `eps`): min(ρA, clip(ρ, 1−ε, 1+ε)A) with
+/// ρ = exp(logπ_new − logπ_old), its derivative d(−min)/d logπ_new (−Aρ where the unclipped
+/// term is the minimum, else 0), and whether |ρ − 1| > ε (the clip fraction's count).
+pub fn clipped_surrogate(log_prob: f64, old_log_prob: f64, advantage: f64, eps: f64) -> (f64, f64, bool) {
+    let ratio = (log_prob - old_log_prob).exp();
+    let unclipped = ratio * advantage;
+    let clipped = ratio.clamp(1.0 - eps, 1.0 + eps) * advantage;
+    let d_log_prob = if unclipped <= clipped { -advantage * ratio } else { 0.0 };
+    (unclipped.min(clipped), d_log_prob, (ratio - 1.0).abs() > eps)
+}

@@ -42,4 +42,15 @@ pub enum NnError {
     /// An empty minibatch was passed.
     #[error("empty minibatch")]
     EmptyMinibatch,
+    /// A stored discrete action is not an index below the number of actions.
+    #[error("stored action {value} is not a discrete action index below {n_actions}")]
+    ActionOutOfRange {
+        /// The stored value.
+        value: f64,
+        /// Number of discrete actions.
+        n_actions: usize,
+    },
+    /// A frame was given to a network that reads vector observations.
+    #[error("this network reads vector observations, not pixel frames")]
+    NotPixels,
 }

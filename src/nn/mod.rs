@@ -30,6 +30,7 @@ pub mod option_critic;
 mod option_critic_loss;
 
 pub use adam::{Adam, AdamConfig, AdamVariant, ParamGroup};
+pub use dist::ActionDist;
 pub use error::NnError;
 pub use float::{Float, Precision};
 pub use linear::{Affine, Linear};

@@ -14,7 +14,7 @@ use rand::Rng;
 use rand_distr::StandardNormal;
 
 use super::adam::ParamGroup;
-use super::dist::{gaussian_log_prob, sigmoid, softmax};
+use super::dist::{action_index, draw_index, gaussian_log_prob, log_softmax, sigmoid, softmax, ActionDist};
 use super::error::NnError;
 use super::float::Float;
 use super::gemm::MatRef;
@@ -36,9 +36,10 @@ pub struct ParamLayout {
     pub q_head: Range<usize>,
     /// Policy trunk (all layers).
     pub policy_trunk: Range<usize>,
-    /// Gaussian mean head (K·act_dim outputs).
+    /// Intra-option policy head: Gaussian means (K·act_dim outputs) or categorical logits
+    /// (K·n_actions outputs), option-major.
     pub mean_head: Range<usize>,
-    /// State-independent log-std parameters (K·act_dim).
+    /// State-independent log-std parameters (K·act_dim; empty for categorical policies).
     pub log_std: Range<usize>,
     /// π_Ω head (K outputs; empty for K = 1).
     pub pi_omega_head: Range<usize>,
@@ -51,12 +52,17 @@ pub struct ParamLayout {
 pub struct ActOutputs {
     /// Number of options K.
     pub num_options: usize,
-    /// Action dimension.
+    /// Values of one action (act_dim; 1 for categorical policies).
     pub act_dim: usize,
-    /// Per-option action means, option-major (K·act_dim).
+    /// The intra-option policies' distribution.
+    pub dist: ActionDist,
+    /// Per-option action means, option-major (K·act_dim; empty for categorical policies).
     pub mean: Vec<f64>,
-    /// Per-option log-std, option-major (K·act_dim).
+    /// Per-option log-std, option-major (K·act_dim; empty for categorical policies).
     pub log_std: Vec<f64>,
+    /// Per-option log π(a|s,o) of every discrete action, option-major (K·n_actions; empty for
+    /// Gaussian policies).
+    pub log_pi: Vec<f64>,
     /// Option values Q(s,·) (K).
     pub q: Vec<f64>,
     /// Termination probabilities β(s,·) (K; all 0 for K = 1).
@@ -66,13 +72,24 @@ pub struct ActOutputs {
 }
 
 impl ActOutputs {
-    /// Zeroed buffers for K options and `act_dim` actions.
+    /// Zeroed buffers for K options with Gaussian policies over `act_dim` actions.
     pub fn new(num_options: usize, act_dim: usize) -> Self {
+        Self::with_dist(num_options, ActionDist::Gaussian { act_dim })
+    }
+
+    /// Zeroed buffers for K options with policies of distribution `dist`.
+    pub fn with_dist(num_options: usize, dist: ActionDist) -> Self {
+        let (ls, n_logits) = match dist {
+            ActionDist::Gaussian { act_dim } => (num_options * act_dim, 0),
+            ActionDist::Categorical { n_actions } => (0, num_options * n_actions),
+        };
         Self {
             num_options,
-            act_dim,
-            mean: vec![0.0; num_options * act_dim],
-            log_std: vec![0.0; num_options * act_dim],
+            act_dim: dist.action_width(),
+            dist,
+            mean: vec![0.0; ls],
+            log_std: vec![0.0; ls],
+            log_pi: vec![0.0; n_logits],
             q: vec![0.0; num_options],
             beta: vec![0.0; num_options],
             pi_omega: vec![0.0; num_options],
@@ -89,9 +106,42 @@ impl ActOutputs {
         &self.log_std[option * self.act_dim..(option + 1) * self.act_dim]
     }
 
-    /// log π(action|s,o) of the Gaussian of option o.
+    /// log π(·|s,o) of every discrete action of option o (empty for Gaussian policies).
+    pub fn log_pi_of(&self, option: usize) -> &[f64] {
+        let n = self.dist.head_width();
+        self.log_pi.get(option * n..(option + 1) * n).unwrap_or(&[])
+    }
+
+    /// π(·|s,o) of every option, option-major K × n_actions, into `probs` (categorical
+    /// policies; the diversity bonus's input, spec §4).
+    pub fn action_probs_into(&self, probs: &mut Vec<f64>) {
+        probs.clear();
+        probs.extend(self.log_pi.iter().map(|lp| lp.exp()));
+    }
+
+    /// log π(action|s,o) of option o: the Gaussian density, or the log-softmax at the stored
+    /// index (−∞ for an index that is not an action).
     pub fn log_prob(&self, option: usize, action: &[f64]) -> f64 {
-        gaussian_log_prob(action, self.mean_of(option), self.log_std_of(option))
+        match self.dist {
+            ActionDist::Gaussian { .. } => gaussian_log_prob(action, self.mean_of(option), self.log_std_of(option)),
+            ActionDist::Categorical { n_actions } => match action.first().and_then(|a| action_index(*a, n_actions)) {
+                Some(i) => self.log_pi_of(option)[i],
+                None => f64::NEG_INFINITY,
+            },
+        }
+    }
+
+    /// The most likely action of option o into `action`: the mean (Gaussian) or the index of
+    /// the largest probability (categorical; the first on ties).
+    pub fn mode_action(&self, option: usize, action: &mut [f64]) {
+        match self.dist {
+            ActionDist::Gaussian { .. } => action.copy_from_slice(self.mean_of(option)),
+            ActionDist::Categorical { .. } => {
+                let lp = self.log_pi_of(option);
+                let best = (0..lp.len()).fold(0, |b, i| if lp[i] > lp[b] { i } else { b });
+                action[0] = best as f64;
+            }
+        }
     }
 
     /// V(s) = Σ_o π_Ω(o|s)·Q(s,o) (spec §6).
@@ -99,8 +149,13 @@ impl ActOutputs {
         self.pi_omega.iter().zip(&self.q).map(|(p, q)| p * q).sum()
     }
 
-    /// Draws a ~ π(·|s,o) = mean + exp(logstd)·N(0,1) into `action` (spec §2, unclipped).
+    /// Draws a ~ π(·|s,o) into `action`: mean + exp(logstd)·N(0,1) (spec §2, unclipped), or
+    /// a discrete index by one uniform draw (its value as f64).
     pub fn sample_action(&self, option: usize, rng: &mut impl Rng, action: &mut [f64]) {
+        if self.dist.is_categorical() {
+            action[0] = draw_index(self.log_pi_of(option).iter().map(|lp| lp.exp()), rng) as f64;
+            return;
+        }
         for ((a, m), ls) in action
             .iter_mut()
             .zip(self.mean_of(option))
@@ -117,12 +172,19 @@ impl ActOutputs {
 pub trait Policy {
     /// Observation dimension.
     fn obs_dim(&self) -> usize;
-    /// Action dimension.
+    /// Values of one action (act_dim; 1 for categorical policies).
     fn act_dim(&self) -> usize;
+    /// The intra-option policies' distribution.
+    fn action_dist(&self) -> ActionDist;
     /// Number of options K.
     fn num_options(&self) -> usize;
     /// Outputs for one normalised observation (see [`OptionCriticNet::act_outputs`]).
     fn act_outputs(&mut self, obs: &[f64], out: &mut ActOutputs) -> Result<(), NnError>;
+    /// Outputs for one u8 frame (pixel networks; others refuse).
+    fn act_outputs_pixels(&mut self, frame: &[u8], out: &mut ActOutputs) -> Result<(), NnError> {
+        let _ = (frame, out);
+        Err(NnError::NotPixels)
+    }
     /// log π(action|s,o) from the outputs of `act_outputs`.
     fn log_prob(&self, out: &ActOutputs, option: usize, action: &[f64]) -> f64 {
         out.log_prob(option, action)
@@ -135,6 +197,9 @@ impl<T: Float> Policy for OptionCriticNet<T> {
     }
     fn act_dim(&self) -> usize {
         self.act_dim
+    }
+    fn action_dist(&self) -> ActionDist {
+        self.dist
     }
     fn num_options(&self) -> usize {
         self.num_options
@@ -201,6 +266,7 @@ pub(super) struct Scratch<T> {
 pub struct OptionCriticNet<T = f64> {
     pub(super) obs_dim: usize,
     pub(super) act_dim: usize,
+    pub(super) dist: ActionDist,
     pub(super) num_options: usize,
     pub(super) params: Vec<T>,
     pub(super) value_trunk: Mlp,
@@ -214,7 +280,8 @@ pub struct OptionCriticNet<T = f64> {
 }
 
 impl<T: Float> OptionCriticNet<T> {
-    /// Builds and normc-initialises the network (spec §2). `hidden` are the sizes of each trunk.
+    /// Builds and normc-initialises the network with Gaussian policies (spec §2). `hidden` are
+    /// the sizes of each trunk.
     pub fn new(
         obs_dim: usize,
         act_dim: usize,
@@ -222,9 +289,21 @@ impl<T: Float> OptionCriticNet<T> {
         hidden: &[usize],
         rng: &mut impl Rng,
     ) -> Result<Self, NnError> {
+        Self::with_dist(obs_dim, ActionDist::Gaussian { act_dim }, num_options, hidden, rng)
+    }
+
+    /// Builds and normc-initialises the network with intra-option policies of distribution
+    /// `dist` (the categorical logits head takes the Gaussian mean head's place and init).
+    pub fn with_dist(
+        obs_dim: usize,
+        dist: ActionDist,
+        num_options: usize,
+        hidden: &[usize],
+        rng: &mut impl Rng,
+    ) -> Result<Self, NnError> {
         for (what, got) in [
             ("obs_dim", obs_dim),
-            ("act_dim", act_dim),
+            ("action width (act_dim or n_actions)", dist.head_width()),
             ("num_options", num_options),
         ] {
             if got == 0 {
@@ -248,8 +327,8 @@ impl<T: Float> OptionCriticNet<T> {
         let value_trunk = Mlp::new(obs_dim, hidden, 0);
         let q_head = Linear::new(h, k, value_trunk.range().end);
         let policy_trunk = Mlp::new(obs_dim, hidden, q_head.range().end);
-        let mean_head = Linear::new(h, k * act_dim, policy_trunk.range().end);
-        let log_std = mean_head.range().end..mean_head.range().end + k * act_dim;
+        let mean_head = Linear::new(h, k * dist.head_width(), policy_trunk.range().end);
+        let log_std = mean_head.range().end..mean_head.range().end + k * dist.log_std_len();
         let (pi_omega_head, beta_head, end) = if k >= 2 {
             let pi = Linear::new(h, k, log_std.end);
             let beta = Linear::new(h, k, pi.range().end);
@@ -272,7 +351,8 @@ impl<T: Float> OptionCriticNet<T> {
         }
         Ok(Self {
             obs_dim,
-            act_dim,
+            act_dim: dist.action_width(),
+            dist,
             num_options,
             params: init.iter().map(|v| T::of_f64(*v)).collect(),
             value_trunk,
@@ -291,9 +371,14 @@ impl<T: Float> OptionCriticNet<T> {
         self.obs_dim
     }
 
-    /// Action dimension.
+    /// Values of one action (act_dim; 1 for categorical policies).
     pub fn act_dim(&self) -> usize {
         self.act_dim
+    }
+
+    /// The intra-option policies' distribution.
+    pub fn action_dist(&self) -> ActionDist {
+        self.dist
     }
 
     /// Number of options K.
@@ -326,7 +411,7 @@ impl<T: Float> OptionCriticNet<T> {
     /// with `option_critic_termination`, the policy trunk at s' too (the OC/DEOC weights).
     pub fn minibatch_flops_per_sample(&self, option_critic_termination: bool) -> usize {
         let (v, p) = (&self.value_trunk, &self.policy_trunk);
-        let (h, k, ad) = (v.out_dim(), self.num_options, self.act_dim);
+        let (h, k, ad) = (v.out_dim(), self.num_options, self.dist.head_width());
         let trunks = v.forward_flops() + v.backward_flops() + p.forward_flops() + p.backward_flops();
         // Q(s,o): forward, weight and input gradients; mean block the same; π_Ω forward + weights.
         let mut heads = 3 * 2 * h + 3 * 2 * h * ad;
@@ -341,7 +426,7 @@ impl<T: Float> OptionCriticNet<T> {
 
     /// FLOPs of π_old's log-prob of one sample (policy trunk and one option's mean block).
     pub fn old_log_prob_flops_per_sample(&self) -> usize {
-        self.policy_trunk.forward_flops() + 2 * self.policy_trunk.out_dim() * self.act_dim
+        self.policy_trunk.forward_flops() + 2 * self.policy_trunk.out_dim() * self.dist.head_width()
     }
 
     /// Named ranges of the flat vector.
@@ -361,15 +446,17 @@ impl<T: Float> OptionCriticNet<T> {
         }
     }
 
-    /// Range of option o's log-std parameters.
+    /// Range of option o's log-std parameters (empty for categorical policies).
     pub fn log_std_range(&self, option: usize) -> Range<usize> {
-        let s = self.log_std.start + option * self.act_dim;
-        s..s + self.act_dim
+        let n = self.dist.log_std_len();
+        let s = self.log_std.start + option * n;
+        s..s + n
     }
 
-    /// Range of option o's rows of the mean head (its weights, then its biases).
+    /// Range of option o's rows of the mean (or logits) head (its weights, then its biases).
     pub fn mean_head_option_ranges(&self, option: usize) -> [Range<usize>; 2] {
-        let a = self.mean_head.units(option * self.act_dim, self.act_dim);
+        let n = self.dist.head_width();
+        let a = self.mean_head.units(option * n, n);
         [a.weights, a.biases]
     }
 
@@ -398,9 +485,10 @@ impl<T: Float> OptionCriticNet<T> {
                 got: obs.len(),
             });
         }
-        let (k, ad) = (self.num_options, self.act_dim);
-        if out.num_options != k || out.act_dim != ad {
-            *out = ActOutputs::new(k, ad);
+        let (k, dist) = (self.num_options, self.dist);
+        let hw = dist.head_width();
+        if out.num_options != k || out.dist != dist {
+            *out = ActOutputs::with_dist(k, dist);
         }
         let Self {
             params,
@@ -438,9 +526,20 @@ impl<T: Float> OptionCriticNet<T> {
             None => out.beta.iter_mut().for_each(|b| *b = 0.0),
         }
         let hp = policy_trunk.forward_single(params, x, policy);
-        mean_head.forward_single(params, hp, sized(head, k * ad));
-        widen(&head[..k * ad], &mut out.mean);
-        widen(&params[log_std.clone()], &mut out.log_std);
+        mean_head.forward_single(params, hp, sized(head, k * hw));
+        match dist {
+            ActionDist::Gaussian { .. } => {
+                widen(&head[..k * hw], &mut out.mean);
+                widen(&params[log_std.clone()], &mut out.log_std);
+            }
+            ActionDist::Categorical { .. } => {
+                for o in 0..k {
+                    row.clear();
+                    row.extend(head[o * hw..(o + 1) * hw].iter().map(|v| v.as_f64()));
+                    log_softmax(row, &mut out.log_pi[o * hw..(o + 1) * hw]);
+                }
+            }
+        }
         match pi_omega_head {
             Some(ph) => {
                 ph.forward_single(params, hp, sized(head, k));
@@ -467,9 +566,9 @@ impl<T: Float> OptionCriticNet<T> {
         if option >= self.num_options {
             return Err(NnError::OptionOutOfRange { option, num_options: self.num_options });
         }
-        let (ad, layout) = (self.act_dim, table.layout());
+        let (ad, hw, layout, dist) = (self.act_dim, self.dist.head_width(), table.layout(), self.dist);
         let log_std: Vec<f64> = self.params[self.log_std_range(option)].iter().map(|v| v.as_f64()).collect();
-        let block = self.mean_head.units(option * ad, ad);
+        let block = self.mean_head.units(option * hw, hw);
         let mut start = 0;
         while start < table.rows() {
             let rows = start..(start + 256).min(table.rows());
@@ -477,16 +576,28 @@ impl<T: Float> OptionCriticNet<T> {
             let Self { params, policy_trunk, scratch, .. } = self;
             policy_trunk.forward(params, table.block(rows.clone(), TableLayout::OBS, layout.obs_dim), &mut scratch.policy);
             let feats = policy_trunk.features(&scratch.policy);
-            let means = sized(&mut scratch.means, n * ad);
+            let means = sized(&mut scratch.means, n * hw);
             block.forward(params, MatRef::row_major(feats, n, policy_trunk.out_dim(), policy_trunk.out_dim()), means);
-            scratch.row.resize(ad, 0.0);
-            scratch.row2.resize(ad, 0.0);
+            scratch.row.resize(hw, 0.0);
+            scratch.row2.resize(hw, 0.0);
             for i in 0..n {
-                for d in 0..ad {
-                    scratch.row[d] = table.get(start + i, layout.action() + d).as_f64();
-                    scratch.row2[d] = means[i * ad + d].as_f64();
+                for d in 0..hw {
+                    scratch.row2[d] = means[i * hw + d].as_f64();
                 }
-                let lp = gaussian_log_prob(&scratch.row, &scratch.row2, &log_std);
+                let lp = match dist {
+                    ActionDist::Gaussian { .. } => {
+                        for d in 0..ad {
+                            scratch.row[d] = table.get(start + i, layout.action() + d).as_f64();
+                        }
+                        gaussian_log_prob(&scratch.row, &scratch.row2, &log_std)
+                    }
+                    ActionDist::Categorical { n_actions } => {
+                        let value = table.get(start + i, layout.action()).as_f64();
+                        let a = action_index(value, n_actions).ok_or(NnError::ActionOutOfRange { value, n_actions })?;
+                        log_softmax(&scratch.row2, &mut scratch.row);
+                        scratch.row[a]
+                    }
+                };
                 table.set(start + i, layout.old_log_prob(), T::of_f64(lp));
             }
             start = rows.end;

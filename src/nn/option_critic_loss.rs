@@ -10,7 +10,7 @@
 //! The element-wise parts (log-probabilities, ratios, softmax, sigmoid, the statistics) are
 //! evaluated in f64 from the network's outputs; their gradients are rounded to `T`.
 
-use super::dist::{log_softmax, sigmoid, softmax, HALF_LN_2PI};
+use super::dist::{action_index, clipped_surrogate, log_softmax, sigmoid, softmax, ActionDist, HALF_LN_2PI};
 use super::error::NnError;
 use super::float::Float;
 use super::gemm::MatRef;
@@ -110,7 +110,8 @@ impl<T: Float> OptionCriticNet<T> {
                 return Err(NnError::ShapeMismatch { what: "grad length", expected: self.params.len(), got: g.len() });
             }
         }
-        let (k, ad, o) = (self.num_options, self.act_dim, mb.option);
+        let (k, ad, o, dist) = (self.num_options, self.act_dim, mb.option, self.dist);
+        let hw = dist.head_width();
         let bf = b as f64;
         let layout = mb.table.layout();
         let (table, rows) = (mb.table, mb.rows.clone());
@@ -166,49 +167,76 @@ impl<T: Float> OptionCriticNet<T> {
             policy_trunk.forward(params, obs, &mut s.policy);
         }
 
-        // Intra-option policy: clipped surrogate (spec §6) — policy trunk, mean head, log-std of o.
+        // Intra-option policy: clipped surrogate (spec §6) — policy trunk, the policy head's
+        // block of option o, and o's log-std (Gaussian).
         if coefs.terms.policy {
-            let block = mean_head.units(o * ad, ad);
-            let means = sized(&mut s.means, b * ad);
+            let block = mean_head.units(o * hw, hw);
+            let means = sized(&mut s.means, b * hw);
             block.forward(params, rows_of(h, b, policy_trunk.features(&s.policy)), means);
-            let d_means = sized(&mut s.d_means, b * ad);
-            s.inv_std.clear();
-            s.inv_std.extend(params[log_std_o.clone()].iter().map(|ls| (-ls.as_f64()).exp()));
-            let log_std_sum: f64 = params[log_std_o.clone()].iter().map(|ls| ls.as_f64()).sum();
-            s.d_log_std_row.clear();
-            s.d_log_std_row.resize(ad, 0.0);
+            let d_means = sized(&mut s.d_means, b * hw);
             let (eps, mut surr, mut kl, mut clipped) = (coefs.clip_eps, 0.0, 0.0, 0usize);
-            for i in 0..b {
-                // log N(a; μ, σ²) = −½Σz² − Σlogσ − ½·d·ln(2π), z = (a − μ)/σ
-                let mut half_z2 = 0.0;
-                for d in 0..ad {
-                    let z = (col(i, layout.action() + d) - means[i * ad + d].as_f64()) * s.inv_std[d];
-                    half_z2 += 0.5 * z * z;
+            match dist {
+                ActionDist::Gaussian { .. } => {
+                    s.inv_std.clear();
+                    s.inv_std.extend(params[log_std_o.clone()].iter().map(|ls| (-ls.as_f64()).exp()));
+                    let log_std_sum: f64 = params[log_std_o.clone()].iter().map(|ls| ls.as_f64()).sum();
+                    s.d_log_std_row.clear();
+                    s.d_log_std_row.resize(ad, 0.0);
+                    for i in 0..b {
+                        // log N(a; μ, σ²) = −½Σz² − Σlogσ − ½·d·ln(2π), z = (a − μ)/σ
+                        let mut half_z2 = 0.0;
+                        for d in 0..ad {
+                            let z = (col(i, layout.action() + d) - means[i * ad + d].as_f64()) * s.inv_std[d];
+                            half_z2 += 0.5 * z * z;
+                        }
+                        let logp = -half_z2 - log_std_sum - ad as f64 * HALF_LN_2PI;
+                        let old = col(i, layout.old_log_prob());
+                        let (sur, d_logp, clip) = clipped_surrogate(logp, old, col(i, layout.advantage()), eps);
+                        surr += sur;
+                        kl += old - logp;
+                        clipped += usize::from(clip);
+                        let d_logp = d_logp / bf;
+                        for d in 0..ad {
+                            let z = (col(i, layout.action() + d) - means[i * ad + d].as_f64()) * s.inv_std[d];
+                            // d logp/dμ = z/σ, d logp/dlogσ = z² − 1
+                            d_means[i * ad + d] = T::of_f64(d_logp * z * s.inv_std[d]);
+                            s.d_log_std_row[d] += d_logp * (z * z - 1.0);
+                        }
+                    }
+                    // H = Σ(logσ + ½ln(2πe)); its gradient wrt each logσ is 1.
+                    stats.entropy = log_std_sum + ad as f64 * (HALF_LN_2PI + 0.5);
                 }
-                let logp = -half_z2 - log_std_sum - ad as f64 * HALF_LN_2PI;
-                let old = col(i, layout.old_log_prob());
-                let ratio = (logp - old).exp();
-                let a = col(i, layout.advantage());
-                let unclipped = ratio * a;
-                let clipped_term = ratio.clamp(1.0 - eps, 1.0 + eps) * a;
-                surr += unclipped.min(clipped_term);
-                kl += old - logp;
-                if (ratio - 1.0).abs() > eps {
-                    clipped += 1;
-                }
-                // d(−min)/dρ = −A where the unclipped term is the minimum, else 0.
-                let d_logp = if unclipped <= clipped_term { -a * ratio / bf } else { 0.0 };
-                for d in 0..ad {
-                    let z = (col(i, layout.action() + d) - means[i * ad + d].as_f64()) * s.inv_std[d];
-                    // d logp/dμ = z/σ, d logp/dlogσ = z² − 1
-                    d_means[i * ad + d] = T::of_f64(d_logp * z * s.inv_std[d]);
-                    s.d_log_std_row[d] += d_logp * (z * z - 1.0);
+                ActionDist::Categorical { n_actions } => {
+                    s.row.resize(hw, 0.0);
+                    s.row2.resize(hw, 0.0);
+                    let mut ent = 0.0;
+                    for i in 0..b {
+                        for j in 0..hw {
+                            s.row[j] = means[i * hw + j].as_f64();
+                        }
+                        log_softmax(&s.row, &mut s.row2);
+                        let value = col(i, layout.action());
+                        let a = action_index(value, n_actions).ok_or(NnError::ActionOutOfRange { value, n_actions })?;
+                        let logp = s.row2[a];
+                        let old = col(i, layout.old_log_prob());
+                        let (sur, d_logp, clip) = clipped_surrogate(logp, old, col(i, layout.advantage()), eps);
+                        surr += sur;
+                        kl += old - logp;
+                        clipped += usize::from(clip);
+                        // H = −Σ p log p; dH/dz_j = −p_j(log p_j + H); d logp_a/dz_j = δ_aj − p_j.
+                        let hh: f64 = -s.row2.iter().map(|lp| lp.exp() * lp).sum::<f64>();
+                        ent += hh;
+                        for j in 0..hw {
+                            let (lp, p) = (s.row2[j], s.row2[j].exp());
+                            let d_lp = if j == a { 1.0 } else { 0.0 } - p;
+                            let d_h = -p * (lp + hh);
+                            d_means[i * hw + j] = T::of_f64((d_logp * d_lp - coefs.ent_coef * d_h) / bf);
+                        }
+                    }
+                    stats.entropy = ent / bf;
                 }
             }
-            // H = Σ(logσ + ½ln(2πe)); its gradient wrt each logσ is 1.
-            let entropy = log_std_sum + ad as f64 * (HALF_LN_2PI + 0.5);
-            stats.entropy = entropy;
-            stats.policy_loss = -surr / bf - coefs.ent_coef * entropy;
+            stats.policy_loss = -surr / bf - coefs.ent_coef * stats.entropy;
             stats.approx_kl = kl / bf;
             stats.clip_fraction = clipped as f64 / bf;
             if let Some(g) = grad.as_deref_mut() {
