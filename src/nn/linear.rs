@@ -126,8 +126,13 @@ impl Affine {
 
     /// `dx` (B×in, row-major) = dy·W: dL/dX for dL/dY = `dy` (B×out).
     pub fn input_grad<T: Float>(&self, params: &[T], dy: &[T], batch: usize, dx: &mut [T]) {
+        self.input_grad_into(params, dy, batch, dx, false);
+    }
+
+    /// [`Affine::input_grad`], added to `dx` when `accumulate`.
+    pub fn input_grad_into<T: Float>(&self, params: &[T], dy: &[T], batch: usize, dx: &mut [T], accumulate: bool) {
         let w = MatRef::row_major(&params[self.weights.clone()], self.out_dim, self.in_dim, self.in_dim);
         let dyv = MatRef::row_major(&dy[..batch * self.out_dim], batch, self.out_dim, self.out_dim);
-        matmul(MatMut::row_major(&mut dx[..batch * self.in_dim], batch, self.in_dim), dyv, w, false);
+        matmul(MatMut::row_major(&mut dx[..batch * self.in_dim], batch, self.in_dim), dyv, w, accumulate);
     }
 }

@@ -131,6 +131,12 @@ impl Mlp {
     /// Backprop of the delta in `top_delta` through all layers, writing (not accumulating) the
     /// trunk's gradient into `grad`. `x` must be the input of the last `forward`.
     pub fn backward<T: Float>(&self, params: &[T], x: MatRef<'_, T>, cache: &mut MlpCache<T>, grad: &mut [T]) {
+        self.backward_to_input(params, x, cache, grad, None);
+    }
+
+    /// [`Mlp::backward`], and with `d_input = Some((dx, accumulate))` also dL/dx (B×in) written
+    /// into (or, when `accumulate`, added to) `dx` — for a trunk under this one (the CNN).
+    pub fn backward_to_input<T: Float>(&self, params: &[T], x: MatRef<'_, T>, cache: &mut MlpCache<T>, grad: &mut [T], d_input: Option<(&mut [T], bool)>) {
         let b = cache.batch;
         let MlpCache { acts, deltas, .. } = cache;
         for i in (0..self.layers.len()).rev() {
@@ -145,6 +151,9 @@ impl Mlp {
             if i > 0 {
                 a.input_grad(params, d, b, sized(&mut lower[i - 1], b * l.in_dim));
             }
+        }
+        if let (Some((dx, accumulate)), Some(l)) = (d_input, self.layers.first()) {
+            l.affine().input_grad_into(params, &deltas[0][..b * l.out_dim], b, dx, accumulate);
         }
     }
 

@@ -16,6 +16,8 @@
 //!   at these shapes (`scripts/bench-gemm`).
 
 pub mod adam;
+pub mod cnn;
+pub mod conv;
 pub mod dist;
 pub mod error;
 pub mod float;
@@ -30,6 +32,8 @@ pub mod option_critic;
 mod option_critic_loss;
 
 pub use adam::{Adam, AdamConfig, AdamVariant, ParamGroup};
+pub use cnn::{Cnn, CnnCache, CnnSpec, ConvSpec};
+pub use conv::{Conv2d, ImageShape};
 pub use dist::ActionDist;
 pub use error::NnError;
 pub use float::{Float, Precision};

@@ -1,0 +1,218 @@
+//! The convolutional trunk of PPO for Atari (Mnih et al. 2015's "Nature" network, the original
+//! code's `cnn_policy.py` with `kind='large'`): conv 32×8×8 stride 4, conv 64×4×4 stride 2,
+//! conv 64×3×3 stride 1, dense 512, ReLU after each; inputs are u8 frames scaled to [0, 1]
+//! inside the first im2col. Forward and backward over a whole batch of frames, each layer one
+//! GEMM (`conv.rs`, `gemm.rs`); the layer sizes are a [`CnnSpec`] so tests can use small ones.
+//!
+//! Init (the original's TensorFlow baselines): conv filters uniform ±√(6/(fan_in+fan_out)),
+//! the dense layer normc with gain 1, biases 0.
+
+use std::ops::Range;
+
+use rand::Rng;
+
+use super::conv::{relu, relu_backward, Conv2d, ImageShape};
+use super::error::NnError;
+use super::float::Float;
+use super::gemm::MatRef;
+use super::linear::Linear;
+use super::mlp::sized;
+
+/// normc gain of the dense layer (the original's `normc_initializer(1.0)`).
+pub const GAIN_DENSE: f64 = 1.0;
+
+/// One convolution of a [`CnnSpec`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct ConvSpec {
+    /// Output channels.
+    pub filters: usize,
+    /// Kernel size.
+    pub kernel: usize,
+    /// Stride.
+    pub stride: usize,
+}
+
+/// The layers of a CNN trunk: convolutions, then one dense layer (ReLU after each).
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct CnnSpec {
+    /// The convolutions, input side first.
+    pub convs: Vec<ConvSpec>,
+    /// Width of the dense layer (the trunk's features).
+    pub dense: usize,
+}
+
+impl CnnSpec {
+    /// PPO-for-Atari's trunk: 32×8×8/4, 64×4×4/2, 64×3×3/1, dense 512.
+    pub fn atari() -> CnnSpec {
+        let c = |filters, kernel, stride| ConvSpec { filters, kernel, stride };
+        CnnSpec { convs: vec![c(32, 8, 4), c(64, 4, 2), c(64, 3, 1)], dense: 512 }
+    }
+}
+
+/// A CNN trunk whose parameters live in a shared flat vector (from `offset`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Cnn {
+    /// The input frame.
+    pub input: ImageShape,
+    /// The convolutions.
+    pub convs: Vec<Conv2d>,
+    /// The dense layer on the flattened (HWC) output of the last convolution.
+    pub dense: Linear,
+}
+
+/// Activations of the last batched forward and the backward's buffers.
+#[derive(Debug, Clone, Default)]
+pub struct CnnCache<T> {
+    /// im2col patches of each convolution's input (B·P × k·k·C_in).
+    patches: Vec<Vec<T>>,
+    /// ReLU outputs of each convolution (B·P × C_out).
+    acts: Vec<Vec<T>>,
+    /// ReLU output of the dense layer (B × dense): the features.
+    features: Vec<T>,
+    /// dL/d(output) of each convolution, and of the dense layer.
+    d_acts: Vec<Vec<T>>,
+    d_features: Vec<T>,
+    /// dL/d(patches) of the convolution being backpropagated.
+    d_patches: Vec<T>,
+    /// Frames in the last forward.
+    batch: usize,
+}
+
+impl Cnn {
+    /// The trunk `spec` on frames of shape `input`, parameters from `offset`.
+    pub fn new(input: ImageShape, spec: &CnnSpec, offset: usize) -> Result<Cnn, NnError> {
+        if spec.convs.is_empty() || spec.dense == 0 {
+            return Err(NnError::InvalidSize { what: "CNN layers (at least one convolution and a dense width)", got: spec.dense.min(spec.convs.len()) });
+        }
+        let (mut shape, mut off, mut convs) = (input, offset, Vec::new());
+        for c in &spec.convs {
+            let conv = Conv2d::new(shape, c.filters, c.kernel, c.stride, off).ok_or(NnError::InvalidSize { what: "image side for the convolution kernel (frame too small)", got: shape.height.min(shape.width) })?;
+            off = conv.range().end;
+            shape = conv.output;
+            convs.push(conv);
+        }
+        let dense = Linear::new(shape.len(), spec.dense, off);
+        Ok(Cnn { input, convs, dense })
+    }
+
+    /// Number of parameters.
+    pub fn num_params(&self) -> usize {
+        self.range().len()
+    }
+
+    /// Range of all its parameters in the flat vector.
+    pub fn range(&self) -> Range<usize> {
+        self.convs[0].range().start..self.dense.range().end
+    }
+
+    /// Width of the features.
+    pub fn out_dim(&self) -> usize {
+        self.dense.out_dim
+    }
+
+    /// Initialises the parameters (see the module docs).
+    pub fn init(&self, params: &mut [f64], rng: &mut impl Rng) {
+        for c in &self.convs {
+            c.init_glorot(params, rng);
+        }
+        self.dense.init_normc(params, GAIN_DENSE, rng);
+    }
+
+    /// FLOPs of one frame's forward.
+    pub fn forward_flops(&self) -> usize {
+        self.convs.iter().map(Conv2d::forward_flops).sum::<usize>() + 2 * self.dense.in_dim * self.dense.out_dim
+    }
+
+    /// FLOPs of one frame's backward (weight gradients everywhere, input gradients above the
+    /// first convolution).
+    pub fn backward_flops(&self) -> usize {
+        2 * self.forward_flops() - self.convs[0].forward_flops()
+    }
+
+    /// Batched forward of u8 frames (each `input.len()` values, HWC), scaled by 1/255; the
+    /// features are [`Cnn::features`].
+    pub fn forward_frames<T: Float, F: AsRef<[u8]>>(&self, params: &[T], frames: &[F], cache: &mut CnnCache<T>) -> Result<(), NnError> {
+        let b = frames.len();
+        for f in frames {
+            if f.as_ref().len() != self.input.len() {
+                return Err(NnError::ShapeMismatch { what: "frame length (height × width × 3)", expected: self.input.len(), got: f.as_ref().len() });
+            }
+        }
+        cache.batch = b;
+        let n = self.convs.len();
+        cache.patches.resize_with(n, Vec::new);
+        cache.acts.resize_with(n, Vec::new);
+        let scale = T::of_f64(1.0 / 255.0);
+        for (l, conv) in self.convs.iter().enumerate() {
+            let (p, k) = (conv.positions(), conv.patch_len());
+            let patches = sized(&mut cache.patches[l], b * p * k);
+            if l == 0 {
+                for (i, f) in frames.iter().enumerate() {
+                    conv.im2col(f.as_ref(), |v: u8| T::of_f64(f64::from(v)) * scale, &mut patches[i * p * k..(i + 1) * p * k]);
+                }
+            } else {
+                let len = conv.input.len();
+                let prev = &cache.acts[l - 1];
+                for i in 0..b {
+                    conv.im2col(&prev[i * len..(i + 1) * len], |v: T| v, &mut patches[i * p * k..(i + 1) * p * k]);
+                }
+            }
+            let out = sized(&mut cache.acts[l], b * p * conv.output.channels);
+            conv.forward_relu(params, &cache.patches[l], b, out);
+        }
+        let flat = self.dense.in_dim;
+        let x = MatRef::row_major(&cache.acts[n - 1][..b * flat], b, flat, flat);
+        let features = sized(&mut cache.features, b * self.out_dim());
+        self.dense.affine().forward(params, x, features);
+        relu(features);
+        Ok(())
+    }
+
+    /// Features of the last forward (B × out_dim, row-major).
+    pub fn features<'a, T>(&self, cache: &'a CnnCache<T>) -> &'a [T] {
+        &cache.features[..cache.batch * self.out_dim()]
+    }
+
+    /// Backprop of dL/d(features) (B × out_dim) through the trunk of the last forward, writing
+    /// (not accumulating) the trunk's gradient into `grad`.
+    pub fn backward<T: Float>(&self, params: &[T], cache: &mut CnnCache<T>, d_features: &[T], grad: &mut [T]) -> Result<(), NnError> {
+        let b = cache.batch;
+        let d_len = b * self.out_dim();
+        if d_features.len() != d_len {
+            return Err(NnError::ShapeMismatch { what: "CNN feature gradient length", expected: d_len, got: d_features.len() });
+        }
+        let n = self.convs.len();
+        let CnnCache { patches, acts, features, d_acts, d_features: d_dense, d_patches, .. } = cache;
+        d_acts.resize_with(n, Vec::new);
+        let d = sized(d_dense, d_len);
+        d.copy_from_slice(d_features);
+        relu_backward(d, &features[..d_len]);
+        let flat = self.dense.in_dim;
+        let x = MatRef::row_major(&acts[n - 1][..b * flat], b, flat, flat);
+        let dense = self.dense.affine();
+        dense.backward_params(x, d, grad);
+        dense.input_grad(params, d, b, sized(&mut d_acts[n - 1], b * flat));
+        for l in (0..n).rev() {
+            let conv = &self.convs[l];
+            let (p, k, c) = (conv.positions(), conv.patch_len(), conv.output.channels);
+            let rows = b * p;
+            let (lower, upper) = d_acts.split_at_mut(l);
+            let dl = &mut upper[0][..rows * c];
+            relu_backward(dl, &acts[l][..rows * c]);
+            let x = MatRef::row_major(&patches[l][..rows * k], rows, k, k);
+            let affine = conv.linear.affine();
+            affine.backward_params(x, dl, grad);
+            if l > 0 {
+                let dp = sized(d_patches, rows * k);
+                affine.input_grad(params, dl, rows, dp);
+                let len = conv.input.len();
+                let below = sized(&mut lower[l - 1], b * len);
+                below.iter_mut().for_each(|v| *v = T::ZERO);
+                for i in 0..b {
+                    conv.col2im_add(&dp[i * p * k..(i + 1) * p * k], &mut below[i * len..(i + 1) * len]);
+                }
+            }
+        }
+        Ok(())
+    }
+}
