@@ -53,4 +53,7 @@ pub enum NnError {
     /// A frame was given to a network that reads vector observations.
     #[error("this network reads vector observations, not pixel frames")]
     NotPixels,
+    /// A vector observation was given to a network that reads pixel frames.
+    #[error("this network reads pixel frames, not vector observations")]
+    PixelsOnly,
 }

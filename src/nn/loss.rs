@@ -4,6 +4,7 @@
 //! float64 `Minibatch` of the tests, which is copied into a table.
 
 use std::ops::Range;
+use std::sync::Arc;
 
 use nalgebra::DMatrix;
 
@@ -166,18 +167,46 @@ impl TableLayout {
     }
 }
 
-/// One option's training samples as a row-major table of `T` (see [`TableLayout`]).
+/// The u8 frames s_t and s_{t+1} of one row of a pixel table (shared with the rollout).
+pub type FramePair = (Arc<[u8]>, Arc<[u8]>);
+
+/// One option's training samples as a row-major table of `T` (see [`TableLayout`]); a pixel
+/// table ([`SampleTable::new_pixels`]) has no observation columns and keeps each row's frames
+/// beside it instead, stored as u8 and permuted with the rows.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SampleTable<T> {
     layout: TableLayout,
     rows: usize,
     data: Vec<T>,
+    pixels: bool,
+    frames: Vec<FramePair>,
+    spare_frames: Vec<FramePair>,
 }
 
 impl<T: Float> SampleTable<T> {
     /// An empty table.
     pub fn new(layout: TableLayout) -> Self {
-        Self { layout, rows: 0, data: Vec::new() }
+        Self { layout, rows: 0, data: Vec::new(), pixels: false, frames: Vec::new(), spare_frames: Vec::new() }
+    }
+
+    /// An empty pixel table: `layout.obs_dim` must be 0; frames are set per row.
+    pub fn new_pixels(layout: TableLayout) -> Self {
+        Self { pixels: true, ..Self::new(layout) }
+    }
+
+    /// True for a pixel table.
+    pub fn is_pixels(&self) -> bool {
+        self.pixels
+    }
+
+    /// Sets row i's frames s_t and s_{t+1} (pixel tables).
+    pub fn set_frames(&mut self, i: usize, obs: Arc<[u8]>, next_obs: Arc<[u8]>) {
+        self.frames[i] = (obs, next_obs);
+    }
+
+    /// The frames of rows `rows` (pixel tables; empty otherwise).
+    pub fn frames(&self, rows: Range<usize>) -> &[FramePair] {
+        self.frames.get(rows).unwrap_or(&[])
     }
 
     /// Its columns.
@@ -194,6 +223,10 @@ impl<T: Float> SampleTable<T> {
     pub fn resize(&mut self, rows: usize) {
         self.rows = rows;
         self.data.resize(rows * self.layout.width(), T::ZERO);
+        if self.pixels {
+            let empty: Arc<[u8]> = Arc::from(Vec::new());
+            self.frames.resize(rows, (empty.clone(), empty));
+        }
     }
 
     /// Row i, mutable.
@@ -251,6 +284,11 @@ impl<T: Float> SampleTable<T> {
                 self.data.copy_within(k * w..(k + 1) * w, j * w);
                 j = k;
             }
+        }
+        if self.pixels {
+            self.spare_frames.clear();
+            self.spare_frames.extend(perm.iter().map(|&k| self.frames[k].clone()));
+            std::mem::swap(&mut self.frames, &mut self.spare_frames);
         }
         Ok(())
     }

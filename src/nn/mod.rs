@@ -30,6 +30,8 @@ pub mod mlp;
 pub mod normalizer;
 pub mod option_critic;
 mod option_critic_loss;
+pub mod pixel_net;
+pub mod train_net;
 
 pub use adam::{Adam, AdamConfig, AdamVariant, ParamGroup};
 pub use cnn::{Cnn, CnnCache, CnnSpec, ConvSpec};
@@ -42,3 +44,5 @@ pub use loss::{LossCoefs, LossStats, LossTerms, Minibatch, MinibatchRows, Sample
 pub use mlp::{Mlp, MlpCache};
 pub use normalizer::{ObsNormalizer, ObsNormalizerConfig};
 pub use option_critic::{ActOutputs, BatchOutputs, OptionCriticNet, ParamLayout, Policy};
+pub use pixel_net::PixelOptionCriticNet;
+pub use train_net::TrainNet;

@@ -429,6 +429,14 @@ impl<T: Float> OptionCriticNet<T> {
         self.policy_trunk.forward_flops() + 2 * self.policy_trunk.out_dim() * self.dist.head_width()
     }
 
+    /// Appends `extra` parameters after the network's own (a trunk under it, e.g. the CNN of
+    /// the pixel network, whose layers index this vector); returns their range.
+    pub fn append_params(&mut self, extra: &[T]) -> Range<usize> {
+        let start = self.params.len();
+        self.params.extend_from_slice(extra);
+        start..self.params.len()
+    }
+
     /// Named ranges of the flat vector.
     pub fn layout(&self) -> ParamLayout {
         let empty = self.log_std.end..self.log_std.end;
@@ -460,13 +468,18 @@ impl<T: Float> OptionCriticNet<T> {
         [a.weights, a.biases]
     }
 
-    /// The two Adam groups (spec §7, §9 item 3): [main (everything but β), termination (β head)].
-    #[allow(clippy::single_range_in_vec_init)]
+    /// The two Adam groups (spec §7, §9 item 3): [main (everything but β, a trunk under the
+    /// network included), termination (β head)].
     pub fn param_groups(&self, main_lr: f64, termination_lr: f64) -> Vec<ParamGroup> {
         let beta = self.layout().beta_head;
+        let below = beta.end..self.params.len();
+        let mut main = vec![0..beta.start];
+        if !below.is_empty() {
+            main.push(below);
+        }
         vec![
             ParamGroup {
-                ranges: vec![0..beta.start],
+                ranges: main,
                 lr: main_lr,
             },
             ParamGroup {

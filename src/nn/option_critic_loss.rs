@@ -90,7 +90,20 @@ impl<T: Float> OptionCriticNet<T> {
         &mut self,
         mb: &MinibatchRows<'_, T>,
         coefs: &LossCoefs,
+        grad: Option<&mut [T]>,
+    ) -> Result<LossStats, NnError> {
+        self.minibatch_loss_to_input(mb, coefs, grad, None)
+    }
+
+    /// [`OptionCriticNet::minibatch_loss`], and with `d_obs` (B×obs_dim) also dL/ds_t, the
+    /// gradient at the network's input through the value and policy trunks (the π_Ω and β
+    /// terms read stopped features) — for a trunk under this network. Needs `grad`.
+    pub fn minibatch_loss_to_input(
+        &mut self,
+        mb: &MinibatchRows<'_, T>,
+        coefs: &LossCoefs,
         mut grad: Option<&mut [T]>,
+        mut d_obs: Option<&mut [T]>,
     ) -> Result<LossStats, NnError> {
         let b = mb.rows.len();
         if b == 0 {
@@ -109,6 +122,12 @@ impl<T: Float> OptionCriticNet<T> {
             if g.len() != self.params.len() {
                 return Err(NnError::ShapeMismatch { what: "grad length", expected: self.params.len(), got: g.len() });
             }
+        }
+        if let Some(d) = d_obs.as_deref_mut() {
+            if grad.is_none() || d.len() != b * self.obs_dim {
+                return Err(NnError::ShapeMismatch { what: "input-gradient length (B × obs_dim, with a parameter gradient)", expected: b * self.obs_dim, got: d.len() });
+            }
+            d.iter_mut().for_each(|v| *v = T::ZERO);
         }
         let (k, ad, o, dist) = (self.num_options, self.act_dim, mb.option, self.dist);
         let hw = dist.head_width();
@@ -155,7 +174,7 @@ impl<T: Float> OptionCriticNet<T> {
                 let (hv, top) = value_trunk.features_and_top_delta(&mut s.value);
                 q_o.backward_params(rows_of(h, b, hv), d_q, g);
                 q_o.input_grad(params, d_q, b, top);
-                value_trunk.backward(params, obs, &mut s.value, g);
+                value_trunk.backward_to_input(params, obs, &mut s.value, g, d_obs.as_deref_mut().map(|d| (d, true)));
             }
         } else if let Some(g) = grad.as_deref_mut() {
             zero(g, value_trunk.range());
@@ -248,7 +267,7 @@ impl<T: Float> OptionCriticNet<T> {
                 let (hp, top) = policy_trunk.features_and_top_delta(&mut s.policy);
                 block.backward_params(rows_of(h, b, hp), d_means, g);
                 block.input_grad(params, d_means, b, top);
-                policy_trunk.backward(params, obs, &mut s.policy, g);
+                policy_trunk.backward_to_input(params, obs, &mut s.policy, g, d_obs.as_deref_mut().map(|d| (d, true)));
             }
         } else if let Some(g) = grad.as_deref_mut() {
             zero(g, policy_trunk.range());
