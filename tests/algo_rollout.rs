@@ -16,7 +16,7 @@ use deoc::algo::diversity::diversity_bonus;
 use deoc::algo::reward::augmented_reward;
 use deoc::algo::rollout::{Collector, Rollout};
 use deoc::algo::seeding::{env_seed, stream_rng, RngStream};
-use deoc::envs::{Env, EnvError, EnvSpec, StepOutcome};
+use deoc::envs::{Env, EnvError, EnvSpec, StepOutcome, Task};
 use deoc::mujoco::Model;
 use deoc::nn::{ActOutputs, ObsNormalizer, ObsNormalizerConfig, OptionCriticNet};
 use rand::SeedableRng;
@@ -51,6 +51,12 @@ struct Episode {
 struct Calls {
     resets: Vec<Option<u64>>,
     actions: Vec<Vec<f64>>,
+}
+
+/// The scripted env as the collector's task.
+fn boxed(env: ScriptedEnv) -> Box<dyn Task> {
+    let env: Box<dyn Env> = Box::new(env);
+    Box::new(env)
 }
 
 struct ScriptedEnv {
@@ -178,7 +184,7 @@ fn switches_next_option_bootstrap_and_deliberation_cost() {
     let (env, calls) = ScriptedEnv::new(vec![Episode { obs: flags(&[STAY, STAY, SWITCH, SWITCH, STAY, STAY, STAY]), end: End::Open }]);
     let cfg = config(Algo::Oc);
     let mut net = scripted_net([10.0, 20.0], 1.0);
-    let mut c = Collector::new(Box::new(env), 2, SEED);
+    let mut c = Collector::new(boxed(env), 2, SEED);
     let r = collect(&mut c, &cfg, &mut net, 6, 0);
     // o0 ~ π_Ω(s0) = option 1; at s2 β fires and π_Ω picks option 0; at s3 β fires again and
     // re-draws option 0 (a termination without a change of option).
@@ -198,8 +204,8 @@ fn switches_next_option_bootstrap_and_deliberation_cost() {
     let learn: Vec<f64> = (0..6).map(|t| augmented_reward(r.rewards[t], cfg.reward_scale, cfg.deliberation_cost, r.switched[t], r.bonus[t], 0.0)).collect();
     assert_eq!(learn, vec![0.1, 0.1 * 2.0 - 0.5, 0.1 * 3.0 - 0.5, 0.1 * 4.0, 0.1 * 5.0, 0.1 * 6.0]);
     // Observations and actions: s_t and s_{t+1} as the env gave them, one action per step.
-    assert_eq!(r.obs.iter().map(|o| o[0]).collect::<Vec<_>>(), vec![STAY, STAY, SWITCH, SWITCH, STAY, STAY]);
-    assert_eq!(r.next_obs.iter().map(|o| o[0]).collect::<Vec<_>>(), vec![STAY, SWITCH, SWITCH, STAY, STAY, STAY]);
+    assert_eq!(r.obs.iter().map(|o| o.vector().unwrap()[0]).collect::<Vec<_>>(), vec![STAY, STAY, SWITCH, SWITCH, STAY, STAY]);
+    assert_eq!(r.next_obs.iter().map(|o| o.vector().unwrap()[0]).collect::<Vec<_>>(), vec![STAY, SWITCH, SWITCH, STAY, STAY, STAY]);
     let calls = calls.lock().unwrap();
     assert_eq!(calls.resets, vec![Some(env_seed(SEED))], "one reset, seeded from the root seed");
     assert_eq!(calls.actions.len(), 6);
@@ -216,7 +222,7 @@ fn truncation_bootstraps_the_expected_continuation_and_draws_no_termination() {
         Episode { obs: vec![[STAY, 0.5], [STAY, 0.6]], end: End::Open },
     ]);
     let mut net = scripted_net([10.0, 20.0], 1.0);
-    let mut c = Collector::new(Box::new(env), 2, SEED);
+    let mut c = Collector::new(boxed(env), 2, SEED);
     let r = collect(&mut c, &config(Algo::Oc), &mut net, 6, 100);
     assert_eq!(r.options, vec![1, 1, 1, 0, 0, 1], "option 1 in episode 1; π_Ω(s0) = 0 in episode 2; 1 in episode 3");
     // Step 3: truncated (not terminated), no termination drawn although β(s3) = ½, and the
@@ -224,8 +230,8 @@ fn truncation_bootstraps_the_expected_continuation_and_draws_no_termination() {
     assert_eq!((r.truncated[2], r.terminated[2], r.switched[2], r.beta_next[2]), (true, false, false, 0.0));
     assert!((r.next_q[2] - 17.5).abs() < 1e-12, "{}", r.next_q[2]);
     // The final observation is kept as s_{t+1}; the next step starts from the reset observation.
-    assert_eq!(&*r.next_obs[2], &[EVEN, 0.3]);
-    assert_eq!(&*r.obs[3], &[SWITCH, 0.0]);
+    assert_eq!(r.next_obs[2].vector().unwrap(), &[EVEN, 0.3]);
+    assert_eq!(r.obs[3].vector().unwrap(), &[SWITCH, 0.0]);
     // Step 5: terminated and truncated together counts as terminated; no termination drawn.
     assert_eq!((r.terminated[4], r.truncated[4], r.switched[4], r.beta_next[4]), (true, false, false, 0.0));
     assert_eq!(r.next_q[4], 10.0, "Q(s', o) — multiplied by 1 − terminated = 0 in GAE");
@@ -236,13 +242,13 @@ fn truncation_bootstraps_the_expected_continuation_and_draws_no_termination() {
 }
 
 /// R_bonus(s') of every step, recomputed from the recorded s' with a replica of the bonus stream.
-fn replica_bonus(net: &mut OptionCriticNet, cfg: &TrainConfig, states: &[std::sync::Arc<[f64]>]) -> Vec<f64> {
+fn replica_bonus(net: &mut OptionCriticNet, cfg: &TrainConfig, states: &[deoc::algo::sample::Obs]) -> Vec<f64> {
     let mut rng = stream_rng(SEED, RngStream::Bonus);
     let mut out = ActOutputs::new(2, 2);
     states
         .iter()
         .map(|s| {
-            net.act_outputs(s, &mut out).unwrap();
+            net.act_outputs(s.vector().unwrap(), &mut out).unwrap();
             diversity_bonus(&out.mean, &out.log_std, 2, 2, cfg.diversity, &cfg.diversity_params(), &mut rng).unwrap()
         })
         .collect()
@@ -256,7 +262,7 @@ fn the_bonus_is_computed_at_the_next_state() {
     let cfg = config(Algo::Tdeoc);
     let mut net = scripted_net([10.0, 20.0], 1.0);
     let (env, _) = ScriptedEnv::new(episodes.clone());
-    let r = collect(&mut Collector::new(Box::new(env), 2, SEED), &cfg, &mut net, 7, 0);
+    let r = collect(&mut Collector::new(boxed(env), 2, SEED), &cfg, &mut net, 7, 0);
     assert_eq!(r.bonus, replica_bonus(&mut net, &cfg, &r.next_obs), "R_bonus(s_{{t+1}}), including the final state of the first episode");
     let at_s = replica_bonus(&mut net, &cfg, &r.obs);
     assert!(r.bonus.iter().zip(&at_s).all(|(a, b)| (a - b).abs() > 1e-6), "differs from R_bonus(s_t): {:?} vs {at_s:?}", r.bonus);
@@ -268,7 +274,7 @@ fn the_bonus_is_computed_at_the_next_state() {
     assert!((r.bonus[3] - 2.0 * ce * 0.1).abs() < 1e-9, "{} vs {}", r.bonus[3], 2.0 * ce * 0.1);
     // OC does not compute the bonus.
     let (env, _) = ScriptedEnv::new(episodes);
-    let r = collect(&mut Collector::new(Box::new(env), 2, SEED), &config(Algo::Oc), &mut net, 7, 0);
+    let r = collect(&mut Collector::new(boxed(env), 2, SEED), &config(Algo::Oc), &mut net, 7, 0);
     assert!(r.bonus.iter().all(|&b| b == 0.0));
 }
 
@@ -281,7 +287,7 @@ fn the_option_carries_over_to_the_next_iteration() {
     ]);
     let cfg = config(Algo::Oc);
     let mut net = scripted_net([10.0, 20.0], 1.0);
-    let mut c = Collector::new(Box::new(env), 2, SEED);
+    let mut c = Collector::new(boxed(env), 2, SEED);
     let first = collect(&mut c, &cfg, &mut net, 3, 0);
     assert_eq!((first.options.clone(), first.switched.clone()), (vec![1, 1, 1], vec![false, false, true]));
     assert_eq!(first.next_q[2], 10.0, "o' = 0 after the switch at s3");
@@ -290,7 +296,7 @@ fn the_option_carries_over_to_the_next_iteration() {
     let second = collect(&mut c, &cfg, &mut net, 2, 3);
     assert_eq!(second.options, vec![0, 0], "the option drawn at s3 in the last iteration continues; π_Ω is not asked again");
     assert_eq!(second.q[0], 30.0, "Q(s3, 0) with the NEW weights");
-    assert_eq!(&*second.obs[0], &*first.next_obs[2], "the episode continues from s3");
+    assert_eq!(second.obs[0], first.next_obs[2], "the episode continues from s3");
     assert_eq!((second.option_segments, second.option_changes), (1, 0));
     assert!(second.episodes.is_empty());
     let third = collect(&mut c, &cfg, &mut net, 1, 5);
@@ -306,7 +312,7 @@ fn an_episode_ending_at_the_iteration_boundary() {
     ]);
     let cfg = config(Algo::Oc);
     let mut net = scripted_net([10.0, 20.0], 1.0);
-    let mut c = Collector::new(Box::new(env), 2, SEED);
+    let mut c = Collector::new(boxed(env), 2, SEED);
     let first = collect(&mut c, &cfg, &mut net, 3, 0);
     assert_eq!(first.terminated, vec![false, false, true]);
     assert_eq!(first.episodes, vec![(3, 6.0, 3)]);
@@ -317,7 +323,7 @@ fn an_episode_ending_at_the_iteration_boundary() {
     set_scripted(&mut net, [30.0, 40.0], -1.0);
     let second = collect(&mut c, &cfg, &mut net, 2, 3);
     assert_eq!(second.options, vec![0, 0]);
-    assert_eq!(&*second.obs[0], &[SWITCH, 0.0], "starts from the new episode's reset observation");
+    assert_eq!(second.obs[0].vector().unwrap(), &[SWITCH, 0.0], "starts from the new episode's reset observation");
     assert_eq!(second.q[0], 30.0, "re-evaluated with the new weights");
     assert_eq!((second.option_segments, second.episodes.len()), (1, 0));
     assert_eq!(calls.lock().unwrap().resets.len(), 2, "no second reset at the start of the next iteration");

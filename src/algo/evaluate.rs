@@ -12,8 +12,8 @@
 //! The episode loop is an [`EpisodeStepper`] driven by an [`OptionRule`] (here [`Deterministic`]),
 //! so that other consumers (the `video` command) step the very same policy and see each step's
 //! option and termination.
-use super::rollout::RolloutError;
-use crate::envs::{Env, EnvError};
+use super::rollout::{Collector, RolloutError};
+use crate::envs::{EnvError, Task};
 use crate::mujoco::MjError;
 use crate::nn::{ActOutputs, ObsNormalizer, Policy};
 
@@ -95,13 +95,13 @@ impl<'a, R: OptionRule> EpisodeStepper<'a, R> {
     /// A stepper for the policy of `net` and `norm`, acting by `rule`.
     pub fn new(net: &'a mut dyn Policy, norm: &'a ObsNormalizer, rule: R) -> Self {
         let out = ActOutputs::with_dist(net.num_options(), net.action_dist());
-        let (buf, action) = (vec![0.0; net.obs_dim()], vec![0.0; net.act_dim()]);
+        let (buf, action) = (vec![0.0; norm.obs_dim()], vec![0.0; net.act_dim()]);
         EpisodeStepper { net, norm, rule, out, buf, action, option: 0, length: 0 }
     }
 
     /// Resets `env` (reseeded with `seed` if given) and picks the first option, which it returns.
-    pub fn reset(&mut self, env: &mut dyn Env, seed: Option<u64>) -> Result<usize, RolloutError> {
-        env.reset(seed).map_err(|source| RolloutError::Env { step: 0, source })?;
+    pub fn reset(&mut self, env: &mut dyn Task, seed: Option<u64>) -> Result<usize, RolloutError> {
+        env.begin(seed).map_err(|source| RolloutError::Env { step: 0, source })?;
         self.length = 0;
         self.observe(env)?;
         self.option = self.rule.pick_option(&self.out);
@@ -113,19 +113,18 @@ impl<'a, R: OptionRule> EpisodeStepper<'a, R> {
         self.option
     }
 
-    fn observe(&mut self, env: &dyn Env) -> Result<(), RolloutError> {
-        self.norm.normalize_into(env.obs(), &mut self.buf)?;
-        self.net.act_outputs(&self.buf, &mut self.out)?;
+    fn observe(&mut self, env: &dyn Task) -> Result<(), RolloutError> {
+        Collector::evaluate(self.net, self.norm, env.current_obs(), &mut self.buf, &mut self.out)?;
         Ok(())
     }
 
     /// One step of the active option; at the state reached (unless the episode ended) the
     /// option may terminate and the next be picked.
-    pub fn step(&mut self, env: &mut dyn Env) -> Result<PolicyStep, RolloutError> {
+    pub fn step(&mut self, env: &mut dyn Task) -> Result<PolicyStep, RolloutError> {
         let option = self.option;
         self.rule.action(&self.out, option, &mut self.action);
         self.length += 1;
-        let (reward, end) = match env.step(&self.action) {
+        let (reward, end) = match env.act(&self.action) {
             Ok(s) => (s.reward, s.terminated || s.truncated),
             // A physics warning ends the episode, as in training.
             Err(EnvError::Mujoco(MjError::PhysicsWarning { .. })) => (0.0, true),
@@ -145,7 +144,7 @@ impl<'a, R: OptionRule> EpisodeStepper<'a, R> {
 
 /// Runs `episodes` episodes of the deterministic policy on `env`, the first reset seeded with
 /// `seed`.
-pub fn evaluate(net: &mut dyn Policy, norm: &ObsNormalizer, env: &mut dyn Env, episodes: usize, seed: u64) -> Result<Vec<EvalEpisode>, RolloutError> {
+pub fn evaluate(net: &mut dyn Policy, norm: &ObsNormalizer, env: &mut dyn Task, episodes: usize, seed: u64) -> Result<Vec<EvalEpisode>, RolloutError> {
     let k = net.num_options();
     let mut stepper = EpisodeStepper::new(net, norm, Deterministic);
     let mut results = Vec::with_capacity(episodes);

@@ -9,9 +9,9 @@ use super::evaluate::{evaluate, EvalEpisode};
 use super::sample::Sample;
 use super::seeding::{eval_seed, stream_rng, RngStream};
 use super::update::{update, UpdateBuffers, UpdateError, UpdateStats};
-use crate::envs::Env;
+use crate::envs::{ObsShape, Task};
 use crate::log::messages::{EpisodeRecord, IterationMetrics};
-use crate::nn::{Adam, AdamConfig, AdamVariant, Float, NnError, ObsNormalizer, ObsNormalizerConfig, OptionCriticNet, Policy, Precision};
+use crate::nn::{Adam, AdamConfig, AdamVariant, CnnSpec, Float, NnError, ObsNormalizer, ObsNormalizerConfig, OptionCriticNet, ParamGroup, PixelOptionCriticNet, Policy, Precision, TrainNet};
 use rand_chacha::ChaCha8Rng;
 use std::time::Instant;
 
@@ -98,26 +98,40 @@ impl ModelState {
     }
 }
 
-/// The network, its optimiser and the update's buffers, in one float type.
-struct Model<T> {
-    net: OptionCriticNet<T>,
+/// The network (vector-observation `OptionCriticNet` or the pixel network), its optimiser and
+/// the update's buffers, in one float type.
+struct Model<T, N> {
+    net: N,
     adam: Adam<T>,
     buffers: UpdateBuffers<T>,
 }
 
-impl<T: Float> Model<T> {
+fn adam_for<T: Float>(cfg: &TrainConfig, num_params: usize, groups: Vec<ParamGroup>) -> Result<Adam<T>, TrainError> {
+    Ok(Adam::new(num_params, groups, AdamConfig { beta1: cfg.adam_beta1, beta2: cfg.adam_beta2, eps: cfg.adam_eps, variant: AdamVariant::Baselines })?)
+}
+
+impl<T: Float> Model<T, OptionCriticNet<T>> {
     fn new(cfg: &TrainConfig, obs_dim: usize, act_dim: usize) -> Result<Self, TrainError> {
         let mut init_rng = stream_rng(cfg.seed, RngStream::Init);
         let mut net = OptionCriticNet::<T>::new(obs_dim, act_dim, cfg.num_options, &cfg.hidden_sizes, &mut init_rng)?;
         apply_init_settings(cfg, &mut net, &mut init_rng);
-        let adam = Adam::new(
-            net.num_params(),
-            net.param_groups(cfg.lr, cfg.termination_lr),
-            AdamConfig { beta1: cfg.adam_beta1, beta2: cfg.adam_beta2, eps: cfg.adam_eps, variant: AdamVariant::Baselines },
-        )?;
+        let adam = adam_for(cfg, net.num_params(), net.param_groups(cfg.lr, cfg.termination_lr))?;
         Ok(Model { net, adam, buffers: UpdateBuffers::default() })
     }
+}
 
+impl<T: Float> Model<T, PixelOptionCriticNet<T>> {
+    /// The pixel network: PPO-for-Atari's CNN under the option-critic heads (`nn::pixel_net`).
+    fn new_pixels(cfg: &TrainConfig, frame: crate::nn::ImageShape, n_actions: usize) -> Result<Self, TrainError> {
+        let mut init_rng = stream_rng(cfg.seed, RngStream::Init);
+        let mut net = PixelOptionCriticNet::<T>::new(frame, &CnnSpec::atari(), n_actions, cfg.num_options, &cfg.hidden_sizes, &mut init_rng)?;
+        apply_init_settings(cfg, net.head_mut(), &mut init_rng);
+        let adam = adam_for(cfg, net.num_params(), net.head().param_groups(cfg.lr, cfg.termination_lr))?;
+        Ok(Model { net, adam, buffers: UpdateBuffers::default() })
+    }
+}
+
+impl<T: Float, N: TrainNet<T>> Model<T, N> {
     /// Restores parameters and Adam state after checking their sizes.
     fn restore(&mut self, params: &[T], adam: &Adam<T>) -> Result<(), TrainError> {
         let n = self.net.num_params();
@@ -132,29 +146,34 @@ impl<T: Float> Model<T> {
         Ok(())
     }
 
-    /// Mean log-std of each option (none for categorical policies).
+}
+
+impl<T: Float> Model<T, OptionCriticNet<T>> {
+    /// Mean log-std of each option.
     fn log_std_mean(&self) -> Vec<f64> {
-        if self.net.action_dist().is_categorical() {
-            return Vec::new();
-        }
         let (k, ad) = (self.net.num_options(), self.net.act_dim());
         let start = self.net.layout().log_std.start;
         (0..k).map(|o| self.net.params()[start + o * ad..start + (o + 1) * ad].iter().map(|v| v.as_f64()).sum::<f64>() / ad as f64).collect()
     }
 }
 
-/// The model in the configured precision.
+/// The model in the configured precision, on vector observations or pixels.
 enum Models {
-    F32(Model<f32>),
-    F64(Model<f64>),
+    F32(Model<f32, OptionCriticNet<f32>>),
+    F64(Model<f64, OptionCriticNet<f64>>),
+    PixelsF32(Model<f32, PixelOptionCriticNet<f32>>),
+    PixelsF64(Model<f64, PixelOptionCriticNet<f64>>),
 }
 
-/// Runs `$body` with `$m` bound to the model of either precision (the body is compiled twice).
+/// Runs `$body` with `$m` bound to the model of either precision and network (the body is
+/// compiled four times).
 macro_rules! with_model {
     ($models:expr, |$m:ident| $body:expr) => {
         match $models {
             Models::F32($m) => $body,
             Models::F64($m) => $body,
+            Models::PixelsF32($m) => $body,
+            Models::PixelsF64($m) => $body,
         }
     };
 }
@@ -199,17 +218,33 @@ pub struct Learner {
 }
 
 impl Learner {
-    /// A learner for `cfg` on `env`; validates the configuration first.
-    pub fn new(cfg: TrainConfig, env: Box<dyn Env>) -> Result<Learner, TrainError> {
+    /// A learner for `cfg` on `env` (a vector-observation task, `Box<dyn Env>`, or a pixel
+    /// task); validates the configuration first. The network follows the task: the MLP
+    /// option-critic network on vectors, the CNN one with categorical policies on pixels.
+    pub fn new<E: Task + 'static>(cfg: TrainConfig, env: E) -> Result<Learner, TrainError> {
         cfg.validate()?;
-        if cfg.task != env.spec().name {
-            return Err(TrainError::TaskMismatch { config: cfg.task.clone(), env: env.spec().name.clone() });
+        if cfg.task != env.task_name() {
+            return Err(TrainError::TaskMismatch { config: cfg.task.clone(), env: env.task_name().to_string() });
         }
-        let (obs_dim, act_dim, k) = (env.spec().obs_dim, env.spec().act_dim, cfg.num_options);
-        let model = match cfg.precision {
-            Precision::F32 => Models::F32(Model::new(&cfg, obs_dim, act_dim)?),
-            Precision::F64 => Models::F64(Model::new(&cfg, obs_dim, act_dim)?),
+        let k = cfg.num_options;
+        let (model, obs_dim) = match (env.obs_shape(), env.action_dist()) {
+            (ObsShape::Vector(obs_dim), crate::nn::ActionDist::Gaussian { act_dim }) => (
+                match cfg.precision {
+                    Precision::F32 => Models::F32(Model::new(&cfg, obs_dim, act_dim)?),
+                    Precision::F64 => Models::F64(Model::new(&cfg, obs_dim, act_dim)?),
+                },
+                obs_dim,
+            ),
+            (ObsShape::Pixels(frame), crate::nn::ActionDist::Categorical { n_actions }) => (
+                match cfg.precision {
+                    Precision::F32 => Models::PixelsF32(Model::new_pixels(&cfg, frame, n_actions)?),
+                    Precision::F64 => Models::PixelsF64(Model::new_pixels(&cfg, frame, n_actions)?),
+                },
+                0,
+            ),
+            (obs, dist) => return Err(TrainError::StateMismatch(format!("no network for observations {obs:?} with actions {dist:?}"))),
         };
+        let env: Box<dyn Task> = Box::new(env);
         let norm = ObsNormalizer::new(
             obs_dim,
             ObsNormalizerConfig { init_count: cfg.obs_norm_init_count, var_floor: cfg.obs_std_floor.powi(2), clip: cfg.obs_clip },
@@ -222,12 +257,14 @@ impl Learner {
 
     /// A learner for `cfg` on `env` that continues from `state` (saved by [`Learner::save_state`]
     /// under the same configuration); sizes are checked.
-    pub fn from_state(cfg: TrainConfig, env: Box<dyn Env>, state: &LearnerState) -> Result<Learner, TrainError> {
+    pub fn from_state<E: Task + 'static>(cfg: TrainConfig, env: E, state: &LearnerState) -> Result<Learner, TrainError> {
         let mut l = Learner::new(cfg, env)?;
         let k = l.cfg.num_options;
         match (&mut l.model, &state.model) {
             (Models::F32(m), ModelState::F32 { params, adam }) => m.restore(params, adam)?,
             (Models::F64(m), ModelState::F64 { params, adam }) => m.restore(params, adam)?,
+            (Models::PixelsF32(m), ModelState::F32 { params, adam }) => m.restore(params, adam)?,
+            (Models::PixelsF64(m), ModelState::F64 { params, adam }) => m.restore(params, adam)?,
             (_, saved) => return Err(TrainError::StateMismatch(format!("precision: the configuration has {}, the state {}", l.cfg.precision, saved.precision()))),
         }
         if state.normalizer.obs_dim() != l.norm.obs_dim() {
@@ -259,6 +296,8 @@ impl Learner {
             model: match &self.model {
                 Models::F32(m) => ModelState::F32 { params: m.net.params().to_vec(), adam: m.adam.clone() },
                 Models::F64(m) => ModelState::F64 { params: m.net.params().to_vec(), adam: m.adam.clone() },
+                Models::PixelsF32(m) => ModelState::F32 { params: m.net.params().to_vec(), adam: m.adam.clone() },
+                Models::PixelsF64(m) => ModelState::F64 { params: m.net.params().to_vec(), adam: m.adam.clone() },
             },
             normalizer: self.norm.clone(),
             stores: self.stores.clone(),
@@ -287,8 +326,8 @@ impl Learner {
     /// The float type of the networks and the optimiser.
     pub fn precision(&self) -> Precision {
         match self.model {
-            Models::F32(_) => Precision::F32,
-            Models::F64(_) => Precision::F64,
+            Models::F32(_) | Models::PixelsF32(_) => Precision::F32,
+            Models::F64(_) | Models::PixelsF64(_) => Precision::F64,
         }
     }
     /// The observation normaliser.
@@ -320,8 +359,8 @@ impl Learner {
     /// Episodes of the deterministic policy (see `evaluate.rs`) on `env`, a separate instance
     /// of the task put in the training env's state first; the training streams, env and weights
     /// are untouched.
-    pub fn evaluate(&mut self, env: &mut dyn Env, episodes: usize) -> Result<Vec<EvalEpisode>, TrainError> {
-        env.restore_state(&self.collector.env().save_state()?)?;
+    pub fn evaluate(&mut self, env: &mut dyn Task, episodes: usize) -> Result<Vec<EvalEpisode>, TrainError> {
+        env.restore_task_state(&self.collector.env().save_task_state()?)?;
         let seed = eval_seed(self.cfg.seed, self.iteration);
         let norm = &self.norm;
         Ok(with_model!(&mut self.model, |m| evaluate(&mut m.net, norm, env, episodes, seed))?)
@@ -345,7 +384,12 @@ impl Learner {
         let t1 = Instant::now();
         let stats = with_model!(&mut *model, |m| update(cfg, &mut m.net, norm, &mut m.adam, stores, rollout, rng_minibatch, progress, &mut m.buffers))?;
         let update_s = t1.elapsed().as_secs_f64();
-        let log_std_mean = with_model!(&*model, |m| m.log_std_mean());
+        let log_std_mean = match &*model {
+            Models::F32(m) => m.log_std_mean(),
+            Models::F64(m) => m.log_std_mean(),
+            // Categorical policies have no log-std.
+            Models::PixelsF32(_) | Models::PixelsF64(_) => Vec::new(),
+        };
         let wall_time_s = self.wall_time_s();
         let rollout = self.collector.last_rollout();
         let metrics = Self::metrics(&self.cfg, self.iteration, self.global_step, wall_time_s, log_std_mean, rollout, &stats, rollout_s, update_s);

@@ -12,6 +12,11 @@
 //!   the OC value (1e-4).
 //! - reward_scale on TMaze: 1 (its sparse +1 reward is not a locomotion reward); the hurdle and
 //!   ice-wall tasks are locomotion tasks, so 0.1 for K ≥ 2.
+//! - Pixel tasks (pixel-tasks.md, Tables A.5/A.6): 4 epochs, intra-option entropy 0.1, linear
+//!   lr decay, lr TDEOC 1e-4 and OC 3e-4 (PPO and DEOC: 3e-4, the original code's MiniWorld
+//!   `optim_stepsize`), bonus scale 0.01, τ = 0 (sparse reward), reward scale 1; termination lr
+//!   2/3 × lr as everywhere (Table A.5's 5e-7 is the shared-Adam leak, spec §9 item 3); budgets
+//!   0.5M on OneRoom, 2M on TMaze and Sidewalk (thesis 4.1.3).
 //! - total_steps: 1M on the five locomotion tasks (the thesis used 2M/4M, Humanoid 10M: set it);
 //!   on the transfer tasks twice the switch point, so the switch is mid-run: hurdle 2000
 //!   iterations, ice wall 1000, TMaze 200 (× 2048 steps).
@@ -27,7 +32,7 @@ pub fn default_termination_lr(lr: f64) -> f64 {
 }
 
 /// Task names accepted by [`TrainConfig::for_task`].
-pub const TASK_NAMES: [&str; 8] = [
+pub const TASK_NAMES: [&str; 13] = [
     "halfcheetah",
     "hopper",
     "walker2d",
@@ -36,6 +41,11 @@ pub const TASK_NAMES: [&str; 8] = [
     "halfcheetah-hurdle",
     "hopper-icewall",
     "tmaze",
+    "oneroom",
+    "miniworld-tmaze",
+    "sidewalk",
+    "miniworld-tmaze-left",
+    "miniworld-tmaze-right",
 ];
 
 /// Per-task table row: τ, lr per algorithm, clip ε, task kind, bonus scale and budget.
@@ -49,6 +59,8 @@ struct TaskRow {
     locomotion: bool,
     bonus_scale: f64,
     total_steps: u64,
+    /// MiniWorld pixel task (Table A.5: 4 epochs, entropy 0.1, linear lr schedule).
+    pixels: bool,
 }
 
 /// Table A.3/A.4 and transfer-tasks.md values of one task, or `None` if unknown.
@@ -63,6 +75,19 @@ fn task_row(task: &str) -> Option<TaskRow> {
         locomotion: true,
         bonus_scale: 0.1,
         total_steps: 1_000_000,
+        pixels: false,
+    };
+    let pixels = |total_steps: u64| TaskRow {
+        tau: 0.0,
+        lr_ppo: 3e-4,
+        lr_oc: 3e-4,
+        lr_deoc: 3e-4,
+        lr_tdeoc: 1e-4,
+        clip_eps: 0.2,
+        locomotion: false,
+        bonus_scale: 0.01,
+        total_steps,
+        pixels: true,
     };
     let transfer = |tau: f64, switch_iterations: u64| TaskRow {
         lr_ppo: 1e-4,
@@ -92,6 +117,8 @@ fn task_row(task: &str) -> Option<TaskRow> {
             bonus_scale: 0.01,
             ..transfer(0.0, 100)
         },
+        "oneroom" => pixels(500_000),
+        "miniworld-tmaze" | "miniworld-tmaze-left" | "miniworld-tmaze-right" | "sidewalk" => pixels(2_000_000),
         _ => return None,
     })
 }
@@ -124,17 +151,17 @@ impl TrainConfig {
             seed: 10,
             total_steps: row.total_steps,
             steps_per_iteration: 2048,
-            epochs: 10,
+            epochs: if row.pixels { 4 } else { 10 },
             minibatch_size: if algo.uses_options() { 32 } else { 64 },
             clip_eps: row.clip_eps,
             gamma: 0.99,
             gae_lambda: 0.95,
-            ent_coef: 0.0,
+            ent_coef: if row.pixels { 0.1 } else { 0.0 },
             vf_coef: 1.0,
             omega_ent_coef: 0.1,
             lr,
             termination_lr: default_termination_lr(lr),
-            lr_schedule: LrSchedule::Constant,
+            lr_schedule: if row.pixels { LrSchedule::Linear } else { LrSchedule::Constant },
             adam_beta1: 0.9,
             adam_beta2: 0.999,
             adam_eps: 1e-5,

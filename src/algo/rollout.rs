@@ -6,12 +6,12 @@ use super::diversity::{policy_diversity_bonus, DiversityParams};
 use super::error::AlgoError;
 use super::seeding::{env_seed, stream_rng, RngStream};
 use crate::log::TrajectoryRecord;
-use crate::envs::{Env, EnvError, EnvState, TaskSwitch};
+use super::sample::Obs;
+use crate::envs::{EnvError, EnvState, ObsRef, Task, TaskSwitch};
 use crate::mujoco::MjError;
 use crate::nn::{ActOutputs, NnError, ObsNormalizer, Policy};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
-use std::sync::Arc;
 
 /// Errors during a rollout.
 #[derive(Debug, thiserror::Error)]
@@ -39,15 +39,16 @@ pub enum RolloutError {
     },
 }
 
-/// One rollout of T steps (flattened row-major arrays; observations as shared rows).
+/// One rollout of T steps (flattened row-major arrays; observations as shared rows: f64
+/// vectors, or u8 frames for pixel tasks).
 #[derive(Debug, Clone, Default)]
 pub struct Rollout {
-    /// Raw observations s_t (T rows of obs_dim).
-    pub obs: Vec<Arc<[f64]>>,
+    /// Raw observations s_t (T rows).
+    pub obs: Vec<Obs>,
     /// Raw next observations s_{t+1}, the final observation at episode ends (T rows; within an
     /// episode the same allocation as the next step's s_t, so each state is stored once).
-    pub next_obs: Vec<Arc<[f64]>>,
-    /// Actions (T × act_dim).
+    pub next_obs: Vec<Obs>,
+    /// Actions (T × act_dim; one value, the index, for discrete actions).
     pub actions: Vec<f64>,
     /// Active option o_t.
     pub options: Vec<usize>,
@@ -98,16 +99,10 @@ impl Rollout {
         self.actions.clear();
     }
 
-    /// Raw observation rows s_t as slices.
+    /// Raw vector observations s_t as slices (none for pixel tasks).
     pub fn obs_rows(&self) -> impl Iterator<Item = &[f64]> {
-        self.obs.iter().map(|r| &r[..])
+        self.obs.iter().filter_map(Obs::vector)
     }
-}
-
-/// The agent's position for episode paths: its first two generalised coordinates (x–y on the
-/// TMaze, Ant and Humanoid; x and height on the planar tasks).
-fn position(qpos: &[f64]) -> [f64; 2] {
-    [qpos.first().copied().unwrap_or(0.0), qpos.get(1).copied().unwrap_or(0.0)]
 }
 
 /// Draws an index from a discrete distribution (probabilities summing to 1).
@@ -147,7 +142,7 @@ pub struct CollectorState {
 
 /// Rollout state that persists across iterations (the current episode).
 pub struct Collector {
-    env: Box<dyn Env>,
+    env: Box<dyn Task>,
     obs_norm_buf: Vec<f64>,
     out: ActOutputs,
     next_out: ActOutputs,
@@ -171,15 +166,19 @@ pub struct Collector {
 
 impl Collector {
     /// A collector on `env`, with its RNG streams derived from the root seed.
-    pub fn new(env: Box<dyn Env>, num_options: usize, root_seed: u64) -> Collector {
-        let (obs_dim, act_dim) = (env.spec().obs_dim, env.spec().act_dim);
+    pub fn new(env: Box<dyn Task>, num_options: usize, root_seed: u64) -> Collector {
+        let dist = env.action_dist();
+        let obs_dim = match env.obs_shape() {
+            crate::envs::ObsShape::Vector(d) => d,
+            crate::envs::ObsShape::Pixels(_) => 0,
+        };
         Collector {
             env,
             obs_norm_buf: vec![0.0; obs_dim],
-            out: ActOutputs::new(num_options, act_dim),
-            next_out: ActOutputs::new(num_options, act_dim),
+            out: ActOutputs::with_dist(num_options, dist),
+            next_out: ActOutputs::with_dist(num_options, dist),
             probs: Vec::new(),
-            action: vec![0.0; act_dim],
+            action: vec![0.0; dist.action_width()],
             option: 0,
             episode_return: 0.0,
             episode_length: 0,
@@ -205,7 +204,7 @@ impl Collector {
     }
 
     /// The task.
-    pub fn env(&self) -> &dyn Env {
+    pub fn env(&self) -> &dyn Task {
         self.env.as_ref()
     }
 
@@ -217,7 +216,7 @@ impl Collector {
     /// The state to save between iterations (see [`CollectorState`]).
     pub fn save_state(&self) -> Result<CollectorState, EnvError> {
         Ok(CollectorState {
-            env: self.env.save_state()?,
+            env: self.env.save_task_state()?,
             option: self.option,
             episode_return: self.episode_return,
             episode_length: self.episode_length,
@@ -233,7 +232,7 @@ impl Collector {
 
     /// Continues from a saved state (the network outputs are recomputed at the next collect).
     pub fn restore_state(&mut self, s: &CollectorState) -> Result<(), EnvError> {
-        self.env.restore_state(&s.env)?;
+        self.env.restore_task_state(&s.env)?;
         self.option = s.option;
         self.episode_return = s.episode_return;
         self.episode_length = s.episode_length;
@@ -247,22 +246,29 @@ impl Collector {
         Ok(())
     }
 
-    fn evaluate(net: &mut dyn Policy, norm: &ObsNormalizer, obs: &[f64], buf: &mut [f64], out: &mut ActOutputs) -> Result<(), NnError> {
-        norm.normalize_into(obs, buf)?;
-        net.act_outputs(buf, out)
+    /// The network's outputs at `obs`: a normalised vector observation, or a frame as it is
+    /// (the pixel network scales it itself).
+    pub(crate) fn evaluate(net: &mut dyn Policy, norm: &ObsNormalizer, obs: ObsRef<'_>, buf: &mut [f64], out: &mut ActOutputs) -> Result<(), NnError> {
+        match obs {
+            ObsRef::Vector(v) => {
+                norm.normalize_into(v, buf)?;
+                net.act_outputs(buf, out)
+            }
+            ObsRef::Pixels(frame) => net.act_outputs_pixels(frame, out),
+        }
     }
 
     fn reset_episode(&mut self, net: &mut dyn Policy, norm: &ObsNormalizer, step: u64) -> Result<(), RolloutError> {
         let seed = self.first_reset_seed.take();
-        self.env.reset(seed).map_err(|source| RolloutError::Env { step, source })?;
-        if let Some(switch) = self.env.take_task_switch() {
+        self.env.begin(seed).map_err(|source| RolloutError::Env { step, source })?;
+        if let Some(switch) = self.env.task_switch() {
             self.buffer.task_switches.push((step, switch));
             self.task_switched = true;
         }
         if self.recording.is_some() {
-            self.trajectory = Some(TrajectoryRecord::start(position(self.env.qpos()), self.task_switched));
+            self.trajectory = Some(TrajectoryRecord::start(self.env.agent_position(), self.task_switched));
         }
-        Self::evaluate(net, norm, self.env.obs(), &mut self.obs_norm_buf, &mut self.out)?;
+        Self::evaluate(net, norm, self.env.current_obs(), &mut self.obs_norm_buf, &mut self.out)?;
         self.option = draw(&self.out.pi_omega, &mut self.rng_options);
         self.episode_return = 0.0;
         self.episode_length = 0;
@@ -288,10 +294,10 @@ impl Collector {
             self.reset_episode(net, norm, step)?;
         } else {
             // The weights and the normaliser changed in the last update.
-            Self::evaluate(net, norm, self.env.obs(), &mut self.obs_norm_buf, &mut self.out)?;
+            Self::evaluate(net, norm, self.env.current_obs(), &mut self.obs_norm_buf, &mut self.out)?;
         }
         self.buffer.option_segments = 1;
-        let mut state: Arc<[f64]> = Arc::from(self.env.obs());
+        let mut state = Obs::copy_of(self.env.current_obs());
         for _ in 0..steps {
             let o = self.option;
             self.out.sample_action(o, &mut self.rng_actions, &mut self.action);
@@ -304,7 +310,7 @@ impl Collector {
             b.options.push(o);
             b.q.push(self.out.q[o]);
             step += 1;
-            let (reward, terminated, truncated) = match self.env.step(&self.action) {
+            let (reward, terminated, truncated) = match self.env.act(&self.action) {
                 Ok(s) => (s.reward, s.terminated, s.truncated && !s.terminated),
                 // A physics warning (after which MuJoCo has reset the state itself) ends the
                 // episode; it is recorded as an event and treated as terminal: there is no
@@ -315,12 +321,12 @@ impl Collector {
                 }
                 Err(source) => return Err(RolloutError::Env { step, source }),
             };
-            let next: Arc<[f64]> = Arc::from(self.env.obs());
+            let next = Obs::copy_of(self.env.current_obs());
             b.next_obs.push(next.clone());
             b.rewards.push(reward);
             self.episode_return += reward;
             self.episode_length += 1;
-            Self::evaluate(net, norm, self.env.obs(), &mut self.obs_norm_buf, &mut self.next_out)?;
+            Self::evaluate(net, norm, self.env.current_obs(), &mut self.obs_norm_buf, &mut self.next_out)?;
             let bonus = if needs_bonus {
                 policy_diversity_bonus(&self.next_out, cfg.diversity, &bonus_params, &mut self.rng_bonus, &mut self.probs)?
             } else {
@@ -345,7 +351,7 @@ impl Collector {
             b.terminated.push(terminated);
             b.truncated.push(truncated);
             if let Some(t) = self.trajectory.as_mut() {
-                t.push(o, position(self.env.qpos()), switched);
+                t.push(o, self.env.agent_position(), switched);
                 if episode_end {
                     let mut done = self.trajectory.take().expect("recording");
                     if self.recording == Some(true) {
@@ -375,7 +381,7 @@ impl Collector {
                 b.episodes.push((step, self.episode_return, self.episode_length));
                 self.needs_reset = true;
                 self.reset_episode(net, norm, step)?;
-                state = Arc::from(self.env.obs());
+                state = Obs::copy_of(self.env.current_obs());
                 // A new option segment starts at the reset, unless the rollout ends here.
                 if self.buffer.len() < steps {
                     self.buffer.option_segments += 1;

@@ -14,9 +14,9 @@ use super::gae::{compute_gae, explained_variance, standardize};
 use super::reuse::OptionStore;
 use super::reward::augmented_reward;
 use super::rollout::Rollout;
-use super::sample::Sample;
+use super::sample::{Obs, Sample};
 use super::termination::termination_weight;
-use crate::nn::{Adam, Float, LossCoefs, LossStats, MinibatchRows, NnError, ObsNormalizer, OptionCriticNet, SampleTable, TableLayout, TerminationWeights};
+use crate::nn::{Adam, Float, LossCoefs, LossStats, MinibatchRows, NnError, ObsNormalizer, SampleTable, TerminationWeights, TrainNet};
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 
@@ -67,15 +67,25 @@ pub struct UpdateBuffers<T> {
     obs_buf: Vec<f64>,
 }
 
-/// Normalised `obs` and `next_obs`, the action and the targets of one sample, as table row `row`.
+/// Normalised `obs` and `next_obs` (vector observations; frames go beside the table, as they
+/// are), the action and the targets of one sample, as table row `i`.
 #[allow(clippy::too_many_arguments)]
-fn write_row<T: Float>(row: &mut [T], layout: TableLayout, norm: &ObsNormalizer, buf: &mut Vec<f64>, obs: &[f64], next_obs: &[f64], action: &[f64], adv: f64, ret: f64, weight: f64, terminal: bool) -> Result<(), NnError> {
+fn write_row<T: Float>(table: &mut SampleTable<T>, i: usize, norm: &ObsNormalizer, buf: &mut Vec<f64>, obs: &Obs, next_obs: &Obs, action: &[f64], adv: f64, ret: f64, weight: f64, terminal: bool) -> Result<(), NnError> {
+    let layout = table.layout();
     let od = layout.obs_dim;
-    buf.resize(od, 0.0);
-    norm.normalize_into(obs, buf)?;
-    crate::nn::float::convert_into(buf, &mut row[..od]);
-    norm.normalize_into(next_obs, buf)?;
-    crate::nn::float::convert_into(buf, &mut row[layout.next_obs()..layout.next_obs() + od]);
+    match (obs, next_obs) {
+        (Obs::Vector(o), Obs::Vector(n)) if !table.is_pixels() => {
+            let row = table.row_mut(i);
+            buf.resize(od, 0.0);
+            norm.normalize_into(o, buf)?;
+            crate::nn::float::convert_into(buf, &mut row[..od]);
+            norm.normalize_into(n, buf)?;
+            crate::nn::float::convert_into(buf, &mut row[layout.next_obs()..layout.next_obs() + od]);
+        }
+        (Obs::Pixels(o), Obs::Pixels(n)) if table.is_pixels() => table.set_frames(i, o.clone(), n.clone()),
+        _ => return Err(NnError::ShapeMismatch { what: "observation kind of a sample (vector vs pixels) for the network", expected: od, got: 0 }),
+    }
+    let row = table.row_mut(i);
     crate::nn::float::convert_into(action, &mut row[layout.action()..layout.action() + layout.act_dim]);
     row[layout.advantage()] = T::of_f64(adv);
     row[layout.ret()] = T::of_f64(ret);
@@ -86,9 +96,9 @@ fn write_row<T: Float>(row: &mut [T], layout: TableLayout, norm: &ObsNormalizer,
 
 /// Runs the update for one rollout; `stores` hold the reuse stores, one per option.
 #[allow(clippy::too_many_arguments)]
-pub fn update<T: Float>(
+pub fn update<T: Float, N: TrainNet<T>>(
     cfg: &TrainConfig,
-    net: &mut OptionCriticNet<T>,
+    net: &mut N,
     norm: &mut ObsNormalizer,
     adam: &mut Adam<T>,
     stores: &mut [OptionStore<Sample>],
@@ -121,8 +131,11 @@ pub fn update<T: Float>(
         vec![0.0; t]
     };
 
-    // Normaliser: once per iteration with the whole batch, before the gradient steps (§2, §9.8).
-    norm.update_rows(rollout.obs_rows())?;
+    // Normaliser: once per iteration with the whole batch, before the gradient steps (§2, §9.8);
+    // pixel networks scale their frames themselves.
+    if !net.reads_pixels() {
+        norm.update_rows(rollout.obs_rows())?;
+    }
 
     // Training tables per option (PPO: the whole rollout; options: through the reuse store, §7),
     // then π_old's log-probs.
@@ -131,7 +144,8 @@ pub fn update<T: Float>(
     // No termination decision at a terminal s' (nor at a truncation treated as terminal).
     let terminal = |i: usize| rollout.terminated[i] || (rollout.truncated[i] && !cfg.bootstrap_truncation);
     let UpdateBuffers { tables, grad, perm, spare, seen, obs_buf } = buffers;
-    tables.resize_with(k, || SampleTable::new(layout));
+    let pixels = net.reads_pixels();
+    tables.resize_with(k, || if pixels { SampleTable::new_pixels(layout) } else { SampleTable::new(layout) });
     let mut train = Vec::new();
     if k == 1 {
         // PPO (K = 1) has no under-selected option: it trains on every batch (§7 is for options).
@@ -139,7 +153,7 @@ pub fn update<T: Float>(
         table.resize(t);
         for i in 0..t {
             let w = termination_weight(objective, 0.0, 0.0, d[i], dc, terminal(i));
-            write_row(table.row_mut(i), layout, norm, obs_buf, &rollout.obs[i], &rollout.next_obs[i], &rollout.actions[i * act_dim..(i + 1) * act_dim], adv[i], ret[i], w, terminal(i))?;
+            write_row(table, i, norm, obs_buf, &rollout.obs[i], &rollout.next_obs[i], &rollout.actions[i * act_dim..(i + 1) * act_dim], adv[i], ret[i], w, terminal(i))?;
         }
         if t >= cfg.minibatch_size {
             train.push(0);
@@ -166,7 +180,7 @@ pub fn update<T: Float>(
             table.resize(samples.len());
             for (i, s) in samples.iter().enumerate() {
                 let w = termination_weight(objective, 0.0, 0.0, s.d, dc, s.terminal);
-                write_row(table.row_mut(i), layout, norm, obs_buf, &s.obs, &s.next_obs, &s.action, s.advantage, s.ret, w, s.terminal)?;
+                write_row(table, i, norm, obs_buf, &s.obs, &s.next_obs, &s.action, s.advantage, s.ret, w, s.terminal)?;
             }
             train.push(option);
         }

@@ -8,8 +8,8 @@ use std::path::Path;
 /// First bytes of every checkpoint file.
 pub const MAGIC: &[u8; 10] = b"DEOC-CKPT\n";
 /// The format version this build writes and reads (2: parameters and Adam moments at the run's
-/// precision, `LearnerState::model`).
-pub const FORMAT_VERSION: u32 = 2;
+/// precision, `LearnerState::model`; 3: observations as vectors or u8 frames, pixel-task states).
+pub const FORMAT_VERSION: u32 = 3;
 
 /// The summary at the start of a checkpoint (JSON, readable without decoding the payload).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -41,6 +41,12 @@ pub enum Command {
     HopperIcewall(train::TrainArgs),
     /// Train on the sparse TMaze whose most-visited goal is removed mid-run (transfer task).
     Tmaze(train::TrainArgs),
+    /// Train on MiniWorld-OneRoom from 80×60 pixels (CNN option-critic, discrete actions).
+    Oneroom(train::TrainArgs),
+    /// Train on MiniWorld-TMaze from 80×60 pixels (the continuous `tmaze` is the other TMaze).
+    MiniworldTmaze(train::TrainArgs),
+    /// Train on MiniWorld-Sidewalk from 80×60 pixels.
+    Sidewalk(train::TrainArgs),
     /// Run a pixel task (oneroom, miniworld-tmaze, sidewalk) and write what the agent sees as PNG.
     Render(render::RenderArgs),
     /// Render episodes of a trained policy to .gif or .mp4 (ffmpeg) with the active option as a colour bar, and a filmstrip PNG.
@@ -73,6 +79,9 @@ pub fn main() -> ExitCode {
         Command::HalfcheetahHurdle(args) => train::run_task("halfcheetah-hurdle", args),
         Command::HopperIcewall(args) => train::run_task("hopper-icewall", args),
         Command::Tmaze(args) => train::run_task("tmaze", args),
+        Command::Oneroom(args) => train::run_task("oneroom", args),
+        Command::MiniworldTmaze(args) => train::run_task("miniworld-tmaze", args),
+        Command::Sidewalk(args) => train::run_task("sidewalk", args),
         Command::Render(args) => render::run(args),
         Command::Video(args) => video::run(args),
         Command::Replay(args) => replay::run(args),

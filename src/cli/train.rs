@@ -64,6 +64,10 @@ pub struct TrainArgs {
     /// Load the task's model from this MJCF file instead of the built-in one.
     #[arg(long)]
     pub model: Option<PathBuf>,
+    /// Pixel tasks: thesis4 (turn left, turn right, forward, back; thesis 4.1.3) or miniworld3
+    /// (MiniWorld's own set, no move back).
+    #[arg(long, default_value = "thesis4", value_parser = ["thesis4", "miniworld3"])]
+    pub actions: String,
     /// Hyper-parameter overrides.
     #[command(flatten)]
     pub hp: Overrides,
@@ -231,7 +235,8 @@ pub fn run_task(task: &str, args: TrainArgs) -> CliResult {
 
 /// The task options the flags ask for.
 pub fn env_options(task: &str, cfg: &TrainConfig, args: &TrainArgs) -> Result<EnvOptions, Box<dyn std::error::Error>> {
-    Ok(EnvOptions { contact_forces: args.contact_forces, model_path: args.model.clone(), transfer: transfer_switch(task, cfg, args)? })
+    let pixel_actions = crate::envs::miniworld::ActionSet::parse(&args.actions).ok_or_else(|| format!("--actions must be thesis4 or miniworld3, not {:?}", args.actions))?;
+    Ok(EnvOptions { contact_forces: args.contact_forces, model_path: args.model.clone(), transfer: transfer_switch(task, cfg, args)?, pixel_actions })
 }
 
 /// Prints where the run's files are; an interrupted run is reported as [`Interrupted`] (exit

@@ -87,4 +87,23 @@ pub enum EnvError {
     /// MuJoCo failed or warned (the episode must be reset).
     #[error(transparent)]
     Mujoco(#[from] MjError),
+    /// A pixel task failed (rendering, placement, an action outside its set).
+    #[error(transparent)]
+    MiniWorld(#[from] Box<crate::envs::miniworld::MiniWorldError>),
+    /// A discrete task got an action value that is not one of its action indices.
+    #[error("{task} takes a discrete action index below {n_actions}, got {value}")]
+    BadDiscreteAction {
+        /// The task.
+        task: String,
+        /// The value given.
+        value: f64,
+        /// Number of actions.
+        n_actions: usize,
+    },
+}
+
+impl From<crate::envs::miniworld::MiniWorldError> for EnvError {
+    fn from(e: crate::envs::miniworld::MiniWorldError) -> Self {
+        EnvError::MiniWorld(Box::new(e))
+    }
 }

@@ -9,10 +9,12 @@ mod humanoid;
 pub mod miniworld;
 mod noise;
 pub mod tmaze;
+pub mod task;
 pub mod transfer;
 mod walker2d;
 
 pub use self::core::{LocomotionEnv, LocomotionState, TaskRules};
+pub use task::{make_task, ObsRef, ObsShape, Task};
 pub use tmaze::TMazeState;
 pub use error::EnvError;
 pub use noise::Noise;
@@ -76,6 +78,9 @@ pub struct EnvOptions {
     pub model_path: Option<PathBuf>,
     /// Transfer tasks only: when (and to what) the task switches; `None` = the spec's switch.
     pub transfer: Option<TransferSwitch>,
+    /// Pixel tasks only: the action set (the thesis's 4 actions by default, MiniWorld's 3).
+    #[serde(default)]
+    pub pixel_actions: miniworld::ActionSet,
 }
 
 /// A task change applied at a reset (transfer tasks), reported once by [`Env::take_task_switch`].
@@ -139,6 +144,8 @@ pub enum EnvState {
     },
     /// The TMaze.
     TMaze(TMazeState),
+    /// A MiniWorld pixel task.
+    MiniWorld(miniworld::MiniWorldState),
 }
 
 impl EnvState {
@@ -148,6 +155,7 @@ impl EnvState {
             EnvState::Locomotion(_) => "locomotion",
             EnvState::Obstacle { .. } => "obstacle",
             EnvState::TMaze(_) => "tmaze",
+            EnvState::MiniWorld(_) => "miniworld",
         }
     }
 }

@@ -14,7 +14,7 @@ use crate::algo::config::TrainConfig;
 use crate::algo::learner::{Learner, TrainError};
 use crate::algo::seeding::RngStream;
 use crate::checkpoint::{self, Checkpoint, CheckpointError, CheckpointHeader, RunSpec};
-use crate::envs::{make, EnvError, EnvOptions};
+use crate::envs::{make_task, EnvError, EnvOptions, ObsShape, Task};
 use crate::log::messages::{event_kind, EvalEpisodeRecord, Event, IterationMetrics, TrajectoryRecord};
 use crate::log::naming::{part_file_stem, run_file_stem, split_part_file_name, unix_time_ns, utc_iso8601};
 use crate::log::parts::RESUMED;
@@ -252,10 +252,10 @@ pub fn run_request(req: &RunRequest, stop: &dyn StopSource) -> Result<RunSummary
             });
         }
     }
-    let env = make(&cfg.task, &req.env_options)?;
-    let env_spec = env.spec().clone();
+    let env = make_task(&cfg.task, &req.env_options)?;
+    let metadata = task_metadata(env.as_ref(), &req.env_options);
     let mut eval_env = match req.eval {
-        Some(e) if e.every > 0 && e.episodes > 0 => Some((e, make(&cfg.task, &req.env_options)?)),
+        Some(e) if e.every > 0 && e.episodes > 0 => Some((e, make_task(&cfg.task, &req.env_options)?)),
         _ => None,
     };
     let stem = resume.as_ref().map_or_else(|| run_file_stem(&cfg.task, cfg.algorithm.as_str(), cfg.seed, started), |l| l.checkpoint.header.run_stem.clone());
@@ -280,7 +280,7 @@ pub fn run_request(req: &RunRequest, stop: &dyn StopSource) -> Result<RunSummary
     log.write_config(cfg)?;
     log.write_provenance(&Provenance::collect(cfg.seed, &crate::mujoco::version_string()))?;
     log.write_metadata("rng", rng_metadata(cfg.seed))?;
-    log.write_metadata("task", task_metadata(&env_spec, &req.env_options))?;
+    log.write_metadata("task", metadata)?;
     log.write_metadata("run", BTreeMap::from([("run_stem".to_string(), stem.clone()), ("part".to_string(), part.to_string())]))?;
     for (name, record) in &req.metadata {
         log.write_metadata(name, record.clone())?;
@@ -419,13 +419,32 @@ fn rng_metadata(seed: u64) -> BTreeMap<String, String> {
     m
 }
 
-fn task_metadata(spec: &crate::envs::EnvSpec, options: &EnvOptions) -> BTreeMap<String, String> {
+fn task_metadata(env: &dyn Task, options: &EnvOptions) -> BTreeMap<String, String> {
     let mut m = BTreeMap::new();
-    m.insert("name".into(), spec.name.clone());
-    m.insert("obs_dim".into(), spec.obs_dim.to_string());
-    m.insert("act_dim".into(), spec.act_dim.to_string());
-    m.insert("dt".into(), spec.dt.to_string());
-    m.insert("max_episode_steps".into(), spec.max_episode_steps.to_string());
+    m.insert("name".into(), env.task_name().to_string());
+    match env.obs_shape() {
+        ObsShape::Vector(d) => {
+            m.insert("obs_dim".into(), d.to_string());
+        }
+        ObsShape::Pixels(f) => {
+            m.insert("obs_dim".into(), f.len().to_string());
+            m.insert("frame".into(), format!("{}x{}x{} u8", f.width, f.height, f.channels));
+        }
+    }
+    match env.action_dist() {
+        crate::nn::ActionDist::Gaussian { act_dim } => {
+            m.insert("act_dim".into(), act_dim.to_string());
+        }
+        crate::nn::ActionDist::Categorical { n_actions } => {
+            m.insert("act_dim".into(), "1".into());
+            m.insert("n_actions".into(), n_actions.to_string());
+            m.insert("action_set".into(), options.pixel_actions.as_str().to_string());
+        }
+    }
+    if let Some(dt) = env.control_dt() {
+        m.insert("dt".into(), dt.to_string());
+    }
+    m.insert("max_episode_steps".into(), env.max_episode_steps().to_string());
     m.insert("contact_forces".into(), options.contact_forces.to_string());
     m.insert("model".into(), options.model_path.as_ref().map_or_else(|| "built-in".to_string(), |p| p.display().to_string()));
     if let Some(t) = &options.transfer {

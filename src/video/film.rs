@@ -194,9 +194,9 @@ fn film(req: &VideoRequest, format: VideoFormat, file: std::fs::File, loaded: &c
     let k = learner.config().num_options;
     let net = learner.net_mut();
     let episodes = if req.stochastic {
-        record_episodes(&mut EpisodeStepper::new(net, &norm, Sampled::new(seed)), env.as_mut(), req.episodes, reset_seed, req.max_steps)?
+        record_episodes(&mut EpisodeStepper::new(net, &norm, Sampled::new(seed)), &mut env, req.episodes, reset_seed, req.max_steps)?
     } else {
-        record_episodes(&mut EpisodeStepper::new(net, &norm, Deterministic), env.as_mut(), req.episodes, reset_seed, req.max_steps)?
+        record_episodes(&mut EpisodeStepper::new(net, &norm, Deterministic), &mut env, req.episodes, reset_seed, req.max_steps)?
     };
     let dt = env.spec().dt;
     let every = req.every.unwrap_or_else(|| default_every(dt)).max(1);

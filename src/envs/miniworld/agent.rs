@@ -37,7 +37,7 @@ impl Action {
 }
 
 /// The camera of one episode (MiniWorld's per-reset camera parameters).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct AgentCamera {
     /// Eye height above the floor (m).
     pub height: f64,
@@ -50,7 +50,7 @@ pub struct AgentCamera {
 }
 
 /// The agent's pose in MiniWorld's frame.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Agent {
     /// Position (x, z).
     pub pos: [f64; 2],

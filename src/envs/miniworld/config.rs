@@ -3,7 +3,8 @@ use super::params::Params;
 use std::path::PathBuf;
 
 /// Which actions the agent has.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum ActionSet {
     /// Turn left, turn right, move forward, move back (thesis 4.1.3): 4 actions.
     #[default]
@@ -19,6 +20,19 @@ impl ActionSet {
             ActionSet::Thesis4 => 4,
             ActionSet::Miniworld3 => 3,
         }
+    }
+
+    /// CLI / config name (`thesis4`, `miniworld3`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ActionSet::Thesis4 => "thesis4",
+            ActionSet::Miniworld3 => "miniworld3",
+        }
+    }
+
+    /// Parses `thesis4` or `miniworld3`.
+    pub fn parse(s: &str) -> Option<ActionSet> {
+        [ActionSet::Thesis4, ActionSet::Miniworld3].into_iter().find(|a| a.as_str() == s)
     }
 
     /// Never empty (for clippy's `len_without_is_empty`).

@@ -25,6 +25,25 @@ pub fn success_reward(step_count: u32, max_episode_steps: u32) -> f64 {
 /// nearly MiniWorld's orthographic top view (a 2.74 m wall top appears 0.3 % larger).
 const TOP_VIEW_HEIGHT: f64 = 1000.0;
 
+/// A MiniWorld task's saved state (checkpoints): the episode's entities and agent, the RNG
+/// stream and the step count. The observation is rendered again on restore (the same state
+/// renders the same bytes).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct MiniWorldState {
+    /// Task name (checked on restore).
+    pub task: String,
+    /// Entities in placement order.
+    pub entities: Vec<super::world::Entity>,
+    /// The agent (pose and the episode's camera).
+    pub agent: Agent,
+    /// The task's RNG.
+    pub rng: ChaCha8Rng,
+    /// Steps into the episode.
+    pub step_count: u32,
+    /// The episode has ended (or never started).
+    pub needs_reset: bool,
+}
+
 /// A MiniWorld task with its world, agent, RNG and renderer.
 pub struct MiniWorldEnv {
     task: Box<dyn MiniWorldTask>,
@@ -132,6 +151,30 @@ impl MiniWorldEnv {
     pub fn near_goal(&self) -> bool {
         let threshold = |r: f64| r + AGENT_RADIUS + 1.1 * self.config.params.max_forward_step();
         self.world.entities.iter().filter(|e| e.kind == EntityKind::GoalBox).any(|e| (e.pos[0] - self.agent.pos[0]).hypot(e.pos[1] - self.agent.pos[1]) < threshold(e.radius))
+    }
+
+    /// The state to save (see [`MiniWorldState`]).
+    pub fn save_state(&self) -> MiniWorldState {
+        MiniWorldState { task: self.spec.name.to_string(), entities: self.world.entities.clone(), agent: self.agent, rng: self.rng.clone(), step_count: self.step_count, needs_reset: self.needs_reset }
+    }
+
+    /// Continues from a state saved by the same task; renders its observation.
+    pub fn restore_state(&mut self, s: &MiniWorldState) -> Result<(), MiniWorldError> {
+        if s.task != self.spec.name {
+            return Err(MiniWorldError::BadSetting { setting: "saved state's task", value: s.task.clone(), expected: self.spec.name });
+        }
+        let meshes = s.entities.iter().filter(|e| matches!(e.kind, EntityKind::Mesh(_))).count();
+        if s.entities.iter().any(|e| matches!(e.kind, EntityKind::Mesh(i) if i >= self.mesh_radii.len())) || (!s.entities.is_empty() && meshes != self.mesh_radii.len()) {
+            return Err(MiniWorldError::BadSetting { setting: "saved state's entities", value: s.entities.len().to_string(), expected: "the entities of this task's world" });
+        }
+        self.world = self.empty_world.clone();
+        self.world.entities = s.entities.clone();
+        self.agent = s.agent;
+        self.rng = s.rng.clone();
+        self.step_count = s.step_count;
+        self.needs_reset = s.needs_reset;
+        self.render_obs()?;
+        Ok(())
     }
 
     /// Renders the observation of the current state again (rendering alone, for benchmarks).

@@ -17,7 +17,7 @@ pub const BOX_RADIUS: f64 = BOX_SIZE * std::f64::consts::SQRT_2 / 2.0;
 pub const MAX_PLACEMENT_TRIES: usize = 100_000;
 
 /// What an entity is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum EntityKind {
     /// The red goal box.
     GoalBox,
@@ -26,7 +26,7 @@ pub enum EntityKind {
 }
 
 /// An object in the world (the agent is kept apart, see [`super::agent::Agent`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Entity {
     /// What it is.
     pub kind: EntityKind,
