@@ -81,3 +81,135 @@ pub fn table(rows: &[PixelRow]) -> String {
     }
     s
 }
+
+/// Where one training step's time goes on a pixel task, and training steps/s of PPO and TDEOC
+/// (the harness's learner with the task's presets), measured in the same run.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct PixelTrainRow {
+    /// "ppo", "tdeoc", or "sb3-ppo".
+    pub what: String,
+    /// Training steps/s over whole iterations.
+    pub steps_per_s: f64,
+    /// Seconds per iteration in rollouts (env steps and the network's forward per step).
+    pub rollout_s_per_iteration: f64,
+    /// Seconds per iteration in the update (old log-probs, epochs of minibatches).
+    pub update_s_per_iteration: f64,
+    /// Microseconds per env step of the env alone (movement, rules and the render).
+    pub env_us_per_step: f64,
+    /// Microseconds per step of the network's forward on one frame (CNN and all K heads).
+    pub forward_us_per_step: f64,
+    /// GFLOP/s of the update's products.
+    pub update_gflops: f64,
+    /// Peak RSS of the process (MiB) after this row.
+    pub peak_rss_mib: f64,
+}
+
+/// Microseconds per call of the network's forward on one frame (`frames` real frames of the
+/// task, cycled), for K options (1 = PPO's network).
+pub fn forward_us(task: &str, num_options: usize, calls: usize, seed: u64) -> Result<f64, crate::bench::train::TrainBenchError> {
+    use crate::nn::{ActOutputs, CnnSpec, PixelOptionCriticNet, Policy};
+    let mut env = make_pixel_env(task, MiniWorldConfig::default()).map_err(crate::envs::EnvError::from)?;
+    let spec = env.spec().clone();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut frames = Vec::new();
+    env.reset(Some(seed)).map_err(crate::envs::EnvError::from)?;
+    for _ in 0..16 {
+        let o = env.step(rng.gen_range(0..spec.n_actions)).map_err(crate::envs::EnvError::from)?;
+        frames.push(env.obs().to_vec());
+        if o.terminated || o.truncated {
+            env.reset(None).map_err(crate::envs::EnvError::from)?;
+        }
+    }
+    let frame = crate::nn::ImageShape { height: spec.height, width: spec.width, channels: 3 };
+    let mut net = PixelOptionCriticNet::<f32>::new(frame, &CnnSpec::atari(), spec.n_actions, num_options, &[64, 64], &mut rng).map_err(crate::algo::learner::TrainError::from)?;
+    let mut out = ActOutputs::with_dist(num_options, net.action_dist());
+    let t = Instant::now();
+    for i in 0..calls {
+        net.act_outputs_pixels(&frames[i % frames.len()], &mut out).map_err(crate::algo::learner::TrainError::from)?;
+    }
+    Ok(t.elapsed().as_secs_f64() * 1e6 / calls as f64)
+}
+
+/// Training rows for `task`: PPO and TDEOC for `iterations` iterations each, with the env's and
+/// the network's per-step costs measured beside them.
+pub fn train_rows(task: &str, iterations: u64, seed: u64) -> Result<Vec<PixelTrainRow>, crate::bench::train::TrainBenchError> {
+    let env_us = {
+        let mut env = make_pixel_env(task, MiniWorldConfig::default()).map_err(crate::envs::EnvError::from)?;
+        let n = env.spec().n_actions;
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        env.reset(Some(seed)).map_err(crate::envs::EnvError::from)?;
+        let steps = 2000;
+        let t = Instant::now();
+        for _ in 0..steps {
+            let o = env.step(rng.gen_range(0..n)).map_err(crate::envs::EnvError::from)?;
+            if o.terminated || o.truncated {
+                env.reset(None).map_err(crate::envs::EnvError::from)?;
+            }
+        }
+        t.elapsed().as_secs_f64() * 1e6 / steps as f64
+    };
+    let mut rows = Vec::new();
+    for algo in [crate::algo::config::Algo::Ppo, crate::algo::config::Algo::Tdeoc] {
+        let k = if algo.uses_options() { 2 } else { 1 };
+        let forward = forward_us(task, k, 1000, seed)?;
+        let m = crate::bench::train::training(task, algo, iterations, 10, None)?;
+        let it = m.iterations.max(1) as f64;
+        rows.push(PixelTrainRow {
+            what: m.what,
+            steps_per_s: m.steps_per_s,
+            rollout_s_per_iteration: m.rollout_s / it,
+            update_s_per_iteration: m.update_s / it,
+            env_us_per_step: env_us,
+            forward_us_per_step: forward,
+            update_gflops: m.update_flops / m.update_s.max(1e-12) / 1e9,
+            peak_rss_mib: m.peak_rss_mib,
+        });
+    }
+    Ok(rows)
+}
+
+/// The script of the SB3 row (also in `scripts/`, to run by hand).
+pub const SB3_SCRIPT: &str = include_str!("../../scripts/sb3_ppo_miniworld_bench.py");
+
+/// SB3's PPO `CnnPolicy` on MiniWorld-OneRoom-v0 with `python` for `iterations` × 2048 steps;
+/// `Ok(Err(why))` when it cannot run (not installed, not headless).
+pub fn sb3_row(python: &str, iterations: u64) -> Result<Result<PixelTrainRow, String>, std::io::Error> {
+    let out = match std::process::Command::new(python).arg("-c").arg(SB3_SCRIPT).arg(iterations.to_string()).env("PYGLET_HEADLESS", "true").output() {
+        Ok(o) => o,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Err(format!("{python} not found"))),
+        Err(e) => return Err(e),
+    };
+    if !out.status.success() {
+        let why = String::from_utf8_lossy(&out.stderr).lines().last().unwrap_or("no message").to_string();
+        return Ok(Err(format!("{python} could not run it ({why})")));
+    }
+    let m: crate::bench::train::TrainMeasurement = serde_json::from_slice(&out.stdout).map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidData, format!("SB3 script output: {e}")))?;
+    let it = iterations.max(1) as f64;
+    Ok(Ok(PixelTrainRow { what: m.what, steps_per_s: m.steps_per_s, rollout_s_per_iteration: m.rollout_s / it, update_s_per_iteration: m.update_s / it, env_us_per_step: f64::NAN, forward_us_per_step: f64::NAN, update_gflops: f64::NAN, peak_rss_mib: m.peak_rss_mib }))
+}
+
+/// Formats the training rows as a Markdown table (the ratio column is to the first row, PPO).
+pub fn train_table(task: &str, rows: &[PixelTrainRow]) -> String {
+    let mut s = format!(
+        "\ntraining on {task}, one thread, 2048 steps per iteration:\n\n| learner | training steps/s | ÷ ppo | rollout s/iter | update s/iter | env µs/step | net forward µs/step | rollout rest µs/step | update GFLOP/s | peak RSS MiB |\n|---|---|---|---|---|---|---|---|---|---|\n"
+    );
+    let base = rows.first().map_or(f64::NAN, |r| r.steps_per_s);
+    for r in rows {
+        let rest = r.rollout_s_per_iteration * 1e6 / 2048.0 - r.env_us_per_step - r.forward_us_per_step;
+        let num = |v: f64, d: usize| if v.is_finite() { format!("{v:.d$}") } else { "—".into() };
+        s += &format!(
+            "| {} | {:.1} | {:.2} | {:.2} | {:.2} | {} | {} | {} | {} | {:.0} |\n",
+            r.what,
+            r.steps_per_s,
+            r.steps_per_s / base,
+            r.rollout_s_per_iteration,
+            r.update_s_per_iteration,
+            num(r.env_us_per_step, 0),
+            num(r.forward_us_per_step, 0),
+            num(rest, 0),
+            num(r.update_gflops, 1),
+            r.peak_rss_mib
+        );
+    }
+    s
+}

@@ -7,7 +7,7 @@
 //! that peak RSS belongs to one configuration.
 use crate::algo::config::{Algo, TrainConfig};
 use crate::algo::learner::{Learner, TrainError};
-use crate::envs::{make, EnvError, EnvOptions};
+use crate::envs::{make, make_task, EnvError, EnvOptions};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -84,7 +84,7 @@ pub fn physics(task: &str, steps: usize, seed: u64) -> Result<TrainMeasurement, 
 }
 
 /// Training: `iterations` full iterations of `algo` with the task's default configuration
-/// (at `precision`, or the default).
+/// (at `precision`, or the default), on any task (pixel tasks too).
 pub fn training(task: &str, algo: Algo, iterations: u64, seed: u64, precision: Option<crate::nn::Precision>) -> Result<TrainMeasurement, TrainBenchError> {
     let mut cfg = TrainConfig::for_task(task, algo)?;
     cfg.seed = seed;
@@ -92,7 +92,7 @@ pub fn training(task: &str, algo: Algo, iterations: u64, seed: u64, precision: O
         cfg.precision = p;
     }
     cfg.total_steps = iterations * cfg.steps_per_iteration as u64;
-    let env = make(task, &EnvOptions::default())?;
+    let env = make_task(task, &EnvOptions::default())?;
     let mut learner = Learner::new(cfg, env)?;
     let (mut rollout_s, mut update_s, mut update_flops) = (0.0, 0.0, 0.0);
     let t = Instant::now();

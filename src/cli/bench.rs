@@ -27,10 +27,21 @@ pub enum BenchKind {
         #[arg(long, default_value_t = 0)]
         seed: u64,
     },
-    /// Pixel tasks: frames/s of rendering alone and env steps/s, with and without MSAA.
+    /// Pixel tasks: frames/s of rendering alone and env steps/s, with and without MSAA; then
+    /// training steps/s of PPO and TDEOC on OneRoom with where the time goes (env, network
+    /// forward, update), and SB3's PPO CnnPolicy on MiniWorld-OneRoom-v0 when it can run.
     Pixels {
         /// Tasks to measure (default: oneroom, miniworld-tmaze, sidewalk).
         tasks: Vec<String>,
+        /// Training iterations (2048 steps) per learner on OneRoom; 0 skips the training rows.
+        #[arg(long, default_value_t = 2)]
+        train_iterations: u64,
+        /// Python with `miniworld` and Stable-Baselines3 for the SB3 row.
+        #[arg(long, default_value = "python3")]
+        sb3_python: String,
+        /// Skip the SB3 row.
+        #[arg(long)]
+        no_sb3: bool,
         /// Frames and env steps per round.
         #[arg(long, default_value_t = 2000)]
         steps: usize,
@@ -129,9 +140,20 @@ pub fn run(args: BenchArgs) -> CliResult {
             let rows = crate::bench::physics::run(&tasks, steps, rounds, seed)?;
             print!("{}", crate::bench::physics::table(&rows));
         }
-        BenchKind::Pixels { tasks, steps, rounds, seed } => {
+        BenchKind::Pixels { tasks, steps, rounds, seed, train_iterations, sb3_python, no_sb3 } => {
             let rows = crate::bench::pixels::run(&tasks, steps, rounds, seed)?;
             print!("{}", crate::bench::pixels::table(&rows));
+            if train_iterations > 0 {
+                let mut train = crate::bench::pixels::train_rows("oneroom", train_iterations, seed)?;
+                let mut note = String::new();
+                if !no_sb3 {
+                    match crate::bench::pixels::sb3_row(&sb3_python, train_iterations)? {
+                        Ok(r) => train.push(r),
+                        Err(why) => note = format!("\nsb3-ppo row skipped: {why}. It needs a venv with `pip install miniworld stable-baselines3`, passed as --sb3-python VENV/bin/python.\n"),
+                    }
+                }
+                print!("{}{note}", crate::bench::pixels::train_table("oneroom", &train));
+            }
         }
         BenchKind::Train { task, iterations, algos, precision, gemm, sb3_python, no_sb3, rounds } => {
             let precision = precision.as_deref().map(str::parse::<crate::nn::Precision>).transpose()?;
