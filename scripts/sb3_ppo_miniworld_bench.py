@@ -20,6 +20,9 @@ warnings.filterwarnings("ignore")
 
 try:
     import torch
+    # torch.optim imports torch._dynamo and triton lazily; triton's LLVM loaded after Mesa's
+    # llvmpipe (the GL context of the env) segfaults, so load it first.
+    import torch._dynamo  # noqa: F401
     import gymnasium as gym
     import miniworld  # noqa: F401  (registers MiniWorld-*)
     from stable_baselines3 import PPO

@@ -23,6 +23,12 @@
 //!   Humanoid — pass `--steps`. A budget is rounded up to whole iterations.
 //! - Checkpoints (`crate::checkpoint`) hold the [`learner::LearnerState`]: everything that
 //!   changes during training, the task mid-episode included.
+//! - Pixel tasks (MiniWorld) run through the same learner: the task is a [`crate::envs::Task`]
+//!   (vector or pixel observations), observations are stored as [`sample::Obs`] (f64 vectors or
+//!   u8 frames, never widened in storage), the network follows the task (`nn::OptionCriticNet`
+//!   on vectors, `nn::PixelOptionCriticNet` — a shared CNN under it — on frames, both
+//!   `nn::TrainNet` for the update), and a discrete action is stored as one value, its index.
+//!   Frames are not normalised (the network scales them by 1/255).
 
 pub mod config;
 pub mod diversity;
