@@ -183,7 +183,10 @@ pub fn sb3_row(python: &str, iterations: u64) -> Result<Result<PixelTrainRow, St
         let why = String::from_utf8_lossy(&out.stderr).lines().last().unwrap_or("no message").to_string();
         return Ok(Err(format!("{python} could not run it ({why})")));
     }
-    let m: crate::bench::train::TrainMeasurement = serde_json::from_slice(&out.stdout).map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidData, format!("SB3 script output: {e}")))?;
+    // pyglet prints to stdout ("Falling back to num_samples=4"): the JSON is the last line.
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let line = stdout.lines().rev().find(|l| l.trim_start().starts_with('{')).unwrap_or("");
+    let m: crate::bench::train::TrainMeasurement = serde_json::from_str(line).map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidData, format!("SB3 script output: {e}")))?;
     let it = iterations.max(1) as f64;
     Ok(Ok(PixelTrainRow { what: m.what, steps_per_s: m.steps_per_s, rollout_s_per_iteration: m.rollout_s / it, update_s_per_iteration: m.update_s / it, env_us_per_step: f64::NAN, forward_us_per_step: f64::NAN, update_gflops: f64::NAN, peak_rss_mib: m.peak_rss_mib }))
 }
