@@ -16,6 +16,8 @@
 //!   at these shapes (`scripts/bench-gemm`).
 
 pub mod adam;
+pub mod cnn;
+pub mod conv;
 pub mod dist;
 pub mod error;
 pub mod float;
@@ -28,8 +30,13 @@ pub mod mlp;
 pub mod normalizer;
 pub mod option_critic;
 mod option_critic_loss;
+pub mod pixel_net;
+pub mod train_net;
 
 pub use adam::{Adam, AdamConfig, AdamVariant, ParamGroup};
+pub use cnn::{Cnn, CnnCache, CnnSpec, ConvSpec};
+pub use conv::{Conv2d, ImageShape};
+pub use dist::ActionDist;
 pub use error::NnError;
 pub use float::{Float, Precision};
 pub use linear::{Affine, Linear};
@@ -37,3 +44,5 @@ pub use loss::{LossCoefs, LossStats, LossTerms, Minibatch, MinibatchRows, Sample
 pub use mlp::{Mlp, MlpCache};
 pub use normalizer::{ObsNormalizer, ObsNormalizerConfig};
 pub use option_critic::{ActOutputs, BatchOutputs, OptionCriticNet, ParamLayout, Policy};
+pub use pixel_net::PixelOptionCriticNet;
+pub use train_net::TrainNet;
