@@ -7,6 +7,8 @@ Settings as the harness's PPO: 2048 steps per iteration, 10 epochs of minibatche
 vf_coef 1, no entropy bonus, no gradient clipping, running observation normalisation (clip 5).
 Usage: PYTHON sb3_ppo_bench.py TASK ITERATIONS   (exit code 3: SB3 or its dependencies missing)
 Set-up: python3.10 -m venv sb3 && sb3/bin/pip install mujoco==2.2.2 stable-baselines3 imageio packaging
+Self-contained on purpose: `mujoco-train bench` embeds this file and runs it with `python -c`,
+so it repeats the rollout-timing callback of its sibling script rather than importing it.
 """
 import json
 import warnings

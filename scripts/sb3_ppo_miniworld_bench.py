@@ -9,6 +9,8 @@ minibatches of 64, lr 3e-4 (linear decay), clip 0.2, gamma 0.99, lambda 0.95, en
 vf_coef 1, no gradient clipping. MiniWorld's own 3 actions (the harness's default has 4).
 Usage: PYGLET_HEADLESS=true PYTHON sb3_ppo_miniworld_bench.py ITERATIONS   (exit code 3: missing)
 Set-up: a venv with `pip install miniworld stable-baselines3` (headless through Mesa's EGL).
+Self-contained on purpose: `mujoco-train bench` embeds this file and runs it with `python -c`,
+so it repeats the rollout-timing callback of its sibling script rather than importing it.
 """
 import json
 import resource

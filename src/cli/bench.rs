@@ -51,6 +51,9 @@ pub enum BenchKind {
         /// Seed of the random actions and resets.
         #[arg(long, default_value_t = 0)]
         seed: u64,
+        /// GEMM backend of the training rows: matrixmultiply (default) or faer (needs a build with `--features faer`).
+        #[arg(long, default_value = "matrixmultiply")]
+        gemm: String,
     },
     /// Training steps/s of PPO and TDEOC vs pure physics, update vs rollout time, peak RSS.
     Train {
@@ -140,7 +143,8 @@ pub fn run(args: BenchArgs) -> CliResult {
             let rows = crate::bench::physics::run(&tasks, steps, rounds, seed)?;
             print!("{}", crate::bench::physics::table(&rows));
         }
-        BenchKind::Pixels { tasks, steps, rounds, seed, train_iterations, sb3_python, no_sb3 } => {
+        BenchKind::Pixels { tasks, steps, rounds, seed, train_iterations, sb3_python, no_sb3, gemm } => {
+            gemm.parse::<crate::nn::gemm::Backend>().and_then(crate::nn::gemm::set_backend)?;
             let rows = crate::bench::pixels::run(&tasks, steps, rounds, seed)?;
             print!("{}", crate::bench::pixels::table(&rows));
             if train_iterations > 0 {
@@ -152,7 +156,7 @@ pub fn run(args: BenchArgs) -> CliResult {
                         Err(why) => note = format!("\nsb3-ppo row skipped: {why}. It needs a venv with `pip install miniworld stable-baselines3`, passed as --sb3-python VENV/bin/python.\n"),
                     }
                 }
-                print!("{}{note}", crate::bench::pixels::train_table("oneroom", &train));
+                print!("{}\nGEMM backend of our rows: {gemm}\n{note}", crate::bench::pixels::train_table("oneroom", &train));
             }
         }
         BenchKind::Train { task, iterations, algos, precision, gemm, sb3_python, no_sb3, rounds } => {
