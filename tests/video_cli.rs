@@ -46,4 +46,5 @@ fn help_names_the_encoders() {
     let o = video(&["--help"]);
     let help = String::from_utf8_lossy(&o.stdout);
     assert!(help.contains("gif") && help.contains("Debian package `ffmpeg`"), "{help}");
+    assert!(["oneroom", "miniworld-tmaze", "sidewalk", "hopper", "agent's own 80x60 view"].iter().all(|t| help.contains(t)), "help names the tasks it films: {help}");
 }

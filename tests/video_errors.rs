@@ -52,16 +52,20 @@ fn missing_and_corrupt_checkpoints() {
 }
 
 #[test]
-fn unknown_pixel_and_mismatched_tasks() {
+fn unknown_and_mismatched_tasks() {
     let dir = tmp("errors_task");
     let mut r = request(&dir, "a.gif");
     r.task = "hoppr".into();
     let e = make_video(&r).unwrap_err();
     assert!(matches!(e, VideoError::UnknownTask { .. }), "{e:?}");
-    assert!(e.to_string().contains("hopper-icewall") && e.to_string().contains("tmaze"), "lists the valid tasks: {e}");
+    assert!(e.to_string().contains("hopper-icewall") && e.to_string().contains("tmaze") && e.to_string().contains("oneroom"), "lists the valid tasks: {e}");
+    // A MuJoCo checkpoint for a pixel task: the problem (kinds) and both fixes.
     r.task = "oneroom".into();
     let e = make_video(&r).unwrap_err();
-    assert!(matches!(e, VideoError::PixelTask { .. }), "{e:?}");
+    assert!(matches!(&e, VideoError::KindMismatch { found, task_kind: "pixel", found_kind: "MuJoCo", .. } if found == "hopper"), "{e:?}");
+    let m = e.to_string();
+    assert!(m.contains("a hopper run, a MuJoCo task, but oneroom is a pixel task") && m.contains("mujoco-train video hopper --checkpoint") && m.contains("mujoco-train oneroom --out"), "{m}");
+    assert!(!dir.join("a.gif").exists(), "no output for a refused checkpoint");
     r.task = "walker2d".into();
     let e = make_video(&r).unwrap_err();
     assert!(matches!(&e, VideoError::TaskMismatch { found, .. } if found == "hopper"), "{e:?}");

@@ -6,7 +6,7 @@ use deoc::video::encode::quantize;
 use deoc::video::film::{default_every, frame_states};
 use deoc::video::filmstrip::{pick_states, FilmstripPick};
 use deoc::video::overlay::{compose, FrameInfo, BAND_HEIGHT, BAR_HEIGHT, FUTURE, REPICK_TICK, SWITCH_BORDER, TERMINATION_BORDER};
-use deoc::video::trace::{EpisodeTrace, Mark};
+use deoc::video::trace::{EpisodeTrace, Mark, MujocoScene};
 use deoc::video::VideoError;
 
 /// Six steps: options 0 0 1 1 1 0; option 0 terminates at s_2 (switch to 1), 1 at s_3 (picked
@@ -14,9 +14,8 @@ use deoc::video::VideoError;
 fn episode() -> EpisodeTrace {
     let env = make("hopper", &EnvOptions::default()).unwrap();
     EpisodeTrace {
-        model: env.model().clone(),
         reset_seed: Some(1),
-        qpos: vec![env.qpos().to_vec(); 7],
+        scene: MujocoScene { model: env.model().clone(), qpos: vec![env.qpos().to_vec(); 7] }.into(),
         options: vec![0, 0, 1, 1, 1, 0],
         terminated: vec![false, false, true, true, false, true, false],
         rewards: vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0],

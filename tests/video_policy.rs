@@ -10,13 +10,11 @@ use deoc::envs::make;
 use deoc::nn::ActOutputs;
 use deoc::video::canvas::{option_rgb, HIGHLIGHT};
 use deoc::video::filmstrip::{CAPTION_HEIGHT, GAP, TITLE_HEIGHT};
-use deoc::video::overlay::{BAND_HEIGHT, BAR_HEIGHT};
-use deoc::video::trace::{EpisodeTrace, Mark};
-use deoc::video::film::frame_states;
+use deoc::video::trace::Mark;
 use deoc::video::{make_video, FilmstripPick, VideoRequest};
 use rand::Rng;
 use std::path::Path;
-use video_common::{last_evaluation, read_gif, read_png, tmp, trained};
+use video_common::{check_frames, last_evaluation, read_gif, read_png, tmp, trained};
 
 const W: usize = 160;
 const H: usize = 120;
@@ -83,52 +81,6 @@ fn independent_options(stochastic: bool) -> Vec<Vec<usize>> {
     all
 }
 
-/// Checks every frame of a GIF of `episodes` filmed every `every` steps against their traces.
-fn check_frames(gif: &Path, episodes: &[EpisodeTrace], every: usize, delay: u16, delay_last: u16) {
-    let frames = read_gif(gif);
-    let states: Vec<Vec<usize>> = episodes.iter().map(|e| frame_states(e.len(), every)).collect();
-    assert_eq!(frames.len(), states.iter().map(Vec::len).sum::<usize>(), "frames: every {every}-th state and the last of each episode");
-    let mut f = frames.iter();
-    for (e, states) in episodes.iter().zip(&states) {
-        for (k, &t) in states.iter().enumerate() {
-            let frame = f.next().unwrap();
-            assert_eq!((frame.width, frame.height), (W, H + BAND_HEIGHT));
-            // The colour bar: the option acting in s_t (the last one at the final state), exactly.
-            let option = e.options[t.min(e.len() - 1)];
-            assert_eq!(frame.rgb(2, H + 2), option_rgb(option), "state {t}: the bar shows option {option}");
-            assert_eq!(frame.rgb(2, H + BAR_HEIGHT - 2), option_rgb(option));
-            // The border: the strongest event since the previous frame; thick at a switch, thin
-            // at a re-picking termination, none otherwise.
-            let since = if k == 0 { 0 } else { states[k - 1] + 1 };
-            let mark = (since..=t).map(|s| e.mark_at(s)).max().unwrap();
-            let (outer, inner) = (frame.rgb(1, 1) == HIGHLIGHT, frame.rgb(3, 3) == HIGHLIGHT);
-            let expected = match mark {
-                Mark::Switched => (true, true),
-                Mark::Terminated => (true, false),
-                Mark::None => (false, false),
-            };
-            assert_eq!((outer, inner), expected, "state {t}: border of {mark:?}");
-            assert_eq!(frame.delay, if t == e.len() { delay_last } else { delay }, "state {t}: delay");
-        }
-    }
-    // The timeline of each episode's final frame: step s in the colour of the option that acted
-    // (checked in the middle of each step's columns, away from the ticks).
-    let mut at = 0;
-    for (e, states) in episodes.iter().zip(&states) {
-        at += states.len();
-        let frame = &frames[at - 1];
-        let y = H + BAR_HEIGHT + (BAND_HEIGHT - BAR_HEIGHT) * 3 / 4;
-        let x_of = |s: usize| s * W / e.len();
-        for s in 0..e.len() {
-            let (x0, x1) = (x_of(s), x_of(s + 1));
-            let near_tick = e.termination_states().iter().any(|&k| x_of(k) + 1 >= x0 && x_of(k) <= x1 + 1);
-            if x1 > x0 + 2 && !near_tick {
-                assert_eq!(frame.rgb((x0 + x1) / 2, y), option_rgb(e.options[s]), "timeline step {s}");
-            }
-        }
-    }
-}
-
 #[test]
 fn deterministic_video_is_the_logged_evaluation_and_shows_the_options_that_acted() {
     let (_, record) = trained("policy");
@@ -150,7 +102,7 @@ fn deterministic_video_is_the_logged_evaluation_and_shows_the_options_that_acted
     // Hopper dt = 0.008 s: 7 steps = 5.6 cs, rounded to 6 cs per frame; the last frame is held
     // 1 s (17 frames of 6 cs).
     assert_eq!((s.every, s.fps), (7, 100.0 / 6.0));
-    check_frames(&dir.join("run.gif"), &s.episodes, 7, 6, 6 * 17);
+    check_frames(&dir.join("run.gif"), &s.episodes, (W, H), 7, 6, 6 * 17);
 }
 
 #[test]
@@ -167,7 +119,7 @@ fn stochastic_video_samples_from_the_seed_streams_and_its_bar_follows_the_option
     let switches: usize = s.episodes.iter().map(|e| e.switch_states().len()).sum();
     let repicks: usize = s.episodes.iter().map(|e| e.termination_states().len()).sum::<usize>() - switches;
     assert!(switches >= 3 && repicks >= 3, "the sampled policy switches ({switches}) and re-picks ({repicks}) often enough to test the marks");
-    check_frames(&dir.join("run.gif"), &s.episodes, 1, 2, 100);
+    check_frames(&dir.join("run.gif"), &s.episodes, (W, H), 1, 2, 100);
 }
 
 #[test]

@@ -2,7 +2,7 @@
 //! obstacles come into view when the robot is near them, the TMaze is seen from above with the
 //! ball where its position says, and the painted floor checker is fixed to the world.
 use deoc::envs::{make, EnvOptions, TASK_NAMES};
-use deoc::video::trace::EpisodeTrace;
+use deoc::video::trace::{EpisodeTrace, MujocoScene, Scene};
 use deoc::video::view::{MujocoView, StateView};
 
 const W: usize = 240;
@@ -14,7 +14,7 @@ fn state(task: &str, dx: f64) -> EpisodeTrace {
     env.reset(Some(3)).unwrap();
     let mut q = env.qpos().to_vec();
     q[0] += dx;
-    EpisodeTrace { model: env.model().clone(), reset_seed: Some(3), qpos: vec![q], options: vec![0], terminated: vec![false], rewards: vec![0.0], cut: false }
+    EpisodeTrace { reset_seed: Some(3), scene: MujocoScene { model: env.model().clone(), qpos: vec![q] }.into(), options: vec![0], terminated: vec![false], rewards: vec![0.0], cut: false }
 }
 
 fn render(task: &str, e: &EpisodeTrace) -> Vec<u8> {
@@ -78,7 +78,8 @@ fn obstacles_come_into_view_near_them() {
 fn tmaze_is_seen_from_above_with_the_ball_at_its_position() {
     for (x, y) in [(0.0, -0.1), (0.3, 0.3), (-0.3, 0.32)] {
         let mut e = state("tmaze", 0.0);
-        e.qpos[0] = vec![x, y];
+        let Scene::Mujoco(scene) = &mut e.scene else { unreachable!("a MuJoCo task") };
+        scene.qpos[0] = vec![x, y];
         let rgb = render("tmaze", &e);
         // The ball (0.2, 0.2, 0.9): its centroid.
         let ball: Vec<(usize, usize)> = (0..W * H).filter(|&i| rgb[3 * i + 2] > 150 && rgb[3 * i] < 120 && rgb[3 * i + 1] < 120).map(|i| (i % W, i / W)).collect();

@@ -1,6 +1,6 @@
 //! `mujoco-train video <task> --checkpoint CKPT [--episodes N] --out run.gif|run.mp4`: renders
-//! episodes of a trained policy with the active option as a colour bar, and a filmstrip PNG of
-//! the first episode with the option terminations marked.
+//! episodes of a trained policy (MuJoCo or pixel task) with the active option as a colour bar,
+//! and a filmstrip PNG of the first episode with the option terminations marked.
 use super::CliResult;
 use crate::video::{make_video, FilmstripPick, VideoRequest};
 use clap::Args;
@@ -11,10 +11,13 @@ use std::path::PathBuf;
 #[command(after_help = "Formats: .gif is written by the `gif` crate (always available); .mp4 (H.264) is encoded by ffmpeg, \
 which must be installed (Debian package `ffmpeg`: apt-get install ffmpeg). Frames are rendered offscreen by MuJoCo on \
 Mesa's llvmpipe (EGL, no display needed). With the run's seed, the deterministic video's episodes are the /eval/episode \
-episodes logged after the checkpoint's iteration.")]
+episodes logged after the checkpoint's iteration.\n\nTasks: the MuJoCo tasks (halfcheetah, hopper, walker2d, ant, humanoid, \
+halfcheetah-hurdle, hopper-icewall, tmaze), filmed by a camera beside the robot (above the TMaze); and the pixel tasks \
+(oneroom, miniworld-tmaze, sidewalk), each frame showing the agent's own 80x60 view (what the network sees, enlarged) \
+beside the world from above with the agent's path in option colours; they play 10 steps per second.")]
 pub struct VideoArgs {
     /// Task of the checkpoint: halfcheetah, hopper, walker2d, ant, humanoid, halfcheetah-hurdle,
-    /// hopper-icewall, tmaze.
+    /// hopper-icewall, tmaze, or a pixel task: oneroom, miniworld-tmaze, sidewalk.
     pub task: String,
     /// A checkpoint file (RUN.ckpt) or a run folder (its latest checkpoint, as --resume finds it).
     #[arg(long)]
@@ -34,10 +37,11 @@ pub struct VideoArgs {
     /// sampling (default: the run's seed).
     #[arg(long)]
     pub seed: Option<u64>,
-    /// Picture size WIDTHxHEIGHT (a 40-pixel band is added below; MP4 needs even sides; at most
-    /// 640x480, the models' offscreen buffer).
-    #[arg(long, default_value = "480x360", value_parser = parse_size)]
-    pub size: (usize, usize),
+    /// Picture size WIDTHxHEIGHT (a 40-pixel band is added below; MP4 needs even sides; MuJoCo
+    /// tasks at most 640x480, the models' offscreen buffer). Default 480x360; pixel tasks
+    /// 640x240 (the agent's view x4 in the left half, the view from above in the right).
+    #[arg(long, value_parser = parse_size)]
+    pub size: Option<(usize, usize)>,
     /// Render every N-th step (default: the smallest N that plays at ≤ 30 frames/s in real time).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
     pub every: Option<u32>,
@@ -86,7 +90,9 @@ pub fn request(args: &VideoArgs) -> VideoRequest {
     r.episodes = args.episodes as usize;
     r.stochastic = args.stochastic;
     r.seed = args.seed;
-    r.size = args.size;
+    if let Some(size) = args.size {
+        r.size = size;
+    }
     r.every = args.every.map(|n| n as usize);
     r.max_steps = args.max_steps.map(|n| n as usize);
     r.filmstrip_frames = args.filmstrip_frames as usize;
@@ -144,16 +150,8 @@ pub fn run(args: VideoArgs) -> CliResult {
     }
     let total: usize = s.frames.iter().sum();
     let speed = s.fps * s.every as f64 * s.dt;
-    println!(
-        "wrote {} ({} frames of {}x{}, every {} steps, {:.2} frames/s = {:.2}x real time)",
-        args.out.display(),
-        total,
-        s.frame_size.0,
-        s.frame_size.1,
-        s.every,
-        s.fps,
-        speed
-    );
+    let pace = if s.simulated_time { format!("{speed:.2}x real time") } else { format!("{:.1} steps/s", s.fps * s.every as f64) };
+    println!("wrote {} ({} frames of {}x{}, every {} steps, {:.2} frames/s = {pace})", args.out.display(), total, s.frame_size.0, s.frame_size.1, s.every, s.fps);
     if let Some((path, states)) = &s.filmstrip {
         println!("wrote {} (states {:?} of episode 1)", path.display(), states);
     }

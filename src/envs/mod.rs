@@ -14,7 +14,7 @@ pub mod transfer;
 mod walker2d;
 
 pub use self::core::{LocomotionEnv, LocomotionState, TaskRules};
-pub use task::{make_task, ObsRef, ObsShape, Task};
+pub use task::{is_pixel_task, make_task, pixel_task_config, ObsRef, ObsShape, Task};
 pub use tmaze::TMazeState;
 pub use error::EnvError;
 pub use noise::Noise;

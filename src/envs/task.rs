@@ -183,14 +183,19 @@ pub fn is_pixel_task(name: &str) -> bool {
     PIXEL_TASK_NAMES.contains(&name)
 }
 
+/// The MiniWorld settings a pixel task `name` is made with from `options` (its action set;
+/// the locomotion options are refused).
+pub fn pixel_task_config(name: &str, options: &EnvOptions) -> Result<MiniWorldConfig, EnvError> {
+    if options.contact_forces || options.model_path.is_some() || options.transfer.is_some() {
+        return Err(EnvError::BadOption { task: name.to_string(), option: "contact_forces / model / transfer", reason: "pixel tasks have none of these options" });
+    }
+    Ok(MiniWorldConfig { actions: options.pixel_actions, ..MiniWorldConfig::default() })
+}
+
 /// Builds any task by name: a pixel task with the options' action set, or [`make`]'s.
 pub fn make_task(name: &str, options: &EnvOptions) -> Result<Box<dyn Task>, EnvError> {
     if is_pixel_task(name) {
-        if options.contact_forces || options.model_path.is_some() || options.transfer.is_some() {
-            return Err(EnvError::BadOption { task: name.to_string(), option: "contact_forces / model / transfer", reason: "pixel tasks have none of these options" });
-        }
-        let config = MiniWorldConfig { actions: options.pixel_actions, ..MiniWorldConfig::default() };
-        return Ok(Box::new(make_pixel_env(name, config)?));
+        return Ok(Box::new(make_pixel_env(name, pixel_task_config(name, options)?)?));
     }
     if options.pixel_actions != Default::default() {
         return Err(EnvError::BadOption { task: name.to_string(), option: "pixel_actions", reason: "only the pixel tasks (oneroom, miniworld-tmaze, sidewalk) have discrete action sets" });

@@ -77,6 +77,35 @@ impl Canvas {
         }
     }
 
+    /// Copies a `w` × `h` RGB picture to (x, y), each pixel enlarged to `scale` × `scale`
+    /// (nearest neighbour), clipped to the canvas.
+    pub fn paste_scaled(&mut self, x: usize, y: usize, w: usize, h: usize, rgb: &[u8], scale: usize) {
+        let scale = scale.max(1);
+        for row in 0..(h * scale).min(self.height.saturating_sub(y)) {
+            for col in 0..(w * scale).min(self.width.saturating_sub(x)) {
+                let src = 3 * ((row / scale) * w + col / scale);
+                let at = 3 * ((y + row) * self.width + x + col);
+                self.rgb[at..at + 3].copy_from_slice(&rgb[src..src + 3]);
+            }
+        }
+    }
+
+    /// Draws a line `thickness` pixels wide from `a` to `b` (pixel coordinates, may lie
+    /// outside), clipped to the canvas.
+    pub fn line(&mut self, a: [f64; 2], b: [f64; 2], thickness: usize, colour: Rgb) {
+        let n = (b[0] - a[0]).abs().max((b[1] - a[1]).abs()).ceil().max(1.0) as usize;
+        let half = thickness as f64 / 2.0;
+        for i in 0..=n {
+            let f = i as f64 / n as f64;
+            let (x, y) = (a[0] + f * (b[0] - a[0]) - half, a[1] + f * (b[1] - a[1]) - half);
+            if x > -(thickness as f64) && y > -(thickness as f64) && x.is_finite() && y.is_finite() {
+                let (x0, y0) = (x.round().max(0.0) as usize, y.round().max(0.0) as usize);
+                let (x1, y1) = ((x + thickness as f64).round().max(0.0) as usize, (y + thickness as f64).round().max(0.0) as usize);
+                self.fill(x0, y0, x1.saturating_sub(x0), y1.saturating_sub(y0), colour);
+            }
+        }
+    }
+
     /// Writes `text` with its top-left corner at (x, y), `size` pixels high; returns its width.
     pub fn text(&mut self, x: usize, y: usize, size: u32, colour: Rgb, text: &str) -> Result<usize, VideoError> {
         crate::plot::ensure_font()?;

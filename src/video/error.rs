@@ -19,11 +19,28 @@ pub enum VideoError {
         /// The tasks with videos.
         valid: String,
     },
-    /// A pixel task: no learner trains on pixels yet, so there is no policy to film.
-    #[error("{task} is a pixel task; no learner trains on pixels yet, so there is no checkpoint to film (`mujoco-train render {task} --out frame.png` shows what the agent sees)")]
-    PixelTask {
-        /// The task.
+    /// The checkpoint is of the other kind of task (a MuJoCo run given for a pixel task, or the
+    /// reverse).
+    #[error("{path} is a checkpoint of a {found} run, a {found_kind} task, but {task} is a {task_kind} task: film this checkpoint with `mujoco-train video {found} --checkpoint {}`, or film {task} from a checkpoint of a {task} run (`mujoco-train {task} --out DIR` writes one)", path.display(), path = path.display())]
+    KindMismatch {
+        /// The checkpoint file.
+        path: PathBuf,
+        /// The task asked for.
         task: String,
+        /// Its kind ("pixel" or "MuJoCo").
+        task_kind: &'static str,
+        /// The checkpoint's task.
+        found: String,
+        /// Its kind.
+        found_kind: &'static str,
+    },
+    /// A view was given a recorded episode of another kind of task (a bug, not bad input).
+    #[error("a {view} view cannot draw an episode of a {scene} task")]
+    SceneKind {
+        /// The view's kind.
+        view: &'static str,
+        /// The episode's kind.
+        scene: &'static str,
     },
     /// The task has no camera set up for it.
     #[error("no camera is set up for task {task}")]

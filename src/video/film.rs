@@ -4,21 +4,25 @@ use super::canvas::{option_rgb, HIGHLIGHT, INK, PAPER};
 use super::encode::{create_output, FrameSink, GifSink, Mp4Sink, VideoFormat};
 use super::error::VideoError;
 use super::filmstrip::{self, FilmstripPick, FilmstripText};
-use super::load::{load_checkpoint, policy_and_env};
+use super::load::{load_checkpoint, policy_and_env, FilmedTask};
 use super::overlay::{self, FrameInfo, FUTURE, REPICK_TICK};
 use super::policy::Sampled;
-use super::trace::{record_episodes, EpisodeTrace, Mark};
-use super::view::{MujocoView, StateView};
+use super::trace::{record_episodes, EpisodeTrace, Mark, Recordable};
+use super::view::{default_size, view_for};
 use crate::algo::evaluate::{Deterministic, EpisodeStepper};
+use crate::algo::learner::Learner;
 use crate::algo::seeding::eval_seed;
 use crate::envs::miniworld::PIXEL_TASK_NAMES;
-use crate::envs::TASK_NAMES;
+use crate::envs::{is_pixel_task, TASK_NAMES};
 use std::path::{Path, PathBuf};
 
 /// Playback rate the default frame stride aims at (frames per second, at most).
 pub const TARGET_FPS: f64 = 30.0;
 /// How long the last frame of each episode stays on screen (s).
 pub const END_HOLD_S: f64 = 1.0;
+/// The seconds a step of a pixel task lasts in its video: these tasks have no simulated time,
+/// so their videos play 10 steps per second.
+pub const PIXEL_STEP_S: f64 = 0.1;
 
 /// What to film and how.
 #[derive(Debug, Clone, PartialEq)]
@@ -37,7 +41,8 @@ pub struct VideoRequest {
     pub stochastic: bool,
     /// Root seed for the reset seeds and the sampling (`None`: the run's own).
     pub seed: Option<u64>,
-    /// Picture size (the frame adds the band below).
+    /// Picture size (the frame adds the band below; a pixel task's is split into the agent's
+    /// view and the view from above).
     pub size: (usize, usize),
     /// Render every this many steps (`None`: the smallest stride that plays at ≤ [`TARGET_FPS`] in real time).
     pub every: Option<usize>,
@@ -54,8 +59,9 @@ pub struct VideoRequest {
 }
 
 impl VideoRequest {
-    /// The defaults: one deterministic episode at 480×360, every step that keeps ≤ 30 fps, a
-    /// filmstrip of 8 option switches in rows of 4 next to the video (`<out>.filmstrip.png`).
+    /// The defaults: one deterministic episode at the task's [`default_size`] (480×360; pixel
+    /// tasks 640×240), every step that keeps ≤ 30 fps, a filmstrip of 8 option switches in rows
+    /// of 4 next to the video (`<out>.filmstrip.png`).
     pub fn new(task: &str, checkpoint: &Path, out: &Path) -> VideoRequest {
         VideoRequest {
             task: task.to_string(),
@@ -65,7 +71,7 @@ impl VideoRequest {
             episodes: 1,
             stochastic: false,
             seed: None,
-            size: (480, 360),
+            size: default_size(task),
             every: None,
             max_steps: None,
             filmstrip_frames: 8,
@@ -99,8 +105,10 @@ pub struct VideoSummary {
     pub episodes: Vec<EpisodeTrace>,
     /// The frame stride (steps per frame).
     pub every: usize,
-    /// The task's seconds per step.
+    /// The task's seconds per step (a pixel task, which has no simulated time: [`PIXEL_STEP_S`]).
     pub dt: f64,
+    /// The task has simulated time (false for the pixel tasks), so `dt` plays in real time.
+    pub simulated_time: bool,
     /// Frames written (per episode), the last of each held for [`END_HOLD_S`].
     pub frames: Vec<usize>,
     /// Frame width and height.
@@ -111,15 +119,17 @@ pub struct VideoSummary {
     pub filmstrip: Option<(PathBuf, Vec<usize>)>,
 }
 
-/// The tasks videos can be made of (the MuJoCo tasks with a trained learner).
-pub fn video_tasks() -> &'static [&'static str] {
-    &TASK_NAMES
+/// The tasks videos can be made of: every task a learner trains (MuJoCo and pixel tasks).
+pub fn video_tasks() -> Vec<&'static str> {
+    TASK_NAMES.iter().chain(&PIXEL_TASK_NAMES).copied().collect()
+}
+
+/// The kind of a task, as errors name it.
+fn kind(task: &str) -> &'static str {
+    if is_pixel_task(task) { "pixel" } else { "MuJoCo" }
 }
 
 fn check_task(task: &str) -> Result<(), VideoError> {
-    if PIXEL_TASK_NAMES.contains(&task) {
-        return Err(VideoError::PixelTask { task: task.to_string() });
-    }
     if !video_tasks().contains(&task) {
         return Err(VideoError::UnknownTask { task: task.to_string(), valid: video_tasks().join(", ") });
     }
@@ -173,6 +183,10 @@ pub fn make_video(req: &VideoRequest) -> Result<VideoSummary, VideoError> {
     check_task(&req.task)?;
     let loaded = load_checkpoint(&req.checkpoint)?;
     let c = &loaded.checkpoint;
+    let found = &c.spec.config.task;
+    if kind(found) != kind(&req.task) {
+        return Err(VideoError::KindMismatch { path: loaded.path.clone(), task: req.task.clone(), task_kind: kind(&req.task), found: found.clone(), found_kind: kind(found) });
+    }
     if c.spec.config.task != req.task {
         return Err(VideoError::TaskMismatch { path: loaded.path.clone(), task: req.task.clone(), found: c.spec.config.task.clone() });
     }
@@ -187,21 +201,19 @@ pub fn make_video(req: &VideoRequest) -> Result<VideoSummary, VideoError> {
 
 fn film(req: &VideoRequest, format: VideoFormat, file: std::fs::File, loaded: &crate::checkpoint::Loaded) -> Result<VideoSummary, VideoError> {
     let c = &loaded.checkpoint;
-    let (mut learner, mut env) = policy_and_env(loaded)?;
+    let (mut learner, env) = policy_and_env(loaded)?;
     let seed = req.seed.unwrap_or(c.spec.config.seed);
     let reset_seed = eval_seed(seed, c.header.iteration);
-    let norm = learner.normalizer().clone();
     let k = learner.config().num_options;
-    let net = learner.net_mut();
-    let episodes = if req.stochastic {
-        record_episodes(&mut EpisodeStepper::new(net, &norm, Sampled::new(seed)), &mut env, req.episodes, reset_seed, req.max_steps)?
-    } else {
-        record_episodes(&mut EpisodeStepper::new(net, &norm, Deterministic), &mut env, req.episodes, reset_seed, req.max_steps)?
+    let task_dt = env.task().control_dt();
+    let episodes = match env {
+        FilmedTask::Mujoco(mut e) => record(req, &mut learner, &mut e, seed, reset_seed)?,
+        FilmedTask::Pixels(mut e) => record(req, &mut learner, &mut e, seed, reset_seed)?,
     };
-    let dt = env.spec().dt;
+    let dt = task_dt.unwrap_or(PIXEL_STEP_S);
     let every = req.every.unwrap_or_else(|| default_every(dt)).max(1);
     let (w, h) = req.size;
-    let mut view = MujocoView::new(&req.task, w, h)?;
+    let mut view = view_for(&req.task, &c.spec.env_options, w, h)?;
     let frame_size = overlay::frame_size(w, h);
     // GIF delays are whole centiseconds, and browsers play delays below 2 cs slowly.
     let delay_cs = (100.0 * every as f64 * dt).round().max(2.0) as u16;
@@ -241,7 +253,7 @@ fn film(req: &VideoRequest, format: VideoFormat, file: std::fs::File, loaded: &c
             let states = filmstrip::pick_states(e, req.filmstrip_frames, &req.filmstrip_pick)?;
             let policy = if req.stochastic { "sampled policy" } else { "deterministic policy" };
             let title = format!(
-                "{} · {} K={} · seed {} · iteration {} ({} steps) · {policy} · return {:.1} in {} steps{}",
+                "{} · {} K={} · seed {} · iteration {} ({} steps) · {policy} · return {:.2} in {} steps{}",
                 req.task,
                 c.spec.config.algorithm,
                 k,
@@ -252,8 +264,8 @@ fn film(req: &VideoRequest, format: VideoFormat, file: std::fs::File, loaded: &c
                 e.len(),
                 if e.cut { " (cut)" } else { "" }
             );
-            let text = FilmstripText { title, num_options: k, dt };
-            let canvas = filmstrip::compose(&mut view, e, &states, req.filmstrip_columns, &text)?;
+            let text = FilmstripText { title, num_options: k, dt: task_dt };
+            let canvas = filmstrip::compose(view.as_mut(), e, &states, req.filmstrip_columns, &text)?;
             filmstrip::write_png(path, &canvas)?;
             Some((path.clone(), states))
         }
@@ -271,9 +283,21 @@ fn film(req: &VideoRequest, format: VideoFormat, file: std::fs::File, loaded: &c
         episodes,
         every,
         dt,
+        simulated_time: task_dt.is_some(),
         frames,
         frame_size,
         fps,
         filmstrip,
     })
+}
+
+/// Runs the request's episodes of the learner's policy (sampled or deterministic) on `env`.
+fn record<E: Recordable>(req: &VideoRequest, learner: &mut Learner, env: &mut E, seed: u64, reset_seed: u64) -> Result<Vec<EpisodeTrace>, VideoError> {
+    let norm = learner.normalizer().clone();
+    let net = learner.net_mut();
+    if req.stochastic {
+        record_episodes(&mut EpisodeStepper::new(net, &norm, Sampled::new(seed)), env, req.episodes, reset_seed, req.max_steps)
+    } else {
+        record_episodes(&mut EpisodeStepper::new(net, &norm, Deterministic), env, req.episodes, reset_seed, req.max_steps)
+    }
 }

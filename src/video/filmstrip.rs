@@ -82,8 +82,8 @@ pub struct FilmstripText {
     pub title: String,
     /// Number of options K (for the legend).
     pub num_options: usize,
-    /// Seconds per step (the task's dt), for the captions.
-    pub dt: f64,
+    /// Seconds per step (the task's dt), for the captions (`None`: a pixel task, no time).
+    pub dt: Option<f64>,
 }
 
 /// Composes the filmstrip of `states` of `e` in a grid of `columns`.
@@ -110,7 +110,10 @@ pub fn compose(view: &mut dyn StateView, e: &EpisodeTrace, states: &[usize], col
             Mark::None => {}
         }
         let note = view.note();
-        let mut line1 = format!("step {t}   {:.2} s", t as f64 * text.dt);
+        let mut line1 = match text.dt {
+            Some(dt) => format!("step {t}   {:.2} s", t as f64 * dt),
+            None => format!("step {t}"),
+        };
         if !note.is_empty() {
             line1 += &format!("   {note}");
         }

@@ -1,9 +1,11 @@
 //! A trained policy from a checkpoint file or a run folder (its latest checkpoint, found as
-//! `--resume` finds it, falling back to the previous one if the latest is unreadable).
+//! `--resume` finds it, falling back to the previous one if the latest is unreadable), and the
+//! task instance its episodes are filmed on.
 use super::error::VideoError;
 use crate::algo::learner::Learner;
 use crate::checkpoint::{decode, find_run_stem, load_latest, CheckpointError, Loaded};
-use crate::envs::{make, Env};
+use crate::envs::miniworld::{make_pixel_env, MiniWorldEnv};
+use crate::envs::{is_pixel_task, make, make_task, pixel_task_config, Env, Task};
 use std::path::Path;
 
 /// Reads the checkpoint at `path`: a `.ckpt` file, or a run folder holding one run.
@@ -19,13 +21,39 @@ pub fn load_checkpoint(path: &Path) -> Result<Loaded, VideoError> {
     Ok(Loaded { checkpoint: decode(path, &bytes)?, path: path.to_path_buf(), fell_back: None })
 }
 
+/// The task instance a video's episodes run on, by kind (each records its own states).
+pub enum FilmedTask {
+    /// A MuJoCo task (locomotion, transfer, TMaze).
+    Mujoco(Box<dyn Env>),
+    /// A MiniWorld pixel task.
+    Pixels(MiniWorldEnv),
+}
+
+impl FilmedTask {
+    /// The task as the policy drives it.
+    pub fn task(&self) -> &dyn Task {
+        match self {
+            FilmedTask::Mujoco(e) => e,
+            FilmedTask::Pixels(e) => e,
+        }
+    }
+}
+
 /// The checkpoint's learner, and a separate instance of its task put in the state the training
-/// env was in (a transfer task's obstacle or goals), as the evaluation does.
-pub fn policy_and_env(loaded: &Loaded) -> Result<(Learner, Box<dyn Env>), VideoError> {
+/// env was in (a transfer task's obstacle or goals, a pixel task's RNG stream), as the
+/// evaluation does.
+pub fn policy_and_env(loaded: &Loaded) -> Result<(Learner, FilmedTask), VideoError> {
     let c = &loaded.checkpoint;
-    let task = &c.spec.config.task;
-    let learner = Learner::from_state(c.spec.config.clone(), make(task, &c.spec.env_options)?, &c.learner)?;
-    let mut env = make(task, &c.spec.env_options)?;
-    env.restore_state(&c.learner.collector.env)?;
+    let (task, options) = (&c.spec.config.task, &c.spec.env_options);
+    let learner = Learner::from_state(c.spec.config.clone(), make_task(task, options)?, &c.learner)?;
+    let mut env = if is_pixel_task(task) {
+        FilmedTask::Pixels(make_pixel_env(task, pixel_task_config(task, options)?).map_err(crate::envs::EnvError::from)?)
+    } else {
+        FilmedTask::Mujoco(make(task, options)?)
+    };
+    match &mut env {
+        FilmedTask::Mujoco(e) => e.restore_task_state(&c.learner.collector.env)?,
+        FilmedTask::Pixels(e) => e.restore_task_state(&c.learner.collector.env)?,
+    }
     Ok((learner, env))
 }

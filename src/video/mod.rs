@@ -7,10 +7,17 @@
 //! [`EpisodeStepper`](crate::algo::evaluate::EpisodeStepper), deterministic or [`policy::Sampled`]);
 //! [`shot`] and [`view`] turn a recorded state into a picture; [`overlay`] and [`filmstrip`]
 //! compose frames and panels on a [`canvas`]; [`encode`] writes them; [`film`] ties it together.
-//! A pixel task adds a [`view::StateView`] (agent's view beside the top view) and its stepper;
-//! the rest is shared.
+//! A pixel task differs only in what a trace keeps of a state ([`trace::Recordable`]: the
+//! observation the network got and the world's state, instead of `qpos`) and in its view
+//! ([`view::PixelView`]: the agent's view enlarged beside the world from above); the stepper,
+//! policies, overlay, filmstrip and encoders are the same code.
 //!
 //! Decisions the issue left open:
+//! - Pixel tasks have no simulated time: their videos play [`film::PIXEL_STEP_S`] (0.1 s) per
+//!   step, every step by default. The picture's left half is the 80 × 60 observation enlarged
+//!   by the largest whole factor (nearest neighbour: what the network saw, pixel for pixel),
+//!   the right half MiniWorld's top view (agent triangle, goal box; Sidewalk's long street in a
+//!   24 m window around the agent) with the path so far in option colours.
 //! - Episodes: the first is reset with `eval_seed(seed, iteration)` and later ones continue that
 //!   stream, on a task instance put in the checkpoint's env state, exactly as the evaluation
 //!   after that iteration: with the run's seed, the deterministic video's episodes are the

@@ -61,7 +61,7 @@ pub fn compose(picture: &[u8], width: usize, height: usize, info: &FrameInfo<'_>
     let label = format!("option {option}");
     let lw = Canvas::text_width(TEXT_SIZE, &label)?;
     c.text(bar_w.saturating_sub(lw) / 2, height + 5, TEXT_SIZE, ink_on(colour), &label)?;
-    let mut status = format!("step {}   return {:.1}", info.t, e.return_until(info.t));
+    let mut status = format!("step {}   return {:.2}", info.t, e.return_until(info.t));
     if !note.is_empty() {
         status += &format!("   {note}");
     }

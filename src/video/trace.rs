@@ -1,13 +1,16 @@
-//! Episodes of a policy recorded for filming: per state the positions (`qpos`), the option
+//! Episodes of a policy recorded for filming: per state what is needed to draw it again (a
+//! [`Scene`]: `qpos` of a MuJoCo task; a pixel task's observation and world state), the option
 //! that acts there and whether the previous option terminated there; frames are rendered
-//! afterwards from these (a 1000-step episode is kilobytes, not a gigabyte of pixels).
+//! afterwards from these (a 1000-step MuJoCo episode is kilobytes, not a gigabyte of pixels; a
+//! pixel task keeps its 14,400-byte observations, exactly what the network saw).
 //!
 //! Indexing: states s_0 … s_L of an episode of L steps; step t acts in s_t with option o_t,
 //! receives r_t and reaches s_{t+1}. `terminated[t]` (t ≥ 1) means o_{t−1} terminated at s_t
 //! and o_t was picked there (it may be o_{t−1} again).
 use super::error::VideoError;
 use crate::algo::evaluate::{EpisodeStepper, OptionRule};
-use crate::envs::Env;
+use crate::envs::miniworld::{MiniWorldEnv, MiniWorldState, PixelEnv};
+use crate::envs::{Env, Task};
 use crate::mujoco::Model;
 use std::sync::Arc;
 
@@ -22,15 +25,111 @@ pub enum Mark {
     Switched,
 }
 
+/// A MuJoCo task's states s_0 … s_L.
+#[derive(Debug, Clone)]
+pub struct MujocoScene {
+    /// The model the episode ran on (a transfer task's model changes at its switch).
+    pub model: Arc<Model>,
+    /// `qpos` of s_0 … s_L (L + 1 entries).
+    pub qpos: Vec<Vec<f64>>,
+}
+
+/// A pixel task's states s_0 … s_L: the observation at each (what the network got) and the
+/// task's state there (agent pose, entities), from which the top view is drawn.
+#[derive(Debug, Clone)]
+pub struct PixelScene {
+    /// Observation width and height (pixels).
+    pub size: (usize, usize),
+    /// The observations of s_0 … s_L (height × width × 3 RGB, row 0 at the top).
+    pub obs: Vec<Vec<u8>>,
+    /// The task's state at s_0 … s_L.
+    pub states: Vec<MiniWorldState>,
+}
+
+/// What a trace keeps of its states to draw them again, by kind of task.
+#[derive(Debug, Clone)]
+pub enum Scene {
+    /// A MuJoCo task (locomotion, transfer, TMaze).
+    Mujoco(MujocoScene),
+    /// A MiniWorld pixel task.
+    Pixels(PixelScene),
+}
+
+impl From<MujocoScene> for Scene {
+    fn from(s: MujocoScene) -> Scene {
+        Scene::Mujoco(s)
+    }
+}
+
+impl From<PixelScene> for Scene {
+    fn from(s: PixelScene) -> Scene {
+        Scene::Pixels(s)
+    }
+}
+
+impl Scene {
+    /// The kind of task, for error messages.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Scene::Mujoco(_) => "MuJoCo",
+            Scene::Pixels(_) => "pixel",
+        }
+    }
+    /// A MuJoCo task's states (an error for a pixel task's).
+    pub fn mujoco(&self) -> Result<&MujocoScene, VideoError> {
+        match self {
+            Scene::Mujoco(m) => Ok(m),
+            Scene::Pixels(_) => Err(VideoError::SceneKind { view: "MuJoCo", scene: self.kind() }),
+        }
+    }
+    /// A pixel task's states (an error for a MuJoCo task's).
+    pub fn pixels(&self) -> Result<&PixelScene, VideoError> {
+        match self {
+            Scene::Pixels(p) => Ok(p),
+            Scene::Mujoco(_) => Err(VideoError::SceneKind { view: "pixel", scene: self.kind() }),
+        }
+    }
+}
+
+/// A task whose episodes can be recorded: what it keeps of a state.
+pub trait Recordable: Task {
+    /// The record of one episode's states.
+    type Record: Into<Scene>;
+    /// The record of an episode just reset: its first state.
+    fn first_state(&self) -> Self::Record;
+    /// Adds the current state to `record`.
+    fn add_state(&self, record: &mut Self::Record);
+}
+
+impl Recordable for Box<dyn Env> {
+    type Record = MujocoScene;
+    fn first_state(&self) -> MujocoScene {
+        MujocoScene { model: self.model().clone(), qpos: vec![self.qpos().to_vec()] }
+    }
+    fn add_state(&self, record: &mut MujocoScene) {
+        record.qpos.push(self.qpos().to_vec());
+    }
+}
+
+impl Recordable for MiniWorldEnv {
+    type Record = PixelScene;
+    fn first_state(&self) -> PixelScene {
+        let spec = PixelEnv::spec(self);
+        PixelScene { size: (spec.width, spec.height), obs: vec![PixelEnv::obs(self).to_vec()], states: vec![self.save_state()] }
+    }
+    fn add_state(&self, record: &mut PixelScene) {
+        record.obs.push(PixelEnv::obs(self).to_vec());
+        record.states.push(self.save_state());
+    }
+}
+
 /// One recorded episode.
 #[derive(Debug, Clone)]
 pub struct EpisodeTrace {
-    /// The model the episode ran on (a transfer task's model changes at its switch).
-    pub model: Arc<Model>,
     /// The reset seed of this episode (`None`: it continued the previous episode's reset stream).
     pub reset_seed: Option<u64>,
-    /// `qpos` of s_0 … s_L (L + 1 entries).
-    pub qpos: Vec<Vec<f64>>,
+    /// The states s_0 … s_L (L + 1 of them).
+    pub scene: Scene,
     /// o_0 … o_{L−1}: the option that acted in each state.
     pub options: Vec<usize>,
     /// Per state s_0 … s_L: the previous option terminated there (never at s_0 or s_L).
@@ -56,7 +155,8 @@ impl EpisodeTrace {
     }
     /// Sum of the rewards received before state t.
     pub fn return_until(&self, t: usize) -> f64 {
-        self.rewards[..t.min(self.len())].iter().sum()
+        // + 0.0: an empty float sum is −0.0, which would print as "-0.0".
+        self.rewards[..t.min(self.len())].iter().sum::<f64>() + 0.0
     }
     /// The episode's return.
     pub fn total_return(&self) -> f64 {
@@ -91,37 +191,31 @@ impl EpisodeTrace {
 /// Runs `episodes` episodes with `stepper` on `env` (the first reset seeded with `seed`, later
 /// ones continuing its stream, as the evaluation does), each stopped after `max_steps` steps if
 /// given, and records them.
-pub fn record_episodes<R: OptionRule>(stepper: &mut EpisodeStepper<'_, R>, env: &mut Box<dyn Env>, episodes: usize, seed: u64, max_steps: Option<usize>) -> Result<Vec<EpisodeTrace>, VideoError> {
+pub fn record_episodes<R: OptionRule, E: Recordable>(stepper: &mut EpisodeStepper<'_, R>, env: &mut E, episodes: usize, seed: u64, max_steps: Option<usize>) -> Result<Vec<EpisodeTrace>, VideoError> {
     let mut out = Vec::with_capacity(episodes);
     for episode in 0..episodes {
         let reset_seed = (episode == 0).then_some(seed);
         stepper.reset(env, reset_seed)?;
-        let mut e = EpisodeTrace {
-            model: env.model().clone(),
-            reset_seed,
-            qpos: vec![env.qpos().to_vec()],
-            options: Vec::new(),
-            terminated: vec![false],
-            rewards: Vec::new(),
-            cut: false,
-        };
+        let mut states = env.first_state();
+        let (mut options, mut rewards, mut terminated) = (Vec::new(), Vec::new(), vec![false]);
+        let mut cut = false;
         loop {
-            if max_steps.is_some_and(|m| e.len() >= m) {
+            if max_steps.is_some_and(|m| options.len() >= m) {
                 // The option picked at the last state never acts: that state carries no mark.
-                e.cut = true;
-                *e.terminated.last_mut().expect("s_0 is recorded") = false;
+                cut = true;
+                *terminated.last_mut().expect("s_0 is recorded") = false;
                 break;
             }
             let s = stepper.step(env)?;
-            e.options.push(s.option);
-            e.rewards.push(s.reward);
-            e.qpos.push(env.qpos().to_vec());
-            e.terminated.push(s.terminated);
+            options.push(s.option);
+            rewards.push(s.reward);
+            env.add_state(&mut states);
+            terminated.push(s.terminated);
             if s.end {
                 break;
             }
         }
-        out.push(e);
+        out.push(EpisodeTrace { reset_seed, scene: states.into(), options, terminated, rewards, cut });
     }
     Ok(out)
 }

@@ -1,12 +1,31 @@
 //! Pictures of recorded states: [`StateView`] is what the video and the filmstrip draw from;
 //! [`MujocoView`] renders a state of a MuJoCo task with the offscreen renderer from the task's
-//! [`Shot`]. A pixel task adds its own view (the agent's camera beside the top view) here.
+//! [`Shot`]; [`PixelView`] shows a pixel task's state as the agent's own view (the recorded
+//! observation, enlarged) beside the world from above with the agent's path so far.
+use super::canvas::{option_rgb, Canvas, INK, PAPER};
 use super::error::VideoError;
 use super::shot::{shot_for, Shot};
-use super::trace::EpisodeTrace;
+use super::trace::{EpisodeTrace, PixelScene};
+use crate::envs::miniworld::{make_pixel_env, MiniWorldEnv, MiniWorldState, TopRegion};
+use crate::envs::{is_pixel_task, pixel_task_config, EnvError, EnvOptions};
 use crate::mujoco::render::Renderer;
 use crate::mujoco::{Data, Model, ObjKind};
 use std::sync::Arc;
+
+/// The picture size of a task's video when none is asked for: 480 × 360, or for a pixel task
+/// 640 × 240 (the 80 × 60 agent's view enlarged 4 times beside a 320 × 240 view from above).
+pub fn default_size(task: &str) -> (usize, usize) {
+    if is_pixel_task(task) { (640, 240) } else { (480, 360) }
+}
+
+/// The view of `task` (made with `options`) at `width` × `height`.
+pub fn view_for(task: &str, options: &EnvOptions, width: usize, height: usize) -> Result<Box<dyn StateView>, VideoError> {
+    if is_pixel_task(task) {
+        Ok(Box::new(PixelView::new(task, options, width, height)?))
+    } else {
+        Ok(Box::new(MujocoView::new(task, width, height)?))
+    }
+}
 
 /// Renders state t of a recorded episode as a fixed-size RGB picture (rows top-down).
 pub trait StateView {
@@ -66,8 +85,9 @@ impl StateView for MujocoView {
 
     fn render(&mut self, episode: &EpisodeTrace, t: usize, rgb: &mut [u8]) -> Result<(), VideoError> {
         let shot = self.shot;
-        let b = self.bind(&episode.model)?;
-        b.data.set_qpos(&episode.qpos[t])?;
+        let scene = episode.scene.mujoco()?;
+        let b = self.bind(&scene.model)?;
+        b.data.set_qpos(&scene.qpos[t])?;
         b.data.forward()?;
         let body_pos = match b.body {
             Some(i) => {
@@ -76,7 +96,7 @@ impl StateView for MujocoView {
             }
             // A top shot notes the generalised position (the TMaze's qpos is the ball's x, y).
             None => {
-                let q = &episode.qpos[t];
+                let q = &scene.qpos[t];
                 [q.first().copied().unwrap_or(0.0), q.get(1).copied().unwrap_or(0.0), 0.0]
             }
         };
@@ -94,5 +114,118 @@ impl StateView for MujocoView {
             Shot::Tracking { body, .. } => format!("{body} x {:.2} m", self.body_pos[0]),
             Shot::Top { .. } => format!("position ({:.2}, {:.2})", self.body_pos[0], self.body_pos[1]),
         }
+    }
+}
+
+/// The widest span of floor (m) the view from above shows; a larger world (Sidewalk's street)
+/// is shown in a window of this size around the agent.
+pub const MAX_TOP_SPAN: f64 = 24.0;
+/// Width of the agent's path in the view from above (pixels; a white edge of 1 pixel around it).
+pub const TRAIL_WIDTH: usize = 3;
+/// Length of the heading tick drawn from the agent in the view from above (m).
+pub const HEADING_TICK_M: f64 = 0.8;
+/// The caption of the view from above.
+pub const TOP_LABEL: &str = "from above: path in option colours";
+
+/// A pixel task's state: on the left the observation the policy got there, enlarged by the
+/// largest whole factor that fits (nearest neighbour, so each network input pixel is a square
+/// block), centred on black; on the right the world from above (MiniWorld's top view: the
+/// agent as a red triangle pointing where it looks, the goal box, walls) with the agent's
+/// path up to the state, each step in the colour of the option that took it.
+pub struct PixelView {
+    /// Renders the view from above (a task instance of its own, sized for it).
+    env: MiniWorldEnv,
+    width: usize,
+    height: usize,
+    note: String,
+}
+
+impl PixelView {
+    /// The view of pixel task `task` at `width` × `height`: the left half for the agent's view,
+    /// the right half for the view from above.
+    pub fn new(task: &str, options: &EnvOptions, width: usize, height: usize) -> Result<PixelView, VideoError> {
+        let top = (width - Self::split(width), height);
+        let config = crate::envs::miniworld::MiniWorldConfig { top_view_size: top, ..pixel_task_config(task, options)? };
+        let env = make_pixel_env(task, config).map_err(EnvError::from)?;
+        Ok(PixelView { env, width, height, note: String::new() })
+    }
+
+    /// Width of the agent's view panel of a `width`-wide picture.
+    pub fn split(width: usize) -> usize {
+        width / 2
+    }
+
+    /// The enlargement of a `w` × `h` observation in a picture of `width` × `height`, and the
+    /// observation's top-left corner there.
+    pub fn agent_panel(width: usize, height: usize, w: usize, h: usize) -> (usize, [usize; 2]) {
+        let panel = Self::split(width);
+        let scale = (panel / w.max(1)).min(height / h.max(1)).max(1);
+        (scale, [panel.saturating_sub(scale * w) / 2, height.saturating_sub(scale * h) / 2])
+    }
+
+    /// The floor the view from above shows at state `s`: the whole world ± 1 m, or a window of
+    /// [`MAX_TOP_SPAN`] around the agent inside it when the world is larger.
+    fn region(&self, s: &MiniWorldState) -> TopRegion {
+        let (x0, x1, z0, z1) = self.env.world().bounds();
+        let window = |lo: f64, hi: f64, at: f64| {
+            if hi - lo <= MAX_TOP_SPAN {
+                [lo, hi]
+            } else {
+                let start = (at - MAX_TOP_SPAN / 2.0).clamp(lo, hi - MAX_TOP_SPAN);
+                [start, start + MAX_TOP_SPAN]
+            }
+        };
+        TopRegion { x: window(x0 - 1.0, x1 + 1.0, s.agent.pos[0]), z: window(z0 - 1.0, z1 + 1.0, s.agent.pos[1]) }
+    }
+
+    /// The view from above of state `t` with the path up to it.
+    fn top(&mut self, e: &EpisodeTrace, scene: &PixelScene, t: usize) -> Result<Canvas, VideoError> {
+        let state = &scene.states[t];
+        self.env.restore_state(state).map_err(EnvError::from)?;
+        let region = self.region(state);
+        let (rgb, shown) = self.env.top_view_of(region).map_err(EnvError::from)?;
+        let (w, h) = (self.width - Self::split(self.width), self.height);
+        let mut c = Canvas { width: w, height: h, rgb };
+        let at = |s: usize| shown.pixel(scene.states[s].agent.pos, w, h);
+        let outlined = |c: &mut Canvas, a, b, colour| {
+            c.line(a, b, TRAIL_WIDTH + 2, PAPER);
+            c.line(a, b, TRAIL_WIDTH, colour);
+        };
+        for s in 1..=t {
+            outlined(&mut c, at(s - 1), at(s), option_rgb(e.options[s - 1]));
+        }
+        // Where the agent looks: a tick from its position along its forward direction.
+        let (pos, forward) = (state.agent.pos, state.agent.forward());
+        let tip = shown.pixel([pos[0] + HEADING_TICK_M * forward[0], pos[1] + HEADING_TICK_M * forward[1]], w, h);
+        outlined(&mut c, at(t), tip, INK);
+        c.text(4, 3, 12, PAPER, TOP_LABEL)?;
+        Ok(c)
+    }
+}
+
+impl StateView for PixelView {
+    fn size(&self) -> (usize, usize) {
+        (self.width, self.height)
+    }
+
+    fn render(&mut self, episode: &EpisodeTrace, t: usize, rgb: &mut [u8]) -> Result<(), VideoError> {
+        let scene = episode.scene.pixels()?;
+        let (ow, oh) = scene.size;
+        let mut c = Canvas::new(self.width, self.height, [0, 0, 0]);
+        let (scale, [x, y]) = Self::agent_panel(self.width, self.height, ow, oh);
+        c.paste_scaled(x, y, ow, oh, &scene.obs[t], scale);
+        let top = self.top(episode, scene, t)?;
+        c.paste(Self::split(self.width), 0, top.width, top.height, &top.rgb);
+        // A thin line between the two views.
+        c.fill(Self::split(self.width), 0, 1, self.height, INK);
+        rgb.copy_from_slice(&c.rgb);
+        let [x, z] = scene.states[t].agent.pos;
+        let goal = self.env.goal_pos();
+        self.note = format!("at ({x:.1}, {z:.1})   goal {:.1} m away", (goal[0] - x).hypot(goal[1] - z));
+        Ok(())
+    }
+
+    fn note(&self) -> String {
+        self.note.clone()
     }
 }

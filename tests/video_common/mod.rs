@@ -5,6 +5,10 @@ use deoc::algo::config::{Algo, TrainConfig};
 use deoc::envs::EnvOptions;
 use deoc::log::{read_run, EvalEpisodeRecord, RunRecord};
 use deoc::train::{run_request, EvalSettings, RunRequest, RunSummary};
+use deoc::video::canvas::{option_rgb, HIGHLIGHT};
+use deoc::video::film::frame_states;
+use deoc::video::overlay::{BAND_HEIGHT, BAR_HEIGHT};
+use deoc::video::trace::{EpisodeTrace, Mark};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use std::sync::OnceLock;
@@ -78,4 +82,52 @@ pub fn read_png(path: &Path) -> (usize, usize, Vec<u8>) {
     assert_eq!(info.color_type, png::ColorType::Rgb);
     buf.truncate(info.buffer_size());
     (info.width as usize, info.height as usize, buf)
+}
+
+/// Checks every frame of a GIF of `episodes` (pictures of `width` × `height`) filmed every `every` steps
+/// against their traces: frame count and size, the colour bar, the borders, the delays, and the
+/// timeline of each episode's last frame.
+pub fn check_frames(gif: &Path, episodes: &[EpisodeTrace], (width, height): (usize, usize), every: usize, delay: u16, delay_last: u16) {
+    let frames = read_gif(gif);
+    let states: Vec<Vec<usize>> = episodes.iter().map(|e| frame_states(e.len(), every)).collect();
+    assert_eq!(frames.len(), states.iter().map(Vec::len).sum::<usize>(), "frames: every {every}-th state and the last of each episode");
+    let mut f = frames.iter();
+    for (e, states) in episodes.iter().zip(&states) {
+        for (k, &t) in states.iter().enumerate() {
+            let frame = f.next().unwrap();
+            assert_eq!((frame.width, frame.height), (width, height + BAND_HEIGHT));
+            // The colour bar: the option acting in s_t (the last one at the final state), exactly.
+            let option = e.options[t.min(e.len() - 1)];
+            assert_eq!(frame.rgb(2, height + 2), option_rgb(option), "state {t}: the bar shows option {option}");
+            assert_eq!(frame.rgb(2, height + BAR_HEIGHT - 2), option_rgb(option));
+            // The border: the strongest event since the previous frame; thick at a switch, thin
+            // at a re-picking termination, none otherwise.
+            let since = if k == 0 { 0 } else { states[k - 1] + 1 };
+            let mark = (since..=t).map(|s| e.mark_at(s)).max().unwrap();
+            let (outer, inner) = (frame.rgb(1, 1) == HIGHLIGHT, frame.rgb(3, 3) == HIGHLIGHT);
+            let expected = match mark {
+                Mark::Switched => (true, true),
+                Mark::Terminated => (true, false),
+                Mark::None => (false, false),
+            };
+            assert_eq!((outer, inner), expected, "state {t}: border of {mark:?}");
+            assert_eq!(frame.delay, if t == e.len() { delay_last } else { delay }, "state {t}: delay");
+        }
+    }
+    // The timeline of each episode's final frame: step s in the colour of the option that acted
+    // (checked in the middle of each step's columns, away from the ticks).
+    let mut at = 0;
+    for (e, states) in episodes.iter().zip(&states) {
+        at += states.len();
+        let frame = &frames[at - 1];
+        let y = height + BAR_HEIGHT + (BAND_HEIGHT - BAR_HEIGHT) * 3 / 4;
+        let x_of = |s: usize| s * width / e.len();
+        for s in 0..e.len() {
+            let (x0, x1) = (x_of(s), x_of(s + 1));
+            let near_tick = e.termination_states().iter().any(|&k| x_of(k) + 1 >= x0 && x_of(k) <= x1 + 1);
+            if x1 > x0 + 2 && !near_tick {
+                assert_eq!(frame.rgb((x0 + x1) / 2, y), option_rgb(e.options[s]), "timeline step {s}");
+            }
+        }
+    }
 }

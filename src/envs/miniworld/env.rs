@@ -242,6 +242,13 @@ impl MiniWorldEnv {
     /// ± 1 m, widened to the frame's aspect, north up, ceilings hidden, the agent as a red
     /// triangle), from a camera 1 km up with a narrow field of view instead of an orthographic one.
     pub fn top_view(&mut self) -> Result<Vec<u8>, MiniWorldError> {
+        let (x0, x1, z0, z1) = self.world.bounds();
+        self.top_view_of(TopRegion { x: [x0 - 1.0, x1 + 1.0], z: [z0 - 1.0, z1 + 1.0] }).map(|(rgb, _)| rgb)
+    }
+
+    /// The top-down view of `region` (widened to the frame's aspect about its centre), as
+    /// [`MiniWorldEnv::top_view`]; returns the picture and the region it shows.
+    pub fn top_view_of(&mut self, region: TopRegion) -> Result<(Vec<u8>, TopRegion), MiniWorldError> {
         let (w, h) = self.config.top_view_size;
         if w == 0 || h == 0 {
             return Err(MiniWorldError::BadSetting { setting: "top_view_size", value: format!("{w}x{h}"), expected: "a size of at least 1x1, set before the task is made (it sizes the offscreen buffer)" });
@@ -253,19 +260,8 @@ impl MiniWorldEnv {
             r.set_skybox(false);
             self.top_renderer = Some(r);
         }
-        let (x0, x1, z0, z1) = self.world.bounds();
-        let (mut x0, mut x1, mut z0, mut z1) = (x0 - 1.0, x1 + 1.0, z0 - 1.0, z1 + 1.0);
-        let (width, height) = (x1 - x0, z1 - z0);
-        let fb_aspect = w as f64 / h as f64;
-        if width / height > fb_aspect {
-            let extra = width / fb_aspect - height;
-            z0 -= extra / 2.0;
-            z1 += extra / 2.0;
-        } else {
-            let extra = height * fb_aspect - width;
-            x0 -= extra / 2.0;
-            x1 += extra / 2.0;
-        }
+        let shown = region.fit(w, h);
+        let ([x0, x1], [z0, z1]) = (shown.x, shown.z);
         let centre = to_mujoco([(x0 + x1) / 2.0, 0.0, (z0 + z1) / 2.0]);
         let half_height = (z1 - z0) / 2.0;
         let camera = CameraPose {
@@ -282,7 +278,42 @@ impl MiniWorldEnv {
         let r = self.top_renderer.as_mut().expect("made above");
         let mut rgb = vec![0; r.frame_len()];
         r.render(&mut self.data, &camera, &mut rgb)?;
-        Ok(rgb)
+        Ok((rgb, shown))
+    }
+}
+
+/// A rectangle of the floor plan seen from above: x from `x[0]` (left) to `x[1]` (right), z
+/// from `z[0]` (top: north, −z, is up) to `z[1]` (bottom), in MiniWorld's frame (m).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TopRegion {
+    /// Left and right edges.
+    pub x: [f64; 2],
+    /// Top and bottom edges.
+    pub z: [f64; 2],
+}
+
+impl TopRegion {
+    /// The region widened about its centre to the aspect of a `w` × `h` picture.
+    pub fn fit(self, w: usize, h: usize) -> TopRegion {
+        let ([mut x0, mut x1], [mut z0, mut z1]) = (self.x, self.z);
+        let (width, height) = (x1 - x0, z1 - z0);
+        let fb_aspect = w as f64 / h as f64;
+        if width / height > fb_aspect {
+            let extra = width / fb_aspect - height;
+            z0 -= extra / 2.0;
+            z1 += extra / 2.0;
+        } else {
+            let extra = height * fb_aspect - width;
+            x0 -= extra / 2.0;
+            x1 += extra / 2.0;
+        }
+        TopRegion { x: [x0, x1], z: [z0, z1] }
+    }
+
+    /// Where the floor point (x, z) is in a `w` × `h` picture of this region (pixels, from the
+    /// top-left corner; exact at floor height).
+    pub fn pixel(&self, p: [f64; 2], w: usize, h: usize) -> [f64; 2] {
+        [(p[0] - self.x[0]) / (self.x[1] - self.x[0]) * w as f64, (p[1] - self.z[0]) / (self.z[1] - self.z[0]) * h as f64]
     }
 }
 

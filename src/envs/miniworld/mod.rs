@@ -43,7 +43,7 @@ pub mod world;
 
 pub use agent::{Action, Agent};
 pub use config::{ActionSet, MiniWorldConfig, PlacementVersion};
-pub use env::{success_reward, MiniWorldEnv, MiniWorldState};
+pub use env::{success_reward, MiniWorldEnv, MiniWorldState, TopRegion};
 pub use error::MiniWorldError;
 pub use oneroom::OneRoom;
 pub use sidewalk::Sidewalk;
