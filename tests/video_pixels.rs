@@ -11,21 +11,20 @@ use deoc::algo::seeding::eval_seed;
 use deoc::checkpoint::{find_run_stem, load_latest};
 use deoc::envs::miniworld::{make_pixel_env, MiniWorldConfig, PixelEnv, TopRegion};
 use deoc::envs::{make_task, EnvOptions, ObsRef, Task};
-use deoc::log::{read_run, RunRecord};
+use deoc::log::RunRecord;
 use deoc::nn::ActOutputs;
-use deoc::train::{run_request, EvalSettings, RunRequest};
+use deoc::train::EvalSettings;
 use deoc::video::canvas::{option_rgb, Canvas, INK};
 use deoc::video::film::PIXEL_STEP_S;
 use deoc::video::filmstrip::{CAPTION_HEIGHT, GAP, TITLE_HEIGHT};
 use deoc::video::overlay::BAND_HEIGHT;
 use deoc::video::trace::{EpisodeTrace, PixelScene, Recordable};
-use deoc::video::view::{default_size, MujocoView, PixelView, StateView, TOP_LABEL};
+use deoc::video::view::{default_size, top_region, MujocoView, PixelView, StateView, MAX_TOP_SPAN, TOP_LABEL};
 use deoc::video::{make_video, VideoError, VideoRequest};
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use std::sync::atomic::AtomicBool;
 use std::sync::OnceLock;
-use video_common::{check_frames, last_evaluation, read_gif, read_png, tmp};
+use video_common::{check_frames, last_evaluation, read_gif, read_png, tmp, train};
 
 /// The test videos' picture: the 80 × 60 view enlarged twice beside a 160 × 120 view from above.
 const W: usize = 320;
@@ -44,10 +43,7 @@ fn trained() -> &'static (PathBuf, RunRecord) {
         c.epochs = 1;
         c.reuse_min_samples_few_options = 40;
         let dir = tmp("pixels_run");
-        let mut req = RunRequest::new(c, EnvOptions::default(), &dir);
-        req.eval = Some(EvalSettings { every: 2, episodes: 2 });
-        let summary = run_request(&req, &AtomicBool::new(false)).unwrap();
-        (dir, read_run(&summary.log).unwrap())
+        (dir.clone(), train(c, &dir, EvalSettings { every: 2, episodes: 2 }).1)
     })
 }
 
@@ -253,6 +249,40 @@ fn pixel_view_draws_the_observation_and_the_path_in_option_colours() {
     let e2 = MujocoView::new("hopper", w, h).unwrap().render(&e, 0, &mut rgb).unwrap_err();
     assert!(matches!(e2, VideoError::SceneKind { view: "MuJoCo", scene: "pixel" }), "{e2:?}");
     assert!(!TOP_LABEL.is_empty());
+}
+
+#[test]
+fn every_pixel_task_is_seen_with_the_agent_where_it_stands() {
+    let (w, h) = default_size("sidewalk");
+    for task in ["oneroom", "miniworld-tmaze", "sidewalk"] {
+        let mut env = make_pixel_env(task, MiniWorldConfig::default()).unwrap();
+        env.reset(Some(2)).unwrap();
+        let e = EpisodeTrace { reset_seed: Some(2), scene: env.first_state().into(), options: vec![0], terminated: vec![false, false], rewards: vec![0.0], cut: false };
+        let mut view = PixelView::new(task, &EnvOptions::default(), w, h).unwrap();
+        let mut rgb = vec![0; w * h * 3];
+        view.render(&e, 0, &mut rgb).unwrap();
+        assert!(panel_by(&rgb, w, 3, [0, 0], 4) == scaled_by(PixelEnv::obs(&env), 4), "{task}: agent panel");
+        // The region shown: the world ± 1 m, or (Sidewalk's street) a MAX_TOP_SPAN window
+        // around the agent; the agent's red marker is at its position in it.
+        let (x0, x1, z0, z1) = env.world().bounds();
+        let pos = env.agent().pos;
+        let region = top_region((x0, x1, z0, z1), pos).fit(w / 2, h);
+        let whole = x1 - x0 + 2.0 <= MAX_TOP_SPAN && z1 - z0 + 2.0 <= MAX_TOP_SPAN;
+        assert_eq!(whole, task != "sidewalk", "{task}: only Sidewalk's street is larger than the window");
+        if whole {
+            assert!(region.x[0] <= x0 - 1.0 && region.x[1] >= x1 + 1.0 && region.z[0] <= z0 - 1.0 && region.z[1] >= z1 + 1.0, "{task}: the whole world {region:?}");
+        }
+        assert!(region.x[1] - region.x[0] <= MAX_TOP_SPAN * 4.0 / 3.0 + 1e-9 && region.z[1] - region.z[0] <= MAX_TOP_SPAN + 1e-9, "{task}: {region:?}");
+        let [px, py] = region.pixel(pos, w / 2, h);
+        let red = (0..w * h)
+            .filter(|&i| {
+                let (x, y) = ((i % w) as f64 - (w / 2) as f64, (i / w) as f64);
+                let [r, g, b] = [rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]];
+                (x - px).abs() <= 8.0 && (y - py).abs() <= 8.0 && r > 150 && g < 80 && b < 80
+            })
+            .count();
+        assert!(red >= 5, "{task}: {red} red marker pixels around ({px:.0}, {py:.0})");
+    }
 }
 
 #[test]

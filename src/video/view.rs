@@ -127,6 +127,22 @@ pub const HEADING_TICK_M: f64 = 0.8;
 /// The caption of the view from above.
 pub const TOP_LABEL: &str = "from above: path in option colours";
 
+/// The floor the view from above shows of a world with `bounds` (x0, x1, z0, z1) when the
+/// agent is at `pos`: the whole world ± 1 m, or in a direction where that is wider than
+/// [`MAX_TOP_SPAN`] a window of that span around the agent, inside it.
+pub fn top_region(bounds: (f64, f64, f64, f64), pos: [f64; 2]) -> TopRegion {
+    let (x0, x1, z0, z1) = bounds;
+    let window = |lo: f64, hi: f64, at: f64| {
+        if hi - lo <= MAX_TOP_SPAN {
+            [lo, hi]
+        } else {
+            let start = (at - MAX_TOP_SPAN / 2.0).clamp(lo, hi - MAX_TOP_SPAN);
+            [start, start + MAX_TOP_SPAN]
+        }
+    };
+    TopRegion { x: window(x0 - 1.0, x1 + 1.0, pos[0]), z: window(z0 - 1.0, z1 + 1.0, pos[1]) }
+}
+
 /// A pixel task's state: on the left the observation the policy got there, enlarged by the
 /// largest whole factor that fits (nearest neighbour, so each network input pixel is a square
 /// block), centred on black; on the right the world from above (MiniWorld's top view: the
@@ -163,42 +179,29 @@ impl PixelView {
         (scale, [panel.saturating_sub(scale * w) / 2, height.saturating_sub(scale * h) / 2])
     }
 
-    /// The floor the view from above shows at state `s`: the whole world ± 1 m, or a window of
-    /// [`MAX_TOP_SPAN`] around the agent inside it when the world is larger.
-    fn region(&self, s: &MiniWorldState) -> TopRegion {
-        let (x0, x1, z0, z1) = self.env.world().bounds();
-        let window = |lo: f64, hi: f64, at: f64| {
-            if hi - lo <= MAX_TOP_SPAN {
-                [lo, hi]
-            } else {
-                let start = (at - MAX_TOP_SPAN / 2.0).clamp(lo, hi - MAX_TOP_SPAN);
-                [start, start + MAX_TOP_SPAN]
-            }
-        };
-        TopRegion { x: window(x0 - 1.0, x1 + 1.0, s.agent.pos[0]), z: window(z0 - 1.0, z1 + 1.0, s.agent.pos[1]) }
-    }
-
     /// The view from above of state `t` with the path up to it.
     fn top(&mut self, e: &EpisodeTrace, scene: &PixelScene, t: usize) -> Result<Canvas, VideoError> {
         let state = &scene.states[t];
         self.env.restore_state(state).map_err(EnvError::from)?;
-        let region = self.region(state);
+        let region = top_region(self.env.world().bounds(), state.agent.pos);
         let (rgb, shown) = self.env.top_view_of(region).map_err(EnvError::from)?;
         let (w, h) = (self.width - Self::split(self.width), self.height);
         let mut c = Canvas { width: w, height: h, rgb };
         let at = |s: usize| shown.pixel(scene.states[s].agent.pos, w, h);
-        let outlined = |c: &mut Canvas, a, b, colour| {
-            c.line(a, b, TRAIL_WIDTH + 2, PAPER);
-            c.line(a, b, TRAIL_WIDTH, colour);
-        };
-        for s in 1..=t {
-            outlined(&mut c, at(s - 1), at(s), option_rgb(e.options[s - 1]));
-        }
         // Where the agent looks: a tick from its position along its forward direction.
         let (pos, forward) = (state.agent.pos, state.agent.forward());
         let tip = shown.pixel([pos[0] + HEADING_TICK_M * forward[0], pos[1] + HEADING_TICK_M * forward[1]], w, h);
-        outlined(&mut c, at(t), tip, INK);
-        c.text(4, 3, 12, PAPER, TOP_LABEL)?;
+        // Each step from s − 1 to s (the tick last), all white edges first so that none covers a
+        // colour.
+        let segments: Vec<([f64; 2], [f64; 2], [u8; 3])> = (1..=t).map(|s| (at(s - 1), at(s), option_rgb(e.options[s - 1]))).chain([(at(t), tip, INK)]).collect();
+        for &(a, b, _) in &segments {
+            c.line(a, b, TRAIL_WIDTH + 2, PAPER);
+        }
+        for &(a, b, colour) in &segments {
+            c.line(a, b, TRAIL_WIDTH, colour);
+        }
+        // Below the thick border of a switch.
+        c.text(10, 8, 12, PAPER, TOP_LABEL)?;
         Ok(c)
     }
 }

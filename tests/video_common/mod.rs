@@ -31,12 +31,17 @@ pub fn trained(binary: &str) -> &'static (RunSummary, RunRecord) {
         c.steps_per_iteration = 512;
         c.total_steps = 3 * 512;
         c.epochs = 2;
-        let mut req = RunRequest::new(c, EnvOptions::default(), &tmp(&format!("{binary}_run")));
-        req.eval = Some(EvalSettings { every: 1, episodes: 2 });
-        let summary = run_request(&req, &AtomicBool::new(false)).unwrap();
-        let record = read_run(&summary.log).unwrap();
-        (summary, record)
+        train(c, &tmp(&format!("{binary}_run")), EvalSettings { every: 1, episodes: 2 })
     })
+}
+
+/// A short training run of `c` into `dir`, evaluated as `eval` says, and its log read back.
+pub fn train(c: TrainConfig, dir: &Path, eval: EvalSettings) -> (RunSummary, RunRecord) {
+    let mut req = RunRequest::new(c, EnvOptions::default(), dir);
+    req.eval = Some(eval);
+    let summary = run_request(&req, &AtomicBool::new(false)).unwrap();
+    let record = read_run(&summary.log).unwrap();
+    (summary, record)
 }
 
 /// The `/eval/episode` records of the last evaluation round.
