@@ -69,7 +69,7 @@ fn independent_episodes() -> Vec<(Vec<Vec<u8>>, Vec<usize>)> {
     let mut env = make_task("oneroom", &c.spec.env_options).unwrap();
     env.restore_task_state(&c.learner.collector.env).unwrap();
     let mut out = ActOutputs::with_dist(2, net.action_dist());
-    let mut seen = |env: &Box<dyn Task>, out: &mut ActOutputs| {
+    let mut seen = |env: &dyn Task, out: &mut ActOutputs| {
         let ObsRef::Pixels(frame) = env.current_obs() else { panic!("pixels") };
         net.act_outputs_pixels(frame, out).unwrap();
         frame.to_vec()

@@ -208,7 +208,7 @@ fn film(req: &VideoRequest, format: VideoFormat, file: std::fs::File, loaded: &c
     let task_dt = env.task().control_dt();
     let episodes = match env {
         FilmedTask::Mujoco(mut e) => record(req, &mut learner, &mut e, seed, reset_seed)?,
-        FilmedTask::Pixels(mut e) => record(req, &mut learner, &mut e, seed, reset_seed)?,
+        FilmedTask::Pixels(mut e) => record(req, &mut learner, e.as_mut(), seed, reset_seed)?,
     };
     let dt = task_dt.unwrap_or(PIXEL_STEP_S);
     let every = req.every.unwrap_or_else(|| default_every(dt)).max(1);

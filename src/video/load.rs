@@ -25,8 +25,8 @@ pub fn load_checkpoint(path: &Path) -> Result<Loaded, VideoError> {
 pub enum FilmedTask {
     /// A MuJoCo task (locomotion, transfer, TMaze).
     Mujoco(Box<dyn Env>),
-    /// A MiniWorld pixel task.
-    Pixels(MiniWorldEnv),
+    /// A MiniWorld pixel task (boxed: it holds its renderer and buffers).
+    Pixels(Box<MiniWorldEnv>),
 }
 
 impl FilmedTask {
@@ -34,7 +34,7 @@ impl FilmedTask {
     pub fn task(&self) -> &dyn Task {
         match self {
             FilmedTask::Mujoco(e) => e,
-            FilmedTask::Pixels(e) => e,
+            FilmedTask::Pixels(e) => e.as_ref(),
         }
     }
 }
@@ -47,7 +47,7 @@ pub fn policy_and_env(loaded: &Loaded) -> Result<(Learner, FilmedTask), VideoErr
     let (task, options) = (&c.spec.config.task, &c.spec.env_options);
     let learner = Learner::from_state(c.spec.config.clone(), make_task(task, options)?, &c.learner)?;
     let mut env = if is_pixel_task(task) {
-        FilmedTask::Pixels(make_pixel_env(task, pixel_task_config(task, options)?).map_err(crate::envs::EnvError::from)?)
+        FilmedTask::Pixels(Box::new(make_pixel_env(task, pixel_task_config(task, options)?).map_err(crate::envs::EnvError::from)?))
     } else {
         FilmedTask::Mujoco(make(task, options)?)
     };

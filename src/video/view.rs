@@ -6,7 +6,7 @@ use super::canvas::{option_rgb, Canvas, INK, PAPER};
 use super::error::VideoError;
 use super::shot::{shot_for, Shot};
 use super::trace::{EpisodeTrace, PixelScene};
-use crate::envs::miniworld::{make_pixel_env, MiniWorldEnv, MiniWorldState, TopRegion};
+use crate::envs::miniworld::{make_pixel_env, MiniWorldEnv, TopRegion};
 use crate::envs::{is_pixel_task, pixel_task_config, EnvError, EnvOptions};
 use crate::mujoco::render::Renderer;
 use crate::mujoco::{Data, Model, ObjKind};
