@@ -141,4 +141,5 @@ fn the_preset_experiment_files_are_valid() {
     assert_eq!(get("thesis-options"), Some(4 * 2 * 3 * 20));
     assert_eq!(get("transfer"), Some(3 * 3 * 20));
     assert_eq!(get("transfer-quick"), Some(3 * 3 * 3));
+    assert_eq!(get("oneroom"), Some(2 * 5), "a pixel task plans like any other");
 }

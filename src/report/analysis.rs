@@ -2,7 +2,7 @@
 //! from them — final scores, evaluation scores, P(X > Y) per task and across tasks, the
 //! PPO-normalised aggregate, and the adaptation to a task switch.
 
-use super::collect::{Group, RunView, TaskRuns};
+use super::collect::{is_goal_task, Group, RunView, TaskRuns};
 use super::stats::{mean, median, normalise, Bootstrap};
 use super::tables::{decimals_for, Cell, Table};
 use super::transfer::{adaptation, Adaptation};
@@ -12,6 +12,10 @@ use crate::plot::colours::ColourMap;
 pub const FINAL_RETURN: &str = "final_return";
 /// Metric name of the final evaluation score.
 pub const FINAL_EVAL_RETURN: &str = "final_eval_return";
+/// Metric name of a goal task's final success rate (training episodes of the final window).
+pub const FINAL_SUCCESS: &str = "final_success_rate";
+/// Metric name of a goal task's final evaluation success rate.
+pub const FINAL_EVAL_SUCCESS: &str = "final_eval_success_rate";
 /// Metric name of the final score divided by the baseline's IQM on the task.
 pub const NORMALISED_FINAL_RETURN: &str = "normalised_final_return";
 /// Metric names of the adaptation numbers.
@@ -50,11 +54,11 @@ pub struct StatsOptions {
 }
 
 /// Decimals of the returns of a task's tables ([`decimals_for`] of its final scores).
-fn return_decimals(task: &TaskRuns) -> usize {
+pub fn return_decimals(task: &TaskRuns) -> usize {
     decimals_for(&task.groups.iter().flat_map(|g| g.final_scores()).collect::<Vec<_>>())
 }
-/// Decimals of probabilities and normalised scores.
-const RATIO_DECIMALS: usize = 2;
+/// Decimals of probabilities, success rates and normalised scores.
+pub const RATIO_DECIMALS: usize = 2;
 
 /// The label cell of a group.
 fn label_cell(g: &Group, colours: &ColourMap) -> Cell {
@@ -66,9 +70,9 @@ fn group_attrs<'a>(g: &'a Group) -> [(&'static str, &'a str); 2] {
     [("algo", g.algo.as_str()), ("settings", g.overrides.as_str())]
 }
 
-/// Mean, median, IQM [CI] table of one score per run (`score`), `kind` `final` or `eval-final`.
-pub fn score_table(task: &TaskRuns, kind: &str, caption: String, score: impl Fn(&RunView) -> Option<f64>, colours: &ColourMap, opt: &StatsOptions) -> Option<Table> {
-    let d = return_decimals(task);
+/// Mean, median, IQM [CI] table of one score per run (`score`, shown with `d` decimals), `kind`
+/// e.g. `final`, `eval-final`, `success`.
+pub fn score_table(task: &TaskRuns, kind: &str, caption: String, score: impl Fn(&RunView) -> Option<f64>, d: usize, colours: &ColourMap, opt: &StatsOptions) -> Option<Table> {
     let pct = (opt.bootstrap.confidence * 100.0).round();
     let iqm_title = format!("IQM [{pct:.0} % CI]");
     let mut t = Table::new(kind, Some(&task.task), caption, &[("algo", "algorithm"), ("runs", "runs"), ("mean", "mean"), ("median", "median"), ("iqm", &iqm_title)]);
@@ -86,13 +90,24 @@ pub fn score_table(task: &TaskRuns, kind: &str, caption: String, score: impl Fn(
 /// Per-run table: seed, iterations, steps, final score, final evaluation score, log state.
 pub fn per_run_table(task: &TaskRuns, colours: &ColourMap) -> Table {
     let d = return_decimals(task);
-    let mut t = Table::new("per-run", Some(&task.task), format!("{}: every run", task.task), &[("algo", "algorithm"), ("seed", "seed"), ("iterations", "iterations"), ("steps", "steps"), (FINAL_RETURN, "final return"), (FINAL_EVAL_RETURN, "final eval return"), ("log", "log")]);
+    let goal = is_goal_task(&task.task);
+    let mut columns = vec![("algo", "algorithm"), ("seed", "seed"), ("iterations", "iterations"), ("steps", "steps"), (FINAL_RETURN, "final return"), (FINAL_EVAL_RETURN, "final eval return")];
+    if goal {
+        columns.extend([(FINAL_SUCCESS, "final success"), (FINAL_EVAL_SUCCESS, "final eval success")]);
+    }
+    columns.push(("log", "log"));
+    let mut t = Table::new("per-run", Some(&task.task), format!("{}: every run", task.task), &columns);
     for g in &task.groups {
         for r in &g.runs {
             let steps = r.run.iterations.last().map_or(0, |m| m.global_step);
             let log = if r.run.truncated { "truncated (prefix used)" } else { "complete" };
             let [a, s] = group_attrs(g);
-            t.push(&[a, s, ("seed", r.run.seed.as_str())], vec![label_cell(g, colours), Cell::text(r.run.seed.clone()), Cell::num(Some(r.returns.len() as f64), 0), Cell::num(Some(steps as f64), 0), Cell::num(r.final_return, d), Cell::num(r.final_eval_return, d), Cell::text(log)]);
+            let mut cells = vec![label_cell(g, colours), Cell::text(r.run.seed.clone()), Cell::num(Some(r.returns.len() as f64), 0), Cell::num(Some(steps as f64), 0), Cell::num(r.final_return, d), Cell::num(r.final_eval_return, d)];
+            if goal {
+                cells.extend([Cell::num(r.final_success, RATIO_DECIMALS), Cell::num(r.final_eval_success, RATIO_DECIMALS)]);
+            }
+            cells.push(Cell::text(log));
+            t.push(&[a, s, ("seed", r.run.seed.as_str())], cells);
         }
     }
     t
@@ -280,6 +295,8 @@ pub fn score_rows(tasks: &[TaskRuns], opt: &StatsOptions) -> Vec<ScoreRow> {
                 };
                 push(FINAL_RETURN, r.final_return);
                 push(FINAL_EVAL_RETURN, r.final_eval_return);
+                push(FINAL_SUCCESS, r.final_success);
+                push(FINAL_EVAL_SUCCESS, r.final_eval_success);
                 push(NORMALISED_FINAL_RETURN, r.final_return.and_then(|s| normalise(&[s], &base)).map(|v| v[0]));
                 if let Some(a) = run_adaptation(r, opt.adapt_window) {
                     push(PRE_SWITCH, a.pre);

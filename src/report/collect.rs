@@ -59,6 +59,19 @@ pub struct EvalRound {
     pub mean_return: f64,
     /// Episodes in the round.
     pub episodes: usize,
+    /// Episodes of the round that reached the goal ([`goal_reached`]).
+    pub successes: usize,
+}
+
+/// Whether an episode of a goal task (the pixel tasks) reached its goal: their only reward is
+/// MiniWorld's 1 − 0.2·t/T ≥ 0.8 on reaching it, so a return above 0 is a success.
+pub fn goal_reached(episode_return: f64) -> bool {
+    episode_return > 0.0
+}
+
+/// Whether a task's success rate is reported: the pixel tasks, whose return is 0 or a success.
+pub fn is_goal_task(task: &str) -> bool {
+    crate::envs::is_pixel_task(task)
 }
 
 /// A run with what the report derives from it.
@@ -70,6 +83,12 @@ pub struct RunView<'a> {
     pub returns: Vec<(Option<f64>, u64)>,
     /// Final score ([`final_score`]).
     pub final_return: Option<f64>,
+    /// Goal tasks: (success rate, episodes finished) of the training episodes per iteration.
+    pub success: Option<Vec<(Option<f64>, u64)>>,
+    /// Goal tasks: success rate of the training episodes in the final window ([`final_score`]).
+    pub final_success: Option<f64>,
+    /// Goal tasks: success rate of the evaluation episodes of the final window's rounds.
+    pub final_eval_success: Option<f64>,
     /// Evaluation rounds in order.
     pub eval: Vec<EvalRound>,
     /// Mean evaluation return of the rounds in the final window (else of the last round).
@@ -90,7 +109,7 @@ pub fn eval_rounds(episodes: &[EvalEpisode]) -> Vec<EvalRound> {
     rounds
         .into_iter()
         .filter(|(_, (_, v))| !v.is_empty())
-        .map(|(iteration, (global_step, v))| EvalRound { iteration, global_step, mean_return: mean(&v), episodes: v.len() })
+        .map(|(iteration, (global_step, v))| EvalRound { iteration, global_step, mean_return: mean(&v), episodes: v.len(), successes: v.iter().filter(|&&r| goal_reached(r)).count() })
         .collect()
 }
 
@@ -98,13 +117,37 @@ pub fn eval_rounds(episodes: &[EvalEpisode]) -> Vec<EvalRound> {
 /// (after iteration index ≥ n − ⌈0.1·n⌉, i.e. in the window's iterations), each round weighted
 /// by its episodes; if no round falls there, the last round's mean.
 pub fn final_eval_score(rounds: &[EvalRound], iterations_done: usize) -> Option<f64> {
+    final_eval_mean(rounds, iterations_done, |r| r.mean_return)
+}
+
+/// Final evaluation success rate: as [`final_eval_score`], of each round's success rate.
+pub fn final_eval_success(rounds: &[EvalRound], iterations_done: usize) -> Option<f64> {
+    final_eval_mean(rounds, iterations_done, |r| r.successes as f64 / r.episodes as f64)
+}
+
+/// The episode-weighted mean of `value` over the final window's rounds (else the last round's).
+fn final_eval_mean(rounds: &[EvalRound], iterations_done: usize, value: impl Fn(&EvalRound) -> f64) -> Option<f64> {
     let cutoff = (iterations_done - final_window(iterations_done)) as u64;
     let late: Vec<&EvalRound> = rounds.iter().filter(|r| r.iteration >= cutoff).collect();
     if late.is_empty() {
-        return rounds.last().map(|r| r.mean_return);
+        return rounds.last().map(&value);
     }
     let n: usize = late.iter().map(|r| r.episodes).sum();
-    Some(late.iter().map(|r| r.mean_return * r.episodes as f64).sum::<f64>() / n as f64)
+    Some(late.iter().map(|r| value(r) * r.episodes as f64).sum::<f64>() / n as f64)
+}
+
+/// Per iteration, (success rate, episodes finished) of the training episodes that ended in it
+/// (an episode belongs to the first iteration whose end step is at or after its end step).
+pub fn iteration_success(run: &RunSeries) -> Vec<(Option<f64>, u64)> {
+    let mut counts = vec![(0u64, 0u64); run.iterations.len()];
+    for e in run.episodes.iter().filter(|e| e.r#return.is_finite()) {
+        let i = run.iterations.partition_point(|m| m.global_step < e.global_step);
+        if let Some(c) = counts.get_mut(i) {
+            c.0 += goal_reached(e.r#return) as u64;
+            c.1 += 1;
+        }
+    }
+    counts.into_iter().map(|(s, n)| ((n > 0).then(|| s as f64 / n as f64), n)).collect()
 }
 
 impl<'a> RunView<'a> {
@@ -119,7 +162,20 @@ impl<'a> RunView<'a> {
             warnings.push(format!("{}: {} {TRAJECTORY_TOPIC} messages have arrays of mismatched lengths and were skipped", run.path.display(), n_all - trajectories.len()));
         }
         let switch = run.events.iter().find(|e| e.kind == event_kind::TASK_SWITCH).map(|e| SwitchPoint { iteration: e.iteration, global_step: e.global_step });
-        RunView { final_return: final_score(&returns), final_eval_return: final_eval_score(&eval, returns.len()), returns, eval, switch, trajectories, run }
+        let goal = is_goal_task(&run.task);
+        let success = goal.then(|| iteration_success(run));
+        RunView {
+            final_return: final_score(&returns),
+            final_success: success.as_deref().and_then(final_score),
+            final_eval_success: if goal { final_eval_success(&eval, returns.len()) } else { None },
+            success,
+            final_eval_return: final_eval_score(&eval, returns.len()),
+            returns,
+            eval,
+            switch,
+            trajectories,
+            run,
+        }
     }
 }
 

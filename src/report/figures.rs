@@ -113,6 +113,28 @@ pub fn eval_curves(task: &TaskRuns, colours: &ColourMap) -> Option<BandFigure> {
     Some(fig)
 }
 
+/// Goal tasks: per run, (global_step, success rate) of the iterations with a finished episode,
+/// smoothed as the return curves.
+pub fn success_curve(r: &RunView, options: CurveOptions) -> Vec<(f64, f64)> {
+    let Some(success) = &r.success else { return Vec::new() };
+    let pts: Vec<(f64, f64)> = r.run.iterations.iter().zip(success).filter_map(|(m, &(rate, _))| rate.map(|v| (m.global_step as f64, v))).collect();
+    let values: Vec<f64> = pts.iter().map(|p| p.1).collect();
+    pts.iter().zip(moving_average_segments(&values, options.smooth, &[])).map(|(p, v)| (p.0, v)).collect()
+}
+
+/// Goal tasks: the training success rate (episodes that reached the goal), mean ± 0.5 std over
+/// seeds; `None` for other tasks.
+pub fn success_curves(task: &TaskRuns, colours: &ColourMap, options: CurveOptions) -> Option<BandFigure> {
+    let curves = group_means(task, |r| success_curve(r, options), false);
+    if curves.is_empty() {
+        return None;
+    }
+    let mut fig = learning_figure(&task.task, &curves, colours, Vec::new(), &format!("success: the episode's return is above 0 (the goal was reached); {}", options.note()));
+    fig.title = format!("{}: success rate of the training episodes (mean ± {BAND_STD} std over seeds)", task.task);
+    fig.panels[0].y_desc = "success rate".into();
+    Some(fig)
+}
+
 /// Option activity averaged over seeds (thesis Fig. 4.7/4.8): per option learner, steps per
 /// iteration of each run's dominant option and of the others, mean ± 0.5 std over seeds.
 pub fn option_activity_figure(task: &TaskRuns) -> Option<BandFigure> {

@@ -2,10 +2,10 @@
 
 use std::path::{Path, PathBuf};
 
-use super::analysis::{adaptation_table, aggregate_poi_table, aggregate_table, normalised_all, per_run_table, poi_table, score_rows, score_table, ScoreRow};
+use super::analysis::{adaptation_table, aggregate_poi_table, aggregate_table, normalised_all, per_run_table, poi_table, return_decimals, score_rows, score_table, ScoreRow, RATIO_DECIMALS};
 use super::collect::{SetAside, TaskRuns};
 use super::error::ReportError;
-use super::figures::{eval_curves, learning_iqm, learning_mean, option_activity_figure, termination_figure, trajectory_figure};
+use super::figures::{eval_curves, learning_iqm, learning_mean, option_activity_figure, success_curves, termination_figure, trajectory_figure};
 use super::html::{details, key_values, Page, RenderedFigure};
 use super::tables::{escape, Table};
 use super::ReportOptions;
@@ -74,10 +74,20 @@ fn task_section(b: &mut Builder, task: &TaskRuns, colours: &ColourMap, options: 
     if let Some(f) = eval_curves(task, colours) {
         b.figure(&f, &format!("eval_{t}"), &format!("{t}: evaluation return (deterministic policy)"))?;
     }
-    if let Some(tb) = score_table(task, "final", format!("{t}: final return (mean return of the episodes in the last 10 % of iterations)"), |r| r.final_return, colours, stats) {
+    if let Some(f) = success_curves(task, colours, options.curves) {
+        b.figure(&f, &format!("success_{t}"), &format!("{t}: success rate of the training episodes (goal reached), mean ± 0.5 std over seeds"))?;
+    }
+    let d = return_decimals(task);
+    if let Some(tb) = score_table(task, "final", format!("{t}: final return (mean return of the episodes in the last 10 % of iterations)"), |r| r.final_return, d, colours, stats) {
         b.table(&tb);
     }
-    if let Some(tb) = score_table(task, "eval-final", format!("{t}: final evaluation return (deterministic policy, rounds in the last 10 % of iterations)"), |r| r.final_eval_return, colours, stats) {
+    if let Some(tb) = score_table(task, "eval-final", format!("{t}: final evaluation return (deterministic policy, rounds in the last 10 % of iterations)"), |r| r.final_eval_return, d, colours, stats) {
+        b.table(&tb);
+    }
+    if let Some(tb) = score_table(task, "success", format!("{t}: final success rate (training episodes that reached the goal, last 10 % of iterations)"), |r| r.final_success, RATIO_DECIMALS, colours, stats) {
+        b.table(&tb);
+    }
+    if let Some(tb) = score_table(task, "eval-success", format!("{t}: final evaluation success rate (deterministic policy, rounds in the last 10 % of iterations)"), |r| r.final_eval_success, RATIO_DECIMALS, colours, stats) {
         b.table(&tb);
     }
     if let Some(tb) = poi_table(task, colours, stats) {

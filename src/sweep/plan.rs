@@ -118,7 +118,7 @@ pub fn plan(e: &Experiment) -> Result<Vec<RunPlan>, SweepError> {
                     let env_options = settings::apply(&mut cfg, &all)?;
                     cfg.validate().map_err(|err| SweepError::BadRun { file: e.file.clone(), run: name.clone(), reason: err.to_string(), settings: described() })?;
                     if !tasks_built.iter().any(|(t, o)| t == task && *o == env_options) {
-                        crate::envs::make(task, &env_options).map_err(|err| SweepError::BadRun { file: e.file.clone(), run: name.clone(), reason: err.to_string(), settings: described() })?;
+                        crate::envs::make_task(task, &env_options).map_err(|err| SweepError::BadRun { file: e.file.clone(), run: name.clone(), reason: err.to_string(), settings: described() })?;
                         tasks_built.push((task.clone(), env_options.clone()));
                     }
                     runs.push(RunPlan {
