@@ -161,9 +161,13 @@ fn run_sweep(a: RunArgs) -> CliResult {
         dir.display()
     );
     if !s.interrupted.is_empty() || !s.not_started.is_empty() {
-        let signal = crate::log::StopSource::stop_reason(&stop).map_or("a signal", |r| r.signal_name());
+        // The sweep itself was stopped, or only some runs were (a signal sent to their process).
+        let what = match crate::log::StopSource::stop_reason(&stop) {
+            Some(r) => format!("sweep stopped by {}", r.signal_name()),
+            None => "runs stopped by a signal sent to them".to_string(),
+        };
         let message = format!(
-            "sweep stopped by {signal}: {} runs checkpointed, {} not started; run the same command again to resume (mujoco-train sweep run {})",
+            "{what}: {} runs checkpointed, {} not started; run the same command again to resume (mujoco-train sweep run {})",
             s.interrupted.len(),
             s.not_started.len(),
             a.file.display()
