@@ -4,6 +4,7 @@
 use super::CliResult;
 use crate::algo::seeding::{env_seed, stream_rng, RngStream};
 use crate::envs::miniworld::{make_pixel_env, Action, ActionSet, MiniWorldConfig, PixelEnv, PlacementVersion, PIXEL_TASK_NAMES};
+use crate::video::canvas::Canvas;
 use clap::Args;
 use rand::Rng;
 use std::path::{Path, PathBuf};
@@ -66,21 +67,9 @@ pub fn parse_action(s: &str, n: usize) -> Result<usize, String> {
 /// Writes an RGB image (rows top-down) as PNG, each pixel enlarged `scale` × `scale`.
 pub fn write_png(path: &Path, width: usize, height: usize, rgb: &[u8], scale: usize) -> CliResult {
     let scale = scale.max(1);
-    let (w, h) = (width * scale, height * scale);
-    let mut big = Vec::with_capacity(w * h * 3);
-    for y in 0..h {
-        for x in 0..w {
-            let i = 3 * ((y / scale) * width + x / scale);
-            big.extend_from_slice(&rgb[i..i + 3]);
-        }
-    }
-    let file = std::fs::File::create(path).map_err(|e| format!("cannot create {}: {e}", path.display()))?;
-    let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), w as u32, h as u32);
-    encoder.set_color(png::ColorType::Rgb);
-    encoder.set_depth(png::BitDepth::Eight);
-    let mut writer = encoder.write_header()?;
-    writer.write_image_data(&big)?;
-    writer.finish()?;
+    let mut big = Canvas::new(width * scale, height * scale, [0, 0, 0]);
+    big.paste_scaled(0, 0, width, height, rgb, scale);
+    crate::video::filmstrip::write_png(path, &big)?;
     Ok(())
 }
 
