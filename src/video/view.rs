@@ -131,8 +131,7 @@ pub const TOP_LABEL: &str = "from above: path in option colours";
 /// agent is at `pos`: the whole world ± 1 m, or in a direction where that is wider than
 /// [`MAX_TOP_SPAN`] a window of that span around the agent, inside it.
 pub fn top_region(bounds: (f64, f64, f64, f64), pos: [f64; 2]) -> TopRegion {
-    let (x0, x1, z0, z1) = bounds;
-    let window = |lo: f64, hi: f64, at: f64| {
+    let window = |[lo, hi]: [f64; 2], at: f64| {
         if hi - lo <= MAX_TOP_SPAN {
             [lo, hi]
         } else {
@@ -140,7 +139,8 @@ pub fn top_region(bounds: (f64, f64, f64, f64), pos: [f64; 2]) -> TopRegion {
             [start, start + MAX_TOP_SPAN]
         }
     };
-    TopRegion { x: window(x0 - 1.0, x1 + 1.0, pos[0]), z: window(z0 - 1.0, z1 + 1.0, pos[1]) }
+    let world = TopRegion::of_world(bounds);
+    TopRegion { x: window(world.x, pos[0]), z: window(world.z, pos[1]) }
 }
 
 /// A pixel task's state: on the left the observation the policy got there, enlarged by the

@@ -242,8 +242,7 @@ impl MiniWorldEnv {
     /// ± 1 m, widened to the frame's aspect, north up, ceilings hidden, the agent as a red
     /// triangle), from a camera 1 km up with a narrow field of view instead of an orthographic one.
     pub fn top_view(&mut self) -> Result<Vec<u8>, MiniWorldError> {
-        let (x0, x1, z0, z1) = self.world.bounds();
-        self.top_view_of(TopRegion { x: [x0 - 1.0, x1 + 1.0], z: [z0 - 1.0, z1 + 1.0] }).map(|(rgb, _)| rgb)
+        self.top_view_of(TopRegion::of_world(self.world.bounds())).map(|(rgb, _)| rgb)
     }
 
     /// The top-down view of `region` (widened to the frame's aspect about its centre), as
@@ -293,6 +292,12 @@ pub struct TopRegion {
 }
 
 impl TopRegion {
+    /// The whole floor plan of a world with `bounds` (x0, x1, z0, z1) and 1 m around it.
+    pub fn of_world(bounds: (f64, f64, f64, f64)) -> TopRegion {
+        let (x0, x1, z0, z1) = bounds;
+        TopRegion { x: [x0 - 1.0, x1 + 1.0], z: [z0 - 1.0, z1 + 1.0] }
+    }
+
     /// The region widened about its centre to the aspect of a `w` × `h` picture.
     pub fn fit(self, w: usize, h: usize) -> TopRegion {
         let ([mut x0, mut x1], [mut z0, mut z1]) = (self.x, self.z);
