@@ -39,6 +39,12 @@ impl CurveOptions {
 /// `options` (segments split at the task switch).
 pub fn return_curve(r: &RunView, options: CurveOptions) -> Vec<(f64, f64)> {
     let pts: Vec<(f64, f64, u64)> = r.run.iterations.iter().filter_map(|m| m.episode_return_mean.filter(|v| v.is_finite()).map(|v| (m.global_step as f64, v, m.iteration))).collect();
+    smoothed(r, &pts, options)
+}
+
+/// (global_step, value) of a run's (global_step, value, iteration) points, smoothed per
+/// `options` in segments split at the run's task switch.
+fn smoothed(r: &RunView, pts: &[(f64, f64, u64)], options: CurveOptions) -> Vec<(f64, f64)> {
     let values: Vec<f64> = pts.iter().map(|p| p.1).collect();
     let breaks: Vec<usize> = r.switch.iter().map(|s| pts.partition_point(|p| p.2 < s.iteration)).collect();
     let smoothed = moving_average_segments(&values, options.smooth, &breaks);
@@ -117,9 +123,8 @@ pub fn eval_curves(task: &TaskRuns, colours: &ColourMap) -> Option<BandFigure> {
 /// smoothed as the return curves.
 pub fn success_curve(r: &RunView, options: CurveOptions) -> Vec<(f64, f64)> {
     let Some(success) = &r.success else { return Vec::new() };
-    let pts: Vec<(f64, f64)> = r.run.iterations.iter().zip(success).filter_map(|(m, &(rate, _))| rate.map(|v| (m.global_step as f64, v))).collect();
-    let values: Vec<f64> = pts.iter().map(|p| p.1).collect();
-    pts.iter().zip(moving_average_segments(&values, options.smooth, &[])).map(|(p, v)| (p.0, v)).collect()
+    let pts: Vec<(f64, f64, u64)> = r.run.iterations.iter().zip(success).filter_map(|(m, &(rate, _))| rate.map(|v| (m.global_step as f64, v, m.iteration))).collect();
+    smoothed(r, &pts, options)
 }
 
 /// Goal tasks: the training success rate (episodes that reached the goal), mean ± 0.5 std over
