@@ -1,9 +1,10 @@
 //! The hot-path kernels of the network: the vectorisable tanh (f64 and f32) against `f64::tanh`,
 //! the fused bias+tanh forward and tanh+bias-gradient backward, the dot product and the
-//! row-major mat-vec, and the strided matrix products of both GEMM backends (when built) against
-//! plain loops; the in-place row permutation of the training table.
-use deoc::nn::gemm::{self, matmul, Backend, MatMut, MatRef};
-use deoc::nn::kernels::{bias_tanh, dot, matvec_bias, tanh_backward, tanh_slice};
+//! row-major mat-vec and its transposed form, and the strided matrix products of every GEMM
+//! backend (when built) against plain loops, `direct` against matrixmultiply bit for bit; the
+//! in-place row permutation of the training table.
+use deoc::nn::gemm::{self, matmul_with, Backend, MatMut, MatRef};
+use deoc::nn::kernels::{bias_tanh, dot, matvec_bias, matvec_t_bias, tanh_backward, tanh_slice, transpose_into};
 use deoc::nn::{SampleTable, TableLayout};
 
 /// tanh of one value through the slice kernel.
@@ -199,11 +200,10 @@ fn matmul_on_strided_views_matches_loops_for_every_backend_and_shape() {
             let b = if b_t { MatRef::row_major(&b_store, n, k, k + 3).t() } else { MatRef::row_major(&b_store, k, n, n + 3) };
             let expect = reference(&a, &b);
             for &backend in &backends {
-                gemm::set_backend(backend).unwrap();
                 let mut c = vec![0.5; m * n];
-                matmul(MatMut::row_major(&mut c, m, n), a, b, false);
+                matmul_with(backend, MatMut::row_major(&mut c, m, n), a, b, false);
                 let mut acc = vec![0.5; m * n];
-                matmul(MatMut::row_major(&mut acc, m, n), a, b, true);
+                matmul_with(backend, MatMut::row_major(&mut acc, m, n), a, b, true);
                 for i in 0..m * n {
                     assert!((c[i] - expect[i]).abs() < 1e-12, "{backend:?} {m}x{k}x{n} {a_t} {b_t}: {} vs {}", c[i], expect[i]);
                     assert!((acc[i] - expect[i] - 0.5).abs() < 1e-12, "{backend:?} accumulate");
@@ -211,10 +211,85 @@ fn matmul_on_strided_views_matches_loops_for_every_backend_and_shape() {
             }
         }
     }
-    gemm::set_backend(Backend::Matrixmultiply).unwrap();
     if !Backend::Faer.available() {
         assert!(gemm::set_backend(Backend::Faer).unwrap_err().to_string().contains("--features faer"));
     }
+}
+
+/// y = W·x + b from Wᵀ gives the bits of the row-wise mat-vec, for head and trunk widths (16-output
+/// blocks and the rest), inputs with and without a tail of the four partial sums, f32 and f64.
+#[test]
+fn transposed_matvec_gives_the_bits_of_the_row_wise_one() {
+    fn check<T: deoc::nn::Float>(rng: &mut ChaCha8Rng) {
+        for &(out, inp) in &[(1, 11), (3, 64), (12, 64), (16, 17), (17, 3), (64, 11), (64, 17), (64, 64), (70, 376), (64, 0)] {
+            let w: Vec<T> = (0..out * inp).map(|_| T::of_f64(rng.gen_range(-1.0..1.0))).collect();
+            let wt: Vec<T> = (0..inp * out).map(|t| w[(t % out) * inp + t / out]).collect();
+            let bias: Vec<T> = (0..out).map(|_| T::of_f64(rng.gen_range(-1.0..1.0))).collect();
+            let x: Vec<T> = (0..inp).map(|_| T::of_f64(rng.gen_range(-2.0..2.0))).collect();
+            let (mut y, mut yt) = (vec![T::ZERO; out], vec![T::ONE; out]);
+            matvec_bias(&w, &bias, &x, &mut y);
+            matvec_t_bias(&wt, &bias, &x, &mut yt);
+            for j in 0..out {
+                assert_eq!(y[j].as_f64().to_bits(), yt[j].as_f64().to_bits(), "{out}x{inp} output {j}: {} vs {}", y[j], yt[j]);
+                let plain = bias[j].as_f64() + (0..inp).map(|i| w[j * inp + i].as_f64() * x[i].as_f64()).sum::<f64>();
+                assert!((y[j].as_f64() - plain).abs() < 1e-4 * (1.0 + inp as f64), "{out}x{inp}: {} vs {plain}", y[j]);
+            }
+        }
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(12);
+    check::<f32>(&mut rng);
+    check::<f64>(&mut rng);
+}
+
+/// The `direct` kernel gives matrixmultiply's bits on every f32 shape it takes (row blocks of 4
+/// and the rest, 1–4 vectors of columns, depths up to matrixmultiply's 256, A row-major in a
+/// wider table or a transposed view, C replaced or accumulated), and the shapes it does not take
+/// (too deep, odd widths, f64) go to matrixmultiply unchanged.
+#[test]
+fn direct_gemm_gives_the_bits_of_matrixmultiply() {
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    let shapes = [(32, 17, 64), (32, 64, 64), (64, 32, 64), (64, 64, 64), (7, 64, 64), (6, 9, 16), (13, 11, 32), (9, 256, 48), (64, 257, 64), (32, 64, 17), (33, 376, 64), (1, 64, 64)];
+    for &(m, k, n) in &shapes {
+        for a_t in [false, true] {
+            let a_store: Vec<f32> = (0..(m + 5) * (k + 5)).map(|_| rng.gen_range(-1.0..1.0)).collect();
+            let b_store: Vec<f32> = (0..k * (n + 3)).map(|_| rng.gen_range(-1.0..1.0)).collect();
+            let a = if a_t { MatRef::row_major(&a_store, k, m, m + 5).t() } else { MatRef::row_major(&a_store, m, k, k + 5) };
+            let b = MatRef::row_major(&b_store, k, n, n + 3);
+            for accumulate in [false, true] {
+                let start: Vec<f32> = (0..m * n).map(|_| rng.gen_range(-1.0..1.0)).collect();
+                let (mut direct, mut mm) = (start.clone(), start.clone());
+                matmul_with(Backend::Direct, MatMut::row_major(&mut direct, m, n), a, b, accumulate);
+                matmul_with(Backend::Matrixmultiply, MatMut::row_major(&mut mm, m, n), a, b, accumulate);
+                for i in 0..m * n {
+                    assert_eq!(direct[i].to_bits(), mm[i].to_bits(), "{m}x{k}x{n} a_t={a_t} accumulate={accumulate} element {i}: {} vs {}", direct[i], mm[i]);
+                }
+                // And both are the plain product: Σ_l A·B in f64 within f32 rounding.
+                let (r, c) = (m / 2, n - 1);
+                let exact: f64 = (0..k).map(|l| a.data[r * a.rs + l * a.cs] as f64 * b.data[l * b.rs + c * b.cs] as f64).sum::<f64>() + if accumulate { start[r * n + c] as f64 } else { 0.0 };
+                assert!((direct[r * n + c] as f64 - exact).abs() < 1e-5 * k as f64, "{m}x{k}x{n}: {} vs {exact}", direct[r * n + c]);
+            }
+        }
+    }
+}
+
+/// The transpose (16×16 register blocks where the CPU has them, loops for the rest) moves every
+/// element to its place, for f32 and f64, square, tall, wide and ragged shapes.
+#[test]
+fn transpose_moves_every_element_to_its_place() {
+    fn check<T: deoc::nn::Float>() {
+        for &(rows, cols) in &[(64, 64), (64, 17), (17, 64), (11, 64), (64, 11), (32, 48), (48, 32), (16, 16), (1, 1), (0, 5), (70, 376)] {
+            let src: Vec<T> = (0..rows * cols).map(|i| T::of_f64(i as f64)).collect();
+            let mut dst = vec![T::of_f64(-1.0); rows * cols];
+            transpose_into(&src, rows, cols, &mut dst);
+            for r in 0..rows {
+                for c in 0..cols {
+                    assert_eq!(dst[c * rows + r], src[r * cols + c], "{rows}x{cols} at ({r}, {c})");
+                }
+            }
+        }
+    }
+    check::<f32>();
+    check::<f64>();
 }
 
 #[test]

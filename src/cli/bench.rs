@@ -51,8 +51,8 @@ pub enum BenchKind {
         /// Seed of the random actions and resets.
         #[arg(long, default_value_t = 0)]
         seed: u64,
-        /// GEMM backend of the training rows: matrixmultiply (default) or faer (needs a build with `--features faer`).
-        #[arg(long, default_value = "matrixmultiply")]
+        /// GEMM backend of the training rows: direct (default), matrixmultiply, or faer (needs a build with `--features faer`).
+        #[arg(long, default_value = "direct")]
         gemm: String,
     },
     /// Training steps/s of PPO and TDEOC vs pure physics, update vs rollout time, peak RSS.
@@ -69,8 +69,8 @@ pub enum BenchKind {
         /// Float type of the networks (default: the configuration's, f32).
         #[arg(long)]
         precision: Option<String>,
-        /// GEMM backend: matrixmultiply (default) or faer (needs a build with `--features faer`).
-        #[arg(long, default_value = "matrixmultiply")]
+        /// GEMM backend: direct (default), matrixmultiply, or faer (needs a build with `--features faer`).
+        #[arg(long, default_value = "direct")]
         gemm: String,
         /// Python with Stable-Baselines3 for the sb3-ppo row (skipped with a message if it has none).
         #[arg(long, default_value = "python3")]
@@ -131,7 +131,7 @@ pub enum BenchKind {
         #[arg(long)]
         precision: Option<String>,
         /// GEMM backend.
-        #[arg(long, default_value = "matrixmultiply")]
+        #[arg(long, default_value = "direct")]
         gemm: String,
     },
 }

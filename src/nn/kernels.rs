@@ -258,6 +258,104 @@ pub fn matvec_bias<T: Float>(w: &[T], b: &[T], x: &[T], y: &mut [T]) {
     Arch::new().dispatch(MatVec { w, b, x, y });
 }
 
+/// `dst` (cols×rows, row-major) = the transpose of `src` (rows×cols, row-major).
+pub fn transpose_into<T: Float>(src: &[T], rows: usize, cols: usize, dst: &mut [T]) {
+    assert!(src.len() == rows * cols && dst.len() == rows * cols, "transpose_into shapes");
+    if T::transpose_fast(src, rows, cols, dst) {
+        return;
+    }
+    // Eight source rows at a time: each destination row gets 8 consecutive values per pass.
+    let mut r = 0;
+    while r + 8 <= rows {
+        let block = &src[r * cols..(r + 8) * cols];
+        for (c, d) in dst.chunks_exact_mut(rows).enumerate() {
+            for t in 0..8 {
+                d[r + t] = block[t * cols + c];
+            }
+        }
+        r += 8;
+    }
+    for r in r..rows {
+        for c in 0..cols {
+            dst[c * rows + r] = src[r * cols + c];
+        }
+    }
+}
+
+/// y = W·x + b like [`matvec_bias`], from Wᵀ (in×out, row-major: input i's weights to every
+/// output in a row of `wt`): the same four partial sums per output in the same order, so the
+/// same bits, but vectorised across 16 outputs at a time instead of along each short row.
+pub fn matvec_t_bias<T: Float>(wt: &[T], b: &[T], x: &[T], y: &mut [T]) {
+    assert!(wt.len() == x.len() * y.len() && b.len() == y.len(), "matvec_t_bias shapes");
+    Arch::new().dispatch(MatVecT { wt, b, x, y });
+}
+
+/// The loop of [`matvec_t_bias`], compiled once per instruction set by `pulp`.
+struct MatVecT<'a, T> {
+    wt: &'a [T],
+    b: &'a [T],
+    x: &'a [T],
+    y: &'a mut [T],
+}
+
+/// Outputs of one block of [`MatVecT`].
+const MATVEC_T_BLOCK: usize = 16;
+
+impl<T: Float> WithSimd for MatVecT<'_, T> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: Simd>(self, _simd: S) {
+        let fused = !S::IS_SCALAR;
+        let madd = |a: T, b: T, c: T| if fused { a.fma(b, c) } else { a * b + c };
+        let Self { wt, b, x, y } = self;
+        let (n, out) = (x.len(), y.len());
+        let full = n / 4 * 4;
+        let mut j = 0;
+        while j + MATVEC_T_BLOCK <= out {
+            const W: usize = MATVEC_T_BLOCK;
+            // Partial sum r of output j + q takes inputs i ≡ r (mod 4), as `dot_impl` does.
+            let (mut a0, mut a1, mut a2, mut a3, mut tail) = ([T::ZERO; W], [T::ZERO; W], [T::ZERO; W], [T::ZERO; W], [T::ZERO; W]);
+            let block = |rows: &[T], r: usize| -> [T; W] { rows[r * out + j..r * out + j + W].try_into().unwrap_or([T::ZERO; W]) };
+            for (rows, xs) in wt[..full * out].chunks_exact(4 * out).zip(x.chunks_exact(4)) {
+                let (w0, w1, w2, w3) = (block(rows, 0), block(rows, 1), block(rows, 2), block(rows, 3));
+                for q in 0..W {
+                    a0[q] = madd(w0[q], xs[0], a0[q]);
+                    a1[q] = madd(w1[q], xs[1], a1[q]);
+                    a2[q] = madd(w2[q], xs[2], a2[q]);
+                    a3[q] = madd(w3[q], xs[3], a3[q]);
+                }
+            }
+            for (row, &xi) in wt[full * out..].chunks_exact(out).zip(&x[full..]) {
+                let w = block(row, 0);
+                for q in 0..W {
+                    tail[q] = madd(w[q], xi, tail[q]);
+                }
+            }
+            for q in 0..W {
+                y[j + q] = b[j + q] + ((a0[q] + a2[q]) + (a1[q] + a3[q]) + tail[q]);
+            }
+            j += W;
+        }
+        // The last outputs one at a time, in the same order.
+        for j in j..out {
+            let mut acc = [T::ZERO; 4];
+            let mut i = 0;
+            while i < full {
+                for (r, a) in acc.iter_mut().enumerate() {
+                    *a = madd(wt[(i + r) * out + j], x[i + r], *a);
+                }
+                i += 4;
+            }
+            let mut tail = T::ZERO;
+            for (i, &xi) in x.iter().enumerate().skip(full) {
+                tail = madd(wt[i * out + j], xi, tail);
+            }
+            y[j] = b[j] + ((acc[0] + acc[2]) + (acc[1] + acc[3]) + tail);
+        }
+    }
+}
+
 /// The loop of [`matvec_bias`]: four rows at a time (four independent sum chains of four
 /// partial sums each), compiled once per instruction set by `pulp`.
 struct MatVec<'a, T> {

@@ -101,6 +101,12 @@ impl Affine {
         matmul(MatMut::row_major(&mut z[..b * self.out_dim], b, self.out_dim), x, self.weight_t(params), false);
     }
 
+    /// [`Affine::forward_linear`] from `wt`, this block's Wᵀ copied out row-major (in×out).
+    pub fn forward_linear_t<T: Float>(&self, wt: &[T], x: MatRef<'_, T>, z: &mut [T]) {
+        let b = x.rows;
+        matmul(MatMut::row_major(&mut z[..b * self.out_dim], b, self.out_dim), x, MatRef::row_major(&wt[..self.in_dim * self.out_dim], self.in_dim, self.out_dim, self.out_dim), false);
+    }
+
     /// `y` (B×out, row-major) = x·Wᵀ + b.
     pub fn forward<T: Float>(&self, params: &[T], x: MatRef<'_, T>, y: &mut [T]) {
         self.forward_linear(params, x, y);

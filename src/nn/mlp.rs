@@ -10,8 +10,8 @@ use std::ops::Range;
 use rand::Rng;
 
 use super::float::Float;
-use super::gemm::MatRef;
-use super::kernels::{bias_tanh, tanh_backward, tanh_slice};
+use super::gemm::{direct_takes, matmul, MatMut, MatRef, SMALL_DIM};
+use super::kernels::{bias_tanh, matvec_t_bias, tanh_backward, tanh_slice, transpose_into};
 use super::linear::Linear;
 
 /// Default hidden sizes of each trunk (spec §2).
@@ -34,14 +34,39 @@ pub struct MlpCache<T> {
     pub deltas: Vec<Vec<T>>,
     /// Single-sample activations (rollout hot path).
     pub single: Vec<Vec<T>>,
+    /// dL/dWᵀ of a layer whose dL/dW the `direct` GEMM takes only transposed.
+    pub grad_t: Vec<T>,
     /// Batch size of the last forward.
     pub batch: usize,
+}
+
+/// Wᵀ of every layer of a trunk (in×out row-major, one after the other), copied from the
+/// parameters: the single-sample path's weights, and the batched forward's where the `direct`
+/// products take them. The network marks it stale whenever its parameters may change.
+#[derive(Debug, Clone, Default)]
+pub struct WeightsT<T> {
+    data: Vec<T>,
+    fresh: bool,
+}
+
+impl<T> WeightsT<T> {
+    /// Marks the copy as stale: the parameters it was made from changed.
+    pub fn params_changed(&mut self) {
+        self.fresh = false;
+    }
 }
 
 /// `v` resized to `n` values (reallocating only when it grows past its capacity).
 pub(crate) fn sized<T: Float>(v: &mut Vec<T>, n: usize) -> &mut [T] {
     v.resize(n, T::ZERO);
     &mut v[..n]
+}
+
+/// True if layer `l`'s weight gradient over a batch of `b` goes to the `direct` GEMM only in
+/// the transposed orientation dL/dWᵀ = Xᵀ·dZ (its input width is not a multiple of 16, its
+/// output width is), and every dimension is past the small-product loops either way.
+fn weight_grad_takes_transposed<T: Float>(b: usize, l: &Linear) -> bool {
+    b.min(l.in_dim).min(l.out_dim) > SMALL_DIM && !direct_takes::<T>(b, l.in_dim) && direct_takes::<T>(b, l.out_dim)
 }
 
 impl Mlp {
@@ -95,14 +120,48 @@ impl Mlp {
 
     /// Batched forward of x (B×in); activations cached in `cache`, features = [`Mlp::features`].
     pub fn forward<T: Float>(&self, params: &[T], x: MatRef<'_, T>, cache: &mut MlpCache<T>) {
+        self.forward_with(params, None, x, cache)
+    }
+
+    /// True if every layer's forward product x·Wᵀ is one the `direct` GEMM takes once Wᵀ is
+    /// row-major: then [`Mlp::refresh_weights_t`] before a batched forward pays for itself.
+    pub fn forward_takes_weights_t<T: Float>(&self) -> bool {
+        self.layers.iter().all(|l| direct_takes::<T>(l.in_dim, l.out_dim))
+    }
+
+    /// Every layer's Wᵀ, copied into `wt` unless it is there already from the same parameters
+    /// (see [`WeightsT::params_changed`]).
+    pub fn refresh_weights_t<'a, T: Float>(&self, params: &[T], wt: &'a mut WeightsT<T>) -> &'a [T] {
+        if !wt.fresh {
+            wt.data.resize(self.layers.iter().map(|l| l.in_dim * l.out_dim).sum(), T::ZERO);
+            let mut at = 0;
+            for l in &self.layers {
+                let n = l.in_dim * l.out_dim;
+                transpose_into(&params[l.weight_range()], l.out_dim, l.in_dim, &mut wt.data[at..at + n]);
+                at += n;
+            }
+            wt.fresh = true;
+        }
+        &wt.data
+    }
+
+    /// [`Mlp::forward`], reading the layers' Wᵀ from `weights_t` (from
+    /// [`Mlp::refresh_weights_t`]) when given: the same bits, the products from row-major weights.
+    pub fn forward_with<T: Float>(&self, params: &[T], weights_t: Option<&[T]>, x: MatRef<'_, T>, cache: &mut MlpCache<T>) {
         let b = x.rows;
         cache.batch = b;
         cache.acts.resize_with(self.layers.len(), Vec::new);
+        let mut at = 0;
         for (i, l) in self.layers.iter().enumerate() {
             let (before, rest) = cache.acts.split_at_mut(i);
             let out = sized(&mut rest[0], b * l.out_dim);
             let input = if i == 0 { x } else { MatRef::row_major(&before[i - 1][..b * l.in_dim], b, l.in_dim, l.in_dim) };
-            l.affine().forward_linear(params, input, out);
+            let n = l.in_dim * l.out_dim;
+            match weights_t {
+                Some(wt) => l.affine().forward_linear_t(&wt[at..at + n], input, out),
+                None => l.affine().forward_linear(params, input, out),
+            }
+            at += n;
             bias_tanh(out, &params[l.bias_range()]);
         }
     }
@@ -138,7 +197,7 @@ impl Mlp {
     /// into (or, when `accumulate`, added to) `dx` — for a trunk under this one (the CNN).
     pub fn backward_to_input<T: Float>(&self, params: &[T], x: MatRef<'_, T>, cache: &mut MlpCache<T>, grad: &mut [T], d_input: Option<(&mut [T], bool)>) {
         let b = cache.batch;
-        let MlpCache { acts, deltas, .. } = cache;
+        let MlpCache { acts, deltas, grad_t, .. } = cache;
         for i in (0..self.layers.len()).rev() {
             let l = &self.layers[i];
             let (lower, upper) = deltas.split_at_mut(i);
@@ -147,7 +206,15 @@ impl Mlp {
             tanh_backward(d, &acts[i][..b * l.out_dim], &mut grad[l.bias_range()]);
             let input = if i == 0 { x } else { MatRef::row_major(&acts[i - 1][..b * l.in_dim], b, l.in_dim, l.in_dim) };
             let a = l.affine();
-            a.weight_grad(input, d, grad);
+            if weight_grad_takes_transposed::<T>(b, l) {
+                // dL/dWᵀ = Xᵀ·dZ (the same sums in the same order), then into W's place.
+                let n = l.in_dim * l.out_dim;
+                let dz = MatRef::row_major(&d[..b * l.out_dim], b, l.out_dim, l.out_dim);
+                matmul(MatMut::row_major(sized(grad_t, n), l.in_dim, l.out_dim), input.t(), dz, false);
+                transpose_into(&grad_t[..n], l.in_dim, l.out_dim, &mut grad[l.weight_range()]);
+            } else {
+                a.weight_grad(input, d, grad);
+            }
             if i > 0 {
                 a.input_grad(params, d, b, sized(&mut lower[i - 1], b * l.in_dim));
             }
@@ -157,14 +224,20 @@ impl Mlp {
         }
     }
 
-    /// Single-sample forward (allocation-free once sized); returns the output features.
-    pub fn forward_single<'a, T: Float>(&self, params: &[T], x: &[T], cache: &'a mut MlpCache<T>) -> &'a [T] {
+    /// Single-sample forward (allocation-free once sized); returns the output features. It
+    /// reads each layer's Wᵀ from `wt`, refreshed when the parameters changed; the bits are
+    /// those of the row-wise W·x + b.
+    pub fn forward_single<'a, T: Float>(&self, params: &[T], wt: &mut WeightsT<T>, x: &[T], cache: &'a mut MlpCache<T>) -> &'a [T] {
+        let wt = self.refresh_weights_t(params, wt);
         cache.single.resize_with(self.layers.len(), Vec::new);
+        let mut at = 0;
         for (i, l) in self.layers.iter().enumerate() {
             let (before, rest) = cache.single.split_at_mut(i);
             let out = sized(&mut rest[0], l.out_dim);
             let input: &[T] = if i == 0 { x } else { &before[i - 1] };
-            l.forward_single(params, input, out);
+            let n = l.in_dim * l.out_dim;
+            matvec_t_bias(&wt[at..at + n], &params[l.bias_range()], input, out);
+            at += n;
             tanh_slice(out);
         }
         &cache.single[self.layers.len() - 1]

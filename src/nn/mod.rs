@@ -1,7 +1,7 @@
 //! Neural-network part of the learner (spec §2, §6, §7): normc init, linear layers, tanh MLP
 //! trunks, action/option distributions, Adam with parameter groups, the running observation
 //! normaliser and the option-critic network with its hand-written, fused backprop — in f32
-//! (default) or f64 (`float.rs`), with the matrix products on views (`gemm.rs`).
+//! (default) or f64 (`float.rs`), with the matrix products on views (`gemm/`).
 //!
 //! Decisions the spec leaves open:
 //! - Precision: the parameters, Adam moments, activations and gradients are `T` (f32 default);
@@ -12,8 +12,9 @@
 //! - The epoch's shuffle permutes the training table's rows in place (a fresh uniform permutation
 //!   per epoch, the same number of draws from the minibatch stream as before); a minibatch is a
 //!   block of rows, the products read it through strides.
-//! - GEMM: matrixmultiply (through nalgebra) by default; faer (feature `faer`) measured no faster
-//!   at these shapes (`scripts/bench-gemm`).
+//! - GEMM: the `direct` AVX-512 kernel for the trunks' f32 products (the same bits as
+//!   matrixmultiply, 14–17 % less update time on HalfCheetah), matrixmultiply (through nalgebra)
+//!   for the rest; faer (feature `faer`) measured no faster at these shapes (`scripts/bench-gemm`).
 
 pub mod adam;
 pub mod cnn;

@@ -20,7 +20,7 @@ use super::float::Float;
 use super::gemm::MatRef;
 use super::linear::Linear;
 use super::loss::{SampleTable, TableLayout};
-use super::mlp::{sized, Mlp, MlpCache};
+use super::mlp::{sized, Mlp, MlpCache, WeightsT};
 
 /// normc gain of hidden layers and of the Q, β and π_Ω heads (spec §2).
 pub const GAIN_HIDDEN: f64 = 1.0;
@@ -232,6 +232,9 @@ impl BatchOutputs {
 /// Reusable buffers so repeated calls do not reallocate (row-major, B rows each).
 #[derive(Debug, Clone, Default)]
 pub(super) struct Scratch<T> {
+    /// The trunks' transposed weights (stale after every [`OptionCriticNet::params_mut`]).
+    pub(super) value_t: WeightsT<T>,
+    pub(super) policy_t: WeightsT<T>,
     pub(super) value: MlpCache<T>,
     pub(super) value_next: MlpCache<T>,
     pub(super) policy: MlpCache<T>,
@@ -398,6 +401,8 @@ impl<T: Float> OptionCriticNet<T> {
 
     /// The flat parameter vector, mutable (optimiser steps, checkpoint loading).
     pub fn params_mut(&mut self) -> &mut [T] {
+        self.scratch.value_t.params_changed();
+        self.scratch.policy_t.params_changed();
         &mut self.params
     }
 
@@ -433,6 +438,7 @@ impl<T: Float> OptionCriticNet<T> {
     /// the pixel network, whose layers index this vector); returns their range.
     pub fn append_params(&mut self, extra: &[T]) -> Range<usize> {
         let start = self.params.len();
+        self.params_mut();
         self.params.extend_from_slice(extra);
         start..self.params.len()
     }
@@ -516,6 +522,8 @@ impl<T: Float> OptionCriticNet<T> {
             ..
         } = self;
         let Scratch {
+            value_t,
+            policy_t,
             value,
             policy,
             x,
@@ -526,7 +534,7 @@ impl<T: Float> OptionCriticNet<T> {
         let x = sized(x, obs.len());
         super::float::convert_into(obs, x);
         let widen = |src: &[T], dst: &mut [f64]| dst.iter_mut().zip(src).for_each(|(d, s)| *d = s.as_f64());
-        let hv = value_trunk.forward_single(params, x, value);
+        let hv = value_trunk.forward_single(params, value_t, x, value);
         q_head.forward_single(params, hv, sized(head, k));
         widen(&head[..k], &mut out.q);
         match beta_head {
@@ -538,7 +546,7 @@ impl<T: Float> OptionCriticNet<T> {
             }
             None => out.beta.iter_mut().for_each(|b| *b = 0.0),
         }
-        let hp = policy_trunk.forward_single(params, x, policy);
+        let hp = policy_trunk.forward_single(params, policy_t, x, policy);
         mean_head.forward_single(params, hp, sized(head, k * hw));
         match dist {
             ActionDist::Gaussian { .. } => {

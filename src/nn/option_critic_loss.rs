@@ -153,11 +153,14 @@ impl<T: Float> OptionCriticNet<T> {
         let params: &[T] = params;
         let h = value_trunk.out_dim();
         let zero = |g: &mut [T], r: std::ops::Range<usize>| g[r].iter_mut().for_each(|v| *v = T::ZERO);
+        // The trunks' forwards from row-major Wᵀ where the direct GEMM takes them (same bits).
+        let value_wt = value_trunk.forward_takes_weights_t::<T>().then(|| value_trunk.refresh_weights_t(params, &mut s.value_t));
+        let policy_wt = policy_trunk.forward_takes_weights_t::<T>().then(|| policy_trunk.refresh_weights_t(params, &mut s.policy_t));
         let mut stats = LossStats::default();
 
         // Critic: vf_coef·mean((Q(s,o) − ret)²) — value trunk + Q head.
         if coefs.terms.value {
-            value_trunk.forward(params, obs, &mut s.value);
+            value_trunk.forward_with(params, value_wt, obs, &mut s.value);
             let q_o = q_head.units(o, 1);
             let q = sized(&mut s.q, b);
             q_o.forward(params, rows_of(h, b, value_trunk.features(&s.value)), q);
@@ -183,7 +186,7 @@ impl<T: Float> OptionCriticNet<T> {
 
         let need_policy_trunk = coefs.terms.policy || (coefs.terms.omega && pi_omega_head.is_some());
         if need_policy_trunk {
-            policy_trunk.forward(params, obs, &mut s.policy);
+            policy_trunk.forward_with(params, policy_wt, obs, &mut s.policy);
         }
 
         // Intra-option policy: clipped surrogate (spec §6) — policy trunk, the policy head's
@@ -315,7 +318,7 @@ impl<T: Float> OptionCriticNet<T> {
         // Termination: mean(β(s',o)·w), w constant — β head only (value features of s' stopped).
         if let Some(bh) = beta_head.as_ref() {
             if coefs.terms.termination {
-                value_trunk.forward(params, next_obs, &mut s.value_next);
+                value_trunk.forward_with(params, value_wt, next_obs, &mut s.value_next);
                 let hv_next = rows_of(h, b, value_trunk.features(&s.value_next));
                 let beta_o = bh.units(o, 1);
                 let logits = sized(&mut s.beta_logits, b);
@@ -328,7 +331,7 @@ impl<T: Float> OptionCriticNet<T> {
                     // Q(s',·) and π_Ω(·|s') with the current weights, for V(s') = Σ π_Ω·Q.
                     q_head.affine().forward(params, hv_next, sized(&mut s.q_next, b * k));
                     if let Some(ph) = pi_omega_head.as_ref() {
-                        policy_trunk.forward(params, next_obs, &mut s.policy_next);
+                        policy_trunk.forward_with(params, policy_wt, next_obs, &mut s.policy_next);
                         ph.affine().forward(params, rows_of(h, b, policy_trunk.features(&s.policy_next)), sized(&mut s.omega_next, b * k));
                     }
                 }

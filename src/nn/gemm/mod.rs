@@ -1,13 +1,18 @@
 //! Matrix products of the batched network passes, C = A·B or C += A·B on strided views, with
-//! two interchangeable backends compared inside the real update (`scripts/bench-gemm`):
+//! three interchangeable backends compared inside the real update (`scripts/bench-gemm`):
+//! - `direct` (the default): the packing-free AVX-512 kernel of `direct.rs` for the f32 products
+//!   it takes (the MLP's 64-column weight and input gradients), matrixmultiply for the rest. It
+//!   gives the same bits as `matrixmultiply`.
 //! - `matrixmultiply` (through nalgebra's safe `gemm`, which packs and runs its AVX-512/AVX2
-//!   kernels once every dimension exceeds 5, and small loops otherwise) — the default;
+//!   kernels once every dimension exceeds 5, and small loops otherwise);
 //! - `faer` (its `matmul` with `Par::Seq`), compiled in with the cargo feature `faer`.
 //!
 //! Every view the network uses has one unit stride (row-major activations, the transposed
 //! weight blocks of the flat parameter vector, the per-sample rows of the training table), so
-//! both backends take them without copies. The backend is process-wide ([`set_backend`]),
-//! read on every product; it changes results in the last bits only (other summation orders).
+//! every backend takes them without copies. The backend is process-wide ([`set_backend`]),
+//! read on every product; faer changes results in the last bits only (other summation orders).
+
+mod direct;
 
 use std::sync::atomic::{AtomicU8, Ordering};
 
@@ -77,19 +82,22 @@ impl<'a, T> MatMut<'a, T> {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Backend {
-    /// `matrixmultiply` through nalgebra (default).
+    /// The packing-free AVX-512 kernel where it applies, matrixmultiply elsewhere (default).
+    Direct,
+    /// `matrixmultiply` through nalgebra.
     Matrixmultiply,
     /// `faer` (cargo feature `faer`).
     Faer,
 }
 
 impl Backend {
-    /// Both backends.
-    pub const ALL: [Backend; 2] = [Backend::Matrixmultiply, Backend::Faer];
+    /// Every backend.
+    pub const ALL: [Backend; 3] = [Backend::Direct, Backend::Matrixmultiply, Backend::Faer];
 
-    /// Name (`matrixmultiply`, `faer`).
+    /// Name (`direct`, `matrixmultiply`, `faer`).
     pub fn as_str(self) -> &'static str {
         match self {
+            Backend::Direct => "direct",
             Backend::Matrixmultiply => "matrixmultiply",
             Backend::Faer => "faer",
         }
@@ -97,7 +105,7 @@ impl Backend {
 
     /// True if this build has the backend.
     pub fn available(self) -> bool {
-        self == Backend::Matrixmultiply || cfg!(feature = "faer")
+        self != Backend::Faer || cfg!(feature = "faer")
     }
 }
 
@@ -105,7 +113,7 @@ impl Backend {
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum BackendError {
     /// Not a backend name.
-    #[error("unknown GEMM backend {0:?} (valid: matrixmultiply, faer)")]
+    #[error("unknown GEMM backend {0:?} (valid: direct, matrixmultiply, faer)")]
     Unknown(String),
     /// faer requested in a build without it.
     #[error("this build has no faer backend: build with `cargo build --release --features faer`")]
@@ -133,25 +141,74 @@ pub fn set_backend(b: Backend) -> Result<(), BackendError> {
 
 /// The backend in use.
 pub fn backend() -> Backend {
-    if BACKEND.load(Ordering::Relaxed) == Backend::Faer as u8 {
-        Backend::Faer
-    } else {
-        Backend::Matrixmultiply
-    }
+    let b = BACKEND.load(Ordering::Relaxed);
+    Backend::ALL.into_iter().find(|x| *x as u8 == b).unwrap_or(Backend::Direct)
 }
 
-/// The scalar types the faer backend accepts (all f32/f64; no bound without the feature).
+/// The scalar types of the products: the faer backend's bound (none without the feature) and
+/// the `direct` kernel, which only f32 has.
 #[cfg(feature = "faer")]
-pub trait GemmScalar: faer::traits::ComplexField {}
-/// The scalar types the faer backend accepts (all f32/f64; no bound without the feature).
+pub trait GemmScalar: faer::traits::ComplexField {
+    /// C (+)= A·B by the direct kernel; false (C untouched) if it does not take these views.
+    fn direct(_c: &mut MatMut<'_, Self>, _a: &MatRef<'_, Self>, _b: &MatRef<'_, Self>, _accumulate: bool) -> bool {
+        false
+    }
+    /// True if the direct kernel takes row-major products of depth `k` with `n` columns here.
+    fn direct_takes(_k: usize, _n: usize) -> bool {
+        false
+    }
+    /// `dst` = the transpose of `src` (rows×cols) by AVX-512 blocks; false (untouched) if the
+    /// type or CPU has none.
+    fn transpose_fast(_src: &[Self], _rows: usize, _cols: usize, _dst: &mut [Self]) -> bool {
+        false
+    }
+}
+/// The scalar types of the products: the faer backend's bound (none without the feature) and
+/// the `direct` kernel, which only f32 has.
 #[cfg(not(feature = "faer"))]
-pub trait GemmScalar {}
-impl GemmScalar for f32 {}
+pub trait GemmScalar: Sized {
+    /// C (+)= A·B by the direct kernel; false (C untouched) if it does not take these views.
+    fn direct(_c: &mut MatMut<'_, Self>, _a: &MatRef<'_, Self>, _b: &MatRef<'_, Self>, _accumulate: bool) -> bool {
+        false
+    }
+    /// True if the direct kernel takes row-major products of depth `k` with `n` columns here.
+    fn direct_takes(_k: usize, _n: usize) -> bool {
+        false
+    }
+    /// `dst` = the transpose of `src` (rows×cols) by AVX-512 blocks; false (untouched) if the
+    /// type or CPU has none.
+    fn transpose_fast(_src: &[Self], _rows: usize, _cols: usize, _dst: &mut [Self]) -> bool {
+        false
+    }
+}
+impl GemmScalar for f32 {
+    fn direct(c: &mut MatMut<'_, f32>, a: &MatRef<'_, f32>, b: &MatRef<'_, f32>, accumulate: bool) -> bool {
+        direct::try_gemm(c, a, b, accumulate)
+    }
+    fn direct_takes(k: usize, n: usize) -> bool {
+        direct::takes(k, n)
+    }
+    fn transpose_fast(src: &[f32], rows: usize, cols: usize, dst: &mut [f32]) -> bool {
+        direct::try_transpose(src, rows, cols, dst)
+    }
+}
 impl GemmScalar for f64 {}
+
+/// True if products with depth `k` and `n` columns (C and B row-major) go to the `direct`
+/// kernel here: scalar type f32, backend `direct`, a CPU with AVX-512, shapes it takes.
+pub fn direct_takes<T: Float>(k: usize, n: usize) -> bool {
+    backend() == Backend::Direct && T::direct_takes(k, n)
+}
 
 /// C (m×n) = A (m×k)·B (k×n), or C += A·B when `accumulate`. Panics on inconsistent shapes or
 /// views outside their slices (programming errors: the network builds every view itself).
 pub fn matmul<T: Float>(c: MatMut<'_, T>, a: MatRef<'_, T>, b: MatRef<'_, T>, accumulate: bool) {
+    matmul_with(backend(), c, a, b, accumulate)
+}
+
+/// [`matmul`] with the given backend instead of the process-wide one (tests and comparisons);
+/// a backend that is not compiled in panics.
+pub fn matmul_with<T: Float>(backend: Backend, c: MatMut<'_, T>, a: MatRef<'_, T>, b: MatRef<'_, T>, accumulate: bool) {
     assert!(a.rows == c.rows && b.cols == c.cols && a.cols == b.rows, "matmul shapes: ({}×{})·({}×{}) into {}×{}", a.rows, a.cols, b.rows, b.cols, c.rows, c.cols);
     assert!(a.span() <= a.data.len() && b.span() <= b.data.len(), "matmul: view outside its slice");
     if c.rows == 0 || c.cols == 0 {
@@ -167,18 +224,24 @@ pub fn matmul<T: Float>(c: MatMut<'_, T>, a: MatRef<'_, T>, b: MatRef<'_, T>, ac
         // Head-sized products (K, one option's unit, Hopper's 3 actions): plain loops.
         return small_gemm(c, a, b, accumulate);
     }
-    match backend() {
+    match backend {
+        Backend::Direct => {
+            let mut c = c;
+            if !T::direct(&mut c, &a, &b, accumulate) {
+                nalgebra_gemm(c, a, b, accumulate)
+            }
+        }
         Backend::Matrixmultiply => nalgebra_gemm(c, a, b, accumulate),
         #[cfg(feature = "faer")]
         Backend::Faer => faer_gemm(c, a, b, accumulate),
         #[cfg(not(feature = "faer"))]
-        Backend::Faer => unreachable!("set_backend refuses faer without the feature"),
+        Backend::Faer => panic!("this build has no faer backend (cargo feature `faer`)"),
     }
 }
 
 /// Products with a dimension up to this use [`small_gemm`] (nalgebra's own limit for calling
 /// matrixmultiply is 5 as well).
-const SMALL_DIM: usize = 5;
+pub const SMALL_DIM: usize = 5;
 
 /// C = A·B or C += A·B by loops, in the form the strides allow: dot products of contiguous
 /// rows of A and columns of B (a head's forward), or row updates C_i += a_il·B_l over contiguous
