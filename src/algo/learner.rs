@@ -198,6 +198,8 @@ pub struct IterationOutput {
     pub trajectories: Vec<crate::log::TrajectoryRecord>,
     /// Floating-point operations of the update's matrix products (benchmarks: GFLOP/s).
     pub update_flops: f64,
+    /// Seconds of the rollout spent inside the task (benchmarks: the learner's own share).
+    pub rollout_env_s: f64,
 }
 
 /// The option-critic learner (PPO when K = 1).
@@ -395,7 +397,7 @@ impl Learner {
         let metrics = Self::metrics(&self.cfg, self.iteration, self.global_step, wall_time_s, log_std_mean, rollout, &stats, rollout_s, update_s);
         self.iteration += 1;
         let episodes = rollout.episodes.iter().map(|&(global_step, ret, length)| EpisodeRecord { global_step, r#return: ret, length, option_steps: None }).collect();
-        Ok(IterationOutput { metrics, episodes, physics_warnings: rollout.physics_warnings.clone(), task_switches: rollout.task_switches.clone(), trajectories: rollout.trajectories.clone(), update_flops: stats.flops })
+        Ok(IterationOutput { metrics, episodes, physics_warnings: rollout.physics_warnings.clone(), task_switches: rollout.task_switches.clone(), trajectories: rollout.trajectories.clone(), update_flops: stats.flops, rollout_env_s: rollout.env_s })
     }
 
     #[allow(clippy::too_many_arguments)]

@@ -81,6 +81,9 @@ pub struct Rollout {
     /// Paths of the episodes that ended in this rollout, if it was a sampled one (see
     /// [`Collector::set_trajectory_recording`]).
     pub trajectories: Vec<TrajectoryRecord>,
+    /// Seconds spent inside the task (its steps and resets), for the benchmarks: the rest of
+    /// the rollout's time is the learner's own (forwards, sampling, bookkeeping).
+    pub env_s: f64,
 }
 
 impl Rollout {
@@ -260,7 +263,9 @@ impl Collector {
 
     fn reset_episode(&mut self, net: &mut dyn Policy, norm: &ObsNormalizer, step: u64) -> Result<(), RolloutError> {
         let seed = self.first_reset_seed.take();
+        let t = std::time::Instant::now();
         self.env.begin(seed).map_err(|source| RolloutError::Env { step, source })?;
+        self.buffer.env_s += t.elapsed().as_secs_f64();
         if let Some(switch) = self.env.task_switch() {
             self.buffer.task_switches.push((step, switch));
             self.task_switched = true;
@@ -310,7 +315,10 @@ impl Collector {
             b.options.push(o);
             b.q.push(self.out.q[o]);
             step += 1;
-            let (reward, terminated, truncated) = match self.env.act(&self.action) {
+            let t = std::time::Instant::now();
+            let acted = self.env.act(&self.action);
+            b.env_s += t.elapsed().as_secs_f64();
+            let (reward, terminated, truncated) = match acted {
                 Ok(s) => (s.reward, s.terminated, s.truncated && !s.terminated),
                 // A physics warning (after which MuJoCo has reset the state itself) ends the
                 // episode; it is recorded as an event and treated as terminal: there is no

@@ -32,6 +32,10 @@ pub struct TrainMeasurement {
     /// Iterations measured (training only).
     #[serde(default)]
     pub iterations: u64,
+    /// Seconds of the rollouts spent inside the task's steps and resets (training only; for
+    /// physics its whole time; SB3: unknown, 0).
+    #[serde(default)]
+    pub env_s: f64,
 }
 
 /// Errors of the benchmark.
@@ -80,7 +84,7 @@ pub fn physics(task: &str, steps: usize, seed: u64) -> Result<TrainMeasurement, 
         }
     }
     let s = t.elapsed().as_secs_f64();
-    Ok(TrainMeasurement { what: "physics".into(), steps_per_s: steps as f64 / s, rollout_s: s, update_s: 0.0, peak_rss_mib: peak_rss_mib(), update_flops: 0.0, iterations: 0 })
+    Ok(TrainMeasurement { what: "physics".into(), steps_per_s: steps as f64 / s, rollout_s: s, update_s: 0.0, peak_rss_mib: peak_rss_mib(), update_flops: 0.0, iterations: 0, env_s: s })
 }
 
 /// Training: `iterations` full iterations of `algo` with the task's default configuration
@@ -94,16 +98,17 @@ pub fn training(task: &str, algo: Algo, iterations: u64, seed: u64, precision: O
     cfg.total_steps = iterations * cfg.steps_per_iteration as u64;
     let env = make_task(task, &EnvOptions::default())?;
     let mut learner = Learner::new(cfg, env)?;
-    let (mut rollout_s, mut update_s, mut update_flops) = (0.0, 0.0, 0.0);
+    let (mut rollout_s, mut update_s, mut update_flops, mut env_s) = (0.0, 0.0, 0.0, 0.0);
     let t = Instant::now();
     while !learner.done() {
         let out = learner.iterate()?;
         rollout_s += out.metrics.rollout_s;
         update_s += out.metrics.update_s;
         update_flops += out.update_flops;
+        env_s += out.rollout_env_s;
     }
     let s = t.elapsed().as_secs_f64();
-    Ok(TrainMeasurement { what: algo.as_str().into(), steps_per_s: learner.global_step() as f64 / s, rollout_s, update_s, peak_rss_mib: peak_rss_mib(), update_flops, iterations })
+    Ok(TrainMeasurement { what: algo.as_str().into(), steps_per_s: learner.global_step() as f64 / s, rollout_s, update_s, peak_rss_mib: peak_rss_mib(), update_flops, iterations, env_s })
 }
 
 /// The script of the SB3 row (also in `scripts/`, to run by hand).
@@ -125,13 +130,14 @@ pub fn sb3(python: &str, task: &str, iterations: u64) -> Result<Result<TrainMeas
     serde_json::from_slice::<TrainMeasurement>(&out.stdout).map(Ok).map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidData, format!("SB3 script output: {e}")))
 }
 
-/// Formats the table: rows physics, ppo, tdeoc (and sb3-ppo) with ratios to physics; `note`
-/// (the GEMM backend and precision, why SB3 is missing) goes under it.
+/// Formats the table: rows physics, ppo, tdeoc (and sb3-ppo) with ratios to physics and the
+/// rollout's seconds inside the task (its steps and resets: the rest of the rollout is the
+/// learner's own); `note` (the GEMM backend and precision, why SB3 is missing) goes under it.
 pub fn table(task: &str, rows: &[TrainMeasurement], note: &str) -> String {
     let physics = rows.iter().find(|r| r.what == "physics").map_or(f64::NAN, |r| r.steps_per_s);
     // SB3 has no FLOP count of its own: it does our PPO's products per iteration.
     let ppo_flops_per_iteration = rows.iter().find(|r| r.what == "ppo" && r.iterations > 0).map(|r| r.update_flops / r.iterations as f64);
-    let mut s = format!("task: {task} (one thread)\n\n| run | steps/s | ratio to physics | rollout s | update s | update share | update GFLOP/s | peak RSS MiB |\n|---|---|---|---|---|---|---|---|\n");
+    let mut s = format!("task: {task} (one thread)\n\n| run | steps/s | ratio to physics | rollout s | of it in the task | update s | update share | update GFLOP/s | peak RSS MiB |\n|---|---|---|---|---|---|---|---|---|\n");
     for r in rows {
         let share = if r.rollout_s + r.update_s > 0.0 { r.update_s / (r.rollout_s + r.update_s) } else { 0.0 };
         let flops = if r.what == "sb3-ppo" { ppo_flops_per_iteration.map(|f| f * (r.steps_per_s * (r.rollout_s + r.update_s) / 2048.0).round()) } else { Some(r.update_flops) };
@@ -139,12 +145,14 @@ pub fn table(task: &str, rows: &[TrainMeasurement], note: &str) -> String {
             Some(f) if f > 0.0 && r.update_s > 0.0 => format!("{:.1}", f / r.update_s / 1e9),
             _ => "–".to_string(),
         };
+        let env = if r.env_s > 0.0 { format!("{:.2}", r.env_s) } else { "–".to_string() };
         s += &format!(
-            "| {} | {:.0} | {:.3} | {:.2} | {:.2} | {:.0}% | {} | {:.1} |\n",
+            "| {} | {:.0} | {:.3} | {:.2} | {} | {:.2} | {:.0}% | {} | {:.1} |\n",
             r.what,
             r.steps_per_s,
             r.steps_per_s / physics,
             r.rollout_s,
+            env,
             r.update_s,
             100.0 * share,
             gflops,
