@@ -64,9 +64,11 @@ pub(crate) fn sized<T: Float>(v: &mut Vec<T>, n: usize) -> &mut [T] {
 
 /// True if layer `l`'s weight gradient over a batch of `b` goes to the `direct` GEMM only in
 /// the transposed orientation dL/dWᵀ = Xᵀ·dZ (its input width is not a multiple of 16, its
-/// output width is), and every dimension is past the small-product loops either way.
+/// output width is), every dimension is past the small-product loops either way, and the input
+/// is no wider than the output (the copy back of a wide dWᵀ, Humanoid's 376×64, costs more than
+/// the kernel saves: `scripts/profile-update humanoid ppo`).
 fn weight_grad_takes_transposed<T: Float>(b: usize, l: &Linear) -> bool {
-    b.min(l.in_dim).min(l.out_dim) > SMALL_DIM && !direct_takes::<T>(b, l.in_dim) && direct_takes::<T>(b, l.out_dim)
+    b.min(l.in_dim).min(l.out_dim) > SMALL_DIM && l.in_dim <= l.out_dim && !direct_takes::<T>(b, l.in_dim) && direct_takes::<T>(b, l.out_dim)
 }
 
 impl Mlp {
