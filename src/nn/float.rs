@@ -66,6 +66,7 @@ impl FromStr for Precision {
 pub trait Float:
     nalgebra::RealField
     + super::gemm::GemmScalar
+    + super::gemm::DirectScalar
     + Copy
     + Default
     + fmt::Debug

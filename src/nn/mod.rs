@@ -13,7 +13,7 @@
 //!   per epoch, the same number of draws from the minibatch stream as before); a minibatch is a
 //!   block of rows, the products read it through strides.
 //! - GEMM: the `direct` AVX-512 kernel for the trunks' f32 products (the same bits as
-//!   matrixmultiply, 14–17 % less update time on HalfCheetah), matrixmultiply (through nalgebra)
+//!   matrixmultiply, 13–14 % less update time on HalfCheetah), matrixmultiply (through nalgebra)
 //!   for the rest; faer (feature `faer`) measured no faster at these shapes (`scripts/bench-gemm`).
 
 pub mod adam;

@@ -145,28 +145,17 @@ pub fn backend() -> Backend {
     Backend::ALL.into_iter().find(|x| *x as u8 == b).unwrap_or(Backend::Direct)
 }
 
-/// The scalar types of the products: the faer backend's bound (none without the feature) and
-/// the `direct` kernel, which only f32 has.
+/// The scalar types the faer backend accepts (all f32/f64; no bound without the feature).
 #[cfg(feature = "faer")]
-pub trait GemmScalar: faer::traits::ComplexField {
-    /// C (+)= A·B by the direct kernel; false (C untouched) if it does not take these views.
-    fn direct(_c: &mut MatMut<'_, Self>, _a: &MatRef<'_, Self>, _b: &MatRef<'_, Self>, _accumulate: bool) -> bool {
-        false
-    }
-    /// True if the direct kernel takes row-major products of depth `k` with `n` columns here.
-    fn direct_takes(_k: usize, _n: usize) -> bool {
-        false
-    }
-    /// `dst` = the transpose of `src` (rows×cols) by AVX-512 blocks; false (untouched) if the
-    /// type or CPU has none.
-    fn transpose_fast(_src: &[Self], _rows: usize, _cols: usize, _dst: &mut [Self]) -> bool {
-        false
-    }
-}
-/// The scalar types of the products: the faer backend's bound (none without the feature) and
-/// the `direct` kernel, which only f32 has.
+pub trait GemmScalar: faer::traits::ComplexField {}
+/// The scalar types the faer backend accepts (all f32/f64; no bound without the feature).
 #[cfg(not(feature = "faer"))]
-pub trait GemmScalar: Sized {
+pub trait GemmScalar {}
+impl GemmScalar for f32 {}
+impl GemmScalar for f64 {}
+
+/// The `direct` kernel's entry points by scalar type: f32 has them, f64 always falls back.
+pub trait DirectScalar: Sized {
     /// C (+)= A·B by the direct kernel; false (C untouched) if it does not take these views.
     fn direct(_c: &mut MatMut<'_, Self>, _a: &MatRef<'_, Self>, _b: &MatRef<'_, Self>, _accumulate: bool) -> bool {
         false
@@ -181,7 +170,7 @@ pub trait GemmScalar: Sized {
         false
     }
 }
-impl GemmScalar for f32 {
+impl DirectScalar for f32 {
     fn direct(c: &mut MatMut<'_, f32>, a: &MatRef<'_, f32>, b: &MatRef<'_, f32>, accumulate: bool) -> bool {
         direct::try_gemm(c, a, b, accumulate)
     }
@@ -192,7 +181,7 @@ impl GemmScalar for f32 {
         direct::try_transpose(src, rows, cols, dst)
     }
 }
-impl GemmScalar for f64 {}
+impl DirectScalar for f64 {}
 
 /// True if products with depth `k` and `n` columns (C and B row-major) go to the `direct`
 /// kernel here: scalar type f32, backend `direct`, a CPU with AVX-512, shapes it takes.
