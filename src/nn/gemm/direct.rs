@@ -1,7 +1,8 @@
 //! The `direct` products: C (+)= A·B in f32 on AVX-512 without packing, for the shapes of the
-//! MLP's backward pass (the weight gradient dL/dW = dZᵀ·X of a 64-unit layer's input, the input
-//! gradient dZ·W of a 64-unit layer): C and B row-major with n = 16, 32, 48 or 64 columns, A
-//! with one unit stride (row- or column-major), k ≤ 256.
+//! 64-unit MLP layers (the forward x·Wᵀ from a row-major copy of Wᵀ, the weight gradients dZᵀ·X
+//! or Xᵀ·dZ, the input gradients dZ·W): C and B row-major with n = 16, 32, 48 or 64 columns, A
+//! with one unit stride (row- or column-major), k ≤ 256; and the 16×16-block transpose that
+//! makes those copies.
 //!
 //! matrixmultiply copies ("packs") A and B into panels on every call; at 32–64 rows that copy
 //! is a sixth of the update (`scripts/profile-update`). Here a micro-kernel holds a 4×n block of

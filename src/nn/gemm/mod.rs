@@ -1,8 +1,8 @@
 //! Matrix products of the batched network passes, C = A·B or C += A·B on strided views, with
 //! three interchangeable backends compared inside the real update (`scripts/bench-gemm`):
 //! - `direct` (the default): the packing-free AVX-512 kernel of `direct.rs` for the f32 products
-//!   it takes (the MLP's 64-column weight and input gradients), matrixmultiply for the rest. It
-//!   gives the same bits as `matrixmultiply`.
+//!   it takes (the 64-unit layers' forwards from Wᵀ copies, weight and input gradients),
+//!   matrixmultiply for the rest. It gives the same bits as `matrixmultiply`.
 //! - `matrixmultiply` (through nalgebra's safe `gemm`, which packs and runs its AVX-512/AVX2
 //!   kernels once every dimension exceeds 5, and small loops otherwise);
 //! - `faer` (its `matmul` with `Par::Seq`), compiled in with the cargo feature `faer`.
@@ -12,7 +12,22 @@
 //! every backend takes them without copies. The backend is process-wide ([`set_backend`]),
 //! read on every product; faer changes results in the last bits only (other summation orders).
 
+#[cfg(target_arch = "x86_64")]
 mod direct;
+/// Elsewhere than x86-64 the direct kernel takes nothing (every product goes to matrixmultiply).
+#[cfg(not(target_arch = "x86_64"))]
+mod direct {
+    use super::{MatMut, MatRef};
+    pub(super) fn takes(_k: usize, _n: usize) -> bool {
+        false
+    }
+    pub(super) fn try_gemm(_c: &mut MatMut<'_, f32>, _a: &MatRef<'_, f32>, _b: &MatRef<'_, f32>, _accumulate: bool) -> bool {
+        false
+    }
+    pub(super) fn try_transpose(_src: &[f32], _rows: usize, _cols: usize, _dst: &mut [f32]) -> bool {
+        false
+    }
+}
 
 use std::sync::atomic::{AtomicU8, Ordering};
 
