@@ -97,14 +97,18 @@ impl Affine {
 
     /// `z` (B×out, row-major) = x·Wᵀ, without the bias (the caller adds it, fused with tanh).
     pub fn forward_linear<T: Float>(&self, params: &[T], x: MatRef<'_, T>, z: &mut [T]) {
-        let b = x.rows;
-        matmul(MatMut::row_major(&mut z[..b * self.out_dim], b, self.out_dim), x, self.weight_t(params), false);
+        self.forward_from(self.weight_t(params), x, z);
     }
 
     /// [`Affine::forward_linear`] from `wt`, this block's Wᵀ copied out row-major (in×out).
     pub fn forward_linear_t<T: Float>(&self, wt: &[T], x: MatRef<'_, T>, z: &mut [T]) {
+        self.forward_from(MatRef::row_major(&wt[..self.in_dim * self.out_dim], self.in_dim, self.out_dim, self.out_dim), x, z);
+    }
+
+    /// `z` = x·`w_t`, for a view `w_t` of this block's Wᵀ.
+    fn forward_from<T: Float>(&self, w_t: MatRef<'_, T>, x: MatRef<'_, T>, z: &mut [T]) {
         let b = x.rows;
-        matmul(MatMut::row_major(&mut z[..b * self.out_dim], b, self.out_dim), x, MatRef::row_major(&wt[..self.in_dim * self.out_dim], self.in_dim, self.out_dim, self.out_dim), false);
+        matmul(MatMut::row_major(&mut z[..b * self.out_dim], b, self.out_dim), x, w_t, false);
     }
 
     /// `y` (B×out, row-major) = x·Wᵀ + b.

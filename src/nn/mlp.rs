@@ -125,6 +125,15 @@ impl Mlp {
         self.forward_with(params, None, x, cache)
     }
 
+    /// Each layer with the range of its Wᵀ in a [`WeightsT`] buffer (the layers one after the other).
+    fn weights_t_blocks(&self) -> impl Iterator<Item = (&Linear, Range<usize>)> {
+        self.layers.iter().scan(0, |at, l| {
+            let start = *at;
+            *at += l.in_dim * l.out_dim;
+            Some((l, start..*at))
+        })
+    }
+
     /// True if every layer's forward product x·Wᵀ is one the `direct` GEMM takes once Wᵀ is
     /// row-major: then [`Mlp::refresh_weights_t`] before a batched forward pays for itself.
     pub fn forward_takes_weights_t<T: Float>(&self) -> bool {
@@ -136,11 +145,8 @@ impl Mlp {
     pub fn refresh_weights_t<'a, T: Float>(&self, params: &[T], wt: &'a mut WeightsT<T>) -> &'a [T] {
         if !wt.fresh {
             wt.data.resize(self.layers.iter().map(|l| l.in_dim * l.out_dim).sum(), T::ZERO);
-            let mut at = 0;
-            for l in &self.layers {
-                let n = l.in_dim * l.out_dim;
-                transpose_into(&params[l.weight_range()], l.out_dim, l.in_dim, &mut wt.data[at..at + n]);
-                at += n;
+            for (l, block) in self.weights_t_blocks() {
+                transpose_into(&params[l.weight_range()], l.out_dim, l.in_dim, &mut wt.data[block]);
             }
             wt.fresh = true;
         }
@@ -153,17 +159,14 @@ impl Mlp {
         let b = x.rows;
         cache.batch = b;
         cache.acts.resize_with(self.layers.len(), Vec::new);
-        let mut at = 0;
-        for (i, l) in self.layers.iter().enumerate() {
+        for (i, (l, block)) in self.weights_t_blocks().enumerate() {
             let (before, rest) = cache.acts.split_at_mut(i);
             let out = sized(&mut rest[0], b * l.out_dim);
             let input = if i == 0 { x } else { MatRef::row_major(&before[i - 1][..b * l.in_dim], b, l.in_dim, l.in_dim) };
-            let n = l.in_dim * l.out_dim;
             match weights_t {
-                Some(wt) => l.affine().forward_linear_t(&wt[at..at + n], input, out),
+                Some(wt) => l.affine().forward_linear_t(&wt[block], input, out),
                 None => l.affine().forward_linear(params, input, out),
             }
-            at += n;
             bias_tanh(out, &params[l.bias_range()]);
         }
     }
@@ -232,14 +235,11 @@ impl Mlp {
     pub fn forward_single<'a, T: Float>(&self, params: &[T], wt: &mut WeightsT<T>, x: &[T], cache: &'a mut MlpCache<T>) -> &'a [T] {
         let wt = self.refresh_weights_t(params, wt);
         cache.single.resize_with(self.layers.len(), Vec::new);
-        let mut at = 0;
-        for (i, l) in self.layers.iter().enumerate() {
+        for (i, (l, block)) in self.weights_t_blocks().enumerate() {
             let (before, rest) = cache.single.split_at_mut(i);
             let out = sized(&mut rest[0], l.out_dim);
             let input: &[T] = if i == 0 { x } else { &before[i - 1] };
-            let n = l.in_dim * l.out_dim;
-            matvec_t_bias(&wt[at..at + n], &params[l.bias_range()], input, out);
-            at += n;
+            matvec_t_bias(&wt[block], &params[l.bias_range()], input, out);
             tanh_slice(out);
         }
         &cache.single[self.layers.len() - 1]
