@@ -26,7 +26,7 @@ fn now() -> f64 {
 
 /// The program a job `exec`s (only when the job sets `DEOC_SLURM_HELPER_LOG`; otherwise a no-op):
 /// appends `<unix time> <event> k=v…` lines to that file. Events: `start` (after the handlers are
-/// installed), `cont`, `usr1`, `requeued rc=N` (after `scontrol requeue <array>_<task>`, when
+/// installed), `cont`, `usr1`, `requeued rc=N|sigN` (after `scontrol requeue <array>_<task>`, when
 /// `DEOC_SLURM_HELPER_ON_USR1=requeue`), `exit-on-usr1` (when it is `exit`), `term` (then exit 143),
 /// `done` (after `DEOC_SLURM_HELPER_SECONDS` without a stop).
 #[test]
@@ -71,7 +71,11 @@ fn preemptible_task() {
             }
             // what `mujoco-train` does: checkpoint (here: nothing), then requeue this array task only
             let target = format!("{}_{}", var("SLURM_ARRAY_JOB_ID"), var("SLURM_ARRAY_TASK_ID"));
-            let rc = std::process::Command::new("scontrol").args(["requeue", &target]).status().map(|s| s.code().unwrap_or(-1)).unwrap_or(-2);
+            // `rc=sig15`: the requeue's own SIGTERM reached `scontrol` before it exited (Slurm signals every process of the job)
+            let rc = match std::process::Command::new("scontrol").args(["requeue", &target]).status() {
+                Ok(s) => s.code().map_or_else(|| format!("sig{}", std::os::unix::process::ExitStatusExt::signal(&s).unwrap_or(-1)), |c| c.to_string()),
+                Err(e) => format!("spawn-error:{e}"),
+            };
             log(&format!("requeued rc={rc}"));
         }
         if term.load(Ordering::SeqCst) {
@@ -228,7 +232,8 @@ fn usr1_preemption_requeues_only_that_task_which_restarts_with_restart_count_1()
     assert_eq!((task(&tasks, 0).state.as_str(), task(&tasks, 0).restarts), ("COMPLETED", 0));
     // task 1: usr1 -> requeue of itself succeeds -> SIGTERM -> restart with SLURM_RESTART_COUNT=1 -> done
     assert_eq!(names(&e1), ["start", "usr1", "requeued", "term", "start", "done"], "{e1:#?}");
-    assert_eq!(find(&e1, "requeued", 0).fields["rc"], "0");
+    let requeue_rc = find(&e1, "requeued", 0).fields["rc"].as_str();
+    assert!(requeue_rc == "0" || requeue_rc == "sig15", "scontrol requeue ended with {requeue_rc} (wanted 0, or killed by the requeue's SIGTERM)");
     assert_eq!(find(&e1, "start", 0).fields["restart"], "unset");
     assert_eq!(find(&e1, "start", 1).fields["restart"], "1");
     assert_eq!(find(&e1, "start", 1).fields["job"], find(&e1, "start", 0).fields["job"], "a requeued task keeps its job id");

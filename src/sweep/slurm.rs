@@ -18,6 +18,7 @@ use crate::log::naming::utc_iso8601;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::os::unix::process::ExitStatusExt;
 use std::process::Command;
 use std::time::SystemTime;
 
@@ -246,7 +247,10 @@ pub fn requeue_self() -> Result<Option<String>, SweepError> {
         _ => return Ok(None),
     };
     let out = Command::new("scontrol").args(["requeue", &id]).output().map_err(|e| SweepError::Slurm { command: format!("scontrol requeue {id}"), reason: format!("{e} (is slurm-client installed?)") })?;
-    if !out.status.success() {
+    // Slurm sends SIGTERM to every process of the job as soon as the requeue is applied, and it
+    // can reach `scontrol` before `scontrol` has exited: that death is the requeue's own doing.
+    let killed_by_its_requeue = ExitStatusExt::signal(&out.status) == Some(signal_hook::consts::SIGTERM);
+    if !out.status.success() && !killed_by_its_requeue {
         return Err(SweepError::Slurm { command: format!("scontrol requeue {id}"), reason: String::from_utf8_lossy(&out.stderr).trim().to_string() });
     }
     Ok(Some(id))
