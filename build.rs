@@ -66,17 +66,31 @@ fn main() {
     if let Some(v) = rustc_version() {
         println!("cargo:rustc-env=DEOC_RUSTC_VERSION={v}");
     }
+    build_git();
 
+    let out = PathBuf::from(env::var("OUT_DIR").expect("cargo sets OUT_DIR")).join("mujoco_ffi.rs");
+    // The script reruns on every source change (for the provenance above); bindgen only when its
+    // inputs changed: the header, this file (its options), the include directory.
+    let stamp_path = out.with_extension("stamp");
+    let stamp = format!("{:016x}", fnv1a(&[text.as_bytes(), include_str!("build.rs").as_bytes(), include_dir.to_string_lossy().as_bytes()]));
+    if out.exists() && std::fs::read_to_string(&stamp_path).is_ok_and(|s| s == stamp) {
+        return;
+    }
     let bindings = std::panic::catch_unwind(|| generate(&include_dir, &header)).unwrap_or_else(|_| {
         fail(
             "bindgen could not run. It needs libclang: `sudo apt-get install libclang-dev`\n\
              (or set LIBCLANG_PATH to the directory that holds libclang.so).",
         )
     });
-    let out = PathBuf::from(env::var("OUT_DIR").expect("cargo sets OUT_DIR")).join("mujoco_ffi.rs");
     if let Err(e) = bindings.write_to_file(&out) {
         fail(&format!("could not write the generated bindings to {}: {e}", out.display()));
     }
+    let _ = std::fs::write(&stamp_path, stamp);
+}
+
+/// 64-bit FNV-1a over the pieces, in order.
+fn fnv1a(pieces: &[&[u8]]) -> u64 {
+    pieces.iter().flat_map(|p| p.iter()).fold(0xcbf2_9ce4_8422_2325, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3))
 }
 
 /// The value of `#define mjVERSION_HEADER NNN` in `mujoco.h`.
@@ -93,6 +107,41 @@ fn header_version(text: &str) -> Option<u32> {
 fn has_library(dir: &Path) -> bool {
     std::fs::read_dir(dir)
         .is_ok_and(|rd| rd.flatten().any(|e| e.file_name().to_string_lossy().starts_with("libmujoco.so")))
+}
+
+/// Runs `git -C <crate dir> args…`; trimmed stdout on success.
+fn git(args: &[&str]) -> Option<String> {
+    let dir = env::var("CARGO_MANIFEST_DIR").ok()?;
+    let out = std::process::Command::new("git").arg("-C").arg(dir).args(args).output().ok()?;
+    out.status.success().then(|| String::from_utf8_lossy(&out.stdout).trim().to_string())
+}
+
+/// The source revision the binary is built from, for its runs' provenance: `DEOC_BUILD_GIT_REVISION`
+/// (HEAD, or "unknown" outside git) and `DEOC_BUILD_GIT_DIRTY` ("true" if the binary's inputs —
+/// src/, mjcf/, build.rs, Cargo.toml, Cargo.lock — differ from HEAD). The script reruns when
+/// HEAD moves (a commit, a checkout) or an input changes.
+fn build_git() {
+    const INPUTS: [&str; 5] = ["src", "mjcf", "build.rs", "Cargo.toml", "Cargo.lock"];
+    for input in INPUTS {
+        println!("cargo:rerun-if-changed={input}");
+    }
+    let revision = git(&["rev-parse", "HEAD"]);
+    let dirty = revision.as_ref().and_then(|_| {
+        let mut args = vec!["status", "--porcelain", "--"];
+        args.extend(INPUTS);
+        git(&args).map(|s| (!s.is_empty()).to_string())
+    });
+    if let (Some(git_dir), Some(common)) = (git(&["rev-parse", "--absolute-git-dir"]), git(&["rev-parse", "--path-format=absolute", "--git-common-dir"])) {
+        // (Only files that exist: a missing one would rerun the script on every build.)
+        let reference = git(&["symbolic-ref", "-q", "HEAD"]).map(|r| format!("{common}/{r}"));
+        for file in [Some(format!("{git_dir}/HEAD")), reference, Some(format!("{common}/packed-refs"))].into_iter().flatten() {
+            if Path::new(&file).exists() {
+                println!("cargo:rerun-if-changed={file}");
+            }
+        }
+    }
+    println!("cargo:rustc-env=DEOC_BUILD_GIT_REVISION={}", revision.unwrap_or_else(|| "unknown".into()));
+    println!("cargo:rustc-env=DEOC_BUILD_GIT_DIRTY={}", dirty.unwrap_or_else(|| "unknown".into()));
 }
 
 fn rustc_version() -> Option<String> {

@@ -1,4 +1,4 @@
-//! Provenance: git revision/dirty flag at run time, build-time rustc version, metadata round trip.
+//! Provenance: the git revision and dirty flag of a checkout and of the binary's build, build-time rustc version, metadata round trip.
 
 use std::path::Path;
 use std::process::Command;
@@ -70,4 +70,17 @@ fn build_time_versions_and_metadata_round_trip() {
     let m = p.to_metadata();
     assert_eq!(m.len(), 8);
     assert_eq!(Provenance::from_metadata(&m), p);
+}
+
+/// The provenance a run records is the binary's source revision (build time): here the test binary
+/// was built from this checkout, so it matches the checkout's HEAD, and its dirty flag says whether
+/// the build's inputs differed from HEAD.
+#[test]
+fn a_run_records_the_revision_its_binary_was_built_from() {
+    let p = Provenance::collect(5, "2.2.2");
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let (head, _) = deoc::log::provenance::checkout_git(dir);
+    assert_eq!(p.git_revision, head, "build.rs did not rerun after HEAD moved");
+    let out = Command::new("git").arg("-C").arg(dir).args(["status", "--porcelain", "--", "src", "mjcf", "build.rs", "Cargo.toml", "Cargo.lock"]).output().unwrap();
+    assert_eq!(p.git_dirty, (!out.stdout.is_empty()).to_string());
 }

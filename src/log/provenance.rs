@@ -14,9 +14,9 @@ pub const PROVENANCE_METADATA: &str = "provenance";
 /// Provenance of one run; every field is a string so it maps 1:1 onto MCAP metadata.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Provenance {
-    /// `git rev-parse HEAD` of the crate's source tree at run time, or "unknown".
+    /// `git rev-parse HEAD` of the source the binary was built from ([`build_git`]), or "unknown".
     pub git_revision: String,
-    /// "true" if `git status --porcelain` listed changes, "false" if clean, "unknown" without git.
+    /// "true" if the binary's inputs differed from that revision, "false" if not, "unknown" without git.
     pub git_dirty: String,
     /// Crate version (`CARGO_PKG_VERSION`).
     pub crate_version: String,
@@ -92,33 +92,42 @@ fn host_name() -> String {
         .unwrap_or_else(|| "unknown".to_string())
 }
 
+/// The source revision this binary was built from and whether its inputs differed from it
+/// ("true"/"false"/"unknown"), recorded by `build.rs` at build time — not the checkout's state
+/// at run time, which may have moved on since (a campaign runs a binary for days).
+pub fn build_git() -> (String, String) {
+    (
+        option_env!("DEOC_BUILD_GIT_REVISION").unwrap_or("unknown").to_string(),
+        option_env!("DEOC_BUILD_GIT_DIRTY").unwrap_or("unknown").to_string(),
+    )
+}
+
+/// `git rev-parse HEAD` and whether `git status --porcelain` lists anything, of the checkout
+/// `dir` as it is now ("unknown" without git).
+pub fn checkout_git(dir: &Path) -> (String, String) {
+    let revision = git(dir, &["rev-parse", "HEAD"]).unwrap_or_else(|| "unknown".into());
+    let dirty = if revision == "unknown" {
+        "unknown".to_string()
+    } else {
+        git(dir, &["status", "--porcelain"]).map_or_else(|| "unknown".to_string(), |s| (!s.is_empty()).to_string())
+    };
+    (revision, dirty)
+}
+
 impl Provenance {
-    /// Collects the provenance now; git is asked about the crate's source directory.
+    /// Collects the provenance now; the git revision is the binary's ([`build_git`]).
     pub fn collect(seed: u64, mujoco_version: &str) -> Provenance {
-        Self::collect_in(
-            Path::new(env!("CARGO_MANIFEST_DIR")),
-            seed,
-            mujoco_version,
-            SystemTime::now(),
-        )
+        Self::with_git(build_git(), seed, mujoco_version, SystemTime::now())
     }
 
-    /// Like [`Provenance::collect`] with an explicit source directory and start time.
-    pub fn collect_in(
-        src_dir: &Path,
-        seed: u64,
-        mujoco_version: &str,
-        start: SystemTime,
-    ) -> Provenance {
-        let git_revision = git(src_dir, &["rev-parse", "HEAD"]).unwrap_or_else(|| "unknown".into());
-        let git_dirty = if git_revision == "unknown" {
-            "unknown".to_string()
-        } else {
-            match git(src_dir, &["status", "--porcelain"]) {
-                Some(s) => (!s.is_empty()).to_string(),
-                None => "unknown".to_string(),
-            }
-        };
+    /// Like [`Provenance::collect`], with the git state of the checkout `src_dir` as it is now
+    /// ([`checkout_git`]) and an explicit start time.
+    pub fn collect_in(src_dir: &Path, seed: u64, mujoco_version: &str, start: SystemTime) -> Provenance {
+        Self::with_git(checkout_git(src_dir), seed, mujoco_version, start)
+    }
+
+    /// The provenance with the given (revision, dirty) and start time.
+    fn with_git((git_revision, git_dirty): (String, String), seed: u64, mujoco_version: &str, start: SystemTime) -> Provenance {
         Provenance {
             git_revision,
             git_dirty,
