@@ -1,10 +1,11 @@
 //! The `mujoco-train` command line: one subcommand per task (training), plus `replay`,
-//! `fourrooms`, `plot`, `summarize`, `report`, `video` and `bench-physics`.
+//! `fourrooms`, `plot`, `summarize`, `report`, `results`, `sweep`, `video` and `bench`.
 mod bench;
 mod fourrooms;
 pub mod render;
 mod plot;
 mod replay;
+mod results;
 mod sweep;
 mod report;
 pub mod train;
@@ -65,6 +66,8 @@ pub enum Command {
     Bench(bench::BenchArgs),
     /// Experiments of many runs from one file: run here, resume, status, Slurm job arrays.
     Sweep(sweep::SweepArgs),
+    /// Results kept in the repository: compact records of a sweep's finished runs.
+    Results(results::ResultsArgs),
 }
 
 /// Runs the command line; errors are printed as one clear message.
@@ -91,6 +94,7 @@ pub fn main() -> ExitCode {
         Command::Summarize(args) => plot::summarize(args),
         Command::Sweep(args) => sweep::run(args),
         Command::Report(args) => report::run(args),
+        Command::Results(args) => results::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -7,6 +7,7 @@
 //! - metadata `provenance`: see [`Provenance`];
 //! - channels `/train/iteration`, `/train/episode`, `/event` plus any [`Topic`] other modules add.
 
+pub mod compact;
 pub mod error;
 pub mod interrupt;
 pub mod messages;

@@ -58,7 +58,13 @@ impl RunLog {
     /// Creates `<dir>/<file_stem>.mcap` (creating `dir`); never overwrites an existing file.
     pub fn create(dir: &Path, file_stem: &str) -> Result<RunLog, LogError> {
         ensure_writable_dir(dir)?;
-        let path = dir.join(format!("{file_stem}.mcap"));
+        Self::create_with(&dir.join(format!("{file_stem}.mcap")), WriteOptions::new())
+    }
+
+    /// Creates the file `path` with the MCAP writer `options` (the library name is set here);
+    /// never overwrites an existing file.
+    pub fn create_with(path: &Path, options: WriteOptions) -> Result<RunLog, LogError> {
+        let path = path.to_path_buf();
         let file = OpenOptions::new()
             .write(true)
             .create_new(true)
@@ -73,9 +79,8 @@ impl RunLog {
                     }
                 }
             })?;
-        let options =
-            WriteOptions::new().library(concat!("deoc-harness/", env!("CARGO_PKG_VERSION")));
         let writer = options
+            .library(concat!("deoc-harness/", env!("CARGO_PKG_VERSION")))
             .create(BufWriter::new(file))
             .map_err(|source| LogError::Mcap {
                 path: path.clone(),

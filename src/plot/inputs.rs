@@ -36,10 +36,17 @@ fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> Result<(), PlotError> {
     for path in entries {
         if path.is_dir() {
             walk(&path, out)?;
-        } else if path.extension().is_some_and(|e| e == "mcap") && !crate::log::parts::is_later_part(&path) {
-            // A resumed run's later parts are read together with its first part.
+        } else if path.extension().is_some_and(|e| e == "mcap") && !crate::log::parts::is_later_part(&path) && !is_record_beside_log(&path) {
+            // A resumed run's later parts are read together with its first part; a compact
+            // record beside its full log is the same run again.
             out.push(path);
         }
     }
     Ok(())
+}
+
+/// True for a compact record kept in a sweep's run folder (`<run>.record.mcap`): the full log
+/// beside it is read instead.
+fn is_record_beside_log(path: &Path) -> bool {
+    path.file_name().is_some_and(|n| n.to_string_lossy().ends_with(crate::log::compact::RECORD_SUFFIX))
 }

@@ -112,6 +112,14 @@ pub enum SweepError {
         #[source]
         source: Box<crate::train::RunError>,
     },
+    /// A run's compact record could not be written (its full log stays as it is).
+    #[error("run {run}: cannot write its compact record: {reason}")]
+    Record {
+        /// The run.
+        run: String,
+        /// The reader's or writer's error.
+        reason: String,
+    },
     /// A child process could not be started.
     #[error("cannot start {program}: {source}")]
     Spawn {

@@ -75,7 +75,16 @@ pub fn exec_run(e: &Experiment, plan: &RunPlan, sweep_dir: &Path, display: Displ
         Ok(summary) => {
             let mut requeued = None;
             match summary.stop_reason {
-                None => folder.write_status(&status("done", 0, if summary.already_done { "already finished".into() } else { "budget reached".into() }, Some(&summary)))?,
+                None => {
+                    folder.write_status(&status("done", 0, if summary.already_done { "already finished".into() } else { "budget reached".into() }, Some(&summary)))?;
+                    if !summary.already_done || !super::record::record_path(&folder).exists() {
+                        // The run is done whatever happens here; `results add` writes a missing record later.
+                        match super::record::write_record(&folder, &plan.cfg.task) {
+                            Ok(r) => eprintln!("compact record: {} ({} bytes)", r.path.display(), r.bytes),
+                            Err(e) => eprintln!("warning: {e}; `mujoco-train results add` writes it later"),
+                        }
+                    }
+                }
                 Some(reason) => {
                     let code = i32::from(crate::log::EXIT_INTERRUPTED);
                     folder.write_status(&status("interrupted", code, format!("stopped by {}", reason.signal_name()), Some(&summary)))?;

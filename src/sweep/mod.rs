@@ -8,6 +8,7 @@ pub mod experiment;
 pub mod folder;
 pub mod local;
 pub mod plan;
+pub mod record;
 pub mod settings;
 pub mod slurm;
 pub mod status;

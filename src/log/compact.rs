@@ -1,0 +1,201 @@
+//! Compact records: a finished run reduced to what the report and the claims read, small enough to
+//! commit (`results/<experiment>/runs/<run>.mcap`), readable by [`super::read_run`] like any run.
+//!
+//! Format decision: the compact record is itself an MCAP file of this harness's schema, so every
+//! reader of run logs (the report, `plot`, `scripts/check_mcap.py`, Foxglove) reads it unchanged,
+//! and one code path computes every number whether it starts from the full log or from the
+//! record. What makes it small:
+//! - one run, all parts joined ([`super::parts::join_parts`]: a resumed run's recomputed
+//!   iterations are gone), in one file;
+//! - only the channels the report needs: `/train/iteration`, `/event`, `/eval/episode`,
+//!   `/train/trajectory`, and `/train/episode` only where the caller keeps it (the goal tasks'
+//!   success rates are computed from episodes; a locomotion task's per-iteration means already
+//!   carry what its scores need). Other channels are dropped and counted in the `compact`
+//!   metadata;
+//! - of `/train/iteration`, every field but the optimiser's diagnostics and the timings
+//!   ([`DROPPED_ITERATION_FIELDS`]);
+//! - one zstd-compressed chunk per [`CHUNK_BYTES`] at level [`ZSTD_LEVEL`] (JSON with repeated
+//!   keys compresses about twentyfold).
+//!
+//! Every message's log time is its global step (in the MCAP's nanosecond field), so the same run
+//! always gives the same bytes (`git` sees no change when a record is written again) and Foxglove's
+//! time axis reads as environment steps. All metadata records of the run's first part are kept;
+//! the `compact` record adds the source files, each part's provenance, and what was dropped.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use mcap::{Compression, WriteOptions};
+use serde::Serialize;
+use serde_json::{json, Value};
+
+use super::error::LogError;
+use super::messages::{
+    EpisodeRecord, EvalEpisodeRecord, Event, IterationMetrics, LogMessage, TrajectoryRecord,
+    EPISODE_TOPIC, EVAL_EPISODE_TOPIC, TRAJECTORY_TOPIC,
+};
+use super::read::RunRecord;
+use super::topic::Topic;
+use super::writer::RunLog;
+
+/// Name of the metadata record a compact record adds (keys `source_files`, `parts`, `dropped`,
+/// `made_by`).
+pub const COMPACT_METADATA: &str = "compact";
+/// File-name ending of a compact record beside its run's full log (in a sweep's run folder);
+/// folder walks skip such files, since the full log is read instead.
+pub const RECORD_SUFFIX: &str = ".record.mcap";
+/// zstd level of a compact record's chunks.
+pub const ZSTD_LEVEL: u32 = 19;
+/// Uncompressed bytes per chunk (a larger chunk compresses better; records are read whole).
+pub const CHUNK_BYTES: u64 = 8 << 20;
+
+/// What to keep of a run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct CompactOptions {
+    /// Keep `/train/episode` (needed for the success rate of goal tasks).
+    pub keep_episodes: bool,
+}
+
+/// What a compact record holds, for the caller to print.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CompactSummary {
+    /// The record written.
+    pub path: PathBuf,
+    /// Its size in bytes.
+    pub bytes: u64,
+    /// Messages kept, by topic.
+    pub kept: BTreeMap<String, usize>,
+    /// Messages dropped, by topic.
+    pub dropped: BTreeMap<String, usize>,
+}
+
+/// The `/train/iteration` fields a compact record does not keep (written as `null`, or `[]` for
+/// `log_std_mean`, and listed in the `compact` metadata): the optimiser's diagnostics and the
+/// timings, which no report table, figure or claim reads, and which are most of a record's bytes
+/// (each a full-precision float that compresses to about 7 bytes).
+pub const DROPPED_ITERATION_FIELDS: [&str; 13] = [
+    "wall_time_s",
+    "policy_loss",
+    "value_loss",
+    "omega_loss",
+    "termination_loss",
+    "entropy",
+    "approx_kl",
+    "clip_fraction",
+    "explained_variance",
+    "log_std_mean",
+    "env_steps_per_s",
+    "update_s",
+    "rollout_s",
+];
+
+/// An iteration's metrics without the [`DROPPED_ITERATION_FIELDS`].
+fn thin(m: &IterationMetrics) -> IterationMetrics {
+    IterationMetrics {
+        wall_time_s: f64::NAN,
+        policy_loss: f64::NAN,
+        value_loss: f64::NAN,
+        omega_loss: None,
+        termination_loss: None,
+        entropy: f64::NAN,
+        approx_kl: f64::NAN,
+        clip_fraction: f64::NAN,
+        explained_variance: None,
+        log_std_mean: Vec::new(),
+        env_steps_per_s: f64::NAN,
+        update_s: f64::NAN,
+        rollout_s: f64::NAN,
+        ..m.clone()
+    }
+}
+
+/// The topic of a kept channel that is not decoded into a struct by the reader.
+fn known_topic(name: &str) -> Option<Topic> {
+    match name {
+        EVAL_EPISODE_TOPIC => Some(EvalEpisodeRecord::topic()),
+        TRAJECTORY_TOPIC => Some(TrajectoryRecord::topic()),
+        _ => None,
+    }
+}
+
+/// The global step of a message of another topic (its `global_step` field, else 0).
+fn step_of(json: &Value) -> u64 {
+    json.get("global_step").and_then(Value::as_u64).unwrap_or(0)
+}
+
+/// The `compact` metadata: source files, every part's provenance, dropped channels, the writer.
+fn compact_metadata(run: &RunRecord, dropped: &BTreeMap<String, usize>) -> BTreeMap<String, String> {
+    let name = |p: &Path| p.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+    let parts: Vec<Value> = run
+        .parts
+        .iter()
+        .map(|p| {
+            json!({
+                "part": p.part,
+                "file": name(&p.path),
+                "truncated": p.truncated,
+                "resumed_from": p.resumed_from.map(|(i, g)| json!({"iteration": i, "global_step": g})),
+                "provenance": p.provenance.as_ref().map(|pr| pr.to_metadata()),
+            })
+        })
+        .collect();
+    let files: Vec<String> = run.parts.iter().map(|p| name(&p.path)).collect();
+    BTreeMap::from([
+        ("source_files".to_string(), json!(files).to_string()),
+        ("parts".to_string(), Value::Array(parts).to_string()),
+        ("dropped".to_string(), json!(dropped).to_string()),
+        ("dropped_iteration_fields".to_string(), json!(DROPPED_ITERATION_FIELDS).to_string()),
+        ("made_by".to_string(), concat!("deoc-harness/", env!("CARGO_PKG_VERSION")).to_string()),
+    ])
+}
+
+/// Logs `items` on `topic`, each at the log time `step(item)`; counts them in `kept`.
+fn log_all<T: Serialize>(log: &mut RunLog, topic: &Topic, items: &[T], step: impl Fn(&T) -> u64, kept: &mut BTreeMap<String, usize>) -> Result<(), LogError> {
+    for item in items {
+        log.log(topic, step(item), item)?;
+    }
+    if !items.is_empty() {
+        kept.insert(topic.name.clone(), items.len());
+    }
+    Ok(())
+}
+
+/// Writes the compact record of `run` (a run as [`super::read_run`] joined it) to `path`,
+/// replacing the file if it exists (written to a temporary file first, then renamed).
+pub fn write_compact(run: &RunRecord, path: &Path, options: CompactOptions) -> Result<CompactSummary, LogError> {
+    let mut dropped: BTreeMap<String, usize> = BTreeMap::new();
+    if !options.keep_episodes && !run.episodes.is_empty() {
+        dropped.insert(EPISODE_TOPIC.to_string(), run.episodes.len());
+    }
+    for (topic, messages) in &run.other_topics {
+        if known_topic(topic).is_none() {
+            dropped.insert(topic.clone(), messages.len());
+        }
+    }
+    let tmp = path.with_extension("mcap.tmp");
+    // A write killed half-way leaves its temporary file; the record is rewritten from scratch.
+    let _ = std::fs::remove_file(&tmp);
+    let mut log = RunLog::create_with(&tmp, WriteOptions::new().compression(Some(Compression::Zstd)).compression_level(ZSTD_LEVEL).chunk_size(Some(CHUNK_BYTES)))?;
+    for (name, record) in &run.metadata {
+        log.write_metadata(name, record.clone())?;
+    }
+    log.write_metadata(COMPACT_METADATA, compact_metadata(run, &dropped))?;
+    let mut kept = BTreeMap::new();
+    let iterations: Vec<IterationMetrics> = run.iterations.iter().map(thin).collect();
+    log_all(&mut log, &IterationMetrics::topic(), &iterations, |m| m.global_step, &mut kept)?;
+    log_all(&mut log, &Event::topic(), &run.events, |e| e.global_step, &mut kept)?;
+    if options.keep_episodes {
+        log_all(&mut log, &EpisodeRecord::topic(), &run.episodes, |e| e.global_step, &mut kept)?;
+    }
+    for (topic, messages) in &run.other_topics {
+        if let Some(t) = known_topic(topic) {
+            let json: Vec<&Value> = messages.iter().map(|m| &m.json).collect();
+            log_all(&mut log, &t, &json, |v| step_of(v), &mut kept)?;
+        }
+    }
+    log.finish()?;
+    drop(log);
+    std::fs::rename(&tmp, path).map_err(|source| LogError::Io { path: path.to_path_buf(), source })?;
+    let bytes = std::fs::metadata(path).map_err(|source| LogError::Io { path: path.to_path_buf(), source })?.len();
+    Ok(CompactSummary { path: path.to_path_buf(), bytes, kept, dropped })
+}

@@ -1,0 +1,94 @@
+//! Results that last: the compact record of each finished run ([`crate::log::compact`]) and
+//! the results folder a campaign commits (`results/<experiment>/`).
+//!
+//! - When a run of a sweep finishes, `sweep exec` writes its compact record into the run's folder
+//!   as `<run>.record.mcap` (readers that walk a sweep folder skip it: the full log is beside it).
+//! - `mujoco-train results add SWEEP_DIR RESULTS_DIR` copies the records of every finished run
+//!   into `RESULTS_DIR/runs/<run>.mcap` (writing the ones a sweep made before records existed),
+//!   and the sweep's `experiment.toml` into `RESULTS_DIR/experiment.toml`. Unfinished runs are
+//!   left out; running it again adds what has finished since. The records are the same bytes
+//!   every time they are written, so re-adding a run changes nothing.
+use super::error::SweepError;
+use super::folder::{RunFolder, RunState};
+use super::plan::RunPlan;
+use crate::log::compact::{write_compact, CompactOptions, CompactSummary, RECORD_SUFFIX};
+use crate::log::read_run;
+use std::path::{Path, PathBuf};
+
+/// The compact record of a run in its sweep folder: `<run folder>/<run>.record.mcap`.
+pub fn record_path(folder: &RunFolder) -> PathBuf {
+    folder.dir.join(format!("{}{RECORD_SUFFIX}", folder.name))
+}
+
+/// What a compact record of a run of `task` keeps: episodes only for the goal tasks, whose
+/// success rate is computed from them.
+pub fn record_options(task: &str) -> CompactOptions {
+    CompactOptions { keep_episodes: crate::envs::is_pixel_task(task) }
+}
+
+/// The first part of the run's log in its folder (`<stem>.mcap`, the stem its checkpoint names).
+fn run_log(folder: &RunFolder) -> Result<PathBuf, SweepError> {
+    let stem = crate::checkpoint::find_run_stem(&folder.dir).map_err(|e| SweepError::Record { run: folder.name.clone(), reason: e.to_string() })?;
+    Ok(folder.dir.join(format!("{stem}.mcap")))
+}
+
+/// Writes the compact record of the (finished) run in `folder`, replacing an older one.
+pub fn write_record(folder: &RunFolder, task: &str) -> Result<CompactSummary, SweepError> {
+    let log = run_log(folder)?;
+    let run = read_run(&log).map_err(|e| SweepError::Record { run: folder.name.clone(), reason: e.to_string() })?;
+    write_compact(&run, &record_path(folder), record_options(task)).map_err(|e| SweepError::Record { run: folder.name.clone(), reason: e.to_string() })
+}
+
+/// What `results add` did.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct AddSummary {
+    /// Runs whose record was copied in (new or changed), with its size in bytes.
+    pub added: Vec<(String, u64)>,
+    /// Runs whose record was already there, unchanged.
+    pub unchanged: Vec<String>,
+    /// Runs not finished yet (left out), with their state.
+    pub unfinished: Vec<(String, &'static str)>,
+}
+
+/// The folder of the compact records in a results folder.
+pub fn records_dir(results_dir: &Path) -> PathBuf {
+    results_dir.join("runs")
+}
+
+/// Copies the compact record of every finished run of `plans` in `sweep_dir` into
+/// `results_dir` (see the module docs), and the sweep's experiment file.
+pub fn add_results(plans: &[RunPlan], sweep_dir: &Path, results_dir: &Path) -> Result<AddSummary, SweepError> {
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| SweepError::Io { path, source }
+    };
+    let runs_dir = records_dir(results_dir);
+    std::fs::create_dir_all(&runs_dir).map_err(io(&runs_dir))?;
+    let experiment = sweep_dir.join("experiment.toml");
+    let text = std::fs::read(&experiment).map_err(io(&experiment))?;
+    let dest = results_dir.join("experiment.toml");
+    std::fs::write(&dest, text).map_err(io(&dest))?;
+    let mut summary = AddSummary::default();
+    for plan in plans {
+        let folder = RunFolder::new(sweep_dir, &plan.name);
+        let state = folder.state().state;
+        if state != RunState::Done {
+            summary.unfinished.push((plan.name.clone(), state.as_str()));
+            continue;
+        }
+        let record = record_path(&folder);
+        if !record.exists() {
+            write_record(&folder, &plan.cfg.task)?;
+        }
+        let bytes = std::fs::read(&record).map_err(io(&record))?;
+        let dest = runs_dir.join(format!("{}.mcap", plan.name));
+        if std::fs::read(&dest).is_ok_and(|old| old == bytes) {
+            summary.unchanged.push(plan.name.clone());
+            continue;
+        }
+        let tmp = dest.with_extension("mcap.tmp");
+        std::fs::write(&tmp, &bytes).and_then(|_| std::fs::rename(&tmp, &dest)).map_err(io(&dest))?;
+        summary.added.push((plan.name.clone(), bytes.len() as u64));
+    }
+    Ok(summary)
+}
