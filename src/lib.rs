@@ -5,6 +5,7 @@
 pub mod algo;
 pub mod bench;
 pub mod checkpoint;
+pub mod claims;
 pub mod cli;
 pub mod envs;
 pub mod fourrooms;

@@ -71,6 +71,21 @@ pub fn std_population(x: &[f64]) -> f64 {
     mean(&x.iter().map(|v| (v - m).powi(2)).collect::<Vec<_>>()).sqrt()
 }
 
+/// Sample standard deviation (n − 1); NaN for fewer than two values.
+pub fn std_sample(x: &[f64]) -> f64 {
+    if x.len() < 2 {
+        return f64::NAN;
+    }
+    let m = mean(x);
+    (x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (x.len() - 1) as f64).sqrt()
+}
+
+/// Interquartile range: 75th minus 25th percentile, numpy's linear interpolation; NaN if empty.
+pub fn iqr(x: &[f64]) -> f64 {
+    let v = sorted(x);
+    quantile_sorted(&v, 0.75) - quantile_sorted(&v, 0.25)
+}
+
 /// A sorted copy (total order; NaN sorts last).
 fn sorted(x: &[f64]) -> Vec<f64> {
     let mut v = x.to_vec();
@@ -264,11 +279,17 @@ impl Bootstrap {
     /// Average P(X > Y) over tasks with its interval; X's and Y's runs are resampled
     /// independently within each task (rliable's `StratifiedIndependentBootstrap`).
     pub fn probability_of_improvement(&self, key: &str, xs: &[Vec<f64>], ys: &[Vec<f64>]) -> Estimate {
+        self.two_sample(key, xs, ys, average_probability_of_improvement)
+    }
+
+    /// Interval of a statistic of two groups' per-task runs, X's and Y's runs resampled
+    /// independently within each task (as [`Bootstrap::probability_of_improvement`]).
+    pub fn two_sample(&self, key: &str, xs: &[Vec<f64>], ys: &[Vec<f64>], stat: impl Fn(&[Vec<f64>], &[Vec<f64>]) -> f64) -> Estimate {
         let (mut bx, mut by) = (vec![Vec::new(); xs.len()], vec![Vec::new(); ys.len()]);
-        self.intervals(key, vec![average_probability_of_improvement(xs, ys)], |rng| {
+        self.intervals(key, vec![stat(xs, ys)], |rng| {
             resample_into(rng, xs, &mut bx);
             resample_into(rng, ys, &mut by);
-            vec![average_probability_of_improvement(&bx, &by)]
+            vec![stat(&bx, &by)]
         })[0]
     }
 

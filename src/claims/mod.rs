@@ -1,0 +1,17 @@
+//! The thesis's claims as verdicts: `experiments/claims.toml` ([`spec`]) judged on the runs of a
+//! folder ([`judge`]), each check on the runs of its experiment read up to its cut ([`cut`]), on
+//! per-run numbers ([`metric`]) with the report's bootstrap; written as `claims.csv`,
+//! `claims.md` and the Claims section of the report ([`output`]).
+pub mod cut;
+pub mod error;
+pub mod judge;
+pub mod metric;
+pub mod output;
+pub mod spec;
+
+pub use error::ClaimsError;
+pub use judge::{judge_all, ClaimVerdict, Finding, JudgeOptions, Verdict};
+pub use spec::{Check, CheckKind, Claim, ClaimSet, GroupSel, Metric};
+
+/// Where the claims file is in the repository.
+pub const CLAIMS_FILE: &str = "experiments/claims.toml";

@@ -1,0 +1,174 @@
+//! Verdicts as text: `claims.csv` (one row per finding), `claims.md` (one row per claim, then
+//! every finding) and the short status table of the README.
+use super::judge::{estimate_text, ClaimVerdict, Finding, Verdict};
+use crate::plot::csv::field;
+
+/// Column header of `claims.csv`.
+pub const CLAIMS_HEADER: &str = "id,figure,claim_verdict,check,task,verdict,statistic,point,lo,hi,experiment,metric,at_step,budget,runs,seeds,detail";
+
+/// A step count in millions: `4M`, `2.05M`, `153.6k`.
+pub fn steps_text(steps: u64) -> String {
+    if steps >= 1_000_000 {
+        let m = steps as f64 / 1e6;
+        let t = format!("{m:.2}");
+        format!("{}M", t.trim_end_matches('0').trim_end_matches('.'))
+    } else if steps >= 1000 {
+        format!("{:.1}k", steps as f64 / 1e3)
+    } else {
+        steps.to_string()
+    }
+}
+
+/// The budget a finding rests on: the cut if there is one, else the runs' last step.
+fn budget_text(f: &Finding) -> String {
+    match f.at_step {
+        Some(n) => format!("{} (cut)", steps_text(n)),
+        None if f.budget > 0 => steps_text(f.budget),
+        None => "—".into(),
+    }
+}
+
+/// `tdeoc 5/5, oc 4/5`: runs used of the group's runs.
+fn runs_text(f: &Finding) -> String {
+    f.groups.iter().map(|g| format!("{} {}/{}", g.label, g.seeds.len(), g.total)).collect::<Vec<_>>().join(", ")
+}
+
+/// Seeds as ranges: `10–14, 20`.
+pub fn seeds_text(seeds: &[String]) -> String {
+    let nums: Option<Vec<u64>> = seeds.iter().map(|s| s.parse().ok()).collect();
+    let Some(mut nums) = nums else { return seeds.join(" ") };
+    nums.sort_unstable();
+    nums.dedup();
+    let mut parts: Vec<String> = Vec::new();
+    let mut i = 0;
+    while i < nums.len() {
+        let mut j = i;
+        while j + 1 < nums.len() && nums[j + 1] == nums[j] + 1 {
+            j += 1;
+        }
+        parts.push(if j > i { format!("{}–{}", nums[i], nums[j]) } else { nums[i].to_string() });
+        i = j + 1;
+    }
+    parts.join(", ")
+}
+
+/// The seeds of every group of a finding: `tdeoc 10–14; oc 10–14`.
+fn group_seeds(f: &Finding) -> String {
+    f.groups.iter().map(|g| format!("{} {}", g.label, seeds_text(&g.seeds))).collect::<Vec<_>>().join("; ")
+}
+
+/// `claims.csv` text.
+pub fn claims_csv(verdicts: &[ClaimVerdict]) -> String {
+    let mut s = format!("{CLAIMS_HEADER}\n");
+    for v in verdicts {
+        for f in &v.findings {
+            let (p, lo, hi) = f.estimate.map_or((String::new(), String::new(), String::new()), |e| (e.point.to_string(), e.lo.to_string(), e.hi.to_string()));
+            let row = [
+                field(&v.claim.id),
+                field(&v.claim.figure),
+                v.verdict.as_str().to_string(),
+                f.check.to_string(),
+                field(&f.task),
+                f.verdict.as_str().to_string(),
+                field(&f.statistic),
+                p,
+                lo,
+                hi,
+                field(&f.experiment),
+                f.metric.name().to_string(),
+                f.at_step.map_or(String::new(), |n| n.to_string()),
+                f.budget.to_string(),
+                field(&runs_text(f)),
+                field(&group_seeds(f)),
+                field(&f.detail),
+            ];
+            s += &row.join(",");
+            s.push('\n');
+        }
+    }
+    s
+}
+
+/// One finding in a line: `halfcheetah: P(tdeoc > oc) 0.84 [0.60, 1.00] — holds`.
+pub fn finding_line(f: &Finding) -> String {
+    let numbers = f.estimate.map_or(String::new(), |e| format!(" {}", estimate_text(&e)));
+    let detail = if f.detail.is_empty() { String::new() } else { format!(" ({})", f.detail) };
+    format!("{}: {}{numbers} — {}{detail}", f.task, f.statistic, f.verdict.as_str())
+}
+
+/// Markdown-safe table cell text.
+fn cell(s: &str) -> String {
+    s.replace('|', "\\|").replace('\n', " ")
+}
+
+/// The runs a claim rests on: the largest group count and the seeds, once per distinct set.
+fn claim_runs(v: &ClaimVerdict) -> (String, String) {
+    let used: Vec<&Finding> = v.findings.iter().filter(|f| !f.groups.is_empty()).collect();
+    if used.is_empty() {
+        return ("—".into(), "—".into());
+    }
+    let mut seeds: Vec<String> = used.iter().flat_map(|f| f.groups.iter().flat_map(|g| g.seeds.iter().cloned())).collect();
+    seeds.sort();
+    seeds.dedup();
+    let mut budgets: Vec<String> = used.iter().map(|f| budget_text(f)).collect();
+    budgets.dedup();
+    budgets.sort();
+    budgets.dedup();
+    (seeds_text(&seeds), budgets.join(", "))
+}
+
+/// The command that would make a claim's missing runs.
+pub fn run_command(experiment: &str) -> String {
+    format!("mujoco-train sweep run experiments/{experiment}.toml && mujoco-train results add runs/{experiment} results/{experiment}")
+}
+
+/// Counts of each verdict: `3 hold, 1 contradicted, …`.
+pub fn verdict_counts(verdicts: &[ClaimVerdict]) -> String {
+    let kinds = [Verdict::Holds, Verdict::Contradicted, Verdict::Undecided, Verdict::NotRun, Verdict::NotMeasured];
+    kinds.iter().map(|k| format!("{} {}", verdicts.iter().filter(|v| v.verdict == *k).count(), k.as_str())).collect::<Vec<_>>().join(", ")
+}
+
+/// The experiments of claims that are not run, with the command for each.
+pub fn missing_experiments(verdicts: &[ClaimVerdict]) -> Vec<(String, Vec<String>)> {
+    let mut out: Vec<(String, Vec<String>)> = Vec::new();
+    for v in verdicts {
+        for f in v.findings.iter().filter(|f| f.verdict == Verdict::NotRun) {
+            match out.iter_mut().find(|(e, _)| *e == f.experiment) {
+                Some((_, ids)) if ids.contains(&v.claim.id) => {}
+                Some((_, ids)) => ids.push(v.claim.id.clone()),
+                None => out.push((f.experiment.clone(), vec![v.claim.id.clone()])),
+            }
+        }
+    }
+    out
+}
+
+/// The short table (id, claim, verdict, seeds, budget): the README's reproduction status.
+pub fn status_table(verdicts: &[ClaimVerdict]) -> String {
+    let mut s = String::from("| id | fig. | claim | verdict | seeds | budget |\n|---|---|---|---|---|---|\n");
+    for v in verdicts {
+        let (seeds, budget) = claim_runs(v);
+        s += &format!("| {} | {} | {} | **{}** | {} | {} |\n", cell(&v.claim.id), cell(&v.claim.figure), cell(&v.claim.text), v.verdict.as_str(), cell(&seeds), cell(&budget));
+    }
+    s
+}
+
+/// `claims.md`: the counts, the status table with what each verdict rests on, and the commands
+/// for the claims not run.
+pub fn claims_md(verdicts: &[ClaimVerdict], source: &str) -> String {
+    let mut s = format!("# Claims\n\nJudged from {source}: {}. Each check's interval is a 95 % bootstrap CI over runs (`claims.csv` has every number).\n\n", verdict_counts(verdicts));
+    s += "| id | fig. | claim | verdict | rests on | seeds | budget |\n|---|---|---|---|---|---|---|\n";
+    for v in verdicts {
+        let (seeds, budget) = claim_runs(v);
+        let rests: Vec<String> = v.findings.iter().map(finding_line).collect();
+        s += &format!("| {} | {} | {} | **{}** | {} | {} | {} |\n", cell(&v.claim.id), cell(&v.claim.figure), cell(&v.claim.text), v.verdict.as_str(), cell(&rests.join("; ")), cell(&seeds), cell(&budget));
+    }
+    let missing = missing_experiments(verdicts);
+    if !missing.is_empty() {
+        s += "\n## Not run\n\n";
+        for (e, ids) in missing {
+            s += &format!("- {} ({}): `{}`\n", e, ids.join(", "), run_command(&e));
+        }
+    }
+    s
+}
