@@ -15,3 +15,13 @@ pub use spec::{Check, CheckKind, Claim, ClaimSet, GroupSel, Metric};
 
 /// Where the claims file is in the repository.
 pub const CLAIMS_FILE: &str = "experiments/claims.toml";
+
+/// The claims file this binary was built with (used when no claims file is at hand).
+pub const BUILT_IN_CLAIMS: &str = include_str!("../../experiments/claims.toml");
+
+impl ClaimSet {
+    /// The claims this binary was built with ([`BUILT_IN_CLAIMS`]).
+    pub fn built_in() -> Result<ClaimSet, ClaimsError> {
+        ClaimSet::parse(std::path::Path::new(CLAIMS_FILE), BUILT_IN_CLAIMS)
+    }
+}

@@ -32,8 +32,9 @@ use serde_json::{json, Value};
 use super::error::LogError;
 use super::messages::{
     EpisodeRecord, EvalEpisodeRecord, Event, IterationMetrics, LogMessage, TrajectoryRecord,
-    EPISODE_TOPIC, EVAL_EPISODE_TOPIC, TRAJECTORY_TOPIC,
+    EPISODE_TOPIC, EVAL_EPISODE_TOPIC, ITERATION_TOPIC, TRAJECTORY_TOPIC,
 };
+use super::schema::{FieldSpec, FieldType};
 use super::read::RunRecord;
 use super::topic::Topic;
 use super::writer::RunLog;
@@ -109,6 +110,20 @@ fn thin(m: &IterationMetrics) -> IterationMetrics {
     }
 }
 
+/// The `/train/iteration` topic of a compact record: the full schema, with the dropped fields
+/// typed `null` (the schema's name, `deoc.CompactIterationMetrics`, says which kind of file this is).
+fn iteration_topic() -> Topic {
+    let fields: Vec<FieldSpec> = IterationMetrics::FIELDS
+        .iter()
+        .map(|f| match DROPPED_ITERATION_FIELDS.contains(&f.name) {
+            false => *f,
+            true if f.ty == FieldType::NumberArray => FieldSpec::req(f.name, FieldType::NumberArray, "Not kept in compact records (empty)."),
+            true => FieldSpec::req(f.name, FieldType::Null, "Not kept in compact records (null)."),
+        })
+        .collect();
+    Topic::from_fields(ITERATION_TOPIC, "deoc.CompactIterationMetrics", "Metrics of one training iteration, as a compact record keeps them.", &fields)
+}
+
 /// The topic of a kept channel that is not decoded into a struct by the reader.
 fn known_topic(name: &str) -> Option<Topic> {
     match name {
@@ -182,7 +197,7 @@ pub fn write_compact(run: &RunRecord, path: &Path, options: CompactOptions) -> R
     log.write_metadata(COMPACT_METADATA, compact_metadata(run, &dropped))?;
     let mut kept = BTreeMap::new();
     let iterations: Vec<IterationMetrics> = run.iterations.iter().map(thin).collect();
-    log_all(&mut log, &IterationMetrics::topic(), &iterations, |m| m.global_step, &mut kept)?;
+    log_all(&mut log, &iteration_topic(), &iterations, |m| m.global_step, &mut kept)?;
     log_all(&mut log, &Event::topic(), &run.events, |e| e.global_step, &mut kept)?;
     if options.keep_episodes {
         log_all(&mut log, &EpisodeRecord::topic(), &run.episodes, |e| e.global_step, &mut kept)?;

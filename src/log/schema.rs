@@ -24,6 +24,8 @@ pub enum FieldType {
     Boolean,
     /// Array of booleans (`Vec<bool>`).
     BooleanArray,
+    /// Always `null` (a field a compact record does not keep).
+    Null,
 }
 
 /// One field of a message: name, type, whether it must be present, one-line description.
@@ -76,6 +78,7 @@ impl FieldType {
             FieldType::Object => json!({"type": "object"}),
             FieldType::Boolean => json!({"type": "boolean"}),
             FieldType::BooleanArray => json!({"type": "array", "items": {"type": "boolean"}}),
+            FieldType::Null => json!({"type": "null"}),
         }
     }
 }

@@ -36,6 +36,9 @@ details { margin: 6px 0; } summary { cursor: pointer; }
 dl.kv { display: grid; grid-template-columns: max-content auto; gap: 2px 12px; font-size: 0.88em; }
 dl.kv dt { font-weight: bold; } dl.kv dd { margin: 0; font-family: monospace; word-break: break-all; }
 .grid2 { display: grid; grid-template-columns: 1fr 1fr; gap: 8px; }
+table.claims td { vertical-align: top; } ul.findings { margin: 0; padding-left: 1.1em; font-size: 0.92em; }
+.v-holds { background: #dcefd9; } .v-contradicted { background: #f6d6d3; } .v-undecided { background: #fbf0c9; }
+.v-notrun { background: #ececec; color: #555; } .v-notmeasured { background: #e3ecf6; color: #555; }
 ";
 
 /// The page being built.

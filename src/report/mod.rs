@@ -19,6 +19,7 @@
 //! - Trajectories: the last 3 recorded episodes before and after the switch, per run.
 //! - Four-rooms logs are not analysed here; their figures (`fig4_*.png`) are linked if found.
 pub mod analysis;
+pub mod claims;
 pub mod collect;
 pub mod error;
 pub mod figures;
@@ -37,22 +38,28 @@ pub use error::ReportError;
 use self::analysis::{ScoreRow, StatsOptions};
 use self::figures::CurveOptions;
 use self::stats::Bootstrap;
+use crate::claims::{judge_all, ClaimSet, ClaimVerdict, JudgeOptions};
 
 /// Settings of one report.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReportOptions {
-    /// Output folder (report.html, scores.csv, summary.md, figures/).
+    /// Output folder (report.html, scores.csv, summary.md, claims.csv, claims.md, figures/).
     pub out: PathBuf,
     /// Statistics settings.
     pub stats: StatsOptions,
     /// Curve drawing settings.
     pub curves: CurveOptions,
+    /// Read every run only up to this global step.
+    pub at_step: Option<u64>,
+    /// The claims to judge (none: no Claims section, no claims.csv/md).
+    pub claims: Option<ClaimSet>,
 }
 
 impl ReportOptions {
-    /// Defaults: 2,000 resamples, 95 % intervals, seed 0, baseline `ppo`, N = 20, no smoothing.
+    /// Defaults: 2,000 resamples, 95 % intervals, seed 0, baseline `ppo`, N = 20, no smoothing,
+    /// no cut, no claims.
     pub fn new(out: PathBuf) -> ReportOptions {
-        ReportOptions { out, stats: StatsOptions { bootstrap: Bootstrap::default(), baseline: "ppo".into(), adapt_window: 20 }, curves: CurveOptions { smooth: 0 } }
+        ReportOptions { out, stats: StatsOptions { bootstrap: Bootstrap::default(), baseline: "ppo".into(), adapt_window: 20 }, curves: CurveOptions { smooth: 0 }, at_step: None, claims: None }
     }
 }
 
@@ -65,6 +72,10 @@ pub struct ReportOutcome {
     pub scores_csv: PathBuf,
     /// The tables as Markdown.
     pub summary_md: PathBuf,
+    /// The claims' verdicts (with claims): `claims.csv` and `claims.md`.
+    pub claims: Option<(PathBuf, PathBuf)>,
+    /// The verdicts.
+    pub verdicts: Vec<ClaimVerdict>,
     /// Every figure file (PNG and SVG).
     pub figures: Vec<PathBuf>,
     /// Runs analysed.
@@ -99,6 +110,14 @@ pub fn write_report(dir: &Path, options: &ReportOptions, progress: &mut dyn FnMu
     if files == 0 {
         return Err(ReportError::NoRunFiles { dir: dir.to_path_buf() });
     }
+    let runs: Vec<_> = match options.at_step {
+        Some(n) => runs.iter().map(|r| crate::claims::cut::cut_run(r, n)).collect(),
+        None => runs,
+    };
+    let verdicts = options.claims.as_ref().map(|set| {
+        progress(&format!("judging {} claims of {}", set.claims.len(), set.path.display()));
+        judge_all(set, &runs, &JudgeOptions { bootstrap: options.stats.bootstrap, adapt_window: options.stats.adapt_window, baseline: options.stats.baseline.clone() })
+    });
     let mut warnings: Vec<String> = Vec::new();
     for (path, why) in &read.skipped {
         warnings.push(format!("{} was skipped: {why}", path.display()));
@@ -125,11 +144,13 @@ pub fn write_report(dir: &Path, options: &ReportOptions, progress: &mut dyn FnMu
     progress(&format!("{analysed} runs in {} tasks; computing statistics and drawing figures", tasks.len()));
     let fig_dir = options.out.join("figures");
     std::fs::create_dir_all(&fig_dir).map_err(|source| ReportError::Write { path: fig_dir.clone(), source })?;
-    let built = page::build(dir, &tasks, &aside, &warnings, options, &fig_dir, progress)?;
+    let built = page::build(dir, &tasks, &aside, &warnings, options, verdicts.as_deref(), &fig_dir, progress)?;
     let outcome = ReportOutcome {
         html: options.out.join("report.html"),
         scores_csv: options.out.join("scores.csv"),
         summary_md: options.out.join("summary.md"),
+        claims: verdicts.as_ref().map(|_| (options.out.join("claims.csv"), options.out.join("claims.md"))),
+        verdicts: verdicts.clone().unwrap_or_default(),
         figures: built.figure_files,
         runs: analysed,
         warnings,
@@ -137,5 +158,9 @@ pub fn write_report(dir: &Path, options: &ReportOptions, progress: &mut dyn FnMu
     write(&outcome.html, &built.html)?;
     write(&outcome.scores_csv, &scores_csv(&built.scores))?;
     write(&outcome.summary_md, &built.markdown)?;
+    if let (Some((csv, md)), Some(v)) = (&outcome.claims, &verdicts) {
+        write(csv, &crate::claims::output::claims_csv(v))?;
+        write(md, &crate::claims::output::claims_md(v, &dir.display().to_string()))?;
+    }
     Ok(outcome)
 }

@@ -9,6 +9,7 @@ use super::figures::{eval_curves, learning_iqm, learning_mean, option_activity_f
 use super::html::{details, key_values, Page, RenderedFigure};
 use super::tables::{escape, Table};
 use super::ReportOptions;
+use crate::claims::ClaimVerdict;
 use crate::plot::band::{BandCurve, BandFigure, Panel};
 use crate::plot::colours::ColourMap;
 use crate::plot::interval::{IntervalFigure, IntervalRow};
@@ -240,7 +241,8 @@ fn run_details(t: &TaskRuns, g: &super::collect::Group, r: &super::collect::RunV
 }
 
 /// Builds the page, the Markdown and the scores.
-pub fn build(dir: &Path, tasks: &[TaskRuns], aside: &SetAside, warnings: &[String], options: &ReportOptions, fig_dir: &Path, progress: &mut dyn FnMut(&str)) -> Result<Built, ReportError> {
+#[allow(clippy::too_many_arguments)]
+pub fn build(dir: &Path, tasks: &[TaskRuns], aside: &SetAside, warnings: &[String], options: &ReportOptions, verdicts: Option<&[ClaimVerdict]>, fig_dir: &Path, progress: &mut dyn FnMut(&str)) -> Result<Built, ReportError> {
     let colours = ColourMap::new(tasks.iter().flat_map(|t| t.groups.iter()).map(|g| g.label.as_str()));
     let mut b = Builder { page: Page::default(), md: String::new(), files: Vec::new(), fig_dir };
     let s = &options.stats;
@@ -256,6 +258,13 @@ pub fn build(dir: &Path, tasks: &[TaskRuns], aside: &SetAside, warnings: &[Strin
         for w in warnings {
             b.md += &format!("- {w}\n");
         }
+        b.md += "\n";
+    }
+    if let Some(v) = verdicts {
+        b.section("claims", "Claims");
+        let names: Vec<String> = tasks.iter().map(|t| t.task.clone()).collect();
+        b.page.raw(&super::claims::claims_html(v, &names));
+        b.md += &crate::claims::output::status_table(v);
         b.md += "\n";
     }
     for task in tasks.iter().filter(|t| !t.transfer) {

@@ -4,7 +4,8 @@
 //! overall ETA on stderr. On SIGINT/SIGTERM the children are asked to stop (SIGTERM, once: each
 //! checkpoints and exits 75), the sweep waits for them and exits 75; running it again resumes.
 //!
-//! Decisions: done runs are skipped; runs locked by a live process (another sweep, a Slurm
+//! Decisions: runs start seed by seed ([`seed_major`]: every task and algorithm of the first
+//! seed, then the next); done runs are skipped; runs locked by a live process (another sweep, a Slurm
 //! task on this host) are skipped and reported; failed runs are skipped unless `retry_failed`
 //! (their error is deterministic more often than not). Children get their own process group so
 //! a Ctrl-C reaches them once, through the sweep. The ETA divides the steps still to do by the
@@ -66,6 +67,19 @@ struct Running {
     steps_at_start: u64,
 }
 
+/// Orders runs seed by seed (stable within a seed: the file's task and algorithm order), so that a
+/// sweep stopped part-way has every task and algorithm on its first seeds rather than all seeds of
+/// the first task.
+pub fn seed_major(runs: &mut [RunPlan]) {
+    let mut seeds: Vec<u64> = Vec::new();
+    for r in runs.iter() {
+        if !seeds.contains(&r.seed) {
+            seeds.push(r.seed);
+        }
+    }
+    runs.sort_by_key(|r| seeds.iter().position(|&s| s == r.seed));
+}
+
 /// Steps done by a run, from its folder.
 fn steps_done(folder: &RunFolder) -> u64 {
     folder.state().steps
@@ -106,6 +120,7 @@ pub fn run_local(plans: &[RunPlan], sweep_dir: &Path, opts: &LocalOptions, stop:
             eprintln!("  {name}: held by pid {} on {}", h.pid, h.host);
         }
     }
+    seed_major(&mut queue);
     queue.reverse();
     let started = Instant::now();
     let mut done_steps_finished: u64 = 0;

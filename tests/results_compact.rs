@@ -1,0 +1,129 @@
+//! Results that last: a sweep writes each finished run's compact record, `results add` copies
+//! them into a results folder, and the report made from the records alone gives the same
+//! `scores.csv` and `claims.csv` as the report made from the full logs. Records are small, the
+//! same bytes every time, readable by the independent Python MCAP reader, and a resumed run's
+//! record holds its joined parts.
+use deoc::log::compact::{write_compact, CompactOptions, COMPACT_METADATA};
+use deoc::log::read_run;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("results_compact_{name}"));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_mujoco-train"))
+}
+
+fn ok(o: Output) -> String {
+    let text = format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    assert!(o.status.success(), "{text}");
+    text
+}
+
+/// PPO and TDEOC × three seeds of 6 short iterations on Hopper, with evaluation rounds.
+fn experiment(dir: &Path) -> PathBuf {
+    let path = dir.join("compact.toml");
+    std::fs::write(&path, "name = \"compact\"\ntasks = [\"hopper\"]\nalgos = [\"ppo\", \"tdeoc\"]\nseeds = [1, 2, 3]\nsteps = 3072\neval_every = 3\neval_episodes = 2\n[settings]\nsteps_per_iteration = 512\nepochs = 2\n").unwrap();
+    path
+}
+
+/// A claims file on that experiment: one claim per kind of number the report derives.
+fn claims(dir: &Path) -> PathBuf {
+    let path = dir.join("claims.toml");
+    std::fs::write(
+        &path,
+        r#"[[claim]]
+id = "x1"
+figure = "-"
+text = "tdeoc beats ppo"
+experiment = "compact"
+tasks = ["hopper"]
+checks = [{ kind = "greater", x = "tdeoc", y = "ppo" }, { kind = "gap", x = "tdeoc", y = "ppo", at_least = 0 }]
+
+[[claim]]
+id = "x2"
+figure = "-"
+text = "tdeoc's dominant option, cut at step 2048"
+experiment = "compact"
+tasks = ["hopper"]
+metric = "dominant_share"
+at_step = 2048
+checks = [{ kind = "at_most", group = "tdeoc", value = 0.75 }]
+"#,
+    )
+    .unwrap();
+    path
+}
+
+fn report(dir: &Path, out: &Path, claims: &Path) -> (String, String) {
+    ok(bin().arg("report").arg(dir).arg("--out").arg(out).arg("--claims").arg(claims).arg("--resamples").arg("500").output().unwrap());
+    (std::fs::read_to_string(out.join("scores.csv")).unwrap(), std::fs::read_to_string(out.join("claims.csv")).unwrap())
+}
+
+#[test]
+fn the_report_from_compact_records_equals_the_report_from_full_logs() {
+    let dir = tmp("equal");
+    let file = experiment(&dir);
+    let out = dir.join("runs");
+    ok(bin().args(["sweep", "run"]).arg(&file).args(["--jobs", "2", "--out"]).arg(&out).output().unwrap());
+    let sweep = out.join("compact");
+    for run in ["hopper-ppo-s1", "hopper-tdeoc-s3"] {
+        assert!(sweep.join(run).join(format!("{run}.record.mcap")).exists(), "the sweep wrote {run}'s record");
+    }
+    let results = dir.join("results").join("compact");
+    let added = ok(bin().args(["results", "add"]).arg(&sweep).arg(&results).output().unwrap());
+    assert!(added.contains("6 added"), "{added}");
+    let again = ok(bin().args(["results", "add"]).arg(&sweep).arg(&results).output().unwrap());
+    assert!(again.contains("0 added") && again.contains("6 unchanged"), "{again}");
+    assert_eq!(std::fs::read_to_string(results.join("experiment.toml")).unwrap(), std::fs::read_to_string(&file).unwrap());
+    let c = claims(&dir);
+    let (full_scores, full_claims) = report(&sweep, &dir.join("report-full"), &c);
+    let (compact_scores, compact_claims) = report(&results, &dir.join("report-compact"), &c);
+    assert_eq!(full_scores.lines().count(), 1 + 6 * 3, "final return, eval return and normalised score per run:\n{full_scores}");
+    assert_eq!(compact_scores, full_scores);
+    assert!(full_claims.lines().count() >= 4, "{full_claims}");
+    assert!(!full_claims.contains("not run"), "{full_claims}");
+    assert_eq!(compact_claims, full_claims);
+    // The full logs are larger than the records and the report read the records, not the logs.
+    for e in std::fs::read_dir(results.join("runs")).unwrap() {
+        let p = e.unwrap().path();
+        let record = read_run(&p).unwrap();
+        assert!(record.metadata.contains_key(COMPACT_METADATA));
+        assert!(record.episodes.is_empty(), "a locomotion task's record keeps no episode messages");
+        assert_eq!(record.iterations.len(), 6);
+    }
+}
+
+#[test]
+fn a_record_is_the_same_bytes_every_time_and_the_python_reader_reads_it() {
+    let dir = tmp("bytes");
+    let run = dir.join("run");
+    ok(bin().args(["hopper", "--algo", "tdeoc", "--steps", "2048", "--steps-per-iteration", "512", "--epochs", "1", "--progress", "quiet", "--out"]).arg(&run).output().unwrap());
+    let log = std::fs::read_dir(&run).unwrap().map(|e| e.unwrap().path()).find(|p| p.extension().is_some_and(|e| e == "mcap")).unwrap();
+    let full = read_run(&log).unwrap();
+    let (a, b) = (dir.join("a.mcap"), dir.join("b.mcap"));
+    let opts = CompactOptions { keep_episodes: true };
+    let summary = write_compact(&full, &a, opts).unwrap();
+    write_compact(&full, &b, opts).unwrap();
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+    assert!(summary.bytes < std::fs::metadata(&log).unwrap().len());
+    let back = read_run(&a).unwrap();
+    assert_eq!(back.episodes, full.episodes, "kept exactly");
+    assert_eq!(back.events, full.events);
+    assert_eq!(back.config, full.config);
+    assert_eq!(back.iterations.len(), full.iterations.len());
+    for (m, f) in back.iterations.iter().zip(&full.iterations) {
+        assert_eq!((m.global_step, m.episode_return_mean, &m.option_steps, m.termination_rate, m.beta_mean), (f.global_step, f.episode_return_mean, &f.option_steps, f.termination_rate, f.beta_mean));
+        assert!(m.policy_loss.is_nan() && m.update_s.is_nan() && m.log_std_mean.is_empty(), "diagnostics and timings are dropped");
+    }
+    let o = Command::new("python3").arg(concat!(env!("CARGO_MANIFEST_DIR"), "/scripts/check_mcap.py")).arg(&a).output().unwrap();
+    let text = ok(o);
+    let report: serde_json::Value = serde_json::from_str(&text[text.find('{').unwrap()..text.rfind('}').unwrap() + 1]).unwrap();
+    assert_eq!(report["errors"], serde_json::json!([]), "{text}");
+    assert_eq!(report["channels"]["/train/iteration"]["messages"], 4);
+}
