@@ -14,6 +14,7 @@ pub mod nn;
 pub mod plot;
 pub mod replay;
 pub mod report;
+pub mod results;
 pub mod sweep;
 pub mod train;
 pub mod video;

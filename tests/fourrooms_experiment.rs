@@ -5,7 +5,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use deoc::fourrooms::config::{Algorithm, ExperimentConfig};
 use deoc::fourrooms::env::BOTTOM_RIGHT_ROOM;
 use deoc::fourrooms::experiment::{run_experiment, run_rng, run_single, ExperimentResult, RunResult, AlgorithmResult};
-use deoc::fourrooms::summary::{mean_termination_map, moving_average, moving_average_segments, oc_minus_tdeoc, steps_mean_std, window_mean};
+use deoc::fourrooms::summary::{mean_termination_map, oc_minus_tdeoc, steps_mean_std, window_mean};
+use deoc::results::smooth::{moving_average, moving_average_segments};
 use rand::RngCore;
 
 fn small(threads: usize, seed: u64) -> ExperimentConfig {

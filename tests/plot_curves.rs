@@ -1,8 +1,8 @@
-//! Hand-computed checks of the curve maths behind the figures.
+//! Hand-computed checks of the curve maths behind the figures (`deoc::results::curves`).
 
 use deoc::log::IterationMetrics;
 use deoc::plot::csv::metric_values;
-use deoc::plot::curves::{
+use deoc::results::curves::{
     dominant_option, interpolate, mean_curve, option_activity, return_points,
 };
 

@@ -3,7 +3,7 @@
 use std::path::Path;
 
 use deoc::log::{Provenance, RunRecord};
-use deoc::plot::runs::RunSeries;
+use deoc::results::runs::RunSeries;
 use serde_json::json;
 
 #[test]

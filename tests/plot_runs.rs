@@ -65,16 +65,16 @@ fn plots_csv_and_report() {
     let (runs, out) = setup();
     let report = plot_runs(std::slice::from_ref(&runs), &out).expect("plot");
 
-    assert_eq!(report.used.len(), 4, "{report:?}");
-    assert_eq!(report.skipped.len(), 1);
-    assert!(report.skipped[0].0.ends_with("garbage.mcap"));
+    assert_eq!(report.read.used.len(), 4, "{report:?}");
+    assert_eq!(report.read.skipped.len(), 1);
+    assert!(report.read.skipped[0].0.ends_with("garbage.mcap"));
     assert!(
-        report.skipped[0].1.contains("garbage.mcap"),
+        report.read.skipped[0].1.contains("garbage.mcap"),
         "{}",
-        report.skipped[0].1
+        report.read.skipped[0].1
     );
-    assert_eq!(report.truncated.len(), 1);
-    assert!(report.truncated[0].ends_with("hopper-deoc-s2-20261213T154300Z.mcap"));
+    assert_eq!(report.read.truncated.len(), 1);
+    assert!(report.read.truncated[0].ends_with("hopper-deoc-s2-20261213T154300Z.mcap"));
 
     // One learning curve (one task) + four option-activity figures, each PNG + SVG.
     assert_eq!(report.figures.len(), 10, "{:?}", report.figures);

@@ -6,7 +6,7 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use deoc::report::stats::{iqm, mean, median};
+use deoc::results::stats::{iqm, mean, median};
 use deoc::report::{write_report, ReportError, ReportOptions};
 
 mod report_fixture;

@@ -1,7 +1,7 @@
-//! Hand-computed checks of the report's statistics (`deoc::report::stats`): final score window,
+//! Hand-computed checks of the report's statistics (`deoc::results::stats`): final score window,
 //! IQM with scipy `trim_mean(0.25)` rounding, P(X > Y) with ties, performance profiles,
 //! normalisation, quantiles, and the stratified bootstrap (reproducible, stratified, covering).
-use deoc::report::stats::*;
+use deoc::results::stats::*;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
@@ -140,7 +140,7 @@ fn bootstrap_interval_covers_the_true_iqm_at_about_the_nominal_rate() {
 
 #[test]
 fn adaptation_before_after_and_recovery() {
-    use deoc::report::transfer::{adaptation, recovery_level};
+    use deoc::results::transfer::{adaptation, recovery_level};
     // 4 iterations at 100 (one episode each), the switch at index 4, then 20, 40, 95, 95, 95.
     let mut r: Vec<(Option<f64>, u64)> = vec![(Some(100.0), 1); 4];
     r.extend([20.0, 40.0, 95.0, 95.0, 95.0].map(|v| (Some(v), 1)));

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use deoc::log::messages::{event_kind, EpisodeRecord, Event};
 use deoc::log::{IterationMetrics, RunLog, Topic};
-use deoc::report::collect::{final_eval_success, EvalRound};
+use deoc::results::eval::{final_eval_success, EvalRound};
 use deoc::report::{write_report, ReportOptions};
 use serde_json::json;
 
@@ -105,8 +105,8 @@ fn training_success_is_counted_per_iteration_of_the_episodes_end() {
     let base = Path::new(env!("CARGO_TARGET_TMPDIR")).join("report_success_iterations");
     let _ = std::fs::remove_dir_all(&base);
     let path = write_run(&base, "oneroom");
-    let (runs, _) = deoc::plot::load_runs(&[path]).unwrap();
-    let rates = deoc::report::collect::iteration_success(&runs[0]);
+    let (runs, _) = deoc::results::read::load_runs(&[path]).unwrap();
+    let rates = deoc::results::success::iteration_success(&runs[0]);
     assert_eq!(rates.len(), ITERATIONS as usize);
     assert_eq!(rates[0], (Some(0.5), 2), "the episode ending at step 1000 belongs to iteration 0");
     assert_eq!(rates[3], (Some(1.0), 1));

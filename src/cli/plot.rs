@@ -18,13 +18,13 @@ pub struct PlotArgs {
 /// Runs `plot`.
 pub fn run(args: PlotArgs) -> CliResult {
     let report = crate::plot::plot_runs(&args.inputs, &args.out)?;
-    for (path, why) in &report.skipped {
+    for (path, why) in &report.read.skipped {
         eprintln!("skipped {}: {why}", path.display());
     }
-    for path in &report.truncated {
+    for path in &report.read.truncated {
         eprintln!("truncated (its readable prefix was used): {}", path.display());
     }
-    println!("{} runs used", report.used.len());
+    println!("{} runs used", report.read.used.len());
     for f in &report.figures {
         println!("figure: {}", f.display());
     }
@@ -42,7 +42,7 @@ pub struct SummarizeArgs {
 
 /// Runs `summarize`: prints the learning-check table.
 pub fn summarize(args: SummarizeArgs) -> CliResult {
-    let (runs, report) = crate::plot::load_runs(&args.inputs)?;
+    let (runs, report) = crate::results::read::load_runs(&args.inputs)?;
     for (path, why) in &report.skipped {
         eprintln!("skipped {}: {why}", path.display());
     }

@@ -5,9 +5,9 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::colours::{DOMINANT_OPTION, OTHER_OPTIONS};
-use super::curves::OptionActivity;
 use super::error::PlotError;
 use super::render::{draw_err, Figure};
+use crate::results::curves::OptionActivity;
 
 /// Data of one option-activity figure.
 pub struct ActivityFigure {

@@ -6,13 +6,21 @@ use std::collections::BTreeMap;
 
 use plotters::style::RGBColor;
 
-/// Colours of the known algorithms (tab10: PPO blue, OC orange, DEOC green, TDEOC red).
-pub const ALGORITHM_COLOURS: [(&str, RGBColor); 4] = [
-    ("ppo", RGBColor(31, 119, 180)),
-    ("oc", RGBColor(255, 127, 14)),
-    ("deoc", RGBColor(44, 160, 44)),
-    ("tdeoc", RGBColor(214, 39, 40)),
+use crate::results::group::ALGORITHM_ORDER;
+
+/// Colours of the known algorithms, one per entry of [`ALGORITHM_ORDER`] (tab10: PPO blue, OC
+/// orange, DEOC green, TDEOC red).
+pub const ALGORITHM_COLOURS: [RGBColor; ALGORITHM_ORDER.len()] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
 ];
+
+/// The colour of a known algorithm ([`ALGORITHM_ORDER`]), `None` for any other label.
+pub fn algorithm_colour(label: &str) -> Option<RGBColor> {
+    ALGORITHM_ORDER.iter().position(|a| *a == label).map(|i| ALGORITHM_COLOURS[i])
+}
 
 /// Colours handed out, in order, to labels that are not a known algorithm.
 pub const EXTRA_COLOURS: [RGBColor; 6] = [
@@ -61,8 +69,8 @@ impl ColourMap {
         let mut colours = BTreeMap::new();
         let mut next = 0;
         for label in labels {
-            let c = match ALGORITHM_COLOURS.iter().find(|(a, _)| *a == label) {
-                Some((_, c)) => *c,
+            let c = match algorithm_colour(&label) {
+                Some(c) => c,
                 None => {
                     next += 1;
                     EXTRA_COLOURS[(next - 1) % EXTRA_COLOURS.len()]

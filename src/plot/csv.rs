@@ -9,7 +9,7 @@ use std::path::Path;
 use serde_json::Value;
 
 use super::error::PlotError;
-use super::runs::RunSeries;
+use crate::results::runs::RunSeries;
 
 /// Column header of `metrics.csv`.
 pub const CSV_HEADER: &str = "run,task,algo,seed,global_step,metric,value";

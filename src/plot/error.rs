@@ -2,6 +2,8 @@
 
 use std::path::PathBuf;
 
+use crate::results::ResultsError;
+
 /// Everything that can stop a figure or table from being written.
 #[derive(Debug, thiserror::Error)]
 pub enum PlotError {
@@ -24,10 +26,7 @@ pub enum PlotError {
         /// The underlying I/O error.
         source: std::io::Error,
     },
-    /// An input path given on the command line does not exist.
-    #[error("input {path} does not exist; pass MCAP run files or directories containing them")]
-    InputMissing {
-        /// The missing path.
-        path: PathBuf,
-    },
+    /// Finding or reading the runs to draw failed.
+    #[error(transparent)]
+    Results(#[from] ResultsError),
 }

@@ -3,7 +3,7 @@
 
 use super::band::{BandCurve, BandFigure, Marker, Panel};
 use super::colours::ColourMap;
-use super::curves::MeanCurve;
+use crate::results::curves::MeanCurve;
 
 /// Half-width of the shaded band in standard deviations.
 pub const BAND_STD: f64 = 0.5;

@@ -1,57 +1,61 @@
-//! Library side of the `plot` command for locomotion runs: learning curves per task, option
-//! activity per run, and a tidy `metrics.csv`, from MCAP run logs (see `crate::log`).
+//! Drawing: every figure (PNG + SVG, one colour per algorithm everywhere), the tidy
+//! `metrics.csv` and the learning-check table, from results read by `crate::results`; and the
+//! `plot` command for locomotion runs: learning curves per task, option activity per run and
+//! `metrics.csv`.
 //!
-//! Decisions: learning curves use `/train/iteration` `episode_return_mean` (iterations with no
-//! finished episode are skipped); runs are grouped by (task, algo, sweep overrides) from the `config` and `sweep` metadata;
-//! seeds are averaged on a grid of [`GRID_POINTS`] evenly spaced steps with linear
-//! interpolation and no extrapolation (see [`curves::mean_curve`]).
-
+//! Decisions: the `plot` command draws one curve per (task, algo, sweep overrides), the groups
+//! of `crate::results::group`, averaged as `crate::results::curves` says.
 
 pub mod activity;
 pub mod band;
 pub mod colours;
 pub mod csv;
-pub mod curves;
 pub mod error;
 pub mod font;
 pub mod fourrooms;
-pub mod inputs;
 pub mod interval;
 pub mod learning;
 pub mod render;
-pub mod report;
-pub mod runs;
 pub mod summary;
+pub mod trajectory;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 pub use error::PlotError;
 pub use font::ensure_font;
-pub use report::PlotReport;
 
 use self::activity::ActivityFigure;
-use self::curves::{mean_curve, option_activity, return_points};
 use self::colours::ColourMap;
 use self::learning::learning_figure;
 use self::render::{render_png_svg, safe_name};
-use self::runs::RunSeries;
-use crate::report::collect::group_label;
-use crate::log::read_run;
+use crate::results::curves::{mean_curve, option_activity, return_points, GRID_POINTS};
+use crate::results::group::group_label;
+use crate::results::read::{load_runs, ReadReport};
+use crate::results::runs::RunSeries;
 
-/// Number of steps on the common grid of a learning curve.
-pub const GRID_POINTS: usize = 200;
+/// What `plot_runs` did: figures and table written, and what was read.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PlotReport {
+    /// Every figure written (PNG and SVG).
+    pub figures: Vec<PathBuf>,
+    /// The tidy metrics table.
+    pub csv: PathBuf,
+    /// Run files used, truncated or skipped.
+    pub read: ReadReport,
+}
 
 /// Reads every run under `inputs` and writes figures (PNG + SVG) and `metrics.csv` to `out_dir`.
-/// Unreadable files are reported in `skipped`; truncated files' prefixes are used and reported.
+/// Unreadable files are reported in `read.skipped`; truncated files' prefixes are used and
+/// reported.
 pub fn plot_runs(inputs: &[PathBuf], out_dir: &Path) -> Result<PlotReport, PlotError> {
     ensure_font()?;
     std::fs::create_dir_all(out_dir).map_err(|source| PlotError::Io {
         path: out_dir.to_path_buf(),
         source,
     })?;
-    let (runs, mut report) = load_runs(inputs)?;
-    report.csv = out_dir.join("metrics.csv");
+    let (runs, read) = load_runs(inputs)?;
+    let mut report = PlotReport { csv: out_dir.join("metrics.csv"), read, ..PlotReport::default() };
     csv::write_metrics_csv(&report.csv, &runs)?;
     report.figures.extend(learning_curves(&runs, out_dir)?);
     for run in &runs {
@@ -65,26 +69,6 @@ pub fn plot_runs(inputs: &[PathBuf], out_dir: &Path) -> Result<PlotReport, PlotE
         }
     }
     Ok(report)
-}
-
-/// Reads every run under `inputs`; unreadable files go to `skipped`, truncated ones are used
-/// (their readable prefix) and listed in `truncated`.
-pub fn load_runs(inputs: &[PathBuf]) -> Result<(Vec<RunSeries>, PlotReport), PlotError> {
-    let mut report = PlotReport::default();
-    let mut runs = Vec::new();
-    for path in inputs::collect_run_files(inputs)? {
-        match read_run(&path) {
-            Ok(record) => {
-                if record.truncated {
-                    report.truncated.push(path.clone());
-                }
-                report.used.push(path.clone());
-                runs.push(RunSeries::from_record(&path, record));
-            }
-            Err(e) => report.skipped.push((path, e.to_string())),
-        }
-    }
-    Ok((runs, report))
 }
 
 /// Per algorithm (with its sweep overrides, if any), each seed's (global_step, return) points.

@@ -1,50 +1,10 @@
 //! The learning-check table: per (task, algorithm, sweep overrides), the final mean return (mean ± std over
 //! seeds) and option activity (share of steps of the dominant option), from MCAP runs.
-use super::runs::RunSeries;
-use crate::report::collect::group_label;
-use crate::report::stats::final_score;
+use crate::results::group::group_label;
+use crate::results::runs::RunSeries;
+use crate::results::stats::mean_std_sample;
+use crate::results::summary::{summarize_run, RunSummaryRow};
 use std::collections::BTreeMap;
-
-/// One run's summary numbers.
-#[derive(Debug, Clone, PartialEq)]
-pub struct RunSummaryRow {
-    /// Final return: the report's final score ([`final_score`]: mean return of the episodes
-    /// that finished in the last 10 % of iterations).
-    pub final_return: Option<f64>,
-    /// Steps of the dominant option / all steps, over the whole run.
-    pub dominant_share: f64,
-    /// Steps done.
-    pub global_step: u64,
-}
-
-/// (mean return, episodes finished) of each iteration of a run.
-pub fn iteration_returns(run: &RunSeries) -> Vec<(Option<f64>, u64)> {
-    run.iterations.iter().map(|m| (m.episode_return_mean, m.episodes)).collect()
-}
-
-/// Summarises one run.
-pub fn summarize_run(run: &RunSeries) -> RunSummaryRow {
-    let final_return = final_score(&iteration_returns(run));
-    let mut totals: Vec<u64> = Vec::new();
-    for m in &run.iterations {
-        if totals.len() < m.option_steps.len() {
-            totals.resize(m.option_steps.len(), 0);
-        }
-        for (t, s) in totals.iter_mut().zip(&m.option_steps) {
-            *t += s;
-        }
-    }
-    let all: u64 = totals.iter().sum();
-    let dominant_share = if all == 0 { 1.0 } else { *totals.iter().max().unwrap_or(&0) as f64 / all as f64 };
-    RunSummaryRow { final_return, dominant_share, global_step: run.iterations.last().map_or(0, |m| m.global_step) }
-}
-
-fn mean_std(x: &[f64]) -> (f64, f64) {
-    let n = x.len() as f64;
-    let m = x.iter().sum::<f64>() / n;
-    let var = if x.len() > 1 { x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (n - 1.0) } else { 0.0 };
-    (m, var.sqrt())
-}
 
 /// The Markdown table over all runs, grouped by (task, algorithm, sweep overrides) — runs of a
 /// grid (e.g. `precision = ["f32", "f64"]`) are never pooled; std is the sample std over seeds.
@@ -57,8 +17,8 @@ pub fn summary_table(runs: &[RunSeries]) -> String {
     for ((task, algo), rows) in groups {
         let finals: Vec<f64> = rows.iter().filter_map(|(_, r)| r.final_return).collect();
         let shares: Vec<f64> = rows.iter().map(|(_, r)| r.dominant_share).collect();
-        let (fm, fs) = mean_std(&finals);
-        let (sm, ss) = mean_std(&shares);
+        let (fm, fs) = mean_std_sample(&finals);
+        let (sm, ss) = mean_std_sample(&shares);
         let per_seed: Vec<String> = rows.iter().map(|(seed, r)| format!("s{seed}: {}", r.final_return.map_or("—".into(), |v| format!("{v:.0}")))).collect();
         let steps = rows.iter().map(|(_, r)| r.global_step).min().unwrap_or(0);
         s += &format!("| {task} | {algo} | {} | {steps} | {fm:.1} ± {fs:.1} | {} | {:.3} ± {:.3} |\n", rows.len(), per_seed.join(", "), sm, ss);
@@ -70,7 +30,7 @@ pub fn summary_table(runs: &[RunSeries]) -> String {
 mod tests {
     use super::*;
     use crate::log::IterationMetrics;
-    use crate::plot::runs::NO_OVERRIDES;
+    use crate::results::runs::NO_OVERRIDES;
 
     fn run(algo: &str, seed: u64, overrides: &str, ret: f64) -> RunSeries {
         let iterations = (0..10)

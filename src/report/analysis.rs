@@ -1,57 +1,15 @@
-//! The numbers of the report: per-run scores (the rows of `scores.csv`) and the tables built
-//! from them — final scores, evaluation scores, P(X > Y) per task and across tasks, the
-//! PPO-normalised aggregate, and the adaptation to a task switch.
+//! The report's tables, built from the per-run scores of `crate::results`: final scores,
+//! evaluation scores, P(X > Y) per task and across tasks, the PPO-normalised aggregate, and the
+//! adaptation to a task switch.
 
-use super::collect::{is_goal_task, Group, RunView, TaskRuns};
-use super::stats::{mean, median, normalise, Bootstrap};
-use super::tables::{decimals_for, Cell, Table};
-use super::transfer::{adaptation, Adaptation};
+use super::tables::{decimals_for, fmt_num, Cell, Table};
 use crate::plot::colours::ColourMap;
-
-/// Metric name of the final score in `scores.csv`.
-pub const FINAL_RETURN: &str = "final_return";
-/// Metric name of the final evaluation score.
-pub const FINAL_EVAL_RETURN: &str = "final_eval_return";
-/// Metric name of a goal task's final success rate (training episodes of the final window).
-pub const FINAL_SUCCESS: &str = "final_success_rate";
-/// Metric name of a goal task's final evaluation success rate.
-pub const FINAL_EVAL_SUCCESS: &str = "final_eval_success_rate";
-/// Metric name of the final score divided by the baseline's IQM on the task.
-pub const NORMALISED_FINAL_RETURN: &str = "normalised_final_return";
-/// Metric names of the adaptation numbers.
-pub const PRE_SWITCH: &str = "pre_switch_return";
-/// Mean return over the N iterations from the switch on.
-pub const POST_SWITCH: &str = "post_switch_return";
-/// Iterations to recover 90 % of the pre-switch level.
-pub const RECOVERY: &str = "recovery_iterations";
-
-/// One row of `scores.csv`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ScoreRow {
-    /// Task.
-    pub task: String,
-    /// Algorithm.
-    pub algo: String,
-    /// Seed.
-    pub seed: String,
-    /// Sweep overrides (JSON object text).
-    pub settings: String,
-    /// Metric name.
-    pub metric: &'static str,
-    /// Value.
-    pub value: f64,
-}
-
-/// Report-wide settings of the statistics.
-#[derive(Debug, Clone, PartialEq)]
-pub struct StatsOptions {
-    /// Bootstrap settings.
-    pub bootstrap: Bootstrap,
-    /// Algorithm whose IQM normalises each task's scores.
-    pub baseline: String,
-    /// Window N (iterations) of the adaptation table.
-    pub adapt_window: usize,
-}
+use crate::results::group::{ordered_pairs, Group, TaskRuns};
+use crate::results::scores::{Normalised, StatsOptions, FINAL_EVAL_RETURN, FINAL_EVAL_SUCCESS, FINAL_RETURN, FINAL_SUCCESS, POST_SWITCH, PRE_SWITCH, RECOVERY};
+use crate::results::stats::{aggregate_iqm, mean, median};
+use crate::results::success::is_goal_task;
+use crate::results::transfer::{run_adaptation, Adaptation};
+use crate::results::view::RunView;
 
 /// Decimals of the returns of a task's tables ([`decimals_for`] of its final scores).
 pub fn return_decimals(task: &TaskRuns) -> usize {
@@ -113,11 +71,6 @@ pub fn per_run_table(task: &TaskRuns, colours: &ColourMap) -> Table {
     t
 }
 
-/// Pairs (X, Y) of groups, X later in display order than Y (e.g. TDEOC vs OC, TDEOC vs PPO).
-pub fn ordered_pairs(n: usize) -> Vec<(usize, usize)> {
-    (0..n).flat_map(|x| (0..x).rev().map(move |y| (x, y))).collect()
-}
-
 /// P(X > Y) for every pair of groups on one task, with bootstrap CIs.
 pub fn poi_table(task: &TaskRuns, colours: &ColourMap, opt: &StatsOptions) -> Option<Table> {
     let pct = (opt.bootstrap.confidence * 100.0).round();
@@ -136,59 +89,6 @@ pub fn poi_table(task: &TaskRuns, colours: &ColourMap, opt: &StatsOptions) -> Op
     (!t.rows.is_empty()).then_some(t)
 }
 
-/// The baseline group of a task: the baseline algorithm without overrides, else its first group.
-pub fn baseline_group<'t, 'a>(task: &'t TaskRuns<'a>, baseline: &str) -> Option<&'t Group<'a>> {
-    let of_algo = || task.groups.iter().filter(|g| g.algo == baseline);
-    of_algo().find(|g| g.overrides == crate::plot::runs::NO_OVERRIDES).or_else(|| of_algo().next())
-}
-
-/// Per task, each group's normalised final scores (`None` where the task has no usable baseline,
-/// with the reason).
-pub fn normalised_scores(task: &TaskRuns, baseline: &str) -> Result<Vec<(String, Vec<f64>)>, String> {
-    let base = baseline_group(task, baseline).ok_or_else(|| format!("{}: no {baseline} runs to normalise by", task.task))?;
-    let b = base.final_scores();
-    let mut out = Vec::new();
-    for g in &task.groups {
-        let n = normalise(&g.final_scores(), &b).ok_or_else(|| format!("{}: {baseline}'s IQM final return is not positive ({:.3}), so scores cannot be normalised by it", task.task, super::stats::iqm(&b)))?;
-        out.push((g.label.clone(), n));
-    }
-    Ok(out)
-}
-
-/// Normalised final scores of every label across tasks: (label, per-task scores), plus the
-/// tasks used and the ones left out (with why).
-#[derive(Debug, Clone, Default)]
-pub struct Normalised {
-    /// Per label (display order), the normalised scores of each task used (empty where the label
-    /// has no runs on that task).
-    pub labels: Vec<(String, Vec<Vec<f64>>)>,
-    /// Tasks used, in order.
-    pub tasks: Vec<String>,
-    /// Tasks left out, with the reason.
-    pub excluded: Vec<String>,
-}
-
-/// Collects the normalised scores of all tasks.
-pub fn normalised_all(tasks: &[TaskRuns], baseline: &str) -> Normalised {
-    let mut out = Normalised::default();
-    let mut per_task = Vec::new();
-    for t in tasks {
-        match normalised_scores(t, baseline) {
-            Ok(s) => {
-                out.tasks.push(t.task.clone());
-                per_task.push(s);
-            }
-            Err(why) => out.excluded.push(why),
-        }
-    }
-    let used: Vec<TaskRuns> = tasks.iter().filter(|t| out.tasks.contains(&t.task)).cloned().collect();
-    out.labels = super::collect::label_order(&used).into_iter().map(|l| {
-        let s = per_task.iter().map(|pt| pt.iter().find(|(gl, _)| *gl == l).map(|(_, v)| v.clone()).unwrap_or_default()).collect();
-        (l, s)
-    }).collect();
-    out
-}
-
 /// The aggregate table: per label, the IQM (and mean) of the normalised scores pooled over tasks,
 /// with stratified bootstrap CIs (runs resampled within each task).
 pub fn aggregate_table(n: &Normalised, colours: &ColourMap, opt: &StatsOptions) -> Option<Table> {
@@ -200,7 +100,7 @@ pub fn aggregate_table(n: &Normalised, colours: &ColourMap, opt: &StatsOptions) 
         if used.is_empty() {
             continue;
         }
-        let iqm = opt.bootstrap.stratified(&format!("aggregate-iqm/{label}"), &used, super::stats::aggregate_iqm);
+        let iqm = opt.bootstrap.stratified(&format!("aggregate-iqm/{label}"), &used, aggregate_iqm);
         let mean_e = opt.bootstrap.stratified(&format!("aggregate-mean/{label}"), &used, |t| mean(&t.concat()));
         let runs: usize = used.iter().map(Vec::len).sum();
         t.push(&[("label", label)], vec![Cell::label(label.clone(), colours.css(label)), Cell::num(Some(used.len() as f64), 0), Cell::num(Some(runs as f64), 0), Cell::estimate(iqm.point, iqm.lo, iqm.hi, RATIO_DECIMALS), Cell::estimate(mean_e.point, mean_e.lo, mean_e.hi, RATIO_DECIMALS)]);
@@ -234,13 +134,6 @@ pub fn aggregate_poi_table(tasks: &[TaskRuns], labels: &[String], colours: &Colo
     (!t.rows.is_empty()).then_some(t)
 }
 
-/// Adaptation of one run (index of the switch iteration found from the event).
-pub fn run_adaptation(r: &RunView, window: usize) -> Option<Adaptation> {
-    let s = r.switch?;
-    let idx = r.run.iterations.iter().position(|m| m.iteration >= s.iteration).unwrap_or(r.run.iterations.len());
-    Some(adaptation(&r.returns, idx, window))
-}
-
 /// The adaptation table of a transfer task.
 pub fn adaptation_table(task: &TaskRuns, colours: &ColourMap, opt: &StatsOptions) -> Option<Table> {
     let d = return_decimals(task);
@@ -259,7 +152,7 @@ pub fn adaptation_table(task: &TaskRuns, colours: &ColourMap, opt: &StatsOptions
         let recovered = rec.iter().filter(|v| v.is_finite()).count();
         let vacuous = a.len() - rec.len();
         let med = median(&rec);
-        let fmt = |v: Option<f64>| super::tables::fmt_num(v, d);
+        let fmt = |v: Option<f64>| fmt_num(v, d);
         let recovery_text = |x: &Adaptation| match x.recovery {
             Some(k) => k.to_string(),
             None if x.nothing_to_recover() => "nothing to recover".to_string(),
@@ -278,33 +171,4 @@ pub fn adaptation_table(task: &TaskRuns, colours: &ColourMap, opt: &StatsOptions
     }
     t.note = format!("Before: mean return over the {n} iterations before the switch; after: over the {n} iterations from the switch on (episode-weighted, mean over seeds). Recovery: iterations from the switch until the mean over {n} iterations is back at 90 % of the run's before-level (before − 0.1·|before|); the median counts unrecovered runs as longer than any; a run whose before-level is 0 (nothing learned before the switch) has nothing to recover and is left out of both.");
     (!t.rows.is_empty()).then_some(t)
-}
-
-/// Every row of `scores.csv`: per run, its final score, final evaluation score, normalised score
-/// and adaptation numbers (when defined).
-pub fn score_rows(tasks: &[TaskRuns], opt: &StatsOptions) -> Vec<ScoreRow> {
-    let mut rows = Vec::new();
-    for task in tasks {
-        let base = baseline_group(task, &opt.baseline).map(Group::final_scores).unwrap_or_default();
-        for g in &task.groups {
-            for r in &g.runs {
-                let mut push = |metric, v: Option<f64>| {
-                    if let Some(value) = v.filter(|v| v.is_finite()) {
-                        rows.push(ScoreRow { task: task.task.clone(), algo: g.algo.clone(), seed: r.run.seed.clone(), settings: g.overrides.clone(), metric, value });
-                    }
-                };
-                push(FINAL_RETURN, r.final_return);
-                push(FINAL_EVAL_RETURN, r.final_eval_return);
-                push(FINAL_SUCCESS, r.final_success);
-                push(FINAL_EVAL_SUCCESS, r.final_eval_success);
-                push(NORMALISED_FINAL_RETURN, r.final_return.and_then(|s| normalise(&[s], &base)).map(|v| v[0]));
-                if let Some(a) = run_adaptation(r, opt.adapt_window) {
-                    push(PRE_SWITCH, a.pre);
-                    push(POST_SWITCH, a.post);
-                    push(RECOVERY, a.recovery.map(|k| k as f64));
-                }
-            }
-        }
-    }
-    rows
 }

@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 
 use crate::plot::PlotError;
+use crate::results::ResultsError;
 
 /// Everything that can stop a report from being written.
 #[derive(Debug, thiserror::Error)]
@@ -23,7 +24,10 @@ pub enum ReportError {
         /// What was wrong with them (first few files).
         detail: String,
     },
-    /// Reading, drawing or writing failed.
+    /// Finding or reading the runs failed.
+    #[error(transparent)]
+    Results(#[from] ResultsError),
+    /// Loading the font, drawing or writing a figure failed.
     #[error(transparent)]
     Plot(#[from] PlotError),
     /// Writing an output file failed.

@@ -1,17 +1,17 @@
-//! The report's figures as data, built from grouped runs; drawing is in `crate::plot` (band and
-//! interval figures) and [`super::trajectory`]. Every curve of an algorithm has the colour the
-//! report's one [`ColourMap`] gives it.
+//! The report's figures as data, built from grouped runs; drawing is in `crate::plot` (band,
+//! interval and trajectory figures). Every curve of an algorithm has the colour the report's one
+//! [`ColourMap`] gives it.
 
-use super::collect::{Group, RunView, TaskRuns};
-use super::stats::{median, Bootstrap, Estimate};
-use super::trajectory::{trajectory_panels, TrajectoryFigure};
+use super::trajectory::trajectory_panels;
 use crate::envs::tmaze::{GOALS, GOAL_HALF_WIDTH, TMAZE_NAME};
-use crate::fourrooms::summary::moving_average_segments;
 use crate::plot::band::{BandCurve, BandFigure, Marker, Panel};
 use crate::plot::colours::{ColourMap, DOMINANT_OPTION, OTHER_OPTIONS};
-use crate::plot::curves::{grid_samples, mean_curve, option_activity, MeanCurve};
 use crate::plot::learning::{learning_figure, mean_std_band, BAND_STD};
-use crate::plot::GRID_POINTS;
+use crate::plot::trajectory::TrajectoryFigure;
+use crate::results::curves::{grid_samples, mean_curve, option_activity, return_curve, success_curve, MeanCurve, GRID_POINTS};
+use crate::results::group::{Group, TaskRuns};
+use crate::results::stats::{median, Bootstrap, Estimate};
+use crate::results::view::RunView;
 
 /// Grid points of an IQM curve (each point is a bootstrap of its own).
 pub const IQM_GRID_POINTS: usize = 100;
@@ -33,22 +33,6 @@ impl CurveOptions {
             format!("smoothed: centred moving average over {} logged iterations per run (not across a task switch)", 2 * self.smooth + 1)
         }
     }
-}
-
-/// (global_step, return) of a run's iterations with a finished episode, smoothed per
-/// `options` (segments split at the task switch).
-pub fn return_curve(r: &RunView, options: CurveOptions) -> Vec<(f64, f64)> {
-    let pts: Vec<(f64, f64, u64)> = r.run.iterations.iter().filter_map(|m| m.episode_return_mean.filter(|v| v.is_finite()).map(|v| (m.global_step as f64, v, m.iteration))).collect();
-    smoothed(r, &pts, options)
-}
-
-/// (global_step, value) of a run's (global_step, value, iteration) points, smoothed per
-/// `options` in segments split at the run's task switch.
-fn smoothed(r: &RunView, pts: &[(f64, f64, u64)], options: CurveOptions) -> Vec<(f64, f64)> {
-    let values: Vec<f64> = pts.iter().map(|p| p.1).collect();
-    let breaks: Vec<usize> = r.switch.iter().map(|s| pts.partition_point(|p| p.2 < s.iteration)).collect();
-    let smoothed = moving_average_segments(&values, options.smooth, &breaks);
-    pts.iter().zip(smoothed).map(|(p, v)| (p.0, v)).collect()
 }
 
 /// The task-switch marker of a task's runs: at the median switch step, the range in the label
@@ -75,7 +59,7 @@ fn group_means(task: &TaskRuns, points: impl Fn(&RunView) -> Vec<(f64, f64)>, on
 
 /// Thesis-style learning curves (mean ± 0.5 std over seeds) of the training returns.
 pub fn learning_mean(task: &TaskRuns, colours: &ColourMap, options: CurveOptions) -> BandFigure {
-    let curves = group_means(task, |r| return_curve(r, options), false);
+    let curves = group_means(task, |r| return_curve(r, options.smooth), false);
     learning_figure(&task.task, &curves, colours, switch_markers(task), &options.note())
 }
 
@@ -85,7 +69,7 @@ pub fn learning_iqm(task: &TaskRuns, colours: &ColourMap, options: CurveOptions,
         .groups
         .iter()
         .filter_map(|g| {
-            let runs: Vec<Vec<(f64, f64)>> = g.runs.iter().map(|r| return_curve(r, options)).filter(|p| !p.is_empty()).collect();
+            let runs: Vec<Vec<(f64, f64)>> = g.runs.iter().map(|r| return_curve(r, options.smooth)).filter(|p| !p.is_empty()).collect();
             let grid = grid_samples(&runs, IQM_GRID_POINTS);
             let est: Vec<(f64, Estimate)> = grid.iter().enumerate().map(|(i, (x, ys))| (*x, bootstrap.iqm(&format!("iqm-curve/{}/{}/{i}", task.task, g.label), ys))).collect();
             (!est.is_empty()).then(|| BandCurve {
@@ -119,18 +103,10 @@ pub fn eval_curves(task: &TaskRuns, colours: &ColourMap) -> Option<BandFigure> {
     Some(fig)
 }
 
-/// Goal tasks: per run, (global_step, success rate) of the iterations with a finished episode,
-/// smoothed as the return curves.
-pub fn success_curve(r: &RunView, options: CurveOptions) -> Vec<(f64, f64)> {
-    let Some(success) = &r.success else { return Vec::new() };
-    let pts: Vec<(f64, f64, u64)> = r.run.iterations.iter().zip(success).filter_map(|(m, &(rate, _))| rate.map(|v| (m.global_step as f64, v, m.iteration))).collect();
-    smoothed(r, &pts, options)
-}
-
 /// Goal tasks: the training success rate (episodes that reached the goal), mean ± 0.5 std over
 /// seeds; `None` for other tasks.
 pub fn success_curves(task: &TaskRuns, colours: &ColourMap, options: CurveOptions) -> Option<BandFigure> {
-    let curves = group_means(task, |r| success_curve(r, options), false);
+    let curves = group_means(task, |r| success_curve(r, options.smooth), false);
     if curves.is_empty() {
         return None;
     }

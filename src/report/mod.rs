@@ -1,42 +1,35 @@
 //! `mujoco-train report DIR`: one self-contained HTML page (plus `figures/*.png|svg`,
 //! `scores.csv` and `summary.md`) that says what a sweep found, with rliable's statistics
-//! ([`stats`]): per task the learning curves, final scores, P(X > Y) for every pair and the option
-//! figures; then the aggregate across tasks; then the transfer tasks (switch marked, adaptation
-//! table, option trajectories); then every run's config and provenance.
+//! (`crate::results::stats`): per task the learning curves, final scores, P(X > Y) for every pair
+//! and the option figures; then the aggregate across tasks; then the transfer tasks (switch
+//! marked, adaptation table, option trajectories); then every run's config and provenance.
+//! The runs, their groups, scores and statistics come from `crate::results`; the figures are
+//! drawn by `crate::plot`; this module composes them into tables and the page.
 //!
-//! Decisions the spec leaves open:
-//! - Final score: mean return of the episodes that finished in the last 10 % of iterations
-//!   ([`stats::final_score`]); evaluation: the rounds in that window, else the last round.
-//! - Groups: (task, algorithm, sweep overrides); a run without the `sweep` record has `{}`.
-//! - Normalisation: by the IQM of the baseline algorithm (`ppo`, without overrides if there is
-//!   such a group) on the same task; tasks where it is missing or not positive are left out of
-//!   the aggregate and named on the page.
-//! - Bootstrap: [`stats::Bootstrap`] (2,000 resamples, 95 %, seed 0 by default; each estimate on
-//!   its own ChaCha8 stream named by the estimate, so the page is the same on every run).
-//! - P(X > Y) pairs: X later than Y in the order PPO, OC, DEOC, TDEOC, others (so "tdeoc vs oc").
-//! - Transfer tasks: the tasks where a run logged a `task_switch` event; the curve marker is at
-//!   the median switch step; adaptation per [`transfer`], window N = `adapt_window` iterations.
+//! Decisions the spec leaves open (those of the numbers are in `crate::results`: final score and
+//! bootstrap in `results::stats`, evaluation in `results::eval`, groups, display order and pairs
+//! in `results::group`, normalisation in `results::scores`, adaptation in `results::transfer`):
+//! - Transfer tasks: the curve marker is at the median switch step; the adaptation table's window
+//!   N is `adapt_window` iterations.
 //! - Trajectories: the last 3 recorded episodes before and after the switch, per run.
 //! - Four-rooms logs are not analysed here; their figures (`fig4_*.png`) are linked if found.
 pub mod analysis;
-pub mod collect;
 pub mod error;
 pub mod figures;
 pub mod html;
 pub mod page;
-pub mod stats;
 pub mod tables;
-pub mod topics;
 pub mod trajectory;
-pub mod transfer;
 
 use std::path::{Path, PathBuf};
 
 pub use error::ReportError;
 
-use self::analysis::{ScoreRow, StatsOptions};
 use self::figures::CurveOptions;
-use self::stats::Bootstrap;
+use crate::results::group::group_runs;
+use crate::results::read::read_runs;
+use crate::results::scores::{ScoreRow, StatsOptions};
+use crate::results::stats::Bootstrap;
 
 /// Settings of one report.
 #[derive(Debug, Clone, PartialEq)]
@@ -95,7 +88,7 @@ fn write(path: &Path, text: &str) -> Result<(), ReportError> {
 /// each folder read and each stage.
 pub fn write_report(dir: &Path, options: &ReportOptions, progress: &mut dyn FnMut(&str)) -> Result<ReportOutcome, ReportError> {
     crate::plot::ensure_font()?;
-    let (runs, read, files) = collect::read_runs(dir, progress)?;
+    let (runs, read, files) = read_runs(dir, progress)?;
     if files == 0 {
         return Err(ReportError::NoRunFiles { dir: dir.to_path_buf() });
     }
@@ -107,7 +100,7 @@ pub fn write_report(dir: &Path, options: &ReportOptions, progress: &mut dyn FnMu
         let (n, step) = runs.iter().find(|r| &r.path == path).map_or((0, 0), |r| (r.iterations.len(), r.iterations.last().map_or(0, |m| m.global_step)));
         warnings.push(format!("{} is truncated (no MCAP footer: the run was killed or is still running); its readable part was used ({n} iterations, up to step {step}) and anything after its last complete chunk was skipped", path.display()));
     }
-    let (tasks, aside) = collect::group_runs(&runs, &mut warnings);
+    let (tasks, aside) = group_runs(&runs, &mut warnings);
     for p in &aside.empty {
         warnings.push(format!("{} holds no training iteration and was left out", p.display()));
     }

@@ -2,8 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
-use super::analysis::{adaptation_table, aggregate_poi_table, aggregate_table, normalised_all, per_run_table, poi_table, return_decimals, score_rows, score_table, ScoreRow, RATIO_DECIMALS};
-use super::collect::{SetAside, TaskRuns};
+use super::analysis::{adaptation_table, aggregate_poi_table, aggregate_table, per_run_table, poi_table, return_decimals, score_table, RATIO_DECIMALS};
 use super::error::ReportError;
 use super::figures::{eval_curves, learning_iqm, learning_mean, option_activity_figure, success_curves, termination_figure, trajectory_figure};
 use super::html::{details, key_values, Page, RenderedFigure};
@@ -13,6 +12,9 @@ use crate::plot::band::{BandCurve, BandFigure, Panel};
 use crate::plot::colours::ColourMap;
 use crate::plot::interval::{IntervalFigure, IntervalRow};
 use crate::plot::render::{render_files, safe_name, Figure};
+use crate::results::group::{label_order, Group, SetAside, TaskRuns};
+use crate::results::scores::{normalised_all, score_rows, ScoreRow};
+use crate::results::view::RunView;
 
 /// What [`build`] made.
 #[derive(Debug, Clone, Default)]
@@ -168,7 +170,7 @@ fn aggregate_section(b: &mut Builder, tasks: &[TaskRuns], colours: &ColourMap, o
     } else {
         b.page.paragraph("No task has a usable baseline, so no normalised aggregate.");
     }
-    let labels = super::collect::label_order(tasks);
+    let labels = label_order(tasks);
     if let Some(tb) = aggregate_poi_table(tasks, &labels, colours, stats) {
         b.table(&tb);
         let rows = tb.rows.iter().map(|r| {
@@ -212,7 +214,7 @@ pub fn relative_path(target: &Path, base: &Path) -> PathBuf {
 }
 
 /// One run's details: identity, file, config, provenance and other metadata records.
-fn run_details(t: &TaskRuns, g: &super::collect::Group, r: &super::collect::RunView) -> String {
+fn run_details(t: &TaskRuns, g: &Group, r: &RunView) -> String {
     let run = r.run;
     let mut inner = key_values([
         ("file", run.path.display().to_string()),

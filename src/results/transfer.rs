@@ -11,6 +11,7 @@
 //! switch) has nothing to recover: its recovery is undefined, not 0.
 
 use super::stats::episode_weighted_mean;
+use super::view::RunView;
 
 /// Adaptation numbers of one run.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -50,4 +51,11 @@ pub fn adaptation(returns: &[(Option<f64>, u64)], switch: usize, n: usize) -> Ad
         (0..=after.saturating_sub(n)).take_while(|_| after >= n).find(|&k| episode_weighted_mean(&returns[s + k..s + k + n]).is_some_and(|m| m >= level))
     });
     Adaptation { pre, post, recovery, after }
+}
+
+/// Adaptation of one run (index of the switch iteration found from the event).
+pub fn run_adaptation(r: &RunView, window: usize) -> Option<Adaptation> {
+    let s = r.switch?;
+    let idx = r.run.iterations.iter().position(|m| m.iteration >= s.iteration).unwrap_or(r.run.iterations.len());
+    Some(adaptation(&r.returns, idx, window))
 }

@@ -1,11 +1,12 @@
-//! Resolves the `plot` inputs: files as given, directories searched recursively for `*.mcap`.
+//! Resolves the inputs of `plot`, `summarize` and `report`: files as given, directories searched
+//! recursively for `*.mcap`.
 
 use std::path::{Path, PathBuf};
 
-use super::error::PlotError;
+use super::error::ResultsError;
 
 /// All run files named by `inputs`, sorted within each directory; explicit files are kept as is.
-pub fn collect_run_files(inputs: &[PathBuf]) -> Result<Vec<PathBuf>, PlotError> {
+pub fn collect_run_files(inputs: &[PathBuf]) -> Result<Vec<PathBuf>, ResultsError> {
     let mut files = Vec::new();
     for input in inputs {
         if input.is_dir() {
@@ -13,7 +14,7 @@ pub fn collect_run_files(inputs: &[PathBuf]) -> Result<Vec<PathBuf>, PlotError> 
         } else if input.exists() {
             files.push(input.clone());
         } else {
-            return Err(PlotError::InputMissing {
+            return Err(ResultsError::InputMissing {
                 path: input.clone(),
             });
         }
@@ -22,8 +23,8 @@ pub fn collect_run_files(inputs: &[PathBuf]) -> Result<Vec<PathBuf>, PlotError> 
 }
 
 /// Appends the `*.mcap` files under `dir` (recursively, sorted by path).
-fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> Result<(), PlotError> {
-    let io_err = |source| PlotError::Io {
+fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> Result<(), ResultsError> {
+    let io_err = |source| ResultsError::Io {
         path: dir.to_path_buf(),
         source,
     };

@@ -1,4 +1,4 @@
-//! A run as the plots and the report see it: identity (task, algo, seed, sweep settings), its
+//! A run as read back from its log: identity (task, algo, seed, sweep settings), its
 //! per-iteration metrics, and everything else its log holds (episodes, events, other topics,
 //! config, provenance, metadata).
 
@@ -122,6 +122,12 @@ impl RunSeries {
             truncated: record.truncated,
         }
     }
+}
+
+/// (mean return, episodes finished) of each iteration of a run: the input of
+/// [`super::stats::final_score`] and of the adaptation numbers.
+pub fn iteration_returns(run: &RunSeries) -> Vec<(Option<f64>, u64)> {
+    run.iterations.iter().map(|m| (m.episode_return_mean, m.episodes)).collect()
 }
 
 /// The overrides text in one canonical form (compact JSON, keys sorted), so that `{"a":1, "b":2}`

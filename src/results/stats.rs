@@ -1,6 +1,6 @@
-//! The report's statistics, after rliable (Agarwal et al., "Deep RL at the Edge of the Statistical
-//! Precipice", NeurIPS 2021): pure functions on score arrays, no I/O, so tests can call them with
-//! hand-made numbers and the figures only read their results.
+//! The statistics of the results, after rliable (Agarwal et al., "Deep RL at the Edge of the
+//! Statistical Precipice", NeurIPS 2021): pure functions on score arrays, no I/O, so tests can
+//! call them with hand-made numbers and the figures only read their results.
 //!
 //! Conventions (the choices the spec leaves open):
 //! - Final score of a run ([`final_score`]): the mean return of the episodes that finished in the
@@ -69,6 +69,15 @@ pub fn mean(x: &[f64]) -> f64 {
 pub fn std_population(x: &[f64]) -> f64 {
     let m = mean(x);
     mean(&x.iter().map(|v| (v - m).powi(2)).collect::<Vec<_>>()).sqrt()
+}
+
+/// Mean and sample standard deviation (ddof 1; 0 for fewer than two values) of the runs of one
+/// group, as the `summarize` table gives them; the mean is NaN for an empty slice.
+pub fn mean_std_sample(x: &[f64]) -> (f64, f64) {
+    let n = x.len() as f64;
+    let m = x.iter().sum::<f64>() / n;
+    let var = if x.len() > 1 { x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (n - 1.0) } else { 0.0 };
+    (m, var.sqrt())
 }
 
 /// A sorted copy (total order; NaN sorts last).

@@ -1,7 +1,18 @@
-//! Pure curve computations: learning curves on a common step grid (mean ± 0.5 std over seeds)
-//! and option activity (thesis Fig. 4.7: dominant option vs the others).
+//! Pure curve computations: learning curves on a common step grid (mean and std over seeds), a
+//! run's (smoothed) return and success curves, and option activity (thesis Fig. 4.7: dominant
+//! option vs the others).
+//!
+//! Decisions: learning curves use `/train/iteration` `episode_return_mean` (iterations with no
+//! finished episode are skipped); seeds are averaged on a grid of [`GRID_POINTS`] evenly spaced
+//! steps with linear interpolation and no extrapolation (see [`mean_curve`]); smoothing is a
+//! centred moving average over logged iterations that never averages across a task switch.
 
+use super::smooth::moving_average_segments;
+use super::view::RunView;
 use crate::log::IterationMetrics;
+
+/// Number of steps on the common grid of a learning curve.
+pub const GRID_POINTS: usize = 200;
 
 /// (global_step, episode_return_mean) of the iterations where at least one episode finished.
 pub fn return_points(iterations: &[IterationMetrics]) -> Vec<(f64, f64)> {
@@ -13,6 +24,30 @@ pub fn return_points(iterations: &[IterationMetrics]) -> Vec<(f64, f64)> {
                 .map(|r| (m.global_step as f64, r))
         })
         .collect()
+}
+
+/// (global_step, return) of a run's iterations with a finished episode, smoothed by a centred
+/// moving average of half-width `smooth` (0: none) in segments split at the task switch.
+pub fn return_curve(r: &RunView, smooth: usize) -> Vec<(f64, f64)> {
+    let pts: Vec<(f64, f64, u64)> = r.run.iterations.iter().filter_map(|m| m.episode_return_mean.filter(|v| v.is_finite()).map(|v| (m.global_step as f64, v, m.iteration))).collect();
+    smoothed(r, &pts, smooth)
+}
+
+/// Goal tasks: per run, (global_step, success rate) of the iterations with a finished episode,
+/// smoothed as [`return_curve`]; empty for other tasks.
+pub fn success_curve(r: &RunView, smooth: usize) -> Vec<(f64, f64)> {
+    let Some(success) = &r.success else { return Vec::new() };
+    let pts: Vec<(f64, f64, u64)> = r.run.iterations.iter().zip(success).filter_map(|(m, &(rate, _))| rate.map(|v| (m.global_step as f64, v, m.iteration))).collect();
+    smoothed(r, &pts, smooth)
+}
+
+/// (global_step, value) of a run's (global_step, value, iteration) points, smoothed with
+/// half-width `smooth` in segments split at the run's task switch.
+fn smoothed(r: &RunView, pts: &[(f64, f64, u64)], smooth: usize) -> Vec<(f64, f64)> {
+    let values: Vec<f64> = pts.iter().map(|p| p.1).collect();
+    let breaks: Vec<usize> = r.switch.iter().map(|s| pts.partition_point(|p| p.2 < s.iteration)).collect();
+    let smoothed = moving_average_segments(&values, smooth, &breaks);
+    pts.iter().zip(smoothed).map(|(p, v)| (p.0, v)).collect()
 }
 
 /// Linear interpolation of a step-sorted curve at `x`; `None` outside its step range.

@@ -1,10 +1,10 @@
-//! The channels the report uses beyond `/train/iteration` — evaluation episodes and option
+//! The channels read back beyond `/train/iteration` — evaluation episodes and option
 //! trajectories, decoded from `RunSeries::other_topics` with the writer's own structs. Messages
 //! that do not decode are counted and reported, never fatal.
 
 use serde::de::DeserializeOwned;
 
-use crate::plot::runs::RunSeries;
+use super::runs::RunSeries;
 
 /// Topic of evaluation episodes (deterministic policy, separate environment).
 pub use crate::log::messages::EVAL_EPISODE_TOPIC as EVAL_TOPIC;
