@@ -7,8 +7,8 @@ use deoc::claims::judge::Finding;
 use deoc::claims::{judge_all, ClaimSet, ClaimVerdict, JudgeOptions, Verdict};
 use deoc::log::messages::{event_kind, Event};
 use deoc::log::{read_run, IterationMetrics, RunLog};
-use deoc::plot::runs::RunSeries;
-use deoc::report::stats::Bootstrap;
+use deoc::results::runs::RunSeries;
+use deoc::results::stats::Bootstrap;
 use serde_json::json;
 use std::collections::BTreeMap;
 

@@ -3,7 +3,7 @@
 //!
 //! Decisions:
 //! - Runs: those of the check's experiment (the first listed that has runs of the task; sweep
-//!   metadata `experiment`) that cover the cut ([`super::cut::covers`]); runs still going or
+//!   metadata `experiment`) that cover the cut ([`covers`]); runs still going or
 //!   stopped early are counted but not used. A group needs [`MIN_RUNS`] runs with a value, else
 //!   the check is "not run" on that task (no complete runs) or "undecided" (too few values).
 //! - Groups: a run is in a group when its algorithm is the group's and its sweep settings hold
@@ -12,12 +12,12 @@
 //!   independently), each on its own stream named by claim, check and task.
 //! - A claim's verdict: contradicted if any of its findings is, else not run if any is, else
 //!   undecided if any is, else not measured if any is, else holds.
-use super::cut::{covers, cut_run};
 use super::metric::run_metric;
 use super::spec::{Check, CheckKind, Claim, ClaimSet, GroupSel, Metric, SpreadStat};
-use crate::plot::runs::RunSeries;
-use crate::report::collect::RunView;
-use crate::report::stats::{iqm, iqr, normalise, std_sample, Bootstrap, Estimate};
+use crate::results::cut::{covers, cut_run};
+use crate::results::runs::RunSeries;
+use crate::results::stats::{iqm, iqr, normalise, std_sample, Bootstrap, Estimate};
+use crate::results::view::RunView;
 use std::collections::BTreeMap;
 
 /// Runs a group needs (with a value of the metric) before a check is judged.

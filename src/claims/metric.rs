@@ -14,9 +14,9 @@
 //! - `recovery_iterations`: ∞ for a run that never recovered (it counts as slower than any that
 //!   did); undefined for a run with nothing to recover (no level before the switch).
 use super::spec::Metric;
-use crate::report::analysis::run_adaptation;
-use crate::report::collect::RunView;
-use crate::report::stats::{episode_weighted_mean, mean};
+use crate::results::stats::{episode_weighted_mean, mean};
+use crate::results::transfer::run_adaptation;
+use crate::results::view::RunView;
 
 /// The value of `metric` for one run; `None` where it is undefined.
 pub fn run_metric(r: &RunView, metric: Metric, adapt_window: usize) -> Option<f64> {

@@ -1,8 +1,8 @@
 //! The thesis's claims as verdicts: `experiments/claims.toml` ([`spec`]) judged on the runs of a
-//! folder ([`judge`]), each check on the runs of its experiment read up to its cut ([`cut`]), on
+//! folder ([`judge`]), each check on the runs of its experiment read up to its cut
+//! ([`crate::results::cut`]), on
 //! per-run numbers ([`metric`]) with the report's bootstrap; written as `claims.csv`,
 //! `claims.md` and the Claims section of the report ([`output`]).
-pub mod cut;
 pub mod error;
 pub mod judge;
 pub mod metric;

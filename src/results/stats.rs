@@ -1,6 +1,6 @@
-//! The report's statistics, after rliable (Agarwal et al., "Deep RL at the Edge of the Statistical
-//! Precipice", NeurIPS 2021): pure functions on score arrays, no I/O, so tests can call them with
-//! hand-made numbers and the figures only read their results.
+//! The statistics of the results, after rliable (Agarwal et al., "Deep RL at the Edge of the
+//! Statistical Precipice", NeurIPS 2021): pure functions on score arrays, no I/O, so tests can
+//! call them with hand-made numbers and the figures only read their results.
 //!
 //! Conventions (the choices the spec leaves open):
 //! - Final score of a run ([`final_score`]): the mean return of the episodes that finished in the
@@ -84,6 +84,12 @@ pub fn std_sample(x: &[f64]) -> f64 {
 pub fn iqr(x: &[f64]) -> f64 {
     let v = sorted(x);
     quantile_sorted(&v, 0.75) - quantile_sorted(&v, 0.25)
+}
+
+/// Mean and sample standard deviation ([`std_sample`], but 0 for fewer than two values) of the
+/// runs of one group, as the `summarize` table gives them; the mean is NaN for an empty slice.
+pub fn mean_std_sample(x: &[f64]) -> (f64, f64) {
+    (mean(x), if x.len() > 1 { std_sample(x) } else { 0.0 })
 }
 
 /// A sorted copy (total order; NaN sorts last).

@@ -8,7 +8,7 @@
 //! `run_end`) — a 2M-step run covers a 2M cut although its last iteration ends at 1,998,848.
 //! Without a cut, a run is complete when it finished.
 use crate::log::messages::event_kind;
-use crate::plot::runs::RunSeries;
+use super::runs::RunSeries;
 
 /// Whether the run's log has its `run_end` event (it finished its budget).
 pub fn finished(run: &RunSeries) -> bool {
