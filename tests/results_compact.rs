@@ -25,10 +25,11 @@ fn ok(o: Output) -> String {
     text
 }
 
-/// PPO and TDEOC × three seeds of 6 short iterations on Hopper, with evaluation rounds.
+/// PPO and TDEOC × three seeds of 6 short iterations on Hopper, with evaluation rounds, and on
+/// TMaze switched after 3 iterations with every episode's path recorded.
 fn experiment(dir: &Path) -> PathBuf {
     let path = dir.join("compact.toml");
-    std::fs::write(&path, "name = \"compact\"\ntasks = [\"hopper\"]\nalgos = [\"ppo\", \"tdeoc\"]\nseeds = [1, 2, 3]\nsteps = 3072\neval_every = 3\neval_episodes = 2\n[settings]\nsteps_per_iteration = 512\nepochs = 2\n").unwrap();
+    std::fs::write(&path, "name = \"compact\"\ntasks = [\"hopper\", \"tmaze\"]\nalgos = [\"ppo\", \"tdeoc\"]\nseeds = [1, 2, 3]\nsteps = 3072\neval_every = 3\neval_episodes = 2\n[settings]\nsteps_per_iteration = 512\nepochs = 2\n[task.tmaze]\nswitch_after_iterations = 3\ntrajectory_every = 1\n").unwrap();
     path
 }
 
@@ -77,15 +78,24 @@ fn the_report_from_compact_records_equals_the_report_from_full_logs() {
     }
     let results = dir.join("results").join("compact");
     let added = ok(bin().args(["results", "add"]).arg(&sweep).arg(&results).output().unwrap());
-    assert!(added.contains("6 added"), "{added}");
+    assert!(added.contains("12 added"), "{added}");
     let again = ok(bin().args(["results", "add"]).arg(&sweep).arg(&results).output().unwrap());
-    assert!(again.contains("0 added") && again.contains("6 unchanged"), "{again}");
+    assert!(again.contains("0 added") && again.contains("12 unchanged"), "{again}");
     assert_eq!(std::fs::read_to_string(results.join("experiment.toml")).unwrap(), std::fs::read_to_string(&file).unwrap());
     let c = claims(&dir);
     let (full_scores, full_claims) = report(&sweep, &dir.join("report-full"), &c);
     let (compact_scores, compact_claims) = report(&results, &dir.join("report-compact"), &c);
-    assert_eq!(full_scores.lines().count(), 1 + 6 * 3, "final return, eval return and normalised score per run:\n{full_scores}");
+    assert!(full_scores.contains("tmaze,tdeoc,1,{},pre_switch_return,"), "the transfer task's adaptation numbers:\n{full_scores}");
     assert_eq!(compact_scores, full_scores);
+    // The trajectory figures (the last paths before and after the switch) are the same too.
+    let figures = |r: &str| {
+        let mut f: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir.join(r).join("figures")).unwrap().map(|e| e.unwrap().path()).filter(|p| p.to_string_lossy().contains("trajectories_") && p.extension().is_some_and(|e| e == "svg")).map(|p| (p.file_name().unwrap().to_string_lossy().into_owned(), std::fs::read(&p).unwrap())).collect();
+        f.sort();
+        f
+    };
+    assert_eq!(figures("report-full").len(), 6, "one per TMaze run");
+    assert!(figures("report-compact") == figures("report-full"));
+    assert!(deoc::report::trajectory::EPISODES_PER_PANEL <= deoc::log::compact::PATHS_KEPT_PER_PHASE);
     assert!(full_claims.lines().count() >= 4, "{full_claims}");
     assert!(!full_claims.contains("not run"), "{full_claims}");
     assert_eq!(compact_claims, full_claims);
@@ -96,6 +106,9 @@ fn the_report_from_compact_records_equals_the_report_from_full_logs() {
         assert!(record.metadata.contains_key(COMPACT_METADATA));
         assert!(record.episodes.is_empty(), "a locomotion task's record keeps no episode messages");
         assert_eq!(record.iterations.len(), 6);
+        let paths = record.other_topics.get("/train/trajectory").map_or(0, Vec::len);
+        let tmaze = p.to_string_lossy().contains("tmaze");
+        assert!(if tmaze { paths > 0 && paths <= 2 * deoc::log::compact::PATHS_KEPT_PER_PHASE } else { paths == 0 }, "{} paths in {}", paths, p.display());
     }
 }
 

@@ -12,10 +12,15 @@
 //!   success rates are computed from episodes; a locomotion task's per-iteration means already
 //!   carry what its scores need). Other channels are dropped and counted in the `compact`
 //!   metadata;
+//! - of `/train/trajectory` (episode paths, several MB for a TMaze run), the last
+//!   [`PATHS_KEPT_PER_PHASE`] before and after the task switch: what the report draws;
 //! - of `/train/iteration`, every field but the optimiser's diagnostics and the timings
 //!   ([`DROPPED_ITERATION_FIELDS`]);
 //! - one zstd-compressed chunk per [`CHUNK_BYTES`] at level [`ZSTD_LEVEL`] (JSON with repeated
-//!   keys compresses about twentyfold).
+//!   keys compresses about twentyfold), and no message indexes (they are optional in MCAP).
+//!
+//! Size, measured: 57 KB per 1,000 iterations of a TDEOC run (so about 110 KB for a 4M-step run
+//! of 1,953 iterations), 26 KB for PPO.
 //!
 //! Every message's log time is its global step (in the MCAP's nanosecond field), so the same run
 //! always gives the same bytes (`git` sees no change when a record is written again) and Foxglove's
@@ -35,7 +40,7 @@ use super::messages::{
     EPISODE_TOPIC, EVAL_EPISODE_TOPIC, ITERATION_TOPIC, TRAJECTORY_TOPIC,
 };
 use super::schema::{FieldSpec, FieldType};
-use super::read::RunRecord;
+use super::read::{RunRecord, StampedMessage};
 use super::topic::Topic;
 use super::writer::RunLog;
 
@@ -72,9 +77,12 @@ pub struct CompactSummary {
 
 /// The `/train/iteration` fields a compact record does not keep (written as `null`, or `[]` for
 /// `log_std_mean`, and listed in the `compact` metadata): the optimiser's diagnostics and the
-/// timings, which no report table, figure or claim reads, and which are most of a record's bytes
-/// (each a full-precision float that compresses to about 7 bytes).
-pub const DROPPED_ITERATION_FIELDS: [&str; 13] = [
+/// timings, which no report table, figure or claim reads, and the moments of the standardised
+/// diversity D (0 and `d_scale` by construction, up to rounding noise). Each is a full-precision
+/// float that compresses to about 8 bytes: together most of a record's size.
+pub const DROPPED_ITERATION_FIELDS: [&str; 15] = [
+    "d_mean",
+    "d_std",
     "wall_time_s",
     "policy_loss",
     "value_loss",
@@ -93,6 +101,8 @@ pub const DROPPED_ITERATION_FIELDS: [&str; 13] = [
 /// An iteration's metrics without the [`DROPPED_ITERATION_FIELDS`].
 fn thin(m: &IterationMetrics) -> IterationMetrics {
     IterationMetrics {
+        d_mean: None,
+        d_std: None,
         wall_time_s: f64::NAN,
         policy_loss: f64::NAN,
         value_loss: f64::NAN,
@@ -131,6 +141,23 @@ fn known_topic(name: &str) -> Option<Topic> {
         TRAJECTORY_TOPIC => Some(TrajectoryRecord::topic()),
         _ => None,
     }
+}
+
+/// Recorded episode paths a compact record keeps of each phase (before and after a task switch):
+/// the last ones, at least as many as the report draws (`report::trajectory::EPISODES_PER_PANEL`).
+pub const PATHS_KEPT_PER_PHASE: usize = 10;
+
+/// The last [`PATHS_KEPT_PER_PHASE`] `/train/trajectory` messages before the task switch and
+/// after it, in log order.
+fn last_paths(messages: &[StampedMessage]) -> Vec<&Value> {
+    let switched = |m: &StampedMessage| m.json.get("task_switched").and_then(Value::as_bool).unwrap_or(false);
+    let mut keep = Vec::new();
+    for phase in [false, true] {
+        let of_phase: Vec<&Value> = messages.iter().filter(|m| switched(m) == phase).map(|m| &m.json).collect();
+        keep.extend_from_slice(&of_phase[of_phase.len().saturating_sub(PATHS_KEPT_PER_PHASE)..]);
+    }
+    keep.sort_by_key(|v| step_of(v));
+    keep
 }
 
 /// The global step of a message of another topic (its `global_step` field, else 0).
@@ -185,12 +212,17 @@ pub fn write_compact(run: &RunRecord, path: &Path, options: CompactOptions) -> R
     for (topic, messages) in &run.other_topics {
         if known_topic(topic).is_none() {
             dropped.insert(topic.clone(), messages.len());
+        } else if topic == TRAJECTORY_TOPIC && last_paths(messages).len() < messages.len() {
+            dropped.insert(topic.clone(), messages.len() - last_paths(messages).len());
         }
     }
     let tmp = path.with_extension("mcap.tmp");
     // A write killed half-way leaves its temporary file; the record is rewritten from scratch.
     let _ = std::fs::remove_file(&tmp);
-    let mut log = RunLog::create_with(&tmp, WriteOptions::new().compression(Some(Compression::Zstd)).compression_level(ZSTD_LEVEL).chunk_size(Some(CHUNK_BYTES)))?;
+    // No message indexes: 16 uncompressed bytes per message in the summary (a third of a record),
+    // and optional in MCAP: readers scan the (one or few) chunks instead.
+    let writer = WriteOptions::new().compression(Some(Compression::Zstd)).compression_level(ZSTD_LEVEL).chunk_size(Some(CHUNK_BYTES)).emit_message_indexes(false);
+    let mut log = RunLog::create_with(&tmp, writer)?;
     for (name, record) in &run.metadata {
         log.write_metadata(name, record.clone())?;
     }
@@ -204,7 +236,7 @@ pub fn write_compact(run: &RunRecord, path: &Path, options: CompactOptions) -> R
     }
     for (topic, messages) in &run.other_topics {
         if let Some(t) = known_topic(topic) {
-            let json: Vec<&Value> = messages.iter().map(|m| &m.json).collect();
+            let json: Vec<&Value> = if topic == TRAJECTORY_TOPIC { last_paths(messages) } else { messages.iter().map(|m| &m.json).collect() };
             log_all(&mut log, &t, &json, |v| step_of(v), &mut kept)?;
         }
     }
