@@ -4,7 +4,8 @@
 use std::path::{Path, PathBuf};
 
 use deoc::claims::judge::Finding;
-use deoc::claims::{judge_all, ClaimSet, ClaimVerdict, JudgeOptions, Verdict};
+use deoc::claims::{judge_all, ClaimSet, ClaimVerdict, Verdict};
+use deoc::results::scores::StatsOptions;
 use deoc::log::messages::{event_kind, Event};
 use deoc::log::{read_run, IterationMetrics, RunLog};
 use deoc::results::runs::RunSeries;
@@ -74,7 +75,7 @@ fn group(dir: &Path, e: &str, task: &str, algo: &str, finals: &[f64]) -> Vec<Run
 /// Judges the claims of `toml` (a claims file's text) on `runs`.
 fn judge(toml: &str, runs: &[RunSeries]) -> Vec<ClaimVerdict> {
     let set = ClaimSet::parse(Path::new("test-claims.toml"), toml).unwrap();
-    judge_all(&set, runs, &JudgeOptions { bootstrap: Bootstrap { resamples: 2000, confidence: 0.95, seed: 0 }, adapt_window: 2, baseline: "ppo".into() })
+    judge_all(&set, runs, &StatsOptions { bootstrap: Bootstrap { resamples: 2000, confidence: 0.95, seed: 0 }, adapt_window: 2, baseline: "ppo".into() })
 }
 
 /// A claims file with one claim of the given checks on experiment `e`, tasks `tasks`.
@@ -308,6 +309,6 @@ fn the_built_in_claims_are_the_thesis_s_33() {
     let on_disk = ClaimSet::load(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/experiments/claims.toml"))).unwrap();
     assert_eq!(on_disk.claims, set.claims);
     // With no runs at all, every claim is not run or not measured, never a verdict on nothing.
-    let v = judge_all(&set, &[], &JudgeOptions { bootstrap: Bootstrap::default(), adapt_window: 20, baseline: "ppo".into() });
+    let v = judge_all(&set, &[], &StatsOptions::default());
     assert!(v.iter().all(|c| matches!(c.verdict, Verdict::NotRun | Verdict::NotMeasured)));
 }

@@ -99,6 +99,32 @@ fn the_report_from_compact_records_equals_the_report_from_full_logs() {
     assert!(full_claims.lines().count() >= 4, "{full_claims}");
     assert!(!full_claims.contains("not run"), "{full_claims}");
     assert_eq!(compact_claims, full_claims);
+    // A campaign continued elsewhere skips what the results folder holds.
+    let elsewhere = dir.join("elsewhere");
+    let skipped = ok(bin().args(["sweep", "run"]).arg(&file).args(["--jobs", "2", "--out"]).arg(&elsewhere).arg("--skip-recorded").arg(&results).output().unwrap());
+    assert!(skipped.contains("12 of 12 runs already recorded"), "{skipped}");
+    assert!(!elsewhere.join("compact").join("hopper-ppo-s1").exists(), "no run was started:\n{skipped}");
+    let after = ok(bin().args(["results", "add"]).arg(elsewhere.join("compact")).arg(&results).output().unwrap());
+    assert!(after.contains("0 added") && after.contains("12 unchanged"), "skipped runs are recorded, not unfinished: {after}");
+    // ... and refuses records made with other settings, naming the setting.
+    let changed = dir.join("changed.toml");
+    std::fs::write(&changed, std::fs::read_to_string(&file).unwrap().replace("epochs = 2", "epochs = 3")).unwrap();
+    let o = bin().args(["sweep", "run"]).arg(&changed).args(["--out"]).arg(dir.join("changed")).arg("--skip-recorded").arg(&results).output().unwrap();
+    let text = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && text.contains("epochs: 3 here, 2 in the record"), "{text}");
+    // The README's status table, from the records, written between its markers.
+    let readme = dir.join("README.md");
+    std::fs::write(&readme, format!("# R\n{}\nold\n{}\ntail\n", deoc::claims::output::STATUS_BEGIN, deoc::claims::output::STATUS_END)).unwrap();
+    let status = ok(bin().args(["results", "status"]).arg(dir.join("results")).arg("--claims").arg(&c).arg("--readme").arg(&readme).output().unwrap());
+    let table = std::fs::read_to_string(&readme).unwrap();
+    assert!(table.starts_with("# R\n") && table.ends_with("\ntail\n") && !table.contains("\nold\n"), "{table}");
+    for id in ["| x1 |", "| x2 |"] {
+        assert!(table.contains(id) && status.contains(id), "{table}");
+    }
+    let verdict = |id: &str| full_claims.lines().find(|l| l.starts_with(&format!("{id},"))).unwrap().split(',').nth(2).unwrap().to_string();
+    assert!(table.contains(&format!("| x1 | - | tdeoc beats ppo | **{}** | 1–3 |", verdict("x1"))), "the same verdict as the report's: {table}");
+    let no_markers = bin().args(["results", "status"]).arg(dir.join("results")).arg("--claims").arg(&c).arg("--readme").arg(&file).output().unwrap();
+    assert!(!no_markers.status.success() && String::from_utf8_lossy(&no_markers.stderr).contains("no reproduction-status block"));
     // The full logs are larger than the records and the report read the records, not the logs.
     for e in std::fs::read_dir(results.join("runs")).unwrap() {
         let p = e.unwrap().path();

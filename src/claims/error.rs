@@ -33,4 +33,14 @@ pub enum ClaimsError {
         /// What is wrong and how to fix it.
         reason: String,
     },
+    /// A file to hold the status table lacks its markers.
+    #[error("{path} has no reproduction-status block: put the lines {begin} and {end} where the table goes")]
+    NoStatusBlock {
+        /// The file.
+        path: PathBuf,
+        /// The opening marker.
+        begin: &'static str,
+        /// The closing marker.
+        end: &'static str,
+    },
 }

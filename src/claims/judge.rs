@@ -16,6 +16,7 @@ use super::metric::run_metric;
 use super::spec::{Check, CheckKind, Claim, ClaimSet, GroupSel, Metric, SpreadStat};
 use crate::results::cut::{covers, cut_run};
 use crate::results::runs::RunSeries;
+use crate::results::scores::StatsOptions;
 use crate::results::stats::{iqm, iqr, normalise, std_sample, Bootstrap, Estimate};
 use crate::results::view::RunView;
 use std::collections::BTreeMap;
@@ -106,17 +107,6 @@ pub struct ClaimVerdict {
     pub findings: Vec<Finding>,
 }
 
-/// Settings of the judging.
-#[derive(Debug, Clone, PartialEq)]
-pub struct JudgeOptions {
-    /// The bootstrap (resamples, confidence, seed).
-    pub bootstrap: Bootstrap,
-    /// Window N (iterations) of the adaptation numbers.
-    pub adapt_window: usize,
-    /// Algorithm whose IQM normalises a task's scores (`aggregate`).
-    pub baseline: String,
-}
-
 /// Whether `run` belongs to the group `sel`.
 fn in_group(run: &RunSeries, sel: &GroupSel) -> bool {
     if run.algo != sel.algo {
@@ -159,7 +149,7 @@ impl<'a> Pool<'a> {
     }
 
     /// The metric's values of a group's runs that cover the cut, read up to it.
-    fn sample(&self, sel: &GroupSel, metric: Metric, at_step: Option<u64>, opt: &JudgeOptions) -> Sample {
+    fn sample(&self, sel: &GroupSel, metric: Metric, at_step: Option<u64>, opt: &StatsOptions) -> Sample {
         let members: Vec<&RunSeries> = self.runs.iter().copied().filter(|r| in_group(r, sel)).collect();
         let mut complete: Vec<RunSeries> = members.iter().filter(|r| covers(r, at_step)).map(|r| at_step.map_or_else(|| (*r).clone(), |n| cut_run(r, n))).collect();
         complete.sort_by_key(|r| (r.seed.parse::<u64>().unwrap_or(u64::MAX), r.seed.clone()));
@@ -309,7 +299,7 @@ fn groups_of(kind: &CheckKind) -> Vec<GroupSel> {
 }
 
 /// The findings of one check of a claim.
-fn judge_check(claim: &Claim, n: usize, check: &Check, runs: &[RunSeries], opt: &JudgeOptions) -> Vec<Finding> {
+fn judge_check(claim: &Claim, n: usize, check: &Check, runs: &[RunSeries], opt: &StatsOptions) -> Vec<Finding> {
     let finding = |task: &str, j: Judged, samples: &[&Sample], experiment: &str| Finding {
         check: n,
         task: task.to_string(),
@@ -393,7 +383,7 @@ fn judge_check(claim: &Claim, n: usize, check: &Check, runs: &[RunSeries], opt: 
 }
 
 /// Judges every claim of `set` on `runs` (every run read from a folder, of any experiment).
-pub fn judge_all(set: &ClaimSet, runs: &[RunSeries], opt: &JudgeOptions) -> Vec<ClaimVerdict> {
+pub fn judge_all(set: &ClaimSet, runs: &[RunSeries], opt: &StatsOptions) -> Vec<ClaimVerdict> {
     set.claims
         .iter()
         .map(|claim| {

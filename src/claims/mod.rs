@@ -10,7 +10,7 @@ pub mod output;
 pub mod spec;
 
 pub use error::ClaimsError;
-pub use judge::{judge_all, ClaimVerdict, Finding, JudgeOptions, Verdict};
+pub use judge::{judge_all, ClaimVerdict, Finding, Verdict};
 pub use spec::{Check, CheckKind, Claim, ClaimSet, GroupSel, Metric};
 
 /// Where the claims file is in the repository.
@@ -23,5 +23,14 @@ impl ClaimSet {
     /// The claims this binary was built with ([`BUILT_IN_CLAIMS`]).
     pub fn built_in() -> Result<ClaimSet, ClaimsError> {
         ClaimSet::parse(std::path::Path::new(CLAIMS_FILE), BUILT_IN_CLAIMS)
+    }
+
+    /// `file` if given, else [`CLAIMS_FILE`] if it is here, else the built-in copy.
+    pub fn load_or_default(file: Option<&std::path::Path>) -> Result<ClaimSet, ClaimsError> {
+        match file {
+            Some(path) => ClaimSet::load(path),
+            None if std::path::Path::new(CLAIMS_FILE).exists() => ClaimSet::load(std::path::Path::new(CLAIMS_FILE)),
+            None => ClaimSet::built_in(),
+        }
     }
 }

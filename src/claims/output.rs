@@ -153,6 +153,24 @@ pub fn status_table(verdicts: &[ClaimVerdict]) -> String {
     s
 }
 
+/// The line that opens the status table's block in a Markdown file (the README).
+pub const STATUS_BEGIN: &str = "<!-- reproduction-status:begin (mujoco-train results status --readme README.md) -->";
+/// The line that closes it.
+pub const STATUS_END: &str = "<!-- reproduction-status:end -->";
+
+/// The status block: the counts, the source of the runs, the table.
+pub fn status_block(verdicts: &[ClaimVerdict], source: &str) -> String {
+    format!("Judged from the compact records in `{source}`: {}.\n\n{}", verdict_counts(verdicts), status_table(verdicts))
+}
+
+/// `text` with everything between [`STATUS_BEGIN`] and [`STATUS_END`] replaced by `block`, or
+/// `None` when the markers are missing (or out of order).
+pub fn replace_status_block(text: &str, block: &str) -> Option<String> {
+    let begin = text.find(STATUS_BEGIN)? + STATUS_BEGIN.len();
+    let end = begin + text[begin..].find(STATUS_END)?;
+    Some(format!("{}\n{}\n{}", &text[..begin], block.trim_end(), &text[end..]))
+}
+
 /// `claims.md`: the counts, the status table with what each verdict rests on, and the commands
 /// for the claims not run.
 pub fn claims_md(verdicts: &[ClaimVerdict], source: &str) -> String {
@@ -171,4 +189,19 @@ pub fn claims_md(verdicts: &[ClaimVerdict], source: &str) -> String {
         }
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_status_block_replaces_only_what_lies_between_its_markers() {
+        let text = format!("# T\n\nbefore\n{STATUS_BEGIN}\nold table\nold line\n{STATUS_END}\nafter\n");
+        let new = replace_status_block(&text, "| new |\n").unwrap();
+        assert_eq!(new, format!("# T\n\nbefore\n{STATUS_BEGIN}\n| new |\n{STATUS_END}\nafter\n"));
+        assert_eq!(replace_status_block(&new, "| new |\n").unwrap(), new, "idempotent");
+        assert!(replace_status_block("no markers", "x").is_none());
+        assert!(replace_status_block(&format!("{STATUS_END}\n{STATUS_BEGIN}\n"), "x").is_none(), "out of order");
+    }
 }

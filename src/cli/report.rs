@@ -1,7 +1,7 @@
 //! `mujoco-train report DIR [--out DIR/report]`: the sweep's results as one HTML page, figures,
 //! `scores.csv`, `summary.md`, and the thesis's claims judged on the runs (`claims.csv`, `claims.md`).
 use super::CliResult;
-use crate::claims::{ClaimSet, CLAIMS_FILE};
+use crate::claims::ClaimSet;
 use crate::report::{write_report, ReportOptions};
 use clap::Args;
 use std::path::PathBuf;
@@ -45,11 +45,7 @@ fn claims(args: &ReportArgs) -> Result<Option<ClaimSet>, crate::claims::ClaimsEr
     if args.no_claims {
         return Ok(None);
     }
-    match &args.claims {
-        Some(path) => ClaimSet::load(path).map(Some),
-        None if std::path::Path::new(CLAIMS_FILE).exists() => ClaimSet::load(std::path::Path::new(CLAIMS_FILE)).map(Some),
-        None => ClaimSet::built_in().map(Some),
-    }
+    ClaimSet::load_or_default(args.claims.as_deref()).map(Some)
 }
 
 /// Runs `report`.

@@ -1,5 +1,7 @@
 //! `mujoco-train results add SWEEP_DIR RESULTS_DIR`: the compact records of a sweep's finished
-//! runs into a results folder kept in the repository (see `crate::sweep::record`).
+//! runs into a results folder kept in the repository (see `crate::sweep::record`);
+//! `mujoco-train results status [DIR] [--readme README.md]`: every claim judged on every record
+//! under `DIR` (the README's reproduction-status table).
 use super::CliResult;
 use crate::sweep::record::add_results;
 use crate::sweep::{plan, Experiment, SweepError};
@@ -20,6 +22,29 @@ pub enum ResultsCommand {
     /// Copy the compact record of every finished run of a sweep into a results folder
     /// (RESULTS_DIR/runs/<run>.mcap, plus RESULTS_DIR/experiment.toml); again to add more.
     Add(AddArgs),
+    /// Judge every claim on every compact record under DIR and print the status table
+    /// (id, claim, verdict, seeds, budget); --readme FILE also rewrites the table in FILE.
+    Status(StatusArgs),
+}
+
+/// `results status`.
+#[derive(Debug, Args)]
+pub struct StatusArgs {
+    /// The folder of the results folders (searched recursively for records).
+    #[arg(default_value = "results")]
+    pub dir: PathBuf,
+    /// Rewrite the block between the reproduction-status markers of this Markdown file.
+    #[arg(long)]
+    pub readme: Option<PathBuf>,
+    /// The claims to judge [default: experiments/claims.toml if present, else the built-in copy].
+    #[arg(long)]
+    pub claims: Option<PathBuf>,
+    /// Bootstrap resamples per interval.
+    #[arg(long, default_value_t = 2000)]
+    pub resamples: usize,
+    /// Seed of the bootstrap's ChaCha8 streams.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
 }
 
 /// `results add`.
@@ -35,7 +60,31 @@ pub struct AddArgs {
 pub fn run(args: ResultsArgs) -> CliResult {
     match args.command {
         ResultsCommand::Add(a) => add(a),
+        ResultsCommand::Status(a) => status(a),
     }
+}
+
+fn status(a: StatusArgs) -> CliResult {
+    use crate::claims::output::{replace_status_block, status_block, STATUS_BEGIN, STATUS_END};
+    use crate::claims::{judge_all, ClaimSet, ClaimsError};
+    let set = ClaimSet::load_or_default(a.claims.as_deref())?;
+    let (runs, read, _files) = crate::results::read::read_runs(&a.dir, &mut |line| eprintln!("status: {line}"))?;
+    for (path, why) in &read.skipped {
+        eprintln!("warning: {} was skipped: {why}", path.display());
+    }
+    let mut stats = crate::results::scores::StatsOptions::default();
+    stats.bootstrap.resamples = a.resamples.max(1);
+    stats.bootstrap.seed = a.seed;
+    let verdicts = judge_all(&set, &runs, &stats);
+    let block = status_block(&verdicts, &a.dir.display().to_string());
+    print!("{block}");
+    if let Some(path) = &a.readme {
+        let text = std::fs::read_to_string(path).map_err(|source| ClaimsError::Read { path: path.clone(), source })?;
+        let new = replace_status_block(&text, &block).ok_or_else(|| ClaimsError::NoStatusBlock { path: path.clone(), begin: STATUS_BEGIN, end: STATUS_END })?;
+        std::fs::write(path, new).map_err(|source| crate::sweep::SweepError::Io { path: path.clone(), source })?;
+        eprintln!("rewrote the reproduction status in {}", path.display());
+    }
+    Ok(())
 }
 
 fn add(a: AddArgs) -> CliResult {

@@ -46,6 +46,10 @@ pub struct RunArgs {
     /// Also run the runs whose last attempt failed.
     #[arg(long)]
     pub retry_failed: bool,
+    /// Runs whose compact record is in this results folder (RESULTS_DIR/runs/<run>.mcap,
+    /// e.g. results/<experiment>) count as done: a campaign continued on another machine.
+    #[arg(long, value_name = "RESULTS_DIR")]
+    pub skip_recorded: Option<PathBuf>,
 }
 
 /// `sweep exec`.
@@ -110,12 +114,24 @@ pub struct SlurmArgs {
     /// Write and print the script without submitting it.
     #[arg(long)]
     pub dry_run: bool,
+    /// Runs whose compact record is in this results folder (RESULTS_DIR/runs/<run>.mcap,
+    /// e.g. results/<experiment>) count as done: a campaign continued on another machine.
+    #[arg(long, value_name = "RESULTS_DIR")]
+    pub skip_recorded: Option<PathBuf>,
 }
 
 fn load(file: &Path) -> Result<(Experiment, Vec<RunPlan>), SweepError> {
     let e = Experiment::load(file)?;
     let runs = plan(&e)?;
     Ok((e, runs))
+}
+
+/// The plans without those already recorded in `results` (`--skip-recorded`), saying how many.
+fn unrecorded(runs: Vec<RunPlan>, results: Option<&Path>) -> Result<Vec<RunPlan>, SweepError> {
+    let Some(results) = results else { return Ok(runs) };
+    let done = crate::sweep::record::recorded_runs(&runs, results)?;
+    eprintln!("{} of {} runs already recorded in {} (skipped)", done.len(), runs.len(), results.display());
+    Ok(runs.into_iter().filter(|r| !done.contains(&r.name)).collect())
 }
 
 fn display(progress: &str) -> Display {
@@ -144,6 +160,7 @@ pub fn run(args: SweepArgs) -> CliResult {
 fn run_sweep(a: RunArgs) -> CliResult {
     let stop = crate::log::install_stop_handler()?;
     let (e, runs) = load(&a.file)?;
+    let runs = unrecorded(runs, a.skip_recorded.as_deref())?;
     let out = absolute(&a.out)?;
     let dir = sweep_dir(&out, &e);
     let file = snapshot(&e, &dir)?;
@@ -217,6 +234,7 @@ fn status(a: StatusArgs) -> CliResult {
 
 fn slurm(a: SlurmArgs) -> CliResult {
     let (e, runs) = load(&a.file)?;
+    let runs = unrecorded(runs, a.skip_recorded.as_deref())?;
     let out = absolute(&a.out)?;
     let dir = sweep_dir(&out, &e);
     let file = snapshot(&e, &dir)?;

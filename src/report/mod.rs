@@ -27,11 +27,10 @@ use std::path::{Path, PathBuf};
 pub use error::ReportError;
 
 use self::figures::CurveOptions;
-use crate::claims::{judge_all, ClaimSet, ClaimVerdict, JudgeOptions};
+use crate::claims::{judge_all, ClaimSet, ClaimVerdict};
 use crate::results::group::group_runs;
 use crate::results::read::read_runs;
 use crate::results::scores::{ScoreRow, StatsOptions};
-use crate::results::stats::Bootstrap;
 
 /// Settings of one report.
 #[derive(Debug, Clone, PartialEq)]
@@ -52,7 +51,7 @@ impl ReportOptions {
     /// Defaults: 2,000 resamples, 95 % intervals, seed 0, baseline `ppo`, N = 20, no smoothing,
     /// no cut, no claims.
     pub fn new(out: PathBuf) -> ReportOptions {
-        ReportOptions { out, stats: StatsOptions { bootstrap: Bootstrap::default(), baseline: "ppo".into(), adapt_window: 20 }, curves: CurveOptions { smooth: 0 }, at_step: None, claims: None }
+        ReportOptions { out, stats: StatsOptions::default(), curves: CurveOptions { smooth: 0 }, at_step: None, claims: None }
     }
 }
 
@@ -109,7 +108,7 @@ pub fn write_report(dir: &Path, options: &ReportOptions, progress: &mut dyn FnMu
     };
     let verdicts = options.claims.as_ref().map(|set| {
         progress(&format!("judging {} claims of {}", set.claims.len(), set.path.display()));
-        judge_all(set, &runs, &JudgeOptions { bootstrap: options.stats.bootstrap, adapt_window: options.stats.adapt_window, baseline: options.stats.baseline.clone() })
+        judge_all(set, &runs, &options.stats)
     });
     let mut warnings: Vec<String> = Vec::new();
     for (path, why) in &read.skipped {

@@ -55,6 +55,13 @@ pub struct StatsOptions {
     pub adapt_window: usize,
 }
 
+impl Default for StatsOptions {
+    /// 2,000 resamples, 95 % intervals, seed 0, baseline `ppo`, N = 20.
+    fn default() -> Self {
+        StatsOptions { bootstrap: Bootstrap::default(), baseline: "ppo".into(), adapt_window: 20 }
+    }
+}
+
 /// The baseline group of a task: the baseline algorithm without overrides, else its first group.
 pub fn baseline_group<'t, 'a>(task: &'t TaskRuns<'a>, baseline: &str) -> Option<&'t Group<'a>> {
     let of_algo = || task.groups.iter().filter(|g| g.algo == baseline);

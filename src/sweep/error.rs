@@ -120,6 +120,16 @@ pub enum SweepError {
         /// The reader's or writer's error.
         reason: String,
     },
+    /// A results folder holds a record of this run made with other settings.
+    #[error("run {run}: its record {path} was made with other settings ({differences}); move it away, or run the experiment file it was made from (the results folder's experiment.toml)")]
+    RecordDiffers {
+        /// The run.
+        run: String,
+        /// The record.
+        path: PathBuf,
+        /// `key: ours here, theirs in the record` per differing setting.
+        differences: String,
+    },
     /// A child process could not be started.
     #[error("cannot start {program}: {source}")]
     Spawn {

@@ -55,6 +55,39 @@ pub fn records_dir(results_dir: &Path) -> PathBuf {
     results_dir.join("runs")
 }
 
+/// Where a results folder keeps the record of the run `name`: `RESULTS_DIR/runs/<name>.mcap`.
+pub fn recorded_path(results_dir: &Path, name: &str) -> PathBuf {
+    records_dir(results_dir).join(format!("{name}.mcap"))
+}
+
+/// The runs of `plans` already recorded in `results_dir` (by an earlier sweep, perhaps on another
+/// machine): `sweep run --skip-recorded` leaves them out. A record made with other settings than
+/// the plan's (the experiment file changed since) is an error naming the differences.
+pub fn recorded_runs(plans: &[RunPlan], results_dir: &Path) -> Result<Vec<String>, SweepError> {
+    let mut out = Vec::new();
+    for plan in plans {
+        let path = recorded_path(results_dir, &plan.name);
+        if !path.exists() {
+            continue;
+        }
+        let run = read_run(&path).map_err(|e| SweepError::Record { run: plan.name.clone(), reason: e.to_string() })?;
+        let planned = match serde_json::to_value(&plan.cfg) {
+            Ok(serde_json::Value::Object(m)) => m,
+            _ => serde_json::Map::new(),
+        };
+        let differences: Vec<String> = planned
+            .iter()
+            .filter(|(k, v)| run.config.get(*k) != Some(*v))
+            .map(|(k, v)| format!("{k}: {} here, {} in the record", v, run.config.get(k).map_or("absent".to_string(), |r| r.to_string())))
+            .collect();
+        if !differences.is_empty() {
+            return Err(SweepError::RecordDiffers { run: plan.name.clone(), path, differences: differences.join("; ") });
+        }
+        out.push(plan.name.clone());
+    }
+    Ok(out)
+}
+
 /// Copies the compact record of every finished run of `plans` in `sweep_dir` into
 /// `results_dir` (see the module docs), and the sweep's experiment file.
 pub fn add_results(plans: &[RunPlan], sweep_dir: &Path, results_dir: &Path) -> Result<AddSummary, SweepError> {
@@ -72,6 +105,11 @@ pub fn add_results(plans: &[RunPlan], sweep_dir: &Path, results_dir: &Path) -> R
     for plan in plans {
         let folder = RunFolder::new(sweep_dir, &plan.name);
         let state = folder.state().state;
+        if state != RunState::Done && recorded_path(results_dir, &plan.name).exists() {
+            // Skipped by `sweep run --skip-recorded`: recorded by an earlier sweep.
+            summary.unchanged.push(plan.name.clone());
+            continue;
+        }
         if state != RunState::Done {
             summary.unfinished.push((plan.name.clone(), state.as_str()));
             continue;
@@ -81,7 +119,7 @@ pub fn add_results(plans: &[RunPlan], sweep_dir: &Path, results_dir: &Path) -> R
             write_record(&folder, &plan.cfg.task)?;
         }
         let bytes = std::fs::read(&record).map_err(io(&record))?;
-        let dest = runs_dir.join(format!("{}.mcap", plan.name));
+        let dest = recorded_path(results_dir, &plan.name);
         if std::fs::read(&dest).is_ok_and(|old| old == bytes) {
             summary.unchanged.push(plan.name.clone());
             continue;
