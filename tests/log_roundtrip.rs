@@ -31,6 +31,8 @@ fn metrics(i: u64) -> IterationMetrics {
         d_mean: Some(0.5),
         d_std: Some(0.125),
         beta_mean: Some(0.0625),
+        beta_quantiles: vec![0.03125, 0.0625, 0.125],
+        beta_d_correlation: Some(-0.25),
         policy_loss: -0.01 * x,
         value_loss: 3.0 - 0.1 * x,
         omega_loss: Some(0.75),

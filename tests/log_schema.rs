@@ -71,7 +71,16 @@ fn iteration_schema_matches_struct() {
         ..Default::default()
     };
     check(&m);
-    assert_eq!(IterationMetrics::FIELDS.len(), 26);
+    assert_eq!(IterationMetrics::FIELDS.len(), 28);
+}
+
+#[test]
+fn an_iteration_logged_before_the_beta_statistics_reads_back_without_them() {
+    let mut v = serde_json::to_value(IterationMetrics { beta_quantiles: vec![0.25, 0.5, 0.75], beta_d_correlation: Some(0.5), ..Default::default() }).unwrap();
+    let o = v.as_object_mut().unwrap();
+    assert_eq!((o.remove("beta_quantiles"), o.remove("beta_d_correlation")), (Some(serde_json::json!([0.25, 0.5, 0.75])), Some(serde_json::json!(0.5))));
+    let back: IterationMetrics = serde_json::from_value(v).unwrap();
+    assert!(back.beta_quantiles.is_empty() && back.beta_d_correlation.is_none());
 }
 
 #[test]

@@ -166,3 +166,13 @@ fn adaptation_before_after_and_recovery() {
     assert_eq!((z.pre, z.post, z.recovery, z.nothing_to_recover()), (Some(0.0), Some(0.0), None, true));
     assert!(!a.nothing_to_recover());
 }
+
+#[test]
+fn pearson_correlation_by_hand() {
+    // x = 1,2,3,4; y = 2,1,4,3: means 2.5, 2.5; Sxy = 3, Sxx = Syy = 5 → r = 0.6.
+    assert!((pearson(&[1.0, 2.0, 3.0, 4.0], &[2.0, 1.0, 4.0, 3.0]).unwrap() - 0.6).abs() < 1e-15);
+    assert_eq!(pearson(&[1.0, 2.0, 3.0], &[-2.0, -4.0, -6.0]), Some(-1.0));
+    assert_eq!(pearson(&[1.0, 1.0, 1.0], &[1.0, 2.0, 3.0]), None, "constant x");
+    assert_eq!(pearson(&[1.0], &[2.0]), None, "one pair");
+    assert_eq!(pearson(&[1.0, 2.0], &[2.0]), None, "unequal lengths");
+}

@@ -50,6 +50,11 @@ fn tdeoc_run_log_has_every_channel_schema_and_metadata() {
     assert_eq!(last.option_steps.len(), 2);
     assert_eq!(last.option_steps.iter().sum::<u64>(), 512, "every step is attributed to one option");
     assert!(last.diversity_bonus_mean.unwrap() > 0.0 && last.d_std.unwrap() > 0.0 && last.beta_mean.is_some());
+    for m in &run.iterations {
+        let q = &m.beta_quantiles;
+        assert!(q.len() == 3 && q.windows(2).all(|w| w[0] <= w[1]) && q.iter().all(|b| (0.0..=1.0).contains(b)), "β at 10/50/90 %: {q:?}");
+        assert!(m.beta_d_correlation.is_some_and(|r| (-1.0..=1.0).contains(&r)), "{:?}", m.beta_d_correlation);
+    }
     let episodes: u64 = run.iterations.iter().map(|m| m.episodes).sum();
     assert_eq!(run.episodes.len() as u64, episodes, "one /train/episode message per finished episode");
     let kinds: Vec<&str> = run.events.iter().map(|e| e.kind.as_str()).collect();

@@ -11,6 +11,9 @@ use super::seeding::{eval_seed, stream_rng, RngStream};
 use super::update::{update, UpdateBuffers, UpdateError, UpdateStats};
 use crate::envs::{ObsShape, Task};
 use crate::log::messages::{EpisodeRecord, IterationMetrics};
+
+/// The quantiles of β logged per iteration (`beta_quantiles`).
+pub const BETA_QUANTILES: [f64; 3] = [0.1, 0.5, 0.9];
 use crate::nn::{Adam, AdamConfig, AdamVariant, CnnSpec, Float, NnError, ObsNormalizer, ObsNormalizerConfig, OptionCriticNet, ParamGroup, PixelOptionCriticNet, Policy, Precision, TrainNet};
 use rand_chacha::ChaCha8Rng;
 use std::time::Instant;
@@ -413,9 +416,12 @@ impl Learner {
         let returns: Vec<f64> = r.episodes.iter().map(|e| e.1).collect();
         let lengths: Vec<f64> = r.episodes.iter().map(|e| e.2 as f64).collect();
         // Termination decisions are drawn at every step that is not an episode end.
-        let decisions: Vec<usize> = (0..n).filter(|&i| !(r.terminated[i] || r.truncated[i])).collect();
+        let decisions: Vec<usize> = (0..n).filter(|&i| r.takes_termination_decision(i)).collect();
         let terminations = decisions.iter().filter(|&&i| r.switched[i]).count();
         let betas: Vec<f64> = decisions.iter().map(|&i| r.beta_next[i]).collect();
+        let mut sorted = betas.clone();
+        sorted.sort_by(f64::total_cmp);
+        let beta_quantiles = if options && !sorted.is_empty() { BETA_QUANTILES.iter().map(|&q| crate::results::stats::quantile_sorted(&sorted, q)).collect() } else { Vec::new() };
         let bonus_used = options && cfg.algorithm.needs_diversity_bonus();
         IterationMetrics {
             iteration,
@@ -432,6 +438,8 @@ impl Learner {
             d_mean: u.d_mean_std.map(|d| d.0),
             d_std: u.d_mean_std.map(|d| d.1),
             beta_mean: if options { mean(&betas) } else { None },
+            beta_quantiles,
+            beta_d_correlation: u.beta_d_correlation,
             policy_loss: u.loss.policy_loss,
             value_loss: u.loss.value_loss,
             omega_loss: options.then_some(u.loss.omega_loss),

@@ -95,6 +95,11 @@ impl Rollout {
     pub fn is_empty(&self) -> bool {
         self.options.is_empty()
     }
+    /// Whether a termination decision was drawn after step `i`: at every step that is not an
+    /// episode end.
+    pub fn takes_termination_decision(&self, i: usize) -> bool {
+        !(self.terminated[i] || self.truncated[i])
+    }
     fn clear(&mut self) {
         *self = Rollout { obs: std::mem::take(&mut self.obs), next_obs: std::mem::take(&mut self.next_obs), actions: std::mem::take(&mut self.actions), ..Default::default() };
         self.obs.clear();

@@ -42,6 +42,9 @@ pub struct UpdateStats {
     pub explained_variance: Option<f64>,
     /// Mean and std of D over the batch (TDEOC).
     pub d_mean_std: Option<(f64, f64)>,
+    /// Pearson correlation of the rollout's β(s′, o) with D(s′) over its termination decisions
+    /// (TDEOC; `None` when either is constant).
+    pub beta_d_correlation: Option<f64>,
     /// Per option: whether it was trained this iteration (reuse store decision).
     pub trained: Vec<bool>,
     /// Floating-point operations of the update's matrix products (for GFLOP/s).
@@ -126,6 +129,10 @@ pub fn update<T: Float, N: TrainNet<T>>(
     let d = if objective == TerminationObjective::Diversity && k > 1 {
         let d = d_signal(&rollout.bonus, cfg.d_scale);
         stats.d_mean_std = Some(mean_std(&d));
+        let decisions: Vec<usize> = (0..t).filter(|&i| rollout.takes_termination_decision(i)).collect();
+        let beta: Vec<f64> = decisions.iter().map(|&i| rollout.beta_next[i]).collect();
+        let d_at: Vec<f64> = decisions.iter().map(|&i| d[i]).collect();
+        stats.beta_d_correlation = crate::results::stats::pearson(&beta, &d_at);
         d
     } else {
         vec![0.0; t]

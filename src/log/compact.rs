@@ -98,9 +98,21 @@ pub const DROPPED_ITERATION_FIELDS: [&str; 15] = [
     "rollout_s",
 ];
 
-/// An iteration's metrics without the [`DROPPED_ITERATION_FIELDS`].
+/// Decimals a compact record keeps of β's quantiles and its correlation with D (the full log
+/// keeps every digit): enough for any figure or statistic, and a third of their bytes.
+pub const BETA_DECIMALS: i32 = 3;
+
+fn rounded(x: f64) -> f64 {
+    let scale = 10f64.powi(BETA_DECIMALS);
+    (x * scale).round() / scale
+}
+
+/// An iteration's metrics without the [`DROPPED_ITERATION_FIELDS`], β's quantiles and its
+/// correlation with D rounded to [`BETA_DECIMALS`].
 fn thin(m: &IterationMetrics) -> IterationMetrics {
     IterationMetrics {
+        beta_quantiles: m.beta_quantiles.iter().map(|&b| rounded(b)).collect(),
+        beta_d_correlation: m.beta_d_correlation.map(rounded),
         d_mean: None,
         d_std: None,
         wall_time_s: f64::NAN,

@@ -58,6 +58,14 @@ pub struct IterationMetrics {
     pub d_std: Option<f64>,
     /// Mean termination probability β(s, o) of the active option.
     pub beta_mean: Option<f64>,
+    /// β(s′, o) of the active option at the 10, 50 and 90 % quantiles over the iteration's
+    /// termination decisions (empty for PPO, and in logs written before these were logged).
+    #[serde(default)]
+    pub beta_quantiles: Vec<f64>,
+    /// Pearson correlation of β(s′, o) with the diversity signal D(s′) over those decisions
+    /// (TDEOC; null when either is constant, for the other learners, and in older logs).
+    #[serde(default)]
+    pub beta_d_correlation: Option<f64>,
     /// Clipped-surrogate policy loss (last epoch mean).
     #[serde(deserialize_with = "null_as_nan")]
     pub policy_loss: f64,
@@ -148,6 +156,16 @@ impl IterationMetrics {
             "beta_mean",
             T::NullableNumber,
             "Mean termination probability of the active option.",
+        ),
+        FieldSpec::opt(
+            "beta_quantiles",
+            T::NumberArray,
+            "β of the active option at the 10, 50, 90 % quantiles over the termination decisions.",
+        ),
+        FieldSpec::opt(
+            "beta_d_correlation",
+            T::NullableNumber,
+            "Pearson correlation of β(s', o) with D(s') over the termination decisions (TDEOC).",
         ),
         FieldSpec::req("policy_loss", T::Number, "Clipped-surrogate policy loss."),
         FieldSpec::req("value_loss", T::Number, "Value / option-value loss."),
