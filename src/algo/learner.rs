@@ -440,6 +440,7 @@ impl Learner {
             beta_mean: if options { mean(&betas) } else { None },
             beta_quantiles,
             beta_d_correlation: u.beta_d_correlation,
+            d_mean_by_option: u.d_mean_by_option.clone(),
             policy_loss: u.loss.policy_loss,
             value_loss: u.loss.value_loss,
             omega_loss: options.then_some(u.loss.omega_loss),

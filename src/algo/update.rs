@@ -45,6 +45,8 @@ pub struct UpdateStats {
     /// Pearson correlation of the rollout's β(s′, o) with D(s′) over its termination decisions
     /// (TDEOC; `None` when either is constant).
     pub beta_d_correlation: Option<f64>,
+    /// Per option, the mean of D(s′) over its termination decisions in the rollout (TDEOC).
+    pub d_mean_by_option: Vec<f64>,
     /// Per option: whether it was trained this iteration (reuse store decision).
     pub trained: Vec<bool>,
     /// Floating-point operations of the update's matrix products (for GFLOP/s).
@@ -133,6 +135,12 @@ pub fn update<T: Float, N: TrainNet<T>>(
         let beta: Vec<f64> = decisions.iter().map(|&i| rollout.beta_next[i]).collect();
         let d_at: Vec<f64> = decisions.iter().map(|&i| d[i]).collect();
         stats.beta_d_correlation = crate::results::stats::pearson(&beta, &d_at);
+        let mut sum_count = vec![(0.0, 0usize); k];
+        for &i in &decisions {
+            let s = &mut sum_count[rollout.options[i]];
+            *s = (s.0 + d[i], s.1 + 1);
+        }
+        stats.d_mean_by_option = sum_count.iter().map(|&(sum, n)| if n > 0 { sum / n as f64 } else { 0.0 }).collect();
         d
     } else {
         vec![0.0; t]

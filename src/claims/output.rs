@@ -110,11 +110,11 @@ fn claim_runs(v: &ClaimVerdict) -> (String, String) {
     let mut seeds: Vec<String> = used.iter().flat_map(|f| f.groups.iter().flat_map(|g| g.seeds.iter().cloned())).collect();
     seeds.sort();
     seeds.dedup();
-    let mut budgets: Vec<String> = used.iter().map(|f| budget_text(f)).collect();
-    budgets.dedup();
+    let mut budgets: Vec<String> = used.iter().map(|f| budget_text(f)).filter(|b| b != "—").collect();
     budgets.sort();
     budgets.dedup();
-    (seeds_text(&seeds), budgets.join(", "))
+    let or_dash = |s: String| if s.is_empty() { "—".to_string() } else { s };
+    (or_dash(seeds_text(&seeds)), or_dash(budgets.join(", ")))
 }
 
 /// The command that would make a claim's missing runs.

@@ -98,7 +98,8 @@ pub const DROPPED_ITERATION_FIELDS: [&str; 15] = [
     "rollout_s",
 ];
 
-/// Decimals a compact record keeps of β's quantiles and its correlation with D (the full log
+/// Decimals a compact record keeps of β's quantiles, its correlation with D and D's mean per
+/// option (the full log
 /// keeps every digit): enough for any figure or statistic, and a third of their bytes.
 pub const BETA_DECIMALS: i32 = 3;
 
@@ -107,12 +108,13 @@ fn rounded(x: f64) -> f64 {
     (x * scale).round() / scale
 }
 
-/// An iteration's metrics without the [`DROPPED_ITERATION_FIELDS`], β's quantiles and its
-/// correlation with D rounded to [`BETA_DECIMALS`].
+/// An iteration's metrics without the [`DROPPED_ITERATION_FIELDS`], β's quantiles, its
+/// correlation with D and D's mean per option rounded to [`BETA_DECIMALS`].
 fn thin(m: &IterationMetrics) -> IterationMetrics {
     IterationMetrics {
         beta_quantiles: m.beta_quantiles.iter().map(|&b| rounded(b)).collect(),
         beta_d_correlation: m.beta_d_correlation.map(rounded),
+        d_mean_by_option: m.d_mean_by_option.iter().map(|&d| rounded(d)).collect(),
         d_mean: None,
         d_std: None,
         wall_time_s: f64::NAN,

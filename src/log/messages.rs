@@ -66,6 +66,11 @@ pub struct IterationMetrics {
     /// (TDEOC; null when either is constant, for the other learners, and in older logs).
     #[serde(default)]
     pub beta_d_correlation: Option<f64>,
+    /// Per option, the mean of D(s′) over the termination decisions it took (TDEOC, length K;
+    /// 0 for an option that did not act): D is standardised over the whole batch, not per
+    /// option, so this is what pushes an option's β up or down as a whole.
+    #[serde(default)]
+    pub d_mean_by_option: Vec<f64>,
     /// Clipped-surrogate policy loss (last epoch mean).
     #[serde(deserialize_with = "null_as_nan")]
     pub policy_loss: f64,
@@ -166,6 +171,11 @@ impl IterationMetrics {
             "beta_d_correlation",
             T::NullableNumber,
             "Pearson correlation of β(s', o) with D(s') over the termination decisions (TDEOC).",
+        ),
+        FieldSpec::opt(
+            "d_mean_by_option",
+            T::NumberArray,
+            "Per option, mean D(s') over its termination decisions (TDEOC, length K).",
         ),
         FieldSpec::req("policy_loss", T::Number, "Clipped-surrogate policy loss."),
         FieldSpec::req("value_loss", T::Number, "Value / option-value loss."),
