@@ -33,6 +33,7 @@ fn metrics(i: u64) -> IterationMetrics {
         beta_mean: Some(0.0625),
         beta_quantiles: vec![0.03125, 0.0625, 0.125],
         beta_d_correlation: Some(-0.25),
+        beta_mean_by_option: vec![0.25, 0.0625],
         d_mean_by_option: vec![0.5, -0.375],
         policy_loss: -0.01 * x,
         value_loss: 3.0 - 0.1 * x,

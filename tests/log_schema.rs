@@ -71,7 +71,7 @@ fn iteration_schema_matches_struct() {
         ..Default::default()
     };
     check(&m);
-    assert_eq!(IterationMetrics::FIELDS.len(), 29);
+    assert_eq!(IterationMetrics::FIELDS.len(), 30);
 }
 
 #[test]

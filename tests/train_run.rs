@@ -54,7 +54,9 @@ fn tdeoc_run_log_has_every_channel_schema_and_metadata() {
         let q = &m.beta_quantiles;
         assert!(q.len() == 3 && q.windows(2).all(|w| w[0] <= w[1]) && q.iter().all(|b| (0.0..=1.0).contains(b)), "β at 10/50/90 %: {q:?}");
         assert!(m.beta_d_correlation.is_some_and(|r| (-1.0..=1.0).contains(&r)), "{:?}", m.beta_d_correlation);
-        assert_eq!(m.d_mean_by_option.len(), 2);
+        assert_eq!((m.d_mean_by_option.len(), m.beta_mean_by_option.len()), (2, 2));
+        let (b, beta) = (&m.beta_mean_by_option, m.beta_mean.unwrap());
+        assert!(beta >= b[0].min(b[1]) - 1e-12 && beta <= b[0].max(b[1]) + 1e-12, "the mean β lies between the options' means: {b:?} {beta}");
         let n: Vec<f64> = m.option_steps.iter().map(|&s| s as f64).collect();
         let overall = (m.d_mean_by_option[0] * n[0] + m.d_mean_by_option[1] * n[1]) / (n[0] + n[1]);
         assert!(overall.abs() < 0.25 && m.d_mean_by_option.iter().any(|d| *d != 0.0), "D is standardised over the batch (episode ends included), so the options' means over their decisions average to near 0: {:?} → {overall}", m.d_mean_by_option);

@@ -8,7 +8,7 @@ use super::rollout::{Collector, CollectorState, Rollout, RolloutError};
 use super::evaluate::{evaluate, EvalEpisode};
 use super::sample::Sample;
 use super::seeding::{eval_seed, stream_rng, RngStream};
-use super::update::{update, UpdateBuffers, UpdateError, UpdateStats};
+use super::update::{mean_by_option, update, UpdateBuffers, UpdateError, UpdateStats};
 use crate::envs::{ObsShape, Task};
 use crate::log::messages::{EpisodeRecord, IterationMetrics};
 
@@ -439,6 +439,7 @@ impl Learner {
             d_std: u.d_mean_std.map(|d| d.1),
             beta_mean: if options { mean(&betas) } else { None },
             beta_quantiles,
+            beta_mean_by_option: if options { mean_by_option(k, decisions.iter().map(|&i| (r.options[i], r.beta_next[i]))) } else { Vec::new() },
             beta_d_correlation: u.beta_d_correlation,
             d_mean_by_option: u.d_mean_by_option.clone(),
             policy_loss: u.loss.policy_loss,

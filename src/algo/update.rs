@@ -53,6 +53,15 @@ pub struct UpdateStats {
     pub flops: f64,
 }
 
+/// Per option, the mean of the values paired with it (0 for an option with none).
+pub fn mean_by_option(k: usize, values: impl Iterator<Item = (usize, f64)>) -> Vec<f64> {
+    let mut sum_count = vec![(0.0, 0usize); k];
+    for (o, v) in values {
+        sum_count[o] = (sum_count[o].0 + v, sum_count[o].1 + 1);
+    }
+    sum_count.iter().map(|&(sum, n)| if n > 0 { sum / n as f64 } else { 0.0 }).collect()
+}
+
 /// Mean and population std.
 pub fn mean_std(x: &[f64]) -> (f64, f64) {
     let n = x.len().max(1) as f64;
@@ -135,12 +144,7 @@ pub fn update<T: Float, N: TrainNet<T>>(
         let beta: Vec<f64> = decisions.iter().map(|&i| rollout.beta_next[i]).collect();
         let d_at: Vec<f64> = decisions.iter().map(|&i| d[i]).collect();
         stats.beta_d_correlation = crate::results::stats::pearson(&beta, &d_at);
-        let mut sum_count = vec![(0.0, 0usize); k];
-        for &i in &decisions {
-            let s = &mut sum_count[rollout.options[i]];
-            *s = (s.0 + d[i], s.1 + 1);
-        }
-        stats.d_mean_by_option = sum_count.iter().map(|&(sum, n)| if n > 0 { sum / n as f64 } else { 0.0 }).collect();
+        stats.d_mean_by_option = mean_by_option(k, decisions.iter().map(|&i| (rollout.options[i], d[i])));
         d
     } else {
         vec![0.0; t]

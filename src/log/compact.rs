@@ -98,8 +98,8 @@ pub const DROPPED_ITERATION_FIELDS: [&str; 15] = [
     "rollout_s",
 ];
 
-/// Decimals a compact record keeps of β's quantiles, its correlation with D and D's mean per
-/// option (the full log
+/// Decimals a compact record keeps of β's quantiles and per-option means, its correlation with D
+/// and D's mean per option (the full log
 /// keeps every digit): enough for any figure or statistic, and a third of their bytes.
 pub const BETA_DECIMALS: i32 = 3;
 
@@ -115,6 +115,7 @@ fn thin(m: &IterationMetrics) -> IterationMetrics {
         beta_quantiles: m.beta_quantiles.iter().map(|&b| rounded(b)).collect(),
         beta_d_correlation: m.beta_d_correlation.map(rounded),
         d_mean_by_option: m.d_mean_by_option.iter().map(|&d| rounded(d)).collect(),
+        beta_mean_by_option: m.beta_mean_by_option.iter().map(|&b| rounded(b)).collect(),
         d_mean: None,
         d_std: None,
         wall_time_s: f64::NAN,

@@ -62,6 +62,10 @@ pub struct IterationMetrics {
     /// termination decisions (empty for PPO, and in logs written before these were logged).
     #[serde(default)]
     pub beta_quantiles: Vec<f64>,
+    /// Per option, the mean β(s′, o) over the termination decisions it took (length K; 0 for an
+    /// option that did not act; empty for PPO and in older logs).
+    #[serde(default)]
+    pub beta_mean_by_option: Vec<f64>,
     /// Pearson correlation of β(s′, o) with the diversity signal D(s′) over those decisions
     /// (TDEOC; null when either is constant, for the other learners, and in older logs).
     #[serde(default)]
@@ -166,6 +170,11 @@ impl IterationMetrics {
             "beta_quantiles",
             T::NumberArray,
             "β of the active option at the 10, 50, 90 % quantiles over the termination decisions.",
+        ),
+        FieldSpec::opt(
+            "beta_mean_by_option",
+            T::NumberArray,
+            "Per option, mean β(s', o) over its termination decisions (length K).",
         ),
         FieldSpec::opt(
             "beta_d_correlation",
