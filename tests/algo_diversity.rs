@@ -3,7 +3,7 @@
 use std::collections::HashMap;
 
 use deoc::algo::diversity::{
-    d_signal, discrete_diversity_bonus, diversity_bonus, gaussian_symmetric_kl,
+    d_signal, d_signal_by_option, discrete_diversity_bonus, diversity_bonus, gaussian_symmetric_kl,
     sample_option_pairs, softmax_cross_entropy, DiversityEstimator, DiversityParams,
 };
 use deoc::algo::error::AlgoError;
@@ -317,4 +317,19 @@ fn d_signal_hand_computation() {
     assert_eq!(flat.len(), 3);
     assert!(flat.iter().all(|d| d.abs() < 1e-6), "{flat:?}");
     assert!(d_signal(&[], 10.0).is_empty());
+}
+
+#[test]
+fn d_standardised_per_option_by_hand() {
+    // Option 0 at steps 0, 2: bonuses 1, 3 → mean 2, std 1 → D = −10, +10. Option 1 at steps
+    // 1, 3, 4: bonuses 10, 10, 13 → mean 11, std √2 → D = −10/√2, −10/√2, +20/√2. Option 2 never acts.
+    let d = d_signal_by_option(&[1.0, 10.0, 3.0, 10.0, 13.0], &[0, 1, 0, 1, 1], 3, 10.0);
+    let r = std::f64::consts::SQRT_2;
+    let want = [-10.0, -10.0 / r, 10.0, -10.0 / r, 20.0 / r];
+    for (g, w) in d.iter().zip(want) {
+        assert!((g - w).abs() < 1e-6, "{d:?}");
+    }
+    // Batch-wide, option 1's steps are all above the mean: its D would average far above 0.
+    let batch = d_signal(&[1.0, 10.0, 3.0, 10.0, 13.0], 10.0);
+    assert!((batch[1] + batch[3] + batch[4]) / 3.0 > 5.0, "{batch:?}");
 }

@@ -173,3 +173,17 @@ fn transfer_switch_is_logged_as_an_event() {
     // The switch happens at an episode boundary: an episode ended exactly there.
     assert!(r.episodes.iter().any(|e| e.global_step == s.global_step), "switch at a reset");
 }
+
+#[test]
+fn d_standardised_per_option_gives_each_option_a_mean_d_near_zero() {
+    let mut per_option = small("hopper", Algo::Tdeoc, 3, 2048);
+    per_option.d_scope = deoc::algo::config::DScope::Option;
+    let a = read_run(&train(per_option, &tmp("d_scope_option"))).unwrap();
+    let b = read_run(&train(small("hopper", Algo::Tdeoc, 3, 2048), &tmp("d_scope_batch"))).unwrap();
+    assert_eq!((a.config["d_scope"].as_str(), b.config["d_scope"].as_str()), (Some("option"), Some("batch")));
+    let worst = |r: &deoc::log::RunRecord| r.iterations.iter().flat_map(|m| m.d_mean_by_option.iter().map(|d| d.abs())).fold(0.0, f64::max);
+    // Over all steps each option's D would average exactly 0; over its decisions (episode ends
+    // left out) nearly so, against means of several tenths of a standard deviation batch-wide.
+    assert!(worst(&a) < 0.5 * worst(&b), "per option {} vs batch {}", worst(&a), worst(&b));
+    assert_ne!(a.iterations[1].beta_mean, b.iterations[1].beta_mean, "the termination step saw another D");
+}

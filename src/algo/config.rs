@@ -170,6 +170,47 @@ impl fmt::Display for SpecOrOriginal {
     }
 }
 
+/// Over which steps TDEOC standardises the diversity signal D (spec §5).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DScope {
+    /// Over the whole batch (spec §5, the thesis and the original code; the default). An
+    /// option whose steps are more diverse than the batch's sees a mean D above 0, which pushes
+    /// its β up at every state (logged as `d_mean_by_option`).
+    #[default]
+    Batch,
+    /// Over each option's own steps of the batch: every option's D has mean 0, so the termination
+    /// objective can only spread its β (higher where D is above its mean), not move it as a whole.
+    Option,
+}
+
+impl DScope {
+    /// Config / CLI name (`batch`, `option`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            DScope::Batch => "batch",
+            DScope::Option => "option",
+        }
+    }
+}
+
+impl std::str::FromStr for DScope {
+    type Err = ConfigError;
+    fn from_str(s: &str) -> Result<Self, ConfigError> {
+        match s {
+            "batch" => Ok(DScope::Batch),
+            "option" => Ok(DScope::Option),
+            _ => Err(ConfigError::UnknownDScope { name: s.to_string() }),
+        }
+    }
+}
+
+impl fmt::Display for DScope {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
 /// All hyper-parameters of one training run (spec §2–§9, thesis Appendix A).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -230,6 +271,9 @@ pub struct TrainConfig {
     pub diversity: DiversityEstimator,
     /// Scale of the standardised diversity signal D (10; spec §5).
     pub d_scale: f64,
+    /// Steps D is standardised over: `batch` (spec §5, default) or `option` (each option's own).
+    #[serde(default)]
+    pub d_scope: DScope,
     /// Deliberation cost dc subtracted from the reward at an option switch (0; spec §3).
     pub deliberation_cost: f64,
     /// Sample-reuse minimum per option when K < 3 (160; spec §7).

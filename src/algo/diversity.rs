@@ -271,6 +271,20 @@ pub fn d_signal(bonuses: &[f64], d_scale: f64) -> Vec<f64> {
         .collect()
 }
 
+/// D standardised over each option's own steps ([`d_signal`] on the steps of each option,
+/// `options[i]` being step i's option): every option's D has mean 0.
+pub fn d_signal_by_option(bonuses: &[f64], options: &[usize], k: usize, d_scale: f64) -> Vec<f64> {
+    let mut d = vec![0.0; bonuses.len()];
+    for o in 0..k {
+        let steps: Vec<usize> = (0..bonuses.len()).filter(|&i| options[i] == o).collect();
+        let own: Vec<f64> = steps.iter().map(|&i| bonuses[i]).collect();
+        for (&i, v) in steps.iter().zip(d_signal(&own, d_scale)) {
+            d[i] = v;
+        }
+    }
+    d
+}
+
 /// Row `o` of a row-major K × dim slice.
 fn row(x: &[f64], o: usize, dim: usize) -> &[f64] {
     &x[o * dim..(o + 1) * dim]

@@ -69,6 +69,12 @@ pub enum ConfigError {
         /// Comma-separated list of valid schedule names.
         valid: String,
     },
+    /// `d_scope` got another value.
+    #[error("unknown value `{name}` for d_scope; valid values: batch, option")]
+    UnknownDScope {
+        /// The value given.
+        name: String,
+    },
     /// A `spec | original` setting (spec §9) got another value.
     #[error("unknown value `{name}` for {setting}; valid values: spec, original")]
     UnknownSpecOrOriginal {

@@ -21,7 +21,7 @@
 //!   on the transfer tasks twice the switch point, so the switch is mid-run: hurdle 2000
 //!   iterations, ice wall 1000, TMaze 200 (× 2048 steps).
 
-use super::config::{Algo, LrSchedule, SpecOrOriginal, TrainConfig};
+use super::config::{DScope, Algo, LrSchedule, SpecOrOriginal, TrainConfig};
 use super::diversity::DiversityEstimator;
 use super::error::ConfigError;
 
@@ -173,6 +173,7 @@ impl TrainConfig {
             bonus_max_pairs: 6,
             diversity: DiversityEstimator::SoftmaxCe,
             d_scale: 10.0,
+            d_scope: DScope::Batch,
             deliberation_cost: 0.0,
             reuse_min_samples_few_options: 160,
             reuse_min_samples_many_options: 200,

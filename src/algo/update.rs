@@ -7,8 +7,8 @@
 //! [`UpdateBuffers`] across iterations. An epoch's shuffle permutes the table's rows in place;
 //! a minibatch is then a block of consecutive rows, read by the network without a copy. PPO
 //! (K = 1) builds its table straight from the rollout; options go through the reuse store.
-use super::config::{LrSchedule, TerminationObjective, TrainConfig};
-use super::diversity::d_signal;
+use super::config::{DScope, LrSchedule, TerminationObjective, TrainConfig};
+use super::diversity::{d_signal, d_signal_by_option};
 use super::error::AlgoError;
 use super::gae::{compute_gae, explained_variance, standardize};
 use super::reuse::OptionStore;
@@ -138,7 +138,10 @@ pub fn update<T: Float, N: TrainNet<T>>(
     }
     let objective = cfg.algorithm.termination_objective();
     let d = if objective == TerminationObjective::Diversity && k > 1 {
-        let d = d_signal(&rollout.bonus, cfg.d_scale);
+        let d = match cfg.d_scope {
+            DScope::Batch => d_signal(&rollout.bonus, cfg.d_scale),
+            DScope::Option => d_signal_by_option(&rollout.bonus, &rollout.options, k, cfg.d_scale),
+        };
         stats.d_mean_std = Some(mean_std(&d));
         let decisions: Vec<usize> = (0..t).filter(|&i| rollout.takes_termination_decision(i)).collect();
         let beta: Vec<f64> = decisions.iter().map(|&i| rollout.beta_next[i]).collect();

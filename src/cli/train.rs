@@ -121,6 +121,9 @@ pub struct Overrides {
     /// Scale of the standardised diversity signal D.
     #[arg(long)]
     pub d_scale: Option<f64>,
+    /// Steps D is standardised over: batch (the thesis) or option (each option's own steps).
+    #[arg(long, value_parser = |s: &str| s.parse::<crate::algo::config::DScope>().map_err(|e| e.to_string()))]
+    pub d_scope: Option<crate::algo::config::DScope>,
     /// Deliberation cost subtracted at each option termination.
     #[arg(long)]
     pub deliberation_cost: Option<f64>,
@@ -181,7 +184,7 @@ pub fn build_config(task: &str, args: &TrainArgs) -> Result<TrainConfig, Box<dyn
     set!(termination_lr <- termination_lr, tau <- tau, clip_eps <- clip_eps, gamma <- gamma, gae_lambda <- gae_lambda,
          epochs <- epochs, minibatch_size <- minibatch, steps_per_iteration <- steps_per_iteration, ent_coef <- ent_coef,
          vf_coef <- vf_coef, omega_ent_coef <- omega_ent_coef, reward_scale <- reward_scale, bonus_scale <- bonus_scale,
-         d_scale <- d_scale, deliberation_cost <- deliberation_cost, hidden_sizes <- hidden, head_init <- head_init,
+         d_scale <- d_scale, d_scope <- d_scope, deliberation_cost <- deliberation_cost, hidden_sizes <- hidden, head_init <- head_init,
          reuse_rule <- reuse_rule, precision <- precision);
     if let Some(d) = &h.diversity {
         c.diversity = d.parse::<DiversityEstimator>()?;

@@ -5,7 +5,7 @@
 use super::trajectory::trajectory_panels;
 use crate::envs::tmaze::{GOALS, GOAL_HALF_WIDTH, TMAZE_NAME};
 use crate::plot::band::{BandCurve, BandFigure, Marker, Panel};
-use crate::plot::colours::{ColourMap, DOMINANT_OPTION, OTHER_OPTIONS};
+use crate::plot::colours::{ColourMap, DOMINANT_OPTION, EXTRA_COLOURS, OTHER_OPTIONS};
 use crate::plot::learning::{learning_figure, mean_std_band, BAND_STD};
 use crate::plot::trajectory::TrajectoryFigure;
 use crate::results::curves::{grid_samples, mean_curve, option_activity, return_curve, success_curve, MeanCurve, GRID_POINTS};
@@ -161,6 +161,54 @@ pub fn termination_figure(task: &TaskRuns, colours: &ColourMap) -> Option<BandFi
     panels.iter().any(|p| !p.curves.is_empty()).then(|| BandFigure {
         title: format!("{}: option terminations (mean ± {BAND_STD} std over seeds)", task.task),
         note: "termination rate: fraction of steps at which the active option terminated; duration: mean steps an option stayed active".into(),
+        panels,
+    })
+}
+
+/// Seeds up to which each run of the β figure also gets its 10–90 % band (more would hide the lines).
+pub const BETA_BANDS_UP_TO: usize = 6;
+
+/// β over training per seed (issue 18): per option learner, one line per run, its mean β over the
+/// iteration's termination decisions in blocks of iterations (at most [`GRID_POINTS`] per run),
+/// with the band between β's 10 and 90 % quantiles when the log has them and the group has at
+/// most [`BETA_BANDS_UP_TO`] runs; `None` when no run has β.
+pub fn beta_figure(task: &TaskRuns) -> Option<BandFigure> {
+    let panels: Vec<Panel> = task
+        .groups
+        .iter()
+        .filter(|g| g.uses_options())
+        .map(|g| {
+            let bands = g.runs.len() <= BETA_BANDS_UP_TO;
+            let curves = g
+                .runs
+                .iter()
+                .enumerate()
+                .filter_map(|(i, r)| {
+                    let its: Vec<_> = r.run.iterations.iter().filter(|m| m.beta_mean.is_some_and(f64::is_finite)).collect();
+                    if its.is_empty() {
+                        return None;
+                    }
+                    let block = its.len().div_ceil(GRID_POINTS);
+                    let mut c = BandCurve { label: format!("seed {}", r.run.seed), colour: EXTRA_COLOURS[i % EXTRA_COLOURS.len()], x: Vec::new(), centre: Vec::new(), lo: Vec::new(), hi: Vec::new() };
+                    for b in its.chunks(block) {
+                        let n = b.len() as f64;
+                        let centre = b.iter().filter_map(|m| m.beta_mean).sum::<f64>() / n;
+                        let q = |j: usize| if bands && b.iter().all(|m| m.beta_quantiles.len() == 3) { b.iter().map(|m| m.beta_quantiles[j]).sum::<f64>() / n } else { centre };
+                        c.x.push(b.iter().map(|m| m.iteration as f64).sum::<f64>() / n);
+                        c.centre.push(centre);
+                        c.lo.push(q(0));
+                        c.hi.push(q(2));
+                    }
+                    Some(c)
+                })
+                .collect();
+            Panel { title: g.label.clone(), x_desc: "iteration".into(), y_desc: "β of the active option".into(), curves, legend_right: true, x_integer: true, ..Panel::default() }
+        })
+        .filter(|p| !p.curves.is_empty())
+        .collect();
+    (!panels.is_empty()).then(|| BandFigure {
+        title: format!("{}: β over training, per seed", task.task),
+        note: format!("line: mean β(s′, o) of the active option over the iteration's termination decisions, averaged over blocks of iterations; band (up to {BETA_BANDS_UP_TO} seeds, logs with beta_quantiles): its 10–90 % quantiles"),
         panels,
     })
 }

@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use super::analysis::{adaptation_table, aggregate_poi_table, aggregate_table, per_run_table, poi_table, return_decimals, score_table, RATIO_DECIMALS};
 use super::error::ReportError;
-use super::figures::{eval_curves, learning_iqm, learning_mean, option_activity_figure, success_curves, termination_figure, trajectory_figure};
+use super::figures::{beta_figure, eval_curves, learning_iqm, learning_mean, option_activity_figure, success_curves, termination_figure, trajectory_figure};
 use super::html::{details, key_values, Page, RenderedFigure};
 use super::tables::{escape, Table};
 use super::ReportOptions;
@@ -106,6 +106,9 @@ fn task_section(b: &mut Builder, task: &TaskRuns, colours: &ColourMap, options: 
     }
     if let Some(f) = termination_figure(task, colours) {
         b.figure(&f, &format!("terminations_{t}"), &format!("{t}: termination rate and mean option duration"))?;
+    }
+    if let Some(f) = beta_figure(task) {
+        b.figure(&f, &format!("beta_{t}"), &format!("{t}: β over training, per seed"))?;
     }
     let mut heading = false;
     for g in &task.groups {

@@ -71,14 +71,21 @@ pub fn recorded_runs(plans: &[RunPlan], results_dir: &Path) -> Result<Vec<String
             continue;
         }
         let run = read_run(&path).map_err(|e| SweepError::Record { run: plan.name.clone(), reason: e.to_string() })?;
-        let planned = match serde_json::to_value(&plan.cfg) {
-            Ok(serde_json::Value::Object(m)) => m,
+        // The record's settings as this binary reads them (a setting added since takes its
+        // default, the behaviour of the binary that made the record).
+        let recorded = serde_json::from_value::<crate::algo::config::TrainConfig>(serde_json::Value::Object(run.config.clone()))
+            .and_then(|c| serde_json::to_value(c))
+            .map_err(|e| SweepError::Record { run: plan.name.clone(), reason: format!("its config does not read as this binary's settings: {e}") })?;
+        let as_map = |v: serde_json::Value| match v {
+            serde_json::Value::Object(m) => m,
             _ => serde_json::Map::new(),
         };
+        let recorded = as_map(recorded);
+        let planned = as_map(serde_json::to_value(&plan.cfg).unwrap_or_default());
         let differences: Vec<String> = planned
             .iter()
-            .filter(|(k, v)| run.config.get(*k) != Some(*v))
-            .map(|(k, v)| format!("{k}: {} here, {} in the record", v, run.config.get(k).map_or("absent".to_string(), |r| r.to_string())))
+            .filter(|(k, v)| recorded.get(*k) != Some(*v))
+            .map(|(k, v)| format!("{k}: {} here, {} in the record", v, recorded.get(k).map_or("absent".to_string(), |r| r.to_string())))
             .collect();
         if !differences.is_empty() {
             return Err(SweepError::RecordDiffers { run: plan.name.clone(), path, differences: differences.join("; ") });

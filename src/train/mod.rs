@@ -234,8 +234,11 @@ pub fn run_request(req: &RunRequest, stop: &dyn StopSource) -> Result<RunSummary
     let resume = find_resume(req)?;
     if let Some(l) = &resume {
         let c = &l.checkpoint;
-        if c.header.config_hash != hash || c.spec != spec {
-            return Err(CheckpointError::ConfigMismatch { path: l.path.clone(), expected: hash, found: c.header.config_hash.clone(), differences: c.spec.differences(&spec) }.into());
+        // The settings as this binary reads them: a setting added since the checkpoint was written
+        // takes its default, which is the behaviour of the binary that wrote it (so the header's
+        // hash, of the older settings' JSON, may differ while the settings do not).
+        if c.spec != spec {
+            return Err(CheckpointError::ConfigMismatch { path: l.path.clone(), expected: hash, found: c.spec.hash(), differences: c.spec.differences(&spec) }.into());
         }
         if c.header.done {
             return Ok(RunSummary {
