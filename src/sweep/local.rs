@@ -67,12 +67,13 @@ struct Running {
     steps_at_start: u64,
 }
 
-/// Orders runs seed by seed (stable within a seed: the file's task and algorithm order), so that a
-/// sweep stopped part-way has every task and algorithm on its first seeds rather than all seeds of
-/// the first task.
-pub fn seed_major(runs: &mut [RunPlan]) {
+/// Orders `runs` seed by seed in the experiment's seed order, read from `plans` (all its runs:
+/// the seeds of the runs still to do would put a seed whose first run is done last), stable
+/// within a seed (the file's task and algorithm order), so that a sweep stopped part-way has
+/// every task and algorithm on its first seeds rather than all seeds of the first task.
+pub fn seed_major(runs: &mut [RunPlan], plans: &[RunPlan]) {
     let mut seeds: Vec<u64> = Vec::new();
-    for r in runs.iter() {
+    for r in plans {
         if !seeds.contains(&r.seed) {
             seeds.push(r.seed);
         }
@@ -120,7 +121,7 @@ pub fn run_local(plans: &[RunPlan], sweep_dir: &Path, opts: &LocalOptions, stop:
             eprintln!("  {name}: held by pid {} on {}", h.pid, h.host);
         }
     }
-    seed_major(&mut queue);
+    seed_major(&mut queue, plans);
     queue.reverse();
     let started = Instant::now();
     let mut done_steps_finished: u64 = 0;
