@@ -190,7 +190,7 @@ fn report_page_renders_in_chromium_and_its_tables_match_scores_csv() {
     // Every figure file is on the page as a non-empty inline SVG.
     let mut stems: Vec<String> = outcome.figures.iter().filter(|p| p.extension().is_some_and(|e| e == "svg")).map(|p| p.file_stem().unwrap().to_string_lossy().into_owned()).collect();
     stems.sort();
-    for must in ["learning_hopper", "learning_iqm_hopper", "learning_tmaze", "eval_tmaze", "options_tmaze", "terminations_tmaze", "aggregate_iqm", "performance_profile", "probability_of_improvement", "trajectories_tmaze_tdeoc_s1", "trajectories_tmaze_tdeoc___num_options__3__s2"] {
+    for must in ["learning_hopper", "learning_iqm_hopper", "learning_tmaze", "eval_tmaze", "options_tmaze", "terminations_tmaze", "beta_hopper", "aggregate_iqm", "performance_profile", "probability_of_improvement", "trajectories_tmaze_tdeoc_s1", "trajectories_tmaze_tdeoc___num_options__3__s2"] {
         assert!(stems.iter().any(|s| s == must), "figure {must} missing: {stems:?}");
     }
     let figures = elements(&dom, "figure");

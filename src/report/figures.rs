@@ -202,13 +202,13 @@ pub fn beta_figure(task: &TaskRuns) -> Option<BandFigure> {
                     Some(c)
                 })
                 .collect();
-            Panel { title: g.label.clone(), x_desc: "iteration".into(), y_desc: "β of the active option".into(), curves, legend_right: true, x_integer: true, ..Panel::default() }
+            Panel { title: g.label.clone(), x_desc: "iteration".into(), y_desc: "β of the active option".into(), curves, y_range: Some((0.0, 1.0)), legend_right: true, x_integer: true, ..Panel::default() }
         })
         .filter(|p| !p.curves.is_empty())
         .collect();
     (!panels.is_empty()).then(|| BandFigure {
         title: format!("{}: β over training, per seed", task.task),
-        note: format!("line: mean β(s′, o) of the active option over the iteration's termination decisions, averaged over blocks of iterations; band (up to {BETA_BANDS_UP_TO} seeds, logs with beta_quantiles): its 10–90 % quantiles"),
+        note: format!("line: mean β of the active option over each iteration's decisions; band (up to {BETA_BANDS_UP_TO} seeds): its 10–90 % quantiles"),
         panels,
     })
 }
