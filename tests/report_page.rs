@@ -270,11 +270,23 @@ fn report_page_renders_in_chromium_and_its_tables_match_scores_csv() {
                     let p = value(cells, "poi");
                     assert!((0.0..=1.0).contains(&p));
                 }
+                "localisation" => {
+                    // Shares and rates are fractions; the enrichment's interval holds its point.
+                    for c in ["share", "rate_in", "rate_out"] {
+                        assert!((0.0..=1.0).contains(&value(cells, c)), "{c}: {:?}", cells[c]);
+                    }
+                    let e = &cells["enrichment"].1;
+                    if e != "—" {
+                        let nums: Vec<f64> = e.split(|ch: char| !(ch.is_ascii_digit() || ch == '.' || ch == '-')).filter_map(|s| s.parse().ok()).collect();
+                        assert!(nums.len() >= 3 && nums[1] <= nums[0] + 1e-9 && nums[0] <= nums[2] + 1e-9, "{e}");
+                    }
+                }
                 other => panic!("unknown table kind {other}"),
             }
             *checked.entry(kind).or_default() += 1;
         }
     }
+    assert!(checked.get("localisation").copied().unwrap_or(0) >= 3, "TMaze's localisation rows: {checked:?}");
     for (kind, n) in [("final", 6), ("eval-final", 4), ("per-run", 11), ("adaptation", 4), ("aggregate", 4), ("poi", 7), ("aggregate-poi", 6)] {
         assert_eq!(checked.get(kind).copied().unwrap_or(0), n, "{kind} rows: {checked:?}");
     }

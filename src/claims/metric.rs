@@ -11,9 +11,14 @@
 //! - `auc`: the mean over iterations of the iteration's mean return (each iteration is the same
 //!   number of steps, so this is the area under the return-vs-steps curve divided by the steps).
 //! - `mean_option_duration`: the mean over iterations of the logged mean option duration.
+//! - `stem_enrichment_before` / `_after`: [`RegionCounts::enrichment`] of the TMaze's stem over
+//!   the recorded paths of the episodes that started before / after the switch (a compact record
+//!   keeps the last 10 of each phase); undefined without paths or without terminations outside.
 //! - `recovery_iterations`: ∞ for a run that never recovered (it counts as slower than any that
 //!   did); undefined for a run with nothing to recover (no level before the switch).
 use super::spec::Metric;
+use crate::envs::tmaze::TMazeRegion;
+use crate::results::localisation::{phase, RegionCounts};
 use crate::results::stats::{episode_weighted_mean, mean};
 use crate::results::transfer::run_adaptation;
 use crate::results::view::RunView;
@@ -47,6 +52,10 @@ pub fn run_metric(r: &RunView, metric: Metric, adapt_window: usize) -> Option<f6
         Metric::Auc => {
             let v: Vec<f64> = r.returns.iter().filter_map(|(m, _)| m.filter(|m| m.is_finite())).collect();
             (!v.is_empty()).then(|| mean(&v))
+        }
+        Metric::StemEnrichmentBefore | Metric::StemEnrichmentAfter => {
+            let after = metric == Metric::StemEnrichmentAfter;
+            RegionCounts::of(phase(&r.trajectories, after), |x, y| TMazeRegion::of(x, y) == TMazeRegion::Stem).enrichment()
         }
         Metric::MeanOptionDuration => {
             let v: Vec<f64> = it.iter().filter_map(|m| m.mean_option_duration.filter(|d| d.is_finite())).collect();

@@ -24,11 +24,16 @@ pub enum Metric {
     Auc,
     /// Mean over iterations of the mean option duration (steps).
     MeanOptionDuration,
+    /// TMaze: termination enrichment in the stem (rate inside / rate outside) over the recorded
+    /// paths of the episodes before the switch (`crate::results::localisation`).
+    StemEnrichmentBefore,
+    /// The same over the episodes after the switch.
+    StemEnrichmentAfter,
 }
 
 impl Metric {
     /// Every metric with its name in the claims file.
-    pub const ALL: [(&'static str, Metric); 8] = [
+    pub const ALL: [(&'static str, Metric); 10] = [
         ("final_return", Metric::FinalReturn),
         ("final_success_rate", Metric::FinalSuccessRate),
         ("pre_switch_return", Metric::PreSwitchReturn),
@@ -37,6 +42,8 @@ impl Metric {
         ("late_dip", Metric::LateDip),
         ("auc", Metric::Auc),
         ("mean_option_duration", Metric::MeanOptionDuration),
+        ("stem_enrichment_before", Metric::StemEnrichmentBefore),
+        ("stem_enrichment_after", Metric::StemEnrichmentAfter),
     ];
 
     /// The metric's name in the claims file and in `claims.csv`.

@@ -31,6 +31,42 @@ const RESET_NOISE: f64 = 0.01;
 /// qpos must equal the ball's world (x, y) to within this at the reference pose.
 const POSITION_TOLERANCE: f64 = 1e-9;
 
+/// The parts of the maze the localisation statistics compare (issue 18; thesis Fig. 4.13).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TMazeRegion {
+    /// The vertical hallway below the bar: |x| ≤ 0.1, y < 0.2.
+    Stem,
+    /// Where the stem meets the bar: |x| ≤ 0.1, y ≥ 0.2.
+    Junction,
+    /// The bar left and right of the junction: |x| > 0.1.
+    Arms,
+}
+
+impl TMazeRegion {
+    /// Every region, in the order the report lists them.
+    pub const ALL: [TMazeRegion; 3] = [TMazeRegion::Stem, TMazeRegion::Junction, TMazeRegion::Arms];
+
+    /// The region of the ball's position (x, y) (walls at x = ±0.1 and y = 0.2).
+    pub fn of(x: f64, y: f64) -> TMazeRegion {
+        if x.abs() > 0.1 {
+            TMazeRegion::Arms
+        } else if y < 0.2 {
+            TMazeRegion::Stem
+        } else {
+            TMazeRegion::Junction
+        }
+    }
+
+    /// The region's name in tables and claims.
+    pub fn name(self) -> &'static str {
+        match self {
+            TMazeRegion::Stem => "stem",
+            TMazeRegion::Junction => "junction",
+            TMazeRegion::Arms => "arms",
+        }
+    }
+}
+
 /// Whether `position` (x, y) lies in the half-width-0.1 box around `goal`.
 pub fn goal_reached(position: [f64; 2], goal: [f64; 2]) -> bool {
     (position[0] - goal[0]).abs() <= GOAL_HALF_WIDTH && (position[1] - goal[1]).abs() <= GOAL_HALF_WIDTH

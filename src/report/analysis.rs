@@ -172,3 +172,42 @@ pub fn adaptation_table(task: &TaskRuns, colours: &ColourMap, opt: &StatsOptions
     t.note = format!("Before: mean return over the {n} iterations before the switch; after: over the {n} iterations from the switch on (episode-weighted, mean over seeds). Recovery: iterations from the switch until the mean over {n} iterations is back at 90 % of the run's before-level (before − 0.1·|before|); the median counts unrecovered runs as longer than any; a run whose before-level is 0 (nothing learned before the switch) has nothing to recover and is left out of both.");
     (!t.rows.is_empty()).then_some(t)
 }
+
+/// TMaze: where the options terminate (issue 18 §1; thesis Fig. 4.13): per option learner, phase
+/// (before and after the switch) and region, the region's share of the termination decisions in
+/// the recorded paths, the termination rate inside and outside, and the enrichment (rate inside /
+/// rate outside; `crate::results::localisation`) as an IQM over runs with a 95 % bootstrap CI.
+/// `None` for other tasks and when no run has paths.
+pub fn localisation_table(task: &TaskRuns, colours: &ColourMap, opt: &StatsOptions) -> Option<Table> {
+    use crate::envs::tmaze::{TMazeRegion, TMAZE_NAME};
+    use crate::results::localisation::{phase, RegionCounts};
+    if task.task != TMAZE_NAME {
+        return None;
+    }
+    let mut t = Table::new("localisation", Some(&task.task), format!("{}: where the options terminate", task.task), &[("algo", "algorithm"), ("phase", "phase"), ("region", "region"), ("runs", "runs"), ("share", "share of decisions"), ("rate_in", "termination rate inside"), ("rate_out", "outside"), ("enrichment", "enrichment IQM [95 % CI]"), ("per_seed", "per seed")]);
+    for g in task.groups.iter().filter(|g| g.uses_options()) {
+        for (after, phase_name) in [(false, "before the switch"), (true, "after the switch")] {
+            for region in TMazeRegion::ALL {
+                let counts: Vec<(&str, RegionCounts)> = g.runs.iter().map(|r| (r.run.seed.as_str(), RegionCounts::of(phase(&r.trajectories, after), |x, y| TMazeRegion::of(x, y) == region))).filter(|(_, c)| c.decisions_in + c.decisions_out > 0).collect();
+                if counts.is_empty() {
+                    continue;
+                }
+                let values: Vec<f64> = counts.iter().filter_map(|(_, c)| c.enrichment()).collect();
+                let avg = |f: fn(&RegionCounts) -> Option<f64>| {
+                    let v: Vec<f64> = counts.iter().filter_map(|(_, c)| f(c)).collect();
+                    (!v.is_empty()).then(|| mean(&v))
+                };
+                let enrichment = if values.is_empty() {
+                    Cell::text("—")
+                } else {
+                    let e = opt.bootstrap.iqm(&format!("localisation/{}/{}/{phase_name}/{}", task.task, g.label, region.name()), &values);
+                    Cell::estimate(e.point, e.lo, e.hi, 2)
+                };
+                let per_seed = counts.iter().map(|(s, c)| format!("s{s}: {}", fmt_num(c.enrichment(), 2))).collect::<Vec<_>>().join("; ");
+                t.push(&group_attrs(g), vec![label_cell(g, colours), Cell::text(phase_name), Cell::text(region.name()), Cell::num(Some(counts.len() as f64), 0), Cell::num(avg(RegionCounts::base_rate), 2), Cell::num(avg(RegionCounts::rate_in), 3), Cell::num(avg(RegionCounts::rate_out), 3), enrichment, Cell::text(per_seed)]);
+            }
+        }
+    }
+    t.note = "From the recorded episode paths (a compact record keeps the last 10 before and after the switch): every step but an episode's last is a termination decision at the state it reaches. Stem: the vertical hallway below the bar (|x| ≤ 0.1, y < 0.2); junction: |x| ≤ 0.1, y ≥ 0.2; arms: |x| > 0.1. Enrichment = termination rate inside the region / rate outside: 1 when terminations are spread evenly over the visited states, above 1 when they concentrate in the region; share and rates are means over runs.".into();
+    (!t.rows.is_empty()).then_some(t)
+}

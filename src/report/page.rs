@@ -107,6 +107,9 @@ fn task_section(b: &mut Builder, task: &TaskRuns, colours: &ColourMap, options: 
     if let Some(f) = termination_figure(task, colours) {
         b.figure(&f, &format!("terminations_{t}"), &format!("{t}: termination rate and mean option duration"))?;
     }
+    if let Some(tb) = super::analysis::localisation_table(task, colours, stats) {
+        b.table(&tb);
+    }
     if let Some(f) = beta_figure(task) {
         b.figure(&f, &format!("beta_{t}"), &format!("{t}: β over training, per seed"))?;
     }

@@ -19,6 +19,7 @@ pub mod error;
 pub mod eval;
 pub mod group;
 pub mod inputs;
+pub mod localisation;
 pub mod read;
 pub mod runs;
 pub mod scores;
