@@ -2,55 +2,20 @@
 //! skips them), a sweep stopped by SIGTERM resumes to exactly the uninterrupted runs, run
 //! locks (a live holder is refused, a stale one taken over), failed runs reported with their
 //! error, `sweep status --json`, and the Slurm array script of `sweep slurm --dry-run`.
-use deoc::log::{read_run, IterationMetrics, RunRecord};
-use serde_json::Value;
+mod sweep_fixture;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
+use std::process::{Command, Stdio};
+use std::time::Duration;
+use sweep_fixture::{assert_same_run, bin, progress_iteration, run_record, status_json, sweep, text, wait_until, write_stale_lock};
 
 fn tmp(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("sweep_local_{name}"));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_mujoco-train"))
+    sweep_fixture::tmp(&format!("sweep_local_{name}"))
 }
 
 /// Two algorithms × two seeds of 24 short iterations on Hopper.
 fn experiment(dir: &Path, name: &str, extra: &str) -> PathBuf {
-    let path = dir.join(format!("{name}.toml"));
-    let text = format!(
-        "name = \"{name}\"\ntasks = [\"hopper\"]\nalgos = [\"ppo\", \"tdeoc\"]\nseeds = [1, 2]\nsteps = 12288\ncheckpoint_every = 4\n[settings]\nsteps_per_iteration = 512\nepochs = 2\n{extra}"
-    );
-    std::fs::write(&path, text).unwrap();
-    path
-}
-
-fn sweep(args: &[&str], file: &Path, out: &Path) -> Output {
-    bin().arg("sweep").args(&args[..1]).arg(file).args(&args[1..]).arg("--out").arg(out).output().unwrap()
-}
-
-fn text(o: &Output) -> String {
-    format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
-}
-
-fn status_json(file: &Path, out: &Path) -> Vec<Value> {
-    let o = sweep(&["status", "--json"], file, out);
-    assert!(o.status.success(), "{}", text(&o));
-    serde_json::from_slice::<Value>(&o.stdout).unwrap().as_array().unwrap().clone()
-}
-
-/// The one run log (first part) in a run folder, read with all its parts.
-fn run_record(run_dir: &Path) -> RunRecord {
-    let first = std::fs::read_dir(run_dir).unwrap().map(|e| e.unwrap().path()).find(|p| p.to_string_lossy().ends_with("Z.mcap")).expect("a log");
-    read_run(&first).unwrap()
-}
-
-fn deterministic(r: &RunRecord) -> Vec<IterationMetrics> {
-    r.iterations.iter().map(|m| IterationMetrics { wall_time_s: 0.0, env_steps_per_s: 0.0, update_s: 0.0, rollout_s: 0.0, ..m.clone() }).collect()
+    sweep_fixture::experiment(dir, name, "1, 2", 12288, extra)
 }
 
 const RUNS: [&str; 4] = ["hopper-ppo-s1", "hopper-ppo-s2", "hopper-tdeoc-s1", "hopper-tdeoc-s2"];
@@ -92,16 +57,8 @@ fn a_sweep_runs_everything_once_and_a_stopped_sweep_resumes_exactly() {
     // Stopped by SIGTERM while the first two runs are under way: each checkpoints, the sweep exits 75.
     let out = dir.join("stopped");
     let child = bin().args(["sweep", "run"]).arg(&file).args(["--jobs", "2", "--out"]).arg(&out).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
-    let start = Instant::now();
-    let progress = out.join("resume").join(RUNS[0]).join("progress.json");
-    loop {
-        let it = std::fs::read(&progress).ok().and_then(|b| serde_json::from_slice::<Value>(&b).ok()).and_then(|v| v["iteration"].as_u64()).unwrap_or(0);
-        if it >= 5 {
-            break;
-        }
-        assert!(start.elapsed() < Duration::from_secs(60), "the sweep never got going");
-        std::thread::sleep(Duration::from_millis(10));
-    }
+    let first = out.join("resume").join(RUNS[0]);
+    wait_until(Duration::from_secs(60), "the sweep never got going", || progress_iteration(&first) >= 5);
     Command::new("kill").args(["-TERM", &child.id().to_string()]).status().unwrap();
     let o = child.wait_with_output().unwrap();
     assert_eq!(o.status.code(), Some(75), "{}", text(&o));
@@ -112,10 +69,8 @@ fn a_sweep_runs_everything_once_and_a_stopped_sweep_resumes_exactly() {
     let o = sweep(&["run", "--jobs", "2"], &file, &out);
     assert!(o.status.success(), "{}", text(&o));
     for run in RUNS {
-        let a = run_record(&reference.join("resume").join(run));
-        let b = run_record(&out.join("resume").join(run));
-        assert_eq!(deterministic(&a), deterministic(&b), "{run}: metrics after resume");
-        assert_eq!(a.episodes, b.episodes, "{run}: episodes after resume");
+        // Metrics and episodes after resume.
+        assert_same_run(&reference.join("resume").join(run), &out.join("resume").join(run));
     }
     assert!(run_record(&out.join("resume").join(RUNS[0])).parts.len() >= 2, "the stopped run was resumed");
 }
@@ -127,11 +82,7 @@ fn a_run_held_by_a_live_process_is_refused_and_a_stale_lock_taken_over() {
     let out = dir.join("out");
     let mut holder = bin().args(["sweep", "exec"]).arg(&file).args(["--run", "hopper-ppo-s1", "--progress", "quiet", "--out"]).arg(&out).stdout(Stdio::null()).stderr(Stdio::null()).spawn().unwrap();
     let lock = out.join("locks/hopper-ppo-s1/run.lock");
-    let start = Instant::now();
-    while !lock.exists() {
-        assert!(start.elapsed() < Duration::from_secs(20));
-        std::thread::sleep(Duration::from_millis(5));
-    }
+    wait_until(Duration::from_secs(20), "the holder never took the lock", || lock.exists());
     let o = sweep(&["exec", "--run", "hopper-ppo-s1"], &file, &out);
     assert!(!o.status.success() && text(&o).contains("already running (pid"), "{}", text(&o));
     let rows = status_json(&file, &out);
@@ -141,10 +92,7 @@ fn a_run_held_by_a_live_process_is_refused_and_a_stale_lock_taken_over() {
     assert!(holder.wait().unwrap().success());
     assert!(!lock.exists(), "released at the end");
     // A stale lock (its pid is gone) is taken over.
-    let stale = out.join("locks/hopper-ppo-s2");
-    std::fs::create_dir_all(&stale).unwrap();
-    let host = std::fs::read_to_string("/proc/sys/kernel/hostname").unwrap();
-    std::fs::write(stale.join("run.lock"), format!(r#"{{"pid": 4194000, "host": "{}", "started_utc": "x", "slurm_job_id": null}}"#, host.trim())).unwrap();
+    write_stale_lock(&out.join("locks/hopper-ppo-s2"));
     assert_eq!(status_json(&file, &out)[1]["state"], "pending", "a stale lock does not count as running");
     let o = sweep(&["exec", "--run", "hopper-ppo-s2"], &file, &out);
     assert!(o.status.success(), "{}", text(&o));

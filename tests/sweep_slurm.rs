@@ -4,38 +4,25 @@
 //! part), resumed, and its metrics equal those of the same run made without Slurm; the others
 //! were not requeued. `sweep status` shows the Slurm states.
 mod slurm_fixture;
+mod sweep_fixture;
 
-use deoc::log::{read_run, IterationMetrics, RunRecord};
 use serde_json::Value;
 use slurm_fixture::start_or_skip;
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::PathBuf;
 use std::time::{Duration, Instant};
-
-fn deterministic(r: &RunRecord) -> Vec<IterationMetrics> {
-    r.iterations.iter().map(|m| IterationMetrics { wall_time_s: 0.0, env_steps_per_s: 0.0, update_s: 0.0, rollout_s: 0.0, ..m.clone() }).collect()
-}
-
-fn run_record(run_dir: &Path) -> RunRecord {
-    let first = std::fs::read_dir(run_dir).unwrap().map(|e| e.unwrap().path()).find(|p| p.to_string_lossy().ends_with("Z.mcap")).expect("a log");
-    read_run(&first).unwrap()
-}
-
-fn progress_iteration(run_dir: &Path) -> u64 {
-    std::fs::read(run_dir.join("progress.json")).ok().and_then(|b| serde_json::from_slice::<Value>(&b).ok()).and_then(|v| v["iteration"].as_u64()).unwrap_or(0)
-}
+use sweep_fixture::{assert_same_run, deterministic, progress_iteration, run_record, sweep, text};
 
 #[test]
 fn a_preempted_array_task_checkpoints_requeues_and_resumes_to_the_same_run() {
     let Some(slurm) = start_or_skip() else { return };
     let dir: PathBuf = slurm.work_dir();
-    let file = dir.join("preempt.toml");
-    std::fs::write(&file, "name = \"preempt\"\ntasks = [\"hopper\"]\nalgos = [\"ppo\", \"tdeoc\"]\nseeds = [3]\nsteps = 20480\ncheckpoint_every = 4\n[settings]\nsteps_per_iteration = 512\nepochs = 2\n").unwrap();
+    // Hopper, ppo and tdeoc, seed 3, 40 iterations of 512 steps.
+    let file = sweep_fixture::experiment(&dir, "preempt", "3", 20480, "");
     let exe = env!("CARGO_BIN_EXE_mujoco-train");
     // The same runs without Slurm.
     let reference = dir.join("reference");
-    let o = Command::new(exe).args(["sweep", "run"]).arg(&file).args(["--jobs", "2", "--out"]).arg(&reference).output().unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = sweep(&["run", "--jobs", "2"], &file, &reference);
+    assert!(o.status.success(), "{}", text(&o));
 
     let out = dir.join("out");
     let job: u64 = slurm.run(exe, &["sweep", "slurm", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--signal-margin", "60"]).trim().parse().expect("prints the job id");
@@ -61,8 +48,8 @@ fn a_preempted_array_task_checkpoints_requeues_and_resumes_to_the_same_run() {
     let same = run_record(&reference.join("preempt/hopper-tdeoc-s3"));
     assert_eq!(deterministic(&resumed), deterministic(&same), "pre-empted and resumed = uninterrupted");
     assert_eq!(resumed.episodes, same.episodes);
-    let untouched = run_record(&out.join("preempt/hopper-ppo-s3"));
-    assert_eq!(deterministic(&untouched), deterministic(&run_record(&reference.join("preempt/hopper-ppo-s3"))));
+    // The task that was not pre-empted: metrics (and episodes) as without Slurm.
+    assert_same_run(&reference.join("preempt/hopper-ppo-s3"), &out.join("preempt/hopper-ppo-s3"));
 
     let status = slurm.run(exe, &["sweep", "status", out.join("preempt").to_str().unwrap(), "--json"]);
     let rows: Vec<Value> = serde_json::from_str::<Value>(&status).unwrap().as_array().unwrap().clone();
