@@ -214,7 +214,7 @@ fn exec(a: ExecArgs) -> CliResult {
 
 fn status(a: StatusArgs) -> CliResult {
     let (file, out) = if a.target.is_dir() {
-        let snap = a.target.join("experiment.toml");
+        let snap = a.target.join(crate::sweep::exec::SNAPSHOT_FILE);
         if !snap.exists() {
             return Err(SweepError::NotASweep { path: a.target.clone() }.into());
         }

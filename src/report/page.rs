@@ -256,6 +256,7 @@ pub fn build(dir: &Path, tasks: &[TaskRuns], aside: &SetAside, warnings: &[Strin
         "<p class=\"note\">Runs under <code>{}</code>. Final score of a run: the mean return of the episodes that finished in its last 10 % of iterations. IQM: mean of the middle 50 % of runs (scipy <code>trim_mean(0.25)</code>: ⌊n/4⌋ runs dropped at each end). Intervals: {:.0} % percentile intervals of a stratified bootstrap (runs resampled within each task), {} resamples, ChaCha8 seed {} (one stream per estimate). Curves: {}.</p>\n",
         escape(&dir.display().to_string()), boot.confidence * 100.0, boot.resamples, boot.seed, escape(&options.curves.note())
     );
+    let intro = crate::sweep::exec::descriptions(dir).iter().map(|(name, text)| format!("<p class=\"description\">{}: {}</p>\n", escape(name), escape(text))).collect::<String>() + &intro;
     b.md += &format!("# Report: {}\n\nFinal score: mean return of the episodes in the last 10 % of iterations. IQM: scipy trim_mean(0.25). Intervals: {:.0} % stratified bootstrap, {} resamples, seed {}.\n\n", dir.display(), boot.confidence * 100.0, boot.resamples, boot.seed);
     if !warnings.is_empty() {
         b.section("warnings", "Problems in the inputs");

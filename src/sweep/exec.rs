@@ -18,6 +18,9 @@ pub fn sweep_dir(out: &Path, e: &Experiment) -> PathBuf {
     out.join(&e.name)
 }
 
+/// The name of a sweep folder's copy of its experiment file.
+pub const SNAPSHOT_FILE: &str = "experiment.toml";
+
 /// Writes `<sweep folder>/experiment.toml`, the copy of the experiment file its runs were made
 /// from (the file `sweep status DIR` and Slurm array tasks read). An older, different snapshot
 /// is kept as `experiment.<UTC>.toml`.
@@ -27,7 +30,7 @@ pub fn snapshot(e: &Experiment, sweep_dir: &Path) -> Result<PathBuf, SweepError>
         move |source| SweepError::Io { path, source }
     };
     std::fs::create_dir_all(sweep_dir).map_err(io(sweep_dir))?;
-    let path = sweep_dir.join("experiment.toml");
+    let path = sweep_dir.join(SNAPSHOT_FILE);
     match std::fs::read_to_string(&path) {
         Ok(old) if old == e.text => return Ok(path),
         Ok(old) => {
@@ -38,6 +41,18 @@ pub fn snapshot(e: &Experiment, sweep_dir: &Path) -> Result<PathBuf, SweepError>
     }
     std::fs::write(&path, &e.text).map_err(io(&path))?;
     Ok(path)
+}
+
+/// `(name, description)` of each experiment whose snapshot is in `dir` or in a folder right
+/// under it (a sweep folder, or the `--out` folder of several sweeps), by name; snapshots that
+/// do not parse and empty descriptions are left out. The text is as written: escape it.
+pub fn descriptions(dir: &Path) -> Vec<(String, String)> {
+    let below = std::fs::read_dir(dir).into_iter().flatten().filter_map(|e| e.ok()).map(|e| e.path().join(SNAPSHOT_FILE));
+    let mut found: Vec<(String, String)> =
+        std::iter::once(dir.join(SNAPSHOT_FILE)).chain(below).filter_map(|f| Experiment::load(&f).ok()).filter(|e| !e.description.trim().is_empty()).map(|e| (e.name, e.description)).collect();
+    found.sort();
+    found.dedup();
+    found
 }
 
 /// What a finished `exec` reports.

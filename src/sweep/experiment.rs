@@ -396,7 +396,14 @@ impl<'a> Parser<'a> {
         children
             .iter()
             .map(|c| {
-                let values: Vec<Json> = self.array(c)?.into_iter().map(|(v, _)| to_json(v)).collect();
+                let mut values: Vec<Json> = Vec::new();
+                for (v, at) in self.array(c)? {
+                    let value = to_json(v);
+                    if values.contains(&value) {
+                        return Err(self.invalid(&at, &c.key, format!("the value {value} is listed twice (each value makes its own runs)")));
+                    }
+                    values.push(value);
+                }
                 if values.is_empty() {
                     return Err(self.invalid(&c.at, &c.key, "a grid axis needs at least one value"));
                 }

@@ -10,7 +10,7 @@
 //! (their error is deterministic more often than not). Children get their own process group so
 //! a Ctrl-C reaches them once, through the sweep. The ETA divides the steps still to do by the
 //! rate of steps done since the sweep started (finished and running runs, read from their
-//! progress files).
+//! progress files); before any step is done there is no rate and no ETA.
 use super::error::SweepError;
 use super::folder::{RunFolder, RunState};
 use super::plan::RunPlan;
@@ -58,6 +58,22 @@ pub struct LocalSummary {
 fn hms(s: f64) -> String {
     let s = s.max(0.0) as u64;
     format!("{}:{:02}:{:02}", s / 3600, (s / 60) % 60, s % 60)
+}
+
+/// The longest ETA shown as a time; beyond it the rate says little (e.g. one slow first step).
+const ETA_MAX_S: f64 = 99.0 * 24.0 * 3600.0;
+
+/// The progress line's estimate for `left` steps when `done` steps took `elapsed_s` seconds:
+/// `ETA h:mm:ss`, `ETA —` while no step is done (no rate yet), `ETA > 99 days` beyond that.
+pub fn eta_text(left: u64, done: u64, elapsed_s: f64) -> String {
+    if left == 0 {
+        return format!("ETA {}", hms(0.0));
+    }
+    if done == 0 || !(elapsed_s > 0.0) {
+        return "ETA —".to_string();
+    }
+    let s = left as f64 * elapsed_s / done as f64;
+    if s > ETA_MAX_S { "ETA > 99 days".to_string() } else { format!("ETA {}", hms(s)) }
 }
 
 struct Running {
@@ -189,9 +205,8 @@ pub fn run_local(plans: &[RunPlan], sweep_dir: &Path, opts: &LocalOptions, stop:
                 }
             };
             let running_steps: u64 = running.iter().map(|r| steps_done(&RunFolder::new(sweep_dir, &r.plan.name)).saturating_sub(r.steps_at_start)).sum();
-            let rate = (done_steps_finished + running_steps) as f64 / started.elapsed().as_secs_f64().max(1e-9);
-            let left = remaining_steps.saturating_sub(done_steps_finished + running_steps);
-            let eta = if signalled { "stopping".to_string() } else { format!("ETA {}", hms(left as f64 / rate.max(1e-9))) };
+            let done = done_steps_finished + running_steps;
+            let eta = if signalled { "stopping".to_string() } else { eta_text(remaining_steps.saturating_sub(done), done, started.elapsed().as_secs_f64()) };
             eprintln!("[{finished_count:>w$}/{total}] {} {outcome} | {eta}", r.plan.name, w = total.to_string().len());
         }
     }

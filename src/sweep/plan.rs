@@ -2,7 +2,7 @@
 //! configuration, checked before anything runs. Names: `<task>-<algo>[-<key>=<value>…]-s<seed>`.
 use super::error::SweepError;
 use super::experiment::{Experiment, GridAxis, Setting};
-use super::settings;
+use super::{naming, settings};
 use crate::algo::config::{Algo, TrainConfig};
 use crate::envs::EnvOptions;
 use crate::train::EvalSettings;
@@ -46,32 +46,47 @@ impl RunPlan {
     }
 }
 
-/// A value as it appears in a run name: strings bare, arrays joined with `x` (`64x64`).
-fn name_text(v: &Json) -> String {
-    let raw = match v {
-        Json::String(s) => s.clone(),
-        Json::Array(a) => a.iter().map(name_text).collect::<Vec<_>>().join("x"),
-        other => other.to_string(),
-    };
-    raw.chars().map(|c| if c.is_ascii_alphanumeric() || "-_.+".contains(c) { c } else { '_' }).collect()
+/// One value of one grid axis in a run: the setting, and its text in the run's name.
+#[derive(Debug, Clone)]
+struct GridPoint {
+    setting: Setting,
+    text: String,
 }
 
 /// Every combination of the axes' values (one empty combination without axes).
-fn combinations(axes: &[&GridAxis]) -> Vec<Vec<(String, Json, super::FilePos)>> {
+fn combinations(axes: &[&GridAxis]) -> Vec<Vec<GridPoint>> {
     let mut out = vec![Vec::new()];
     for axis in axes {
+        let texts = naming::axis_texts(&axis.values);
         out = out
             .into_iter()
             .flat_map(|combo| {
-                axis.values.iter().map(move |v| {
+                axis.values.iter().zip(&texts).map(move |(v, text)| {
                     let mut c = combo.clone();
-                    c.push((axis.key.clone(), v.clone(), axis.at.clone()));
+                    c.push(GridPoint { setting: Setting { key: axis.key.clone(), value: v.clone(), at: axis.at.clone() }, text: text.clone() });
                     c
                 })
             })
             .collect();
     }
     out
+}
+
+/// Refuses a run name that cannot be a folder name (too long), blaming the longest grid value.
+fn check_name_length(name: &str, combo: &[GridPoint]) -> Result<(), SweepError> {
+    if name.len() <= naming::MAX_NAME_BYTES {
+        return Ok(());
+    }
+    let Some(longest) = combo.iter().max_by_key(|p| p.text.len()) else {
+        // Without grid values a name (task, algorithm, seed) is far shorter than that.
+        return Ok(());
+    };
+    let shown: String = name.chars().take(60).collect();
+    Err(SweepError::Invalid {
+        at: longest.setting.at.clone(),
+        key: longest.setting.key.clone(),
+        reason: format!("the run name {shown}… would be {} bytes, but a folder name holds at most {}: use shorter grid values (this one is written as {} bytes)", name.len(), naming::MAX_NAME_BYTES, longest.text.len()),
+    })
 }
 
 /// Expands and checks every run of `e`.
@@ -106,11 +121,11 @@ pub fn plan(e: &Experiment) -> Result<Vec<RunPlan>, SweepError> {
                 }
             }
             for combo in combinations(&axes) {
-                let grid_settings: Vec<Setting> = combo.iter().map(|(k, v, at)| Setting { key: k.clone(), value: v.clone(), at: at.clone() }).collect();
-                let all: Vec<&Setting> = fixed.iter().copied().chain(grid_settings.iter()).collect();
-                let grid_name: String = combo.iter().map(|(k, v, _)| format!("-{k}={}", name_text(v))).collect();
+                let all: Vec<&Setting> = fixed.iter().copied().chain(combo.iter().map(|p| &p.setting)).collect();
+                let texts: Vec<(&str, &str)> = combo.iter().map(|p| (p.setting.key.as_str(), p.text.as_str())).collect();
                 for &seed in &e.seeds {
-                    let name = format!("{task}-{algo}{grid_name}-s{seed}");
+                    let name = naming::run_name(task, algo.as_str(), &texts, seed);
+                    check_name_length(&name, &combo)?;
                     let mut cfg = TrainConfig::for_task(task, algo).map_err(|err| SweepError::BadRun { file: e.file.clone(), run: name.clone(), reason: err.to_string(), settings: Vec::new() })?;
                     cfg.seed = seed;
                     cfg.total_steps = per_algo.steps.or(per_task.steps).unwrap_or(e.steps);
@@ -126,7 +141,7 @@ pub fn plan(e: &Experiment) -> Result<Vec<RunPlan>, SweepError> {
                         task: task.clone(),
                         algo,
                         seed,
-                        grid_values: combo.iter().map(|(k, v, _)| (k.clone(), v.clone())).collect(),
+                        grid_values: combo.iter().map(|p| (p.setting.key.clone(), p.setting.value.clone())).collect(),
                         settings: settings::to_json_map(&all),
                         cfg,
                         env_options,
@@ -136,6 +151,12 @@ pub fn plan(e: &Experiment) -> Result<Vec<RunPlan>, SweepError> {
                 }
             }
         }
+    }
+    // Unreachable with the encoding of `naming` and the grids' distinct values; a safety net, so
+    // that two runs can never share one folder.
+    let mut seen = std::collections::HashSet::new();
+    if let Some(twice) = runs.iter().find(|r| !seen.insert(r.name.as_str())) {
+        return Err(SweepError::BadRun { file: e.file.clone(), run: twice.name.clone(), reason: "two runs of the experiment have this name (and would share one folder)".into(), settings: Vec::new() });
     }
     Ok(runs)
 }

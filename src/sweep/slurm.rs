@@ -87,7 +87,22 @@ fn check_value(flag: &str, v: &str) -> Result<(), SweepError> {
 
 /// A path as a bash word (single-quoted).
 fn quoted(p: &Path) -> String {
-    format!("'{}'", p.display().to_string().replace('\'', r"'\''"))
+    single_quoted(&p.display().to_string())
+}
+
+/// Text as one single-quoted bash word (nothing in it is expanded).
+fn single_quoted(s: &str) -> String {
+    format!("'{}'", s.replace('\'', r"'\''"))
+}
+
+/// A run name as a bash word: bare when it has only the characters run names are made of
+/// (`crate::sweep::naming`), single-quoted otherwise.
+fn run_word(name: &str) -> String {
+    if !name.is_empty() && name.chars().all(|c| c.is_ascii_alphanumeric() || "-_.+=%@".contains(c)) {
+        name.to_string()
+    } else {
+        single_quoted(name)
+    }
 }
 
 /// The array script for `runs` (absolute paths throughout).
@@ -101,6 +116,14 @@ pub fn array_script(name: &str, runs: &[String], program: &Path, experiment_file
         return Err(SweepError::Slurm { command: "sweep slurm".into(), reason: "every run is done or running: nothing to submit".into() });
     }
     let logs = slurm_dir(sweep_dir).join("logs");
+    // `#SBATCH` lines are not shell words: a space ends the value, `%` is a Slurm pattern, and a
+    // newline would end the comment and make the rest a command.
+    if logs.to_string_lossy().chars().any(|c| c.is_whitespace() || c.is_control() || "%\"'\\".contains(c)) {
+        return Err(SweepError::Slurm {
+            command: "sweep slurm --out".into(),
+            reason: format!("the sweep folder {:?} goes into the script's #SBATCH --output and --error lines, which cannot hold spaces, quotes, backslashes, % or control characters: use another --out folder", sweep_dir.display().to_string()),
+        });
+    }
     let mut s = String::from("#!/bin/bash\n");
     s += &format!("# deoc-harness sweep {name:?}: {} runs, written {} by mujoco-train {}.\n", runs.len(), utc_iso8601(SystemTime::now()), env!("CARGO_PKG_VERSION"));
     s += "# Each array task runs one run; re-run one by hand with the exec line at the end and --run NAME.\n";
@@ -121,7 +144,7 @@ pub fn array_script(name: &str, runs: &[String], program: &Path, experiment_file
     s += &format!("#SBATCH --output={}/%A_%a.out\n#SBATCH --error={}/%A_%a.err\n", logs.display(), logs.display());
     s += "set -euo pipefail\nRUNS=(\n";
     for r in runs {
-        s += &format!("  {r}\n");
+        s += &format!("  {}\n", run_word(r));
     }
     s += ")\nRUN=${RUNS[$SLURM_ARRAY_TASK_ID]}\n";
     s += &format!("mkdir -p {}/\"$RUN\"\n", quoted(sweep_dir));
