@@ -26,11 +26,12 @@ pub fn save(dir: &Path, stem: &str, c: &Checkpoint) -> Result<PathBuf, Checkpoin
     let path = checkpoint_path(dir, stem);
     let bytes = encode(c).map_err(|reason| CheckpointError::Decode { path: path.clone(), part: "payload", reason })?;
     let tmp = dir.join(format!("{stem}.ckpt.tmp"));
-    {
-        let mut f = OpenOptions::new().write(true).create(true).truncate(true).open(&tmp).map_err(io(&tmp))?;
-        f.write_all(&bytes).map_err(io(&tmp))?;
-        f.sync_all().map_err(io(&tmp))?;
+    let written = write_synced(&tmp, &bytes);
+    if written.is_err() {
+        // A failed write (a full disk, most often) leaves no partial file to fill the disk further.
+        let _ = std::fs::remove_file(&tmp);
     }
+    written?;
     if path.exists() {
         let prev = previous_path(dir, stem);
         std::fs::rename(&path, &prev).map_err(io(&prev))?;
@@ -39,6 +40,13 @@ pub fn save(dir: &Path, stem: &str, c: &Checkpoint) -> Result<PathBuf, Checkpoin
     // The renames are durable once the folder is synced.
     File::open(dir).and_then(|d| d.sync_all()).map_err(io(dir))?;
     Ok(path)
+}
+
+/// Writes `bytes` to a new file at `path` and syncs it.
+fn write_synced(path: &Path, bytes: &[u8]) -> Result<(), CheckpointError> {
+    let mut f = OpenOptions::new().write(true).create(true).truncate(true).open(path).map_err(io(path))?;
+    f.write_all(bytes).map_err(io(path))?;
+    f.sync_all().map_err(io(path))
 }
 
 /// A loaded checkpoint and where it came from.

@@ -12,6 +12,7 @@ pub mod train;
 pub mod video;
 
 use clap::{Parser, Subcommand};
+use std::io::Write;
 use std::process::ExitCode;
 
 /// Train PPO, option-critic (PPOC), DEOC and TDEOC on MuJoCo 2.2 tasks, and inspect the runs.
@@ -99,14 +100,16 @@ pub fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         // A run stopped by a signal has written its checkpoint: resumable, not a failure.
+        // (Not eprintln!, which panics when stderr is a file on a full disk.)
         Err(e) if e.is::<train::Interrupted>() => {
-            eprintln!("{e}");
+            let _ = writeln!(std::io::stderr(), "{e}");
             ExitCode::from(crate::log::EXIT_INTERRUPTED)
         }
-        // Our error messages already include their causes.
+        // Our error messages already include their causes. A sweep's run held elsewhere or
+        // stopped by a full disk has its own exit code.
         Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::FAILURE
+            let _ = writeln!(std::io::stderr(), "error: {e}");
+            e.downcast_ref::<crate::sweep::SweepError>().and_then(crate::sweep::SweepError::exit_code).map_or(ExitCode::FAILURE, ExitCode::from)
         }
     }
 }

@@ -8,6 +8,7 @@ use crate::sweep::status::{status_rows, to_json, to_table};
 use crate::sweep::{plan, Experiment, RunPlan, SweepError};
 use crate::train::Display;
 use clap::{Args, Subcommand};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// Arguments of `sweep`.
@@ -66,6 +67,10 @@ pub struct ExecArgs {
     /// Progress output: auto, lines or quiet.
     #[arg(long, default_value = "auto", value_parser = ["auto", "lines", "quiet"])]
     pub progress: String,
+    /// Stop (checkpoint, exit 75) when standard input closes: a local sweep gives each run a pipe
+    /// it holds open, so that its runs stop with it even when it is killed with SIGKILL.
+    #[arg(long)]
+    pub stop_when_stdin_closes: bool,
 }
 
 /// `sweep status`.
@@ -168,46 +173,65 @@ fn run_sweep(a: RunArgs) -> CliResult {
     let opts = LocalOptions { jobs, retry_failed: a.retry_failed, program: std::env::current_exe()?, experiment_file: file, out };
     let s = run_local(&runs, &dir, &opts, &stop)?;
     eprintln!(
-        "sweep {}: {} finished now, {} done before, {} failed, {} stopped (resumable), {} not started; `mujoco-train sweep status {}` for the table",
+        "sweep {}: {} finished now, {} done before, {} running elsewhere, {} failed, {} stopped (resumable), {} stopped by a full disk, {} not started; `mujoco-train sweep status {}` for the table",
         e.name,
         s.finished.len(),
         s.skipped_done.len(),
+        s.skipped_running.len(),
         s.failed.len() + s.skipped_failed.len(),
         s.interrupted.len(),
+        s.no_space.len(),
         s.not_started.len(),
         dir.display()
     );
-    if !s.interrupted.is_empty() || !s.not_started.is_empty() {
-        // The sweep itself was stopped, or only some runs were (a signal sent to their process).
-        let what = match crate::log::StopSource::stop_reason(&stop) {
-            Some(r) => format!("sweep stopped by {}", r.signal_name()),
-            None => "runs stopped by a signal sent to them".to_string(),
-        };
-        let message = format!(
-            "{what}: {} runs checkpointed, {} not started; run the same command again to resume (mujoco-train sweep run {})",
-            s.interrupted.len(),
-            s.not_started.len(),
-            a.file.display()
-        );
-        return Err(Box::new(super::train::Interrupted { message }));
-    }
+    sweep_outcome(&s, crate::log::StopSource::stop_reason(&stop), &a.file)
+}
+
+/// How a local sweep ends: exit 1 only for runs that really failed; 75 (resumable) when runs
+/// were stopped — by a signal or a full disk — or not started; otherwise 0, runs held by
+/// another live sweep included.
+fn sweep_outcome(s: &crate::sweep::local::LocalSummary, stopped_by: Option<crate::log::StopReason>, file: &Path) -> CliResult {
+    let resumable = s.interrupted.len() + s.no_space.len() + s.not_started.len();
     if !s.failed.is_empty() || !s.skipped_failed.is_empty() {
-        let names: Vec<&str> = s.failed.iter().map(|f| f.0.as_str()).chain(s.skipped_failed.iter().map(String::as_str)).collect();
-        return Err(format!("{} runs failed: {} (see their stderr.log; --retry-failed runs them again)", names.len(), names.join(", ")).into());
+        let runs = s.failed.iter().map(|f| f.0.clone()).chain(s.skipped_failed.iter().cloned()).collect();
+        return Err(SweepError::RunsFailed { runs, resumable }.into());
     }
-    Ok(())
+    if !s.skipped_running.is_empty() {
+        eprintln!("{} runs are running in another process (not failed); `mujoco-train sweep status` shows when they finish", s.skipped_running.len());
+    }
+    if resumable == 0 {
+        return Ok(());
+    }
+    let again = format!("run the same command again to resume (mujoco-train sweep run {})", file.display());
+    let message = match (&s.no_space.first(), stopped_by) {
+        (Some((_, error)), None) => format!(
+            "{} runs stopped because the disk is full ({error}), {} not started: they are resumable: nothing is lost beyond their last checkpoints, and the partial files of the writes that failed are already removed. Free space, then {again}",
+            s.no_space.len(),
+            s.not_started.len()
+        ),
+        (_, stopped_by) => {
+            // The sweep itself was stopped, or only some runs were (a signal sent to their process).
+            let what = stopped_by.map_or_else(|| "runs stopped by a signal sent to them".to_string(), |r| format!("sweep stopped by {}", r.signal_name()));
+            format!("{what}: {} runs checkpointed, {} not started; {again}", s.interrupted.len() + s.no_space.len(), s.not_started.len())
+        }
+    };
+    Err(Box::new(super::train::Interrupted { message }))
 }
 
 fn exec(a: ExecArgs) -> CliResult {
     // First: a SIGUSR1 without a handler would kill the task (Slurm then marks it FAILED).
     let stop = crate::log::install_stop_handler()?;
+    if a.stop_when_stdin_closes {
+        crate::sweep::parent::stop_when_stdin_closes(stop.clone())?;
+    }
     let (e, runs) = load(&a.file)?;
     let plan = runs.iter().find(|r| r.name == a.run).ok_or_else(|| SweepError::UnknownRun { experiment: e.name.clone(), run: a.run.clone() })?;
     let dir = sweep_dir(&a.out, &e);
-    eprintln!("run {} of {} in {}", plan.name, e.name, dir.join(&plan.name).display());
+    // Not eprintln!: stderr is the run's stderr.log, and a full disk must not make this panic.
+    let _ = writeln!(std::io::stderr(), "run {} of {} in {}", plan.name, e.name, dir.join(&plan.name).display());
     let outcome = exec_run(&e, plan, &dir, display(&a.progress), &stop)?;
     if let Some(id) = &outcome.requeued {
-        eprintln!("requeued Slurm task {id}");
+        let _ = writeln!(std::io::stderr(), "requeued Slurm task {id}");
     }
     super::train::report_summary(&outcome.summary, &format!("mujoco-train sweep exec {} --run {}", a.file.display(), a.run))
 }

@@ -7,6 +7,7 @@ use crate::algo::diversity::DiversityEstimator;
 use crate::envs::{EnvOptions, TransferSwitch};
 use crate::train::{run_request, Display, EvalSettings, Resume, RunRequest, RunSummary};
 use clap::Args;
+use std::io::Write;
 use std::path::PathBuf;
 
 /// Arguments of training (the task is the subcommand).
@@ -245,14 +246,14 @@ pub fn env_options(task: &str, cfg: &TrainConfig, args: &TrainArgs) -> Result<En
 /// Prints where the run's files are; an interrupted run is reported as [`Interrupted`] (exit
 /// code 75), saying how to continue it (`how` is the flag or command that resumes).
 pub fn report_summary(summary: &RunSummary, how: &str) -> CliResult {
+    // Not eprintln!/println!: under a sweep they are the run's files, perhaps on a full disk.
     if summary.already_done {
-        eprintln!("the run {} had already finished ({} steps); nothing to do", summary.run_stem, summary.global_step);
+        let _ = writeln!(std::io::stderr(), "the run {} had already finished ({} steps); nothing to do", summary.run_stem, summary.global_step);
     }
     if let Some(i) = summary.resumed_from {
-        eprintln!("resumed {} at iteration {i}", summary.run_stem);
+        let _ = writeln!(std::io::stderr(), "resumed {} at iteration {i}", summary.run_stem);
     }
-    println!("log: {}", summary.log.display());
-    println!("checkpoint: {}", summary.checkpoint.display());
+    let _ = writeln!(std::io::stdout(), "log: {}\ncheckpoint: {}", summary.log.display(), summary.checkpoint.display());
     match summary.stop_reason {
         Some(reason) => Err(Box::new(Interrupted {
             message: format!("stopped by {} after {} steps; the checkpoint and the log are complete up to there (continue with {how})", reason.signal_name(), summary.global_step),

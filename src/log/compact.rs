@@ -234,19 +234,34 @@ pub fn write_compact(run: &RunRecord, path: &Path, options: CompactOptions) -> R
     let tmp = path.with_extension("mcap.tmp");
     // A write killed half-way leaves its temporary file; the record is rewritten from scratch.
     let _ = std::fs::remove_file(&tmp);
+    let written = write_compact_to(run, &tmp, &dropped, options.keep_episodes).and_then(|kept| {
+        std::fs::rename(&tmp, path).map_err(|source| LogError::Io { path: path.to_path_buf(), source })?;
+        Ok(kept)
+    });
+    let kept = written.inspect_err(|_| {
+        // A failed write (a full disk, most often) leaves no partial file behind.
+        let _ = std::fs::remove_file(&tmp);
+    })?;
+    let bytes = std::fs::metadata(path).map_err(|source| LogError::Io { path: path.to_path_buf(), source })?.len();
+    Ok(CompactSummary { path: path.to_path_buf(), bytes, kept, dropped })
+}
+
+/// Writes the compact record of `run` to the new file `tmp` (episodes if `keep_episodes`);
+/// returns the messages kept, by topic.
+fn write_compact_to(run: &RunRecord, tmp: &Path, dropped: &BTreeMap<String, usize>, keep_episodes: bool) -> Result<BTreeMap<String, usize>, LogError> {
     // No message indexes: 16 uncompressed bytes per message in the summary (a third of a record),
     // and optional in MCAP: readers scan the (one or few) chunks instead.
     let writer = WriteOptions::new().compression(Some(Compression::Zstd)).compression_level(ZSTD_LEVEL).chunk_size(Some(CHUNK_BYTES)).emit_message_indexes(false);
-    let mut log = RunLog::create_with(&tmp, writer)?;
+    let mut log = RunLog::create_with(tmp, writer)?;
     for (name, record) in &run.metadata {
         log.write_metadata(name, record.clone())?;
     }
-    log.write_metadata(COMPACT_METADATA, compact_metadata(run, &dropped))?;
+    log.write_metadata(COMPACT_METADATA, compact_metadata(run, dropped))?;
     let mut kept = BTreeMap::new();
     let iterations: Vec<IterationMetrics> = run.iterations.iter().map(thin).collect();
     log_all(&mut log, &iteration_topic(), &iterations, |m| m.global_step, &mut kept)?;
     log_all(&mut log, &Event::topic(), &run.events, |e| e.global_step, &mut kept)?;
-    if options.keep_episodes {
+    if keep_episodes {
         log_all(&mut log, &EpisodeRecord::topic(), &run.episodes, |e| e.global_step, &mut kept)?;
     }
     for (topic, messages) in &run.other_topics {
@@ -256,8 +271,5 @@ pub fn write_compact(run: &RunRecord, path: &Path, options: CompactOptions) -> R
         }
     }
     log.finish()?;
-    drop(log);
-    std::fs::rename(&tmp, path).map_err(|source| LogError::Io { path: path.to_path_buf(), source })?;
-    let bytes = std::fs::metadata(path).map_err(|source| LogError::Io { path: path.to_path_buf(), source })?.len();
-    Ok(CompactSummary { path: path.to_path_buf(), bytes, kept, dropped })
+    Ok(kept)
 }

@@ -24,15 +24,19 @@ pub enum StopReason {
     /// SIGUSR1: Slurm's warning before a time limit or pre-emption (`--signal=B:USR1@…`): the run
     /// checkpoints and, under Slurm, requeues itself.
     Preempt,
+    /// The local sweep that started the run is gone (killed, even by SIGKILL): the run stops as on
+    /// SIGTERM (see `crate::sweep::parent`).
+    SweepGone,
 }
 
 impl StopReason {
-    /// The signal's name.
+    /// The signal's name (for [`StopReason::SweepGone`], the event that stands for one).
     pub fn signal_name(self) -> &'static str {
         match self {
             StopReason::Interrupt => "SIGINT",
             StopReason::Terminate => "SIGTERM",
             StopReason::Preempt => "SIGUSR1",
+            StopReason::SweepGone => "the death of its sweep",
         }
     }
     fn code(self) -> usize {
@@ -40,10 +44,11 @@ impl StopReason {
             StopReason::Interrupt => 1,
             StopReason::Terminate => 2,
             StopReason::Preempt => 3,
+            StopReason::SweepGone => 4,
         }
     }
     fn from_code(c: usize) -> Option<StopReason> {
-        [StopReason::Interrupt, StopReason::Terminate, StopReason::Preempt].into_iter().find(|r| r.code() == c)
+        [StopReason::Interrupt, StopReason::Terminate, StopReason::Preempt, StopReason::SweepGone].into_iter().find(|r| r.code() == c)
     }
 }
 

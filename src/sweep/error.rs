@@ -18,6 +18,14 @@ impl std::fmt::Display for FilePos {
     }
 }
 
+/// Exit code of `sweep exec` when another live process holds the run's lock (`EX_CANTCREAT` of
+/// sysexits.h: the lock cannot be created): the run is running elsewhere, nothing failed.
+pub const EXIT_HELD_ELSEWHERE: u8 = 73;
+
+/// Exit code of `sweep exec` when the disk is full (`EX_IOERR`): the run stopped at its last
+/// checkpoint and resumes once space is free.
+pub const EXIT_NO_SPACE: u8 = 74;
+
 /// Everything that can be wrong with an experiment or go wrong in a sweep.
 #[derive(Debug, thiserror::Error)]
 pub enum SweepError {
@@ -130,6 +138,24 @@ pub enum SweepError {
         /// `key: ours here, theirs in the record` per differing setting.
         differences: String,
     },
+    /// The disk (or the quota) is full: the run stopped at its last checkpoint and resumes once
+    /// space is free.
+    #[error("run {run} stopped because the disk is full: {source}. It is resumable: free space (its stray temporary files are already gone), then start it again (`mujoco-train sweep run` or `sweep slurm`), and it continues from its last checkpoint")]
+    NoSpace {
+        /// The run.
+        run: String,
+        /// The training error (naming the file that could not be written).
+        #[source]
+        source: Box<crate::train::RunError>,
+    },
+    /// Runs of a local sweep failed (each run's error is in its `stderr.log`).
+    #[error("{} runs failed: {} (see their stderr.log; --retry-failed runs them again){}", runs.len(), runs.join(", "), if *resumable > 0 { format!("; {resumable} other runs were stopped and resume when the sweep runs again") } else { String::new() })]
+    RunsFailed {
+        /// The failed runs.
+        runs: Vec<String>,
+        /// Runs stopped or not started, which resume when the sweep runs again.
+        resumable: usize,
+    },
     /// A child process could not be started.
     #[error("cannot start {program}: {source}")]
     Spawn {
@@ -139,4 +165,16 @@ pub enum SweepError {
         #[source]
         source: std::io::Error,
     },
+}
+
+impl SweepError {
+    /// The exit code of a process that ends with this error, where it is not the usual 1: the run
+    /// is held elsewhere ([`EXIT_HELD_ELSEWHERE`]) or stopped by a full disk ([`EXIT_NO_SPACE`]).
+    pub fn exit_code(&self) -> Option<u8> {
+        match self {
+            SweepError::Locked { .. } => Some(EXIT_HELD_ELSEWHERE),
+            SweepError::NoSpace { .. } => Some(EXIT_NO_SPACE),
+            _ => None,
+        }
+    }
 }

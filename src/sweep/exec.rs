@@ -1,15 +1,18 @@
 //! Runs one run of an experiment in its folder — what a local sweep's child process and a
 //! Slurm array task both do (`mujoco-train sweep exec FILE --run NAME`): take the run's lock,
 //! start or resume from the folder's checkpoint, record how it ended in `status.json`, and on
-//! SIGUSR1 under Slurm requeue its own array task after the checkpoint.
-use super::error::SweepError;
+//! SIGUSR1 under Slurm requeue its own array task after the checkpoint. A run held by another
+//! live process ends with [`super::EXIT_HELD_ELSEWHERE`], one stopped by a full disk with
+//! [`super::EXIT_NO_SPACE`] (resumable), so that the sweep that started it can tell.
+use super::error::{SweepError, EXIT_NO_SPACE};
 use super::experiment::Experiment;
-use super::folder::{EndStatus, RunFolder};
+use super::folder::{EndStatus, RunFolder, END_FAILED, END_NO_SPACE};
 use super::plan::RunPlan;
 use crate::log::naming::utc_iso8601;
 use crate::log::{StopReason, StopSource};
 use crate::train::{run_request, Display, Resume, RunRequest, RunSummary, DEFAULT_CHECKPOINT_EVERY};
 use std::collections::BTreeMap;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::SystemTime;
 
@@ -94,10 +97,11 @@ pub fn exec_run(e: &Experiment, plan: &RunPlan, sweep_dir: &Path, display: Displ
                     folder.write_status(&status("done", 0, if summary.already_done { "already finished".into() } else { "budget reached".into() }, Some(&summary)))?;
                     if !summary.already_done || !super::record::record_path(&folder).exists() {
                         // The run is done whatever happens here; `results add` writes a missing record later.
-                        match super::record::write_record(&folder, &plan.cfg.task) {
-                            Ok(r) => eprintln!("compact record: {} ({} bytes)", r.path.display(), r.bytes),
-                            Err(e) => eprintln!("warning: {e}; `mujoco-train results add` writes it later"),
-                        }
+                        // (Not eprintln!: stderr is the run's stderr.log, perhaps on a full disk.)
+                        let _ = match super::record::write_record(&folder, &plan.cfg.task) {
+                            Ok(r) => writeln!(std::io::stderr(), "compact record: {} ({} bytes)", r.path.display(), r.bytes),
+                            Err(e) => writeln!(std::io::stderr(), "warning: {e}; `mujoco-train results add` writes it later"),
+                        };
                     }
                 }
                 Some(reason) => {
@@ -116,8 +120,14 @@ pub fn exec_run(e: &Experiment, plan: &RunPlan, sweep_dir: &Path, display: Displ
             Ok(ExecOutcome { summary, requeued })
         }
         Err(source) => {
-            folder.write_status(&status("failed", 1, source.to_string(), None))?;
-            Err(SweepError::Run { run: plan.name.clone(), source: Box::new(source) })
+            let no_space = source.is_out_of_space();
+            let (state, code) = if no_space { (END_NO_SPACE, i32::from(EXIT_NO_SPACE)) } else { (END_FAILED, 1) };
+            // On a full disk this write may fail too; the run's own error is the one to report.
+            if let Err(e) = folder.write_status(&status(state, code, source.to_string(), None)) {
+                let _ = writeln!(std::io::stderr(), "(could not record how the run ended: {e})");
+            }
+            let (run, source) = (plan.name.clone(), Box::new(source));
+            Err(if no_space { SweepError::NoSpace { run, source } } else { SweepError::Run { run, source } })
         }
     }
 }

@@ -1,13 +1,16 @@
 //! One run's folder in a sweep, `<out>/<experiment>/<run>/`: its MCAP parts and checkpoints
 //! (written by `train`), `stderr.log`, and three small files of its own:
-//! - `run.lock`: held while a process runs the run (created with `O_EXCL`; JSON with pid, host,
-//!   start time and Slurm job). A lock whose process is gone (same host: no such pid, or a
-//!   zombie, or a pid now running another program) is stale and is taken over.
+//! - `run.lock`: held while a process runs the run (JSON with pid, host, start time and Slurm
+//!   job, written whole and hard-linked into place, so it never exists half-written; the file
+//!   system must support hard links, as local disks, NFS, Lustre and GPFS do). A lock whose
+//!   process is gone (same host: no such pid, or a zombie, or a pid now running another
+//!   program) is stale and is taken over.
 //! - `progress.json`: rewritten after every iteration (steps done, last return).
-//! - `status.json`: how the last process ended (`done`, `interrupted`, `failed` with its error).
+//! - `status.json`: how the last process ended (`done`, `interrupted`, `failed` with its error,
+//!   `no_space` with the error of a full disk).
 //!
 //! The run's state follows from these: running (live lock), done, failed, resumable (a
-//! checkpoint to continue from), pending (nothing yet).
+//! checkpoint to continue from; also after a full disk), pending (nothing yet).
 use super::error::SweepError;
 use crate::checkpoint;
 use crate::log::naming::utc_iso8601;
@@ -46,6 +49,17 @@ impl RunState {
     }
 }
 
+/// `status.json`'s `state` of a run whose last process failed.
+pub const END_FAILED: &str = "failed";
+
+/// `status.json`'s `state` of a run stopped by a full disk (resumable).
+pub const END_NO_SPACE: &str = "no_space";
+
+/// The last non-empty line of `text`, trimmed ("" if none).
+pub fn last_line(text: &str) -> String {
+    text.lines().rev().find(|l| !l.trim().is_empty()).unwrap_or("").trim().to_string()
+}
+
 /// Contents of `run.lock`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LockInfo {
@@ -62,7 +76,7 @@ pub struct LockInfo {
 /// Contents of `status.json`: how the last process of the run ended.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EndStatus {
-    /// `done`, `interrupted` or `failed`.
+    /// `done`, `interrupted`, `failed` ([`END_FAILED`]) or `no_space` ([`END_NO_SPACE`]).
     pub state: String,
     /// The process's exit code.
     pub exit_code: i32,
@@ -103,7 +117,7 @@ pub struct FolderState {
     pub steps: u64,
     /// Mean return of the last iteration that finished an episode.
     pub last_return_mean: Option<f64>,
-    /// For failed runs: the error's last line.
+    /// For failed runs, and runs stopped by a full disk: the error's last line.
     pub error: Option<String>,
     /// For running runs: the lock holder.
     pub holder: Option<LockInfo>,
@@ -127,6 +141,13 @@ fn pid_alive(pid: u32) -> bool {
     }
     // A reused pid runs another program.
     std::fs::read(format!("/proc/{pid}/cmdline")).map(|c| String::from_utf8_lossy(&c).contains("mujoco-train") || String::from_utf8_lossy(&c).contains("deoc")).unwrap_or(false)
+}
+
+/// The holder named by a lock file's bytes if it is live; a lock of another host cannot be
+/// checked from here and counts as live.
+fn live_holder(lock: &[u8]) -> Option<LockInfo> {
+    let info: LockInfo = serde_json::from_slice(lock).ok()?;
+    (info.host != host_name() || pid_alive(info.pid)).then_some(info)
 }
 
 /// A held lock; released (the file removed) when dropped.
@@ -178,47 +199,73 @@ impl RunFolder {
 
     /// The live holder of the lock, if any (stale locks count as none).
     pub fn lock_holder(&self) -> Option<LockInfo> {
-        let info: LockInfo = read_json(&self.lock_path())?;
-        let here = info.host == host_name();
-        // Another host's lock cannot be checked from here: it counts as live.
-        (!here || pid_alive(info.pid)).then_some(info)
+        live_holder(&std::fs::read(self.lock_path()).ok()?)
     }
 
     /// Takes the run's lock, taking over a stale one; `Locked` if a live process holds it.
+    ///
+    /// The lock appears whole: it is written to a file of this process and hard-linked into
+    /// place (`link` fails if the lock exists), so a racing process never reads a half-written
+    /// lock. A stale lock is moved aside and checked to be the one judged stale; if another
+    /// process took the lock in between, it is put back and this one is refused.
     pub fn lock(&self) -> Result<RunLock, SweepError> {
-        std::fs::create_dir_all(&self.dir).map_err(|source| SweepError::Io { path: self.dir.clone(), source })?;
+        let io = |path: &Path| {
+            let path = path.to_path_buf();
+            move |source| SweepError::Io { path, source }
+        };
+        std::fs::create_dir_all(&self.dir).map_err(io(&self.dir))?;
         let path = self.lock_path();
+        let info = LockInfo { pid: std::process::id(), host: host_name(), started_utc: utc_iso8601(SystemTime::now()), slurm_job_id: std::env::var("SLURM_JOB_ID").ok() };
+        let mine = self.dir.join(format!("run.lock.{}.tmp", std::process::id()));
+        let written = OpenOptions::new().write(true).create(true).truncate(true).open(&mine).and_then(|mut f| f.write_all(serde_json::to_string(&info).expect("plain struct").as_bytes()).and_then(|_| f.sync_all()));
+        let taken = written.map_err(io(&mine)).and_then(|_| self.link_lock(&mine, &path));
+        let _ = std::fs::remove_file(&mine);
+        taken
+    }
+
+    /// Links the written lock `mine` to `path`, taking over a stale lock (up to three tries).
+    fn link_lock(&self, mine: &Path, path: &Path) -> Result<RunLock, SweepError> {
+        let locked = |holder: Option<LockInfo>| {
+            let h = holder.unwrap_or(LockInfo { pid: 0, host: "unknown".into(), started_utc: String::new(), slurm_job_id: None });
+            SweepError::Locked { run: self.name.clone(), pid: h.pid, host: h.host, lock: path.to_path_buf() }
+        };
         for _ in 0..3 {
-            match OpenOptions::new().write(true).create_new(true).open(&path) {
-                Ok(mut f) => {
-                    let info = LockInfo { pid: std::process::id(), host: host_name(), started_utc: utc_iso8601(SystemTime::now()), slurm_job_id: std::env::var("SLURM_JOB_ID").ok() };
-                    let text = serde_json::to_string(&info).expect("plain struct");
-                    f.write_all(text.as_bytes()).and_then(|_| f.sync_all()).map_err(|source| SweepError::Io { path: path.clone(), source })?;
-                    return Ok(RunLock { path });
-                }
+            match std::fs::hard_link(mine, path) {
+                Ok(()) => return Ok(RunLock { path: path.to_path_buf() }),
                 Err(e) if e.kind() == ErrorKind::AlreadyExists => {
-                    if let Some(holder) = self.lock_holder() {
-                        return Err(SweepError::Locked { run: self.name.clone(), pid: holder.pid, host: holder.host, lock: path });
+                    let judged = std::fs::read(path).ok();
+                    if let Some(holder) = judged.as_deref().and_then(live_holder) {
+                        return Err(locked(Some(holder)));
                     }
-                    // Stale (or unreadable, e.g. empty after a crash while writing): move it aside
-                    // so that only one of several racing processes wins the next create_new.
+                    // Stale (or unreadable): move it aside so that only one of several racing
+                    // processes wins the next link.
                     let aside = self.dir.join(format!("run.lock.stale-{}", std::process::id()));
-                    if std::fs::rename(&path, &aside).is_ok() {
+                    if std::fs::rename(path, &aside).is_ok() {
+                        let moved = std::fs::read(&aside).ok();
+                        if moved != judged {
+                            // A live lock, taken since we looked: give it back.
+                            let _ = std::fs::hard_link(&aside, path);
+                            let _ = std::fs::remove_file(&aside);
+                            return Err(locked(moved.and_then(|b| serde_json::from_slice(&b).ok())));
+                        }
                         let _ = std::fs::remove_file(&aside);
                     }
                 }
-                Err(source) => return Err(SweepError::Io { path, source }),
+                Err(source) => return Err(SweepError::Io { path: path.to_path_buf(), source }),
             }
         }
-        let holder = self.lock_holder().unwrap_or(LockInfo { pid: 0, host: "unknown".into(), started_utc: String::new(), slurm_job_id: None });
-        Err(SweepError::Locked { run: self.name.clone(), pid: holder.pid, host: holder.host, lock: path })
+        Err(locked(self.lock_holder()))
     }
 
     /// Records how this process ended the run.
     pub fn write_status(&self, status: &EndStatus) -> Result<(), SweepError> {
         let path = self.status_path();
         let tmp = self.dir.join("status.json.tmp");
-        std::fs::write(&tmp, serde_json::to_string_pretty(status).expect("plain struct")).and_then(|_| std::fs::rename(&tmp, &path)).map_err(|source| SweepError::Io { path, source })
+        std::fs::write(&tmp, serde_json::to_string_pretty(status).expect("plain struct")).and_then(|_| std::fs::rename(&tmp, &path)).map_err(|source| {
+            // A full disk: leave no stray temporary file behind.
+            let _ = std::fs::remove_file(&tmp);
+            SweepError::Io { path, source }
+        })
     }
 
     /// How the last process ended the run, if one did.
@@ -245,11 +292,13 @@ impl RunFolder {
             s.holder = Some(holder);
         } else if header.as_ref().is_some_and(|h| h.done) {
             s.state = RunState::Done;
-        } else if let Some(end) = end.filter(|e| e.state == "failed") {
+        } else if end.as_ref().is_some_and(|e| e.state == END_FAILED) {
             s.state = RunState::Failed;
-            s.error = end.message.lines().rev().find(|l| !l.trim().is_empty()).map(|l| l.trim().to_string());
+            s.error = end.map(|e| last_line(&e.message));
         } else if header.is_some() {
             s.state = RunState::Resumable;
+            // Stopped by a full disk: say so (it resumes once space is free).
+            s.error = end.filter(|e| e.state == END_NO_SPACE).map(|e| last_line(&e.message));
         }
         s
     }

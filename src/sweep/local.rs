@@ -3,16 +3,22 @@
 //! with its stderr appended to the run folder's `stderr.log`. One line per finished run and an
 //! overall ETA on stderr. On SIGINT/SIGTERM the children are asked to stop (SIGTERM, once: each
 //! checkpoints and exits 75), the sweep waits for them and exits 75; running it again resumes.
+//! If the sweep dies without that chance (SIGKILL, the OOM killer), its children notice through
+//! the pipe on their stdin and stop the same way ([`super::parent`]).
 //!
 //! Decisions: runs start seed by seed ([`seed_major`]: every task and algorithm of the first
-//! seed, then the next); done runs are skipped; runs locked by a live process (another sweep, a Slurm
-//! task on this host) are skipped and reported; failed runs are skipped unless `retry_failed`
-//! (their error is deterministic more often than not). Children get their own process group so
-//! a Ctrl-C reaches them once, through the sweep. The ETA divides the steps still to do by the
-//! rate of steps done since the sweep started (finished and running runs, read from their
-//! progress files); before any step is done there is no rate and no ETA.
-use super::error::SweepError;
-use super::folder::{RunFolder, RunState};
+//! seed, then the next); done runs are skipped; runs locked by a live process (another sweep, a
+//! Slurm task on this host) are skipped and reported as running elsewhere — also a run whose
+//! lock another sweep took between this sweep's look and its child's start (the child exits
+//! with [`EXIT_HELD_ELSEWHERE`]): that is no failure. Failed runs are skipped unless
+//! `retry_failed` (their error is deterministic more often than not). A run stopped by a full
+//! disk ([`EXIT_NO_SPACE`]) is resumable, and no further run is started (each would stop the
+//! same way). Children get their own process group so a Ctrl-C reaches them once, through the
+//! sweep. The ETA divides the steps still to do by the rate of steps done since the sweep
+//! started (finished and running runs, read from their progress files); before any step is done
+//! there is no rate and no ETA.
+use super::error::{SweepError, EXIT_HELD_ELSEWHERE, EXIT_NO_SPACE};
+use super::folder::{last_line, RunFolder, RunState, END_FAILED, END_NO_SPACE};
 use super::plan::RunPlan;
 use crate::log::StopSource;
 use std::fs::OpenOptions;
@@ -43,7 +49,8 @@ pub struct LocalSummary {
     pub finished: Vec<String>,
     /// Runs already done before.
     pub skipped_done: Vec<String>,
-    /// Runs held by another live process.
+    /// Runs held by another live process (at the start, or taken by it before this sweep's
+    /// child could lock them).
     pub skipped_running: Vec<String>,
     /// Failed runs not retried.
     pub skipped_failed: Vec<String>,
@@ -51,6 +58,8 @@ pub struct LocalSummary {
     pub failed: Vec<(String, String)>,
     /// Runs stopped by a signal in this sweep (resumable).
     pub interrupted: Vec<String>,
+    /// Runs stopped by a full disk in this sweep (resumable once space is free), with the error.
+    pub no_space: Vec<(String, String)>,
     /// Runs never started because the sweep was stopped.
     pub not_started: Vec<String>,
 }
@@ -78,6 +87,8 @@ pub fn eta_text(left: u64, done: u64, elapsed_s: f64) -> String {
 
 struct Running {
     plan: RunPlan,
+    /// Its stdin is the write end of the pipe the run watches ([`super::parent`]): kept open
+    /// while the sweep lives.
     child: Child,
     started: Instant,
     steps_at_start: u64,
@@ -144,6 +155,7 @@ pub fn run_local(plans: &[RunPlan], sweep_dir: &Path, opts: &LocalOptions, stop:
     let mut running: Vec<Running> = Vec::new();
     let mut finished_count = 0usize;
     let mut signalled = false;
+    let mut disk_full = false;
     loop {
         if stop.stop_reason().is_some() && !signalled {
             signalled = true;
@@ -152,7 +164,7 @@ pub fn run_local(plans: &[RunPlan], sweep_dir: &Path, opts: &LocalOptions, stop:
                 let _ = nix::sys::signal::kill(nix::unistd::Pid::from_raw(r.child.id() as i32), nix::sys::signal::Signal::SIGTERM);
             }
         }
-        while !signalled && running.len() < opts.jobs.max(1) {
+        while !signalled && !disk_full && running.len() < opts.jobs.max(1) {
             let Some(plan) = queue.pop() else { break };
             let folder = RunFolder::new(sweep_dir, &plan.name);
             std::fs::create_dir_all(&folder.dir).map_err(|source| SweepError::Io { path: folder.dir.clone(), source })?;
@@ -161,9 +173,9 @@ pub fn run_local(plans: &[RunPlan], sweep_dir: &Path, opts: &LocalOptions, stop:
             let child = Command::new(&opts.program)
                 .args(["sweep", "exec"])
                 .arg(&opts.experiment_file)
-                .args(["--run", &plan.name, "--progress", "lines", "--out"])
+                .args(["--run", &plan.name, "--progress", "lines", "--stop-when-stdin-closes", "--out"])
                 .arg(&opts.out)
-                .stdin(Stdio::null())
+                .stdin(Stdio::piped())
                 .stdout(Stdio::null())
                 .stderr(log)
                 .process_group(0)
@@ -186,9 +198,18 @@ pub fn run_local(plans: &[RunPlan], sweep_dir: &Path, opts: &LocalOptions, stop:
             finished_count += 1;
             let folder = RunFolder::new(sweep_dir, &r.plan.name);
             let st = folder.state();
-            done_steps_finished += st.steps.saturating_sub(r.steps_at_start);
             let took = hms(r.started.elapsed().as_secs_f64());
-            let outcome = match status.code() {
+            let code = status.code();
+            if code == Some(i32::from(EXIT_HELD_ELSEWHERE)) {
+                // Another sweep runs it: its steps are neither done here nor left to do here.
+                remaining_steps = remaining_steps.saturating_sub(r.plan.cfg.total_steps.saturating_sub(r.steps_at_start));
+            } else {
+                done_steps_finished += st.steps.saturating_sub(r.steps_at_start);
+                // A run that stopped early leaves the rest of its budget to another sweep.
+                remaining_steps = remaining_steps.saturating_sub(r.plan.cfg.total_steps.saturating_sub(st.steps.max(r.steps_at_start)));
+            }
+            let error_line = |state: &str| last_line(&folder.end_status().filter(|e| e.state == state).map(|e| e.message).unwrap_or_else(|| last_line_of(&folder.stderr_path())));
+            let outcome = match code {
                 Some(0) => {
                     summary.finished.push(r.plan.name.clone());
                     format!("done in {took}, last return {}", st.last_return_mean.map_or("—".into(), |v| format!("{v:.1}")))
@@ -197,9 +218,19 @@ pub fn run_local(plans: &[RunPlan], sweep_dir: &Path, opts: &LocalOptions, stop:
                     summary.interrupted.push(r.plan.name.clone());
                     format!("stopped after {took} at step {} (resumable)", st.steps)
                 }
+                Some(c) if c == i32::from(EXIT_HELD_ELSEWHERE) => {
+                    summary.skipped_running.push(r.plan.name.clone());
+                    let holder = folder.lock_holder().map_or_else(String::new, |h| format!(" (pid {} on {})", h.pid, h.host));
+                    format!("running elsewhere{holder}: another process took it first")
+                }
+                Some(c) if c == i32::from(EXIT_NO_SPACE) => {
+                    disk_full = true;
+                    let line = error_line(END_NO_SPACE);
+                    summary.no_space.push((r.plan.name.clone(), line.clone()));
+                    format!("stopped at step {}: the disk is full (resumable once space is free): {line}", st.steps)
+                }
                 code => {
-                    let error = folder.end_status().filter(|e| e.state == "failed").map(|e| e.message).unwrap_or_else(|| last_line(&folder.stderr_path()));
-                    let line = error.lines().rev().find(|l| !l.trim().is_empty()).unwrap_or("").trim().to_string();
+                    let line = error_line(END_FAILED);
                     summary.failed.push((r.plan.name.clone(), line.clone()));
                     format!("FAILED (exit {}): {line} — see {}", code.map_or("by signal".into(), |c| c.to_string()), folder.stderr_path().display())
                 }
@@ -215,6 +246,6 @@ pub fn run_local(plans: &[RunPlan], sweep_dir: &Path, opts: &LocalOptions, stop:
 }
 
 /// The last non-empty line of a file (a child's stderr), or "".
-fn last_line(path: &Path) -> String {
-    std::fs::read_to_string(path).ok().and_then(|t| t.lines().rev().find(|l| !l.trim().is_empty()).map(str::to_string)).unwrap_or_default()
+fn last_line_of(path: &Path) -> String {
+    std::fs::read_to_string(path).map(|t| last_line(&t)).unwrap_or_default()
 }

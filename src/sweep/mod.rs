@@ -9,12 +9,13 @@ pub mod experiment;
 pub mod folder;
 pub mod local;
 pub mod naming;
+pub mod parent;
 pub mod plan;
 pub mod record;
 pub mod settings;
 pub mod slurm;
 pub mod status;
 
-pub use error::{FilePos, SweepError};
+pub use error::{FilePos, SweepError, EXIT_HELD_ELSEWHERE, EXIT_NO_SPACE};
 pub use experiment::{Experiment, GridAxis, Overrides, Setting};
 pub use plan::{plan, RunPlan};

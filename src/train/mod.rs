@@ -59,6 +59,21 @@ pub enum RunError {
     CheckpointEveryZero,
 }
 
+impl RunError {
+    /// Whether the run stopped because its disk (or quota) is full: then nothing is lost beyond
+    /// the last checkpoint, and the run resumes from it once space is free.
+    pub fn is_out_of_space(&self) -> bool {
+        let mut next: Option<&(dyn std::error::Error + 'static)> = Some(self);
+        while let Some(e) = next {
+            if e.downcast_ref::<std::io::Error>().is_some_and(|io| matches!(io.kind(), std::io::ErrorKind::StorageFull | std::io::ErrorKind::QuotaExceeded)) {
+                return true;
+            }
+            next = e.source();
+        }
+        false
+    }
+}
+
 /// Whether a run continues from a checkpoint in its output folder.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Resume {
@@ -406,8 +421,9 @@ fn write_progress_file(path: &Path, m: &IterationMetrics, total_steps: u64, last
         "pid": std::process::id(),
     });
     let tmp = path.with_extension("json.tmp");
-    if std::fs::write(&tmp, json.to_string()).is_ok() {
-        let _ = std::fs::rename(&tmp, path);
+    if std::fs::write(&tmp, json.to_string()).and_then(|_| std::fs::rename(&tmp, path)).is_err() {
+        // A full disk: leave no stray temporary file behind.
+        let _ = std::fs::remove_file(&tmp);
     }
 }
 
