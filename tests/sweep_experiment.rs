@@ -126,7 +126,8 @@ fn the_preset_experiment_files_are_valid() {
     let mut seen = Vec::new();
     for entry in std::fs::read_dir(&dir).unwrap() {
         let path = entry.unwrap().path();
-        if path.extension().is_some_and(|e| e == "toml") {
+        // claims.toml is the report's list of the thesis's claims, not an experiment.
+        if path.extension().is_some_and(|e| e == "toml") && !path.ends_with("claims.toml") {
             let e = Experiment::load(&path).unwrap_or_else(|err| panic!("{err}"));
             let n = plan(&e).unwrap_or_else(|err| panic!("{err}")).len();
             seen.push((e.name.clone(), n));
