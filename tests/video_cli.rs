@@ -48,3 +48,18 @@ fn help_names_the_encoders() {
     assert!(help.contains("gif") && help.contains("Debian package `ffmpeg`"), "{help}");
     assert!(["oneroom", "miniworld-tmaze", "sidewalk", "hopper", "agent's own 80x60 view"].iter().all(|t| help.contains(t)), "help names the tasks it films: {help}");
 }
+
+#[test]
+fn a_bad_size_names_the_form_and_the_range() {
+    for (cmd, size, expect) in [
+        (["video", "hopper"], "8x8", "\"8\" in \"8x8\" is not a size from 16 to 4096"),
+        (["video", "hopper"], "120", "\"120\" is not WIDTHxHEIGHT (e.g. 480x360)"),
+        (["render", "oneroom"], "0x5", "\"0\" in \"0x5\" is not a size from 1 to 4096"),
+        (["render", "oneroom"], "64x5000", "\"5000\" in \"64x5000\" is not a size from 1 to 4096"),
+    ] {
+        let flag = if cmd[0] == "render" { "--top-size" } else { "--size" };
+        let o = Command::new(env!("CARGO_BIN_EXE_mujoco-train")).args(cmd).args(["--out", "x.png", flag, size]).output().unwrap();
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert!(o.status.code() == Some(2) && stderr.contains(expect), "{cmd:?} --size {size}: {stderr}");
+    }
+}

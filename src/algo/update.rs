@@ -10,7 +10,7 @@
 use super::config::{DScope, LrSchedule, TerminationObjective, TrainConfig};
 use super::diversity::{d_signal, d_signal_by_option};
 use super::error::AlgoError;
-use super::gae::{compute_gae, explained_variance, standardize};
+use super::gae::{compute_gae, explained_variance, mean_std, standardize};
 use super::reuse::OptionStore;
 use super::reward::augmented_reward;
 use super::rollout::Rollout;
@@ -62,12 +62,6 @@ pub fn mean_by_option(k: usize, values: impl Iterator<Item = (usize, f64)>) -> V
     sum_count.iter().map(|&(sum, n)| if n > 0 { sum / n as f64 } else { 0.0 }).collect()
 }
 
-/// Mean and population std.
-pub fn mean_std(x: &[f64]) -> (f64, f64) {
-    let n = x.len().max(1) as f64;
-    let m = x.iter().sum::<f64>() / n;
-    (m, (x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / n).sqrt())
-}
 
 /// Buffers of the update kept across iterations: one training table per option, the gradient,
 /// the permutation and the normalisation row (no allocation once they have grown).

@@ -116,3 +116,10 @@ pub fn main() -> ExitCode {
 
 /// Boxed error for the command layer (every library error is a typed enum).
 pub type CliResult = Result<(), Box<dyn std::error::Error>>;
+
+/// Parses `WIDTHxHEIGHT` with each side from `min` to 4096 pixels (`example` shows the form).
+fn parse_size(s: &str, min: usize, example: &str) -> Result<(usize, usize), String> {
+    let (w, h) = s.split_once('x').ok_or_else(|| format!("{s:?} is not WIDTHxHEIGHT (e.g. {example})"))?;
+    let parse = |v: &str| v.parse::<usize>().ok().filter(|&n| (min..=4096).contains(&n)).ok_or_else(|| format!("{v:?} in {s:?} is not a size from {min} to 4096"));
+    Ok((parse(w)?, parse(h)?))
+}

@@ -46,9 +46,7 @@ pub struct RenderArgs {
 }
 
 fn parse_size(s: &str) -> Result<(usize, usize), String> {
-    let (w, h) = s.split_once('x').ok_or_else(|| format!("{s:?} is not WIDTHxHEIGHT (e.g. 320x240)"))?;
-    let parse = |v: &str| v.parse::<usize>().ok().filter(|&n| (1..=4096).contains(&n)).ok_or_else(|| format!("{v:?} in {s:?} is not a size from 1 to 4096"));
-    Ok((parse(w)?, parse(h)?))
+    super::parse_size(s, 1, "320x240")
 }
 
 /// Parses one action: a name or an index below `n`.

@@ -74,9 +74,7 @@ pub struct VideoArgs {
 }
 
 fn parse_size(s: &str) -> Result<(usize, usize), String> {
-    let (w, h) = s.split_once('x').ok_or_else(|| format!("{s:?} is not WIDTHxHEIGHT (e.g. 480x360)"))?;
-    let parse = |v: &str| v.parse::<usize>().ok().filter(|&n| (16..=4096).contains(&n)).ok_or_else(|| format!("{v:?} in {s:?} is not a size from 16 to 4096"));
-    Ok((parse(w)?, parse(h)?))
+    super::parse_size(s, 16, "480x360")
 }
 
 /// The request the arguments describe.

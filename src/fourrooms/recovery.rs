@@ -27,6 +27,7 @@ use serde::Serialize;
 use super::config::Algorithm;
 use super::experiment::{ExperimentResult, RunResult};
 use super::summary::per_run_window_means;
+use crate::results::stats::quantile_sorted;
 
 /// Episodes after the move searched for the peak (spec: 30).
 pub const PEAK_EPISODES: usize = 30;
@@ -146,17 +147,11 @@ fn peak(curve: &[f64]) -> (usize, f64) {
     curve.iter().copied().enumerate().fold((0, f64::NEG_INFINITY), |best, (i, v)| if v > best.1 { (i, v) } else { best })
 }
 
-/// The q-quantile of sorted values (linear interpolation between order statistics).
-fn quantile(sorted: &[f64], q: f64) -> f64 {
-    let pos = q * (sorted.len() - 1) as f64;
-    let (lo, hi) = (pos.floor() as usize, pos.ceil() as usize);
-    sorted[lo] + (sorted[hi] - sorted[lo]) * (pos - lo as f64)
-}
 
 fn estimate(value: f64, mut resampled: Vec<f64>) -> Estimate {
     resampled.sort_by(f64::total_cmp);
     let tail = (1.0 - CONFIDENCE) / 2.0;
-    Estimate { value, ci_low: quantile(&resampled, tail), ci_high: quantile(&resampled, 1.0 - tail) }
+    Estimate { value, ci_low: quantile_sorted(&resampled, tail), ci_high: quantile_sorted(&resampled, 1.0 - tail) }
 }
 
 /// Accumulates one curve's statistic over the resamples.
