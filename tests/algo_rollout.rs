@@ -236,7 +236,7 @@ fn truncation_bootstraps_the_expected_continuation_and_draws_no_termination() {
     assert_eq!((r.terminated[4], r.truncated[4], r.switched[4], r.beta_next[4]), (true, false, false, 0.0));
     assert_eq!(r.next_q[4], 10.0, "Q(s', o) — multiplied by 1 − terminated = 0 in GAE");
     // Episodes: (global step at the end, return, length).
-    assert_eq!(r.episodes, vec![(103, 1.0 + 2.0 + 3.0, 3), (105, 101.0 + 102.0, 2)]);
+    assert_eq!(ends(&r.episodes), vec![(103, 1.0 + 2.0 + 3.0, 3), (105, 101.0 + 102.0, 2)]);
     assert_eq!(r.option_segments, 3, "one per episode start in the rollout");
     assert_eq!(calls.lock().unwrap().resets, vec![Some(env_seed(SEED)), None, None], "only the first reset is seeded");
 }
@@ -300,7 +300,7 @@ fn the_option_carries_over_to_the_next_iteration() {
     assert_eq!((second.option_segments, second.option_changes), (1, 0));
     assert!(second.episodes.is_empty());
     let third = collect(&mut c, &cfg, &mut net, 1, 5);
-    assert_eq!(third.episodes, vec![(6, 1.0 + 2.0 + 3.0 + 4.0 + 5.0 + 6.0, 6)], "return and length span the three iterations");
+    assert_eq!(ends(&third.episodes), vec![(6, 1.0 + 2.0 + 3.0 + 4.0 + 5.0 + 6.0, 6)], "return and length span the three iterations");
     assert_eq!(calls.lock().unwrap().resets.len(), 2, "the first reset, and the one after the episode ended");
 }
 
@@ -315,7 +315,7 @@ fn an_episode_ending_at_the_iteration_boundary() {
     let mut c = Collector::new(boxed(env), 2, SEED);
     let first = collect(&mut c, &cfg, &mut net, 3, 0);
     assert_eq!(first.terminated, vec![false, false, true]);
-    assert_eq!(first.episodes, vec![(3, 6.0, 3)]);
+    assert_eq!(ends(&first.episodes), vec![(3, 6.0, 3)]);
     assert_eq!(first.option_segments, 1, "the next episode's segment belongs to the next rollout");
     assert_eq!(calls.lock().unwrap().resets.len(), 2, "reset at the end of the episode, inside the first iteration");
     // The new episode's option was drawn at that reset from π_Ω(s0') = option 0, with the
@@ -328,4 +328,9 @@ fn an_episode_ending_at_the_iteration_boundary() {
     assert_eq!((second.option_segments, second.episodes.len()), (1, 0));
     assert_eq!(calls.lock().unwrap().resets.len(), 2, "no second reset at the start of the next iteration");
     assert_eq!(second.rewards, vec![101.0, 102.0], "episode 2's rewards, its return counted from 0");
+}
+
+/// (global step, return, length) of each finished episode.
+fn ends(episodes: &[deoc::log::EpisodeRecord]) -> Vec<(u64, f64, u64)> {
+    episodes.iter().map(|e| (e.global_step, e.r#return, e.length)).collect()
 }

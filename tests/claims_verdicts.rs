@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use deoc::claims::judge::Finding;
 use deoc::claims::{judge_all, ClaimSet, ClaimVerdict, Verdict};
 use deoc::results::scores::StatsOptions;
-use deoc::log::messages::{event_kind, Event};
+use deoc::log::messages::{EventKind, Event};
 use deoc::log::{read_run, IterationMetrics, RunLog};
 use deoc::results::runs::RunSeries;
 use deoc::results::stats::Bootstrap;
@@ -52,7 +52,7 @@ fn write(dir: &Path, spec: &Spec) -> RunSeries {
         log.log_message(i, &m).unwrap();
     }
     if spec.finished {
-        log.log_message(n, &Event::new(event_kind::RUN_END, n * STEPS, n, "budget reached")).unwrap();
+        log.log_message(n, &Event::new(EventKind::RunEnd, n * STEPS, n, "budget reached")).unwrap();
     }
     log.finish().unwrap();
     let path = log.path().to_path_buf();

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use deoc::log::messages::event_kind;
+use deoc::log::messages::EventKind;
 use deoc::log::{
     read_run, EpisodeRecord, Event, FieldSpec, FieldType, IterationMetrics, Provenance, RunLog,
     Topic,
@@ -73,7 +73,7 @@ fn write_run(dir: &Path) -> std::path::PathBuf {
     .expect("config");
     log.write_provenance(&Provenance::collect(3, "2.2.2"))
         .expect("provenance");
-    log.log_message(1, &Event::new(event_kind::RUN_START, 0, 0, "start"))
+    log.log_message(1, &Event::new(EventKind::RunStart, 0, 0, "start"))
         .expect("event");
     for i in 0..5 {
         log.log_message(10 + i, &metrics(i)).expect("iteration");
@@ -92,7 +92,7 @@ fn write_run(dir: &Path) -> std::path::PathBuf {
         .expect("custom");
         log.flush().expect("flush");
     }
-    let mut end = Event::new(event_kind::RUN_END, 10240, 4, "done");
+    let mut end = Event::new(EventKind::RunEnd, 10240, 4, "done");
     end.details = json!({"reason": "budget"});
     log.log_message(100, &end).expect("event");
     let path = log.path().to_path_buf();

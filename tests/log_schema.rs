@@ -3,7 +3,7 @@
 
 use std::time::{Duration, UNIX_EPOCH};
 
-use deoc::log::messages::LogMessage;
+use deoc::log::messages::{EventKind, LogMessage};
 use deoc::log::{run_file_stem, utc_iso8601, EpisodeRecord, Event, IterationMetrics};
 use serde::Serialize;
 use serde_json::Value;
@@ -91,7 +91,7 @@ fn episode_and_event_schemas_match_structs() {
         length: 3,
         option_steps: Some(vec![1, 2]),
     });
-    check(&Event::new("run_start", 0, 0, "hi"));
+    check(&Event::new(EventKind::RunStart, 0, 0, "hi"));
 }
 
 #[test]
@@ -133,4 +133,15 @@ fn file_stem_and_utc_formatting() {
         "2000-02-29T23:59:59Z"
     );
     assert_eq!(utc_iso8601(UNIX_EPOCH), "1970-01-01T00:00:00Z");
+}
+
+#[test]
+fn event_kinds_have_the_names_the_logs_hold() {
+    let names: Vec<&str> = EventKind::ALL.iter().map(|k| k.as_str()).collect();
+    assert_eq!(names, ["run_start", "run_end", "task_switch", "interrupted", "resumed", "physics_warning", "error"]);
+    for k in EventKind::ALL {
+        assert_eq!(EventKind::parse(k.as_str()), Some(k));
+        assert!(Event::new(k, 1, 2, "m").is(k));
+    }
+    assert_eq!(EventKind::parse("something_else"), None);
 }

@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use deoc::log::messages::{event_kind, EpisodeRecord, Event};
+use deoc::log::messages::{EventKind, EpisodeRecord, Event};
 use deoc::log::{IterationMetrics, RunLog, Topic};
 use deoc::results::eval::{final_eval_success, EvalRound};
 use deoc::report::{write_report, ReportOptions};
@@ -46,7 +46,7 @@ fn write_run(dir: &Path, task: &str) -> PathBuf {
     for (e, r) in [0.9, 0.0, 0.8, 0.7].into_iter().enumerate() {
         log.log(&eval, ITERATIONS * 1_000_000, &json!({"iteration": ITERATIONS, "global_step": ITERATIONS * STEPS, "episode": e, "return": r, "length": 90})).unwrap();
     }
-    log.log_message(ITERATIONS * 1_000_000, &Event::new(event_kind::RUN_END, ITERATIONS * STEPS, ITERATIONS, "budget reached")).unwrap();
+    log.log_message(ITERATIONS * 1_000_000, &Event::new(EventKind::RunEnd, ITERATIONS * STEPS, ITERATIONS, "budget reached")).unwrap();
     log.finish().unwrap();
     log.path().to_path_buf()
 }

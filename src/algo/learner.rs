@@ -399,7 +399,7 @@ impl Learner {
         let rollout = self.collector.last_rollout();
         let metrics = Self::metrics(&self.cfg, self.iteration, self.global_step, wall_time_s, log_std_mean, rollout, &stats, rollout_s, update_s);
         self.iteration += 1;
-        let episodes = rollout.episodes.iter().map(|&(global_step, ret, length)| EpisodeRecord { global_step, r#return: ret, length, option_steps: None }).collect();
+        let episodes = rollout.episodes.clone();
         Ok(IterationOutput { metrics, episodes, physics_warnings: rollout.physics_warnings.clone(), task_switches: rollout.task_switches.clone(), trajectories: rollout.trajectories.clone(), update_flops: stats.flops, rollout_env_s: rollout.env_s })
     }
 
@@ -413,8 +413,8 @@ impl Learner {
             option_steps[o] += 1;
         }
         let mean = |x: &[f64]| if x.is_empty() { None } else { Some(x.iter().sum::<f64>() / x.len() as f64) };
-        let returns: Vec<f64> = r.episodes.iter().map(|e| e.1).collect();
-        let lengths: Vec<f64> = r.episodes.iter().map(|e| e.2 as f64).collect();
+        let returns: Vec<f64> = r.episodes.iter().map(|e| e.r#return).collect();
+        let lengths: Vec<f64> = r.episodes.iter().map(|e| e.length as f64).collect();
         // Termination decisions are drawn at every step that is not an episode end.
         let decisions: Vec<usize> = (0..n).filter(|&i| r.takes_termination_decision(i)).collect();
         let terminations = decisions.iter().filter(|&&i| r.switched[i]).count();

@@ -5,7 +5,7 @@ use super::config::TrainConfig;
 use super::diversity::{policy_diversity_bonus, DiversityParams};
 use super::error::AlgoError;
 use super::seeding::{env_seed, stream_rng, RngStream};
-use crate::log::TrajectoryRecord;
+use crate::log::{EpisodeRecord, TrajectoryRecord};
 use super::sample::Obs;
 use crate::envs::{EnvError, EnvState, ObsRef, Task, TaskSwitch};
 use crate::mujoco::MjError;
@@ -68,8 +68,8 @@ pub struct Rollout {
     pub next_q: Vec<f64>,
     /// β(s_{t+1}, o_t) (0 for K = 1 and at episode ends).
     pub beta_next: Vec<f64>,
-    /// Finished episodes: (global step at the end, unscaled return, length).
-    pub episodes: Vec<(u64, f64, u64)>,
+    /// Finished episodes (global step at the end, unscaled return, length), as the log's records.
+    pub episodes: Vec<EpisodeRecord>,
     /// Physics warnings that ended an episode: (global step, message).
     pub physics_warnings: Vec<(u64, String)>,
     /// Task switches of transfer tasks, applied at a reset: (global step, what changed).
@@ -391,7 +391,7 @@ impl Collector {
                 }
             }
             if episode_end {
-                b.episodes.push((step, self.episode_return, self.episode_length));
+                b.episodes.push(EpisodeRecord { global_step: step, r#return: self.episode_return, length: self.episode_length, option_steps: None });
                 self.needs_reset = true;
                 self.reset_episode(net, norm, step)?;
                 state = Obs::copy_of(self.env.current_obs());

@@ -6,7 +6,7 @@ use super::experiment::ExperimentResult;
 use super::recovery::RecoveryStats;
 use super::tune::TuneResult;
 use super::summary::{mean_termination_map, oc_minus_tdeoc, steps_mean_std, window_table};
-use crate::log::messages::{event_kind, Event};
+use crate::log::messages::{Event, EventKind};
 use crate::log::naming::unix_time_ns;
 use crate::log::{LogError, Provenance, RunLog, Topic};
 use crate::plot::fourrooms::{write_steps_figure, write_termination_figure, StepsCurve, StepsFigure, TerminationFigure};
@@ -119,7 +119,7 @@ pub fn write_log(result: &ExperimentResult, dir: &Path, wall_time_s: f64, recove
     log.write_config(cfg)?;
     log.write_provenance(&Provenance::collect(cfg.root_seed, "n/a (tabular)"))?;
     let t = unix_time_ns(SystemTime::now());
-    log.log_message(t, &Event::new(event_kind::RUN_START, 0, 0, "four-rooms experiment"))?;
+    log.log_message(t, &Event::new(EventKind::RunStart, 0, 0, "four-rooms experiment"))?;
     let topic = run_topic();
     for a in &result.algorithms {
         for (i, r) in a.runs.iter().enumerate() {
@@ -148,7 +148,7 @@ pub fn write_log(result: &ExperimentResult, dir: &Path, wall_time_s: f64, recove
             log.log(&topic, t, &msg)?;
         }
     }
-    let mut end = Event::new(event_kind::RUN_END, 0, 0, "all runs finished");
+    let mut end = Event::new(EventKind::RunEnd, 0, 0, "all runs finished");
     end.details = serde_json::json!({ "wall_time_s": wall_time_s });
     log.log_message(t, &end)?;
     log.finish()?;

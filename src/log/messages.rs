@@ -373,17 +373,49 @@ impl LogMessage for TrajectoryRecord {
     }
 }
 
-/// Kinds of [`Event`] the harness emits (free strings; these are the conventional ones).
-pub mod event_kind {
-    /// First message of a run.
-    pub const RUN_START: &str = "run_start";
+/// The kinds of `/event` messages the harness writes (the log stores their names, so a reader
+/// also keeps events of kinds it does not know).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EventKind {
+    /// First message of a run (or of its first part).
+    RunStart,
     /// Last message of a completed run.
-    pub const RUN_END: &str = "run_end";
+    RunEnd,
     /// The task changed mid-run (transfer experiments).
-    pub const TASK_SWITCH: &str = "task_switch";
-    /// The run stopped early on SIGINT/SIGTERM.
-    pub const INTERRUPTED: &str = "interrupted";
+    TaskSwitch,
+    /// The run stopped early on a signal, after writing its checkpoint.
+    Interrupted,
+    /// First message of a part that continues a run from its checkpoint.
+    Resumed,
+    /// A MuJoCo warning ended an episode (MuJoCo had reset the state).
+    PhysicsWarning,
+    /// The run failed, or an evaluation round did.
+    Error,
 }
+
+impl EventKind {
+    /// Every kind.
+    pub const ALL: [EventKind; 7] = [EventKind::RunStart, EventKind::RunEnd, EventKind::TaskSwitch, EventKind::Interrupted, EventKind::Resumed, EventKind::PhysicsWarning, EventKind::Error];
+
+    /// The kind's name in the log.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            EventKind::RunStart => "run_start",
+            EventKind::RunEnd => "run_end",
+            EventKind::TaskSwitch => "task_switch",
+            EventKind::Interrupted => "interrupted",
+            EventKind::Resumed => "resumed",
+            EventKind::PhysicsWarning => "physics_warning",
+            EventKind::Error => "error",
+        }
+    }
+
+    /// The kind of a logged name; `None` for a name the harness does not write.
+    pub fn parse(name: &str) -> Option<EventKind> {
+        EventKind::ALL.into_iter().find(|k| k.as_str() == name)
+    }
+}
+
 
 /// Something that happened once in a run (start, end, task switch, interruption, ...).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -402,14 +434,19 @@ pub struct Event {
 
 impl Event {
     /// An event with empty details.
-    pub fn new(kind: &str, global_step: u64, iteration: u64, message: &str) -> Self {
+    pub fn new(kind: EventKind, global_step: u64, iteration: u64, message: &str) -> Self {
         Self {
-            kind: kind.into(),
+            kind: kind.as_str().into(),
             global_step,
             iteration,
             message: message.into(),
             details: serde_json::Value::Object(serde_json::Map::new()),
         }
+    }
+
+    /// Whether the event is of `kind`.
+    pub fn is(&self, kind: EventKind) -> bool {
+        self.kind == kind.as_str()
     }
 
     /// Field table of the `/event` schema.

@@ -10,13 +10,10 @@
 //! truncation state of the last part; every part's path and provenance are in `parts`.
 use std::path::{Path, PathBuf};
 
-use super::messages::{event_kind, Event};
+use super::messages::{Event, EventKind};
 use super::naming::split_part_file_name;
 use super::provenance::Provenance;
 use super::read::RunRecord;
-
-/// Kind of the event that starts a resumed part.
-pub const RESUMED: &str = "resumed";
 
 /// One part (process) of a run.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -66,11 +63,11 @@ pub fn is_later_part(path: &Path) -> bool {
 
 /// (iteration, global step) of a part's `resumed` event.
 fn resumed_from(events: &[Event]) -> Option<(u64, u64)> {
-    events.iter().find(|e| e.kind == RESUMED).map(|e| (e.iteration, e.global_step))
+    events.iter().find(|e| e.is(EventKind::Resumed)).map(|e| (e.iteration, e.global_step))
 }
 
-fn is_lifecycle(kind: &str) -> bool {
-    [event_kind::RUN_START, event_kind::INTERRUPTED, "error", RESUMED].contains(&kind)
+fn is_lifecycle(e: &Event) -> bool {
+    [EventKind::RunStart, EventKind::Interrupted, EventKind::Error, EventKind::Resumed].into_iter().any(|k| e.is(k))
 }
 
 /// Joins the records of one run's parts (in part order) into one record (see the module docs).
@@ -87,7 +84,7 @@ pub fn join_parts(parts: Vec<(RunRecord, u32)>) -> RunRecord {
         if let Some((i, g)) = from {
             acc.iterations.retain(|m| m.iteration < i);
             acc.episodes.retain(|e| e.global_step <= g);
-            acc.events.retain(|e| e.iteration < i || is_lifecycle(&e.kind));
+            acc.events.retain(|e| e.iteration < i || is_lifecycle(e));
             for messages in acc.other_topics.values_mut() {
                 messages.retain(|m| m.json.get("iteration").and_then(|v| v.as_u64()).is_none_or(|it| it < i));
             }

@@ -7,12 +7,12 @@
 //! A run covers a cut when it ran past it (an iteration at or beyond N) or finished (its log has
 //! `run_end`) — a 2M-step run covers a 2M cut although its last iteration ends at 1,998,848.
 //! Without a cut, a run is complete when it finished.
-use crate::log::messages::event_kind;
+use crate::log::messages::EventKind;
 use super::runs::RunSeries;
 
 /// Whether the run's log has its `run_end` event (it finished its budget).
 pub fn finished(run: &RunSeries) -> bool {
-    run.events.iter().any(|e| e.kind == event_kind::RUN_END)
+    run.events.iter().any(|e| e.is(EventKind::RunEnd))
 }
 
 /// Whether `run` has data up to the cut `at_step` (see the module docs).

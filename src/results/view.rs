@@ -6,7 +6,7 @@ use super::runs::{iteration_returns, RunSeries};
 use super::stats::final_score;
 use super::success::{is_goal_task, iteration_success};
 use super::topics::{decode_topic, EvalEpisode, Trajectory, EVAL_TOPIC, TRAJECTORY_TOPIC};
-use crate::log::messages::event_kind;
+use crate::log::messages::EventKind;
 
 /// The task switch of a transfer run (first `task_switch` event).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -53,7 +53,7 @@ impl<'a> RunView<'a> {
         if trajectories.len() < n_all {
             warnings.push(format!("{}: {} {TRAJECTORY_TOPIC} messages have arrays of mismatched lengths and were skipped", run.path.display(), n_all - trajectories.len()));
         }
-        let switch = run.events.iter().find(|e| e.kind == event_kind::TASK_SWITCH).map(|e| SwitchPoint { iteration: e.iteration, global_step: e.global_step });
+        let switch = run.events.iter().find(|e| e.is(EventKind::TaskSwitch)).map(|e| SwitchPoint { iteration: e.iteration, global_step: e.global_step });
         let goal = is_goal_task(&run.task);
         let success = goal.then(|| iteration_success(run));
         RunView {

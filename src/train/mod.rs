@@ -15,9 +15,8 @@ use crate::algo::learner::{Learner, TrainError};
 use crate::algo::seeding::RngStream;
 use crate::checkpoint::{self, Checkpoint, CheckpointError, CheckpointHeader, RunSpec};
 use crate::envs::{make_task, EnvError, EnvOptions, ObsShape, Task};
-use crate::log::messages::{event_kind, EvalEpisodeRecord, Event, IterationMetrics, TrajectoryRecord};
+use crate::log::messages::{EvalEpisodeRecord, Event, EventKind, IterationMetrics, TrajectoryRecord};
 use crate::log::naming::{part_file_stem, run_file_stem, split_part_file_name, unix_time_ns, utc_iso8601};
-use crate::log::parts::RESUMED;
 use crate::log::provenance::Provenance;
 use crate::log::{LogError, RunLog, StopReason, StopSource};
 use std::collections::BTreeMap;
@@ -304,14 +303,14 @@ pub fn run_request(req: &RunRequest, stop: &dyn StopSource) -> Result<RunSummary
         log.write_metadata(name, record.clone())?;
     }
     if part == 1 {
-        let mut start = Event::new(event_kind::RUN_START, 0, 0, &format!("{} on {}, seed {}", cfg.algorithm, cfg.task, cfg.seed));
+        let mut start = Event::new(EventKind::RunStart, 0, 0, &format!("{} on {}, seed {}", cfg.algorithm, cfg.task, cfg.seed));
         start.details = serde_json::json!({ "total_steps": cfg.total_steps, "num_options": cfg.num_options });
         log.log_message(now_ns(), &start)?;
     }
     let resumed_from = resume.as_ref().map(|l| l.checkpoint.header.iteration);
     if let Some(l) = &resume {
         let h = &l.checkpoint.header;
-        let mut e = Event::new(RESUMED, h.global_step, h.iteration, &format!("resumed at iteration {} (step {}) from {}", h.iteration, h.global_step, l.path.display()));
+        let mut e = Event::new(EventKind::Resumed, h.global_step, h.iteration, &format!("resumed at iteration {} (step {}) from {}", h.iteration, h.global_step, l.path.display()));
         e.details = serde_json::json!({ "checkpoint": l.path.display().to_string(), "part": part, "fell_back_to_previous": l.fell_back });
         log.log_message(now_ns(), &e)?;
     }
@@ -327,7 +326,7 @@ pub fn run_request(req: &RunRequest, stop: &dyn StopSource) -> Result<RunSummary
         let out = match learner.iterate() {
             Ok(o) => o,
             Err(source) => {
-                let e = Event::new("error", learner.global_step(), learner.iteration(), &source.to_string());
+                let e = Event::new(EventKind::Error, learner.global_step(), learner.iteration(), &source.to_string());
                 log.log_message(now_ns(), &e)?;
                 log.finish()?;
                 progress.finish();
@@ -336,10 +335,10 @@ pub fn run_request(req: &RunRequest, stop: &dyn StopSource) -> Result<RunSummary
         };
         let t = now_ns();
         for (step, message) in &out.physics_warnings {
-            log.log_message(t, &Event::new("physics_warning", *step, out.metrics.iteration, message))?;
+            log.log_message(t, &Event::new(EventKind::PhysicsWarning, *step, out.metrics.iteration, message))?;
         }
         for (step, switch) in &out.task_switches {
-            let mut e = Event::new(event_kind::TASK_SWITCH, *step, out.metrics.iteration, &switch.description);
+            let mut e = Event::new(EventKind::TaskSwitch, *step, out.metrics.iteration, &switch.description);
             e.details = switch.details.clone();
             log.log_message(t, &e)?;
         }
@@ -355,7 +354,7 @@ pub fn run_request(req: &RunRequest, stop: &dyn StopSource) -> Result<RunSummary
                 let episodes = match learner.evaluate(env.as_mut(), settings.episodes) {
                     Ok(e) => e,
                     Err(source) => {
-                        log.log_message(now_ns(), &Event::new("error", learner.global_step(), out.metrics.iteration, &format!("evaluation: {source}")))?;
+                        log.log_message(now_ns(), &Event::new(EventKind::Error, learner.global_step(), out.metrics.iteration, &format!("evaluation: {source}")))?;
                         log.finish()?;
                         return Err(RunError::Train { source, log: log.path().to_path_buf() });
                     }
@@ -383,8 +382,8 @@ pub fn run_request(req: &RunRequest, stop: &dyn StopSource) -> Result<RunSummary
     // The final (or the interrupted) state: a finished run's checkpoint says `done`.
     ckpt.save(&learner, last_return_mean)?;
     let (kind, message) = match stop_reason {
-        Some(r) => (event_kind::INTERRUPTED, format!("stopped by {} after iteration {}; checkpoint written", r.signal_name(), learner.iteration())),
-        None => (event_kind::RUN_END, "budget reached".to_string()),
+        Some(r) => (EventKind::Interrupted, format!("stopped by {} after iteration {}; checkpoint written", r.signal_name(), learner.iteration())),
+        None => (EventKind::RunEnd, "budget reached".to_string()),
     };
     let mut end = Event::new(kind, learner.global_step(), learner.iteration(), &message);
     end.details = serde_json::json!({

@@ -10,7 +10,7 @@ use std::sync::OnceLock;
 
 use deoc::algo::config::{Algo, TrainConfig};
 use deoc::envs::EnvOptions;
-use deoc::log::messages::{event_kind, Event};
+use deoc::log::messages::{EventKind, Event};
 use deoc::log::{IterationMetrics, RunLog, Topic};
 use deoc::plot::fourrooms::{write_steps_figure, StepsCurve, StepsFigure};
 use deoc::train::{run, Display};
@@ -58,7 +58,7 @@ pub fn write_tmaze_run(dir: &Path, algo: &str, k: u64, seed: u64, kill_after: Op
     for i in 0..TMAZE_ITERATIONS {
         let t = i * 1_000_000;
         if i == SWITCH_AT {
-            let mut e = Event::new(event_kind::TASK_SWITCH, i * STEPS + 17, i, "goal_right removed");
+            let mut e = Event::new(EventKind::TaskSwitch, i * STEPS + 17, i, "goal_right removed");
             e.details = json!({"removed": "goal_right"});
             log.log_message(t, &e).unwrap();
         }
@@ -109,7 +109,7 @@ pub fn write_tmaze_run(dir: &Path, algo: &str, k: u64, seed: u64, kill_after: Op
             return dst;
         }
     }
-    log.log_message(TMAZE_ITERATIONS * 1_000_000, &Event::new(event_kind::RUN_END, TMAZE_ITERATIONS * STEPS, TMAZE_ITERATIONS, "budget reached")).unwrap();
+    log.log_message(TMAZE_ITERATIONS * 1_000_000, &Event::new(EventKind::RunEnd, TMAZE_ITERATIONS * STEPS, TMAZE_ITERATIONS, "budget reached")).unwrap();
     log.finish().unwrap();
     log.path().to_path_buf()
 }
