@@ -157,7 +157,10 @@ fn a_record_is_the_same_bytes_every_time_and_the_python_reader_reads_it() {
     assert_eq!(back.config, full.config);
     assert_eq!(back.iterations.len(), full.iterations.len());
     for (m, f) in back.iterations.iter().zip(&full.iterations) {
-        assert_eq!((m.global_step, m.episode_return_mean, &m.option_steps, m.termination_rate, m.beta_mean), (f.global_step, f.episode_return_mean, &f.option_steps, f.termination_rate, f.beta_mean));
+        assert_eq!((m.global_step, m.episode_return_mean, m.episode_length_mean, &m.option_steps), (f.global_step, f.episode_return_mean, f.episode_length_mean, &f.option_steps), "exact");
+        let near = |a: Option<f64>, b: Option<f64>, tol: f64| a.zip(b).is_some_and(|(a, b)| (a - b).abs() <= tol);
+        assert!(near(m.termination_rate, f.termination_rate, 5e-4) && near(m.beta_mean, f.beta_mean, 5e-4) && near(m.mean_option_duration, f.mean_option_duration, 5e-3), "option diagnostics to 3 and 2 decimals");
+        assert!(m.beta_quantiles.iter().zip(&f.beta_quantiles).all(|(a, b)| (a - b).abs() <= 5e-4) && m.beta_quantiles.len() == 3);
         assert!(m.policy_loss.is_nan() && m.update_s.is_nan() && m.log_std_mean.is_empty(), "diagnostics and timings are dropped");
     }
     let o = Command::new("python3").arg(concat!(env!("CARGO_MANIFEST_DIR"), "/scripts/check_mcap.py")).arg(&a).output().unwrap();

@@ -15,12 +15,12 @@
 //! - of `/train/trajectory` (episode paths, several MB for a TMaze run), the last
 //!   [`PATHS_KEPT_PER_PHASE`] before and after the task switch: what the report draws;
 //! - of `/train/iteration`, every field but the optimiser's diagnostics and the timings
-//!   ([`DROPPED_ITERATION_FIELDS`]);
+//!   ([`DROPPED_ITERATION_FIELDS`]), the option diagnostics rounded ([`OPTION_DECIMALS`]);
+//!   returns, lengths, episode counts and option steps exact;
 //! - one zstd-compressed chunk per [`CHUNK_BYTES`] at level [`ZSTD_LEVEL`] (JSON with repeated
 //!   keys compresses about twentyfold), and no message indexes (they are optional in MCAP).
 //!
-//! Size, measured: 57 KB per 1,000 iterations of a TDEOC run (so about 110 KB for a 4M-step run
-//! of 1,953 iterations), 26 KB for PPO.
+//! Size, measured: see the README ("Results kept in the repository").
 //!
 //! Every message's log time is its global step (in the MCAP's nanosecond field), so the same run
 //! always gives the same bytes (`git` sees no change when a record is written again) and Foxglove's
@@ -98,24 +98,39 @@ pub const DROPPED_ITERATION_FIELDS: [&str; 15] = [
     "rollout_s",
 ];
 
-/// Decimals a compact record keeps of β's quantiles and per-option means, its correlation with D
-/// and D's mean per option (the full log
-/// keeps every digit): enough for any figure or statistic, and a third of their bytes.
-pub const BETA_DECIMALS: i32 = 3;
+/// Decimals a compact record keeps of the option diagnostics (the full log keeps every digit):
+/// β's mean, quantiles, per-option means and correlation with D, D's mean per option and the
+/// termination rate to [`OPTION_DECIMALS`], the mean option duration (steps) to 2, the diversity
+/// bonus to 4 significant digits. They feed figures and the option claims, where these digits are
+/// far below the noise over seeds; at full precision they were half of a TDEOC record.
+pub const OPTION_DECIMALS: i32 = 3;
 
-fn rounded(x: f64) -> f64 {
-    let scale = 10f64.powi(BETA_DECIMALS);
+/// `x` rounded to `decimals` decimal places.
+fn rounded(x: f64, decimals: i32) -> f64 {
+    let scale = 10f64.powi(decimals);
     (x * scale).round() / scale
 }
 
-/// An iteration's metrics without the [`DROPPED_ITERATION_FIELDS`], β's quantiles, its
-/// correlation with D and D's mean per option rounded to [`BETA_DECIMALS`].
+/// `x` rounded to `digits` significant digits.
+fn significant(x: f64, digits: i32) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    rounded(x, digits - 1 - x.abs().log10().floor() as i32)
+}
+
+/// An iteration's metrics without the [`DROPPED_ITERATION_FIELDS`], the option diagnostics
+/// rounded (see [`OPTION_DECIMALS`]).
 fn thin(m: &IterationMetrics) -> IterationMetrics {
     IterationMetrics {
-        beta_quantiles: m.beta_quantiles.iter().map(|&b| rounded(b)).collect(),
-        beta_d_correlation: m.beta_d_correlation.map(rounded),
-        d_mean_by_option: m.d_mean_by_option.iter().map(|&d| rounded(d)).collect(),
-        beta_mean_by_option: m.beta_mean_by_option.iter().map(|&b| rounded(b)).collect(),
+        beta_mean: m.beta_mean.map(|b| rounded(b, OPTION_DECIMALS)),
+        beta_quantiles: m.beta_quantiles.iter().map(|&b| rounded(b, OPTION_DECIMALS)).collect(),
+        beta_d_correlation: m.beta_d_correlation.map(|r| rounded(r, OPTION_DECIMALS)),
+        d_mean_by_option: m.d_mean_by_option.iter().map(|&d| rounded(d, OPTION_DECIMALS)).collect(),
+        beta_mean_by_option: m.beta_mean_by_option.iter().map(|&b| rounded(b, OPTION_DECIMALS)).collect(),
+        termination_rate: m.termination_rate.map(|r| rounded(r, OPTION_DECIMALS)),
+        mean_option_duration: m.mean_option_duration.map(|d| rounded(d, 2)),
+        diversity_bonus_mean: m.diversity_bonus_mean.map(|b| significant(b, 4)),
         d_mean: None,
         d_std: None,
         wall_time_s: f64::NAN,
