@@ -13,9 +13,10 @@
 //! logit swing of 5 (β 0.08 → 0.92) in ≈ 250 iterations. Measured (`scripts/beta-drive` on
 //! `experiments/beta-drive.toml`, logged `d_mean_by_option`, `beta_mean_by_option`): one option's
 //! mean D sits at +1 to +4 standard deviations for hundreds of iterations, its β goes to 1.00
-//! (it terminates at once whenever chosen) and the other's to 0; in 91 % (Hopper) and 77 % (TMaze)
-//! of the iterations of seed 90 the option with the higher mean D had the higher β. `d_scope =
-//! option` standardises D per option, which removes the first term.
+//! (it terminates at once whenever chosen) and the other's to 0; over seeds 90–92 the option with
+//! the higher mean D had the higher β in 90 % of Hopper's 1,467 iterations and 74 % of TMaze's
+//! 1,638. `d_scope = option` standardises D per option, which removes the first term: 48 % and
+//! 52 % (chance), β per option within 0.2–0.7 on Hopper, options still about 2 steps long.
 use super::config::TerminationObjective;
 
 /// w for one sample: OC/DEOC w = Q(s',o) − V(s') + dc (minimising lowers β where the option is
