@@ -312,3 +312,16 @@ fn the_built_in_claims_are_the_thesis_s_33() {
     let v = judge_all(&set, &[], &StatsOptions::default());
     assert!(v.iter().all(|c| matches!(c.verdict, Verdict::NotRun | Verdict::NotMeasured)));
 }
+
+#[test]
+fn runs_of_two_experiments_in_one_folder_are_grouped_apart() {
+    let dir = folder("two_experiments");
+    let mut runs = group(&dir, "a", "hopper", "tdeoc", &[1.0, 2.0, 3.0]);
+    runs.extend(group(&dir, "b", "hopper", "tdeoc", &[4.0, 5.0, 6.0]));
+    let (tasks, _) = deoc::results::group::group_runs(&runs, &mut Vec::new());
+    let labels: Vec<(&str, usize)> = tasks[0].groups.iter().map(|g| (g.label.as_str(), g.runs.len())).collect();
+    assert_eq!(labels, [("tdeoc {\"experiment\":\"a\"}", 3), ("tdeoc {\"experiment\":\"b\"}", 3)]);
+    // One experiment: the groups are as before, without the experiment.
+    let (one, _) = deoc::results::group::group_runs(&runs[..3], &mut Vec::new());
+    assert_eq!(one[0].groups[0].label, "tdeoc");
+}

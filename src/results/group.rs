@@ -66,6 +66,15 @@ pub fn group_label(algo: &str, overrides: &str) -> String {
     }
 }
 
+/// The overrides with the run's experiment added as the key `experiment`: a folder holding runs of
+/// several experiments (all of `results/`) groups them apart, since their fixed settings and
+/// budgets may differ although their grid values do not.
+fn with_experiment(overrides: &str, experiment: Option<&str>) -> String {
+    let mut m: serde_json::Map<String, serde_json::Value> = serde_json::from_str(overrides).unwrap_or_default();
+    m.insert("experiment".into(), experiment.map_or(serde_json::Value::Null, |e| e.into()));
+    serde_json::Value::Object(m).to_string()
+}
+
 /// Sort key of an algorithm: known ones in [`ALGORITHM_ORDER`], then the rest by name.
 pub fn algo_rank(algo: &str) -> (usize, String) {
     (ALGORITHM_ORDER.iter().position(|a| *a == algo).unwrap_or(ALGORITHM_ORDER.len()), algo.to_string())
@@ -102,14 +111,17 @@ pub struct SetAside {
 /// set aside.
 pub fn group_runs<'a>(runs: &'a [RunSeries], warnings: &mut Vec<String>) -> (Vec<TaskRuns<'a>>, SetAside) {
     let mut aside = SetAside::default();
-    let mut tasks: BTreeMap<&str, BTreeMap<((usize, String), &str), Vec<&RunSeries>>> = BTreeMap::new();
+    let mut tasks: BTreeMap<&str, BTreeMap<((usize, String), String), Vec<&RunSeries>>> = BTreeMap::new();
+    // Runs outside any sweep (no experiment) do not count: plain runs beside one sweep's stay as before.
+    let experiments: std::collections::BTreeSet<&str> = runs.iter().filter_map(|r| r.experiment.as_deref()).collect();
     for run in runs {
         if run.other_topics.contains_key(FOURROOMS_TOPIC) {
             aside.fourrooms.push(run.path.clone());
         } else if run.iterations.is_empty() {
             aside.empty.push(run.path.clone());
         } else {
-            tasks.entry(&run.task).or_default().entry((algo_rank(&run.algo), &run.overrides)).or_default().push(run);
+            let key = if experiments.len() > 1 { with_experiment(&run.overrides, run.experiment.as_deref()) } else { run.overrides.clone() };
+            tasks.entry(&run.task).or_default().entry((algo_rank(&run.algo), key)).or_default().push(run);
         }
     }
     let out = tasks
@@ -119,7 +131,7 @@ pub fn group_runs<'a>(runs: &'a [RunSeries], warnings: &mut Vec<String>) -> (Vec
                 .into_iter()
                 .map(|(((_, algo), overrides), mut members)| {
                     members.sort_by_key(|r| seed_rank(&r.seed));
-                    Group { label: group_label(&algo, overrides), overrides: overrides.to_string(), runs: members.into_iter().map(|r| RunView::new(r, warnings)).collect(), algo }
+                    Group { label: group_label(&algo, &overrides), overrides, runs: members.into_iter().map(|r| RunView::new(r, warnings)).collect(), algo }
                 })
                 .collect();
             let transfer = groups.iter().any(|g| g.runs.iter().any(|r| r.switch.is_some()));

@@ -10,7 +10,8 @@
 //!   iterations ([`stats::final_score`]); evaluation: the rounds in that window, else the last
 //!   round ([`eval::final_eval_score`]).
 //! - Groups: (task, algorithm, sweep overrides), in the display order PPO, OC, DEOC, TDEOC, then
-//!   the others ([`group::ALGORITHM_ORDER`]).
+//!   the others ([`group::ALGORITHM_ORDER`]); in a folder holding runs of several experiments the
+//!   experiment joins the overrides (`{"experiment":…}`), since fixed settings and budgets differ.
 //! - Bootstrap: [`stats::Bootstrap`] (2,000 resamples, 95 %, seed 0 by default; each estimate on
 //!   its own ChaCha8 stream named by the estimate, so the numbers are the same on every run).
 pub mod curves;
