@@ -86,7 +86,7 @@ pub enum CheckpointError {
         candidates: Vec<String>,
     },
     /// Both the latest and the previous checkpoint are unreadable.
-    #[error("no readable checkpoint for {stem} in {dir}: latest: {latest}; previous: {previous}")]
+    #[error("no readable checkpoint for {stem} in {dir}: latest: {latest}; previous: {previous}. The run cannot continue: to make it again from the start, move {dir} away (its log stays readable there) and run the same command")]
     NoneReadable {
         /// The folder.
         dir: PathBuf,
