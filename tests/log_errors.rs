@@ -82,3 +82,18 @@ fn config_must_be_an_object_and_topics_must_not_change_schema() {
     log.finish().unwrap();
     assert!(matches!(log.flush(), Err(LogError::Finished { .. })));
 }
+
+#[test]
+fn a_record_claiming_2_to_the_60_bytes_in_a_zstd_chunk_is_refused_by_name() {
+    // tests/fuzz_corpus/make_hostile_mcap.py: one zstd chunk whose first record claims 2^60
+    // (and 2^64 - 1) bytes. The mcap crate's ChunkFlattener reserved that much and aborted.
+    let dir = tempdir("hostile");
+    for (name, claimed) in [("hostile-len60.mcap", "1152921504606846976"), ("hostile-lenmax.mcap", "18446744073709551615")] {
+        let file = dir.join(name);
+        std::fs::copy(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fuzz_corpus/mcap").join(name), &file).unwrap();
+        let err = read_run(&file).expect_err("a 2^60-byte record is refused");
+        assert!(matches!(&err, LogError::RecordTooLarge { path, .. } if path == &file), "{err:?}");
+        let msg = err.to_string();
+        assert!(msg.contains(claimed) && msg.contains("64 MiB") && msg.contains(name), "{msg}");
+    }
+}

@@ -41,6 +41,15 @@ pub enum LogError {
         /// The file concerned.
         path: PathBuf,
     },
+    /// A record, chunk or field of the file claims a length above the reader's bound (or its
+    /// record): the file is damaged.
+    #[error("{path} is corrupt: {reason} (no record of a run log is larger than {} MiB; the reader refuses to allocate more)", super::scan::MAX_RECORD_BYTES >> 20)]
+    RecordTooLarge {
+        /// The file concerned.
+        path: PathBuf,
+        /// The length claimed and what holds it.
+        reason: String,
+    },
     /// A message could not be serialized to JSON.
     #[error("cannot serialize a message for topic {topic}: {source}")]
     Serialize {

@@ -15,6 +15,7 @@ pub mod naming;
 pub mod parts;
 pub mod provenance;
 pub mod read;
+pub mod scan;
 pub mod schema;
 pub mod topic;
 pub mod writer;

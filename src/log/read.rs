@@ -4,7 +4,6 @@
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 
-use mcap::read::{ChunkFlattener, Options};
 use mcap::records::Record;
 use serde::de::DeserializeOwned;
 use serde_json::{Map, Value};
@@ -15,6 +14,7 @@ use super::messages::{
 };
 use super::parts::{join_parts, part_files, RunPart};
 use super::provenance::{Provenance, PROVENANCE_METADATA};
+use super::scan::{Records, ScanError};
 use super::writer::CONFIG_METADATA;
 
 /// A message of a topic this reader does not decode, kept as JSON.
@@ -110,16 +110,20 @@ pub fn read_run_part(path: &Path) -> Result<RunRecord, LogError> {
             path: path.to_path_buf(),
         });
     }
-    let reader = ChunkFlattener::new_with_options(&buf, Options::IgnoreEndMagic.into()).map_err(
-        |source| LogError::Mcap {
-            path: path.to_path_buf(),
-            source,
-        },
-    )?;
+    // Every length the file claims is bounded (`scan::MAX_RECORD_BYTES`); a record that does not
+    // scan ends the readable prefix, as a truncated file's does.
+    let reader = Records::new(&buf);
     let mut topics: HashMap<u16, String> = HashMap::new();
     let mut saw_footer = false;
     for record in reader {
-        let Ok(record) = record else { break };
+        let record = match record {
+            Ok(r) => r,
+            // A length above the bound is damage, not a cut-off write: refused by name.
+            Err(e @ (ScanError::TooLarge(_) | ScanError::FieldTooLong { .. })) => {
+                return Err(LogError::RecordTooLarge { path: path.to_path_buf(), reason: e.to_string() });
+            }
+            Err(ScanError::Mcap(_)) => break,
+        };
         match record {
             Record::Channel(c) => {
                 topics.insert(c.id, c.topic);
