@@ -23,7 +23,7 @@ fn convolution_equals_the_direct_sum() {
     let mut patches = vec![0.0; conv.positions() * conv.patch_len()];
     conv.im2col(&image, |v| v, &mut patches);
     let mut out = vec![0.0; conv.positions() * 4];
-    conv.forward_relu(&params, &patches, 1, &mut out);
+    conv.forward_relu(&params, None, &patches, 1, &mut out);
     let w = &params[conv.linear.weight_range()];
     let bias = &params[conv.linear.bias_range()];
     for oy in 0..4 {

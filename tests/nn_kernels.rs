@@ -241,14 +241,16 @@ fn transposed_matvec_gives_the_bits_of_the_row_wise_one() {
     check::<f64>(&mut rng);
 }
 
-/// The `direct` kernel gives matrixmultiply's bits on every f32 shape it takes (row blocks of 4
-/// and the rest, 1–4 vectors of columns, depths up to matrixmultiply's 256, A row-major in a
-/// wider table or a transposed view, C replaced or accumulated), and the shapes it does not take
-/// (too deep, odd widths, f64) go to matrixmultiply unchanged.
+/// The `direct` kernel gives matrixmultiply's bits on every f32 shape it takes (row blocks of
+/// 8, 6, 4 and the rest, 1–4 vectors of columns and column blocks past 64, depths within one of
+/// matrixmultiply's blocks of 256 and across several, A row-major in a wider table or a
+/// transposed view, C replaced or accumulated), and the shapes it does not take (odd widths,
+/// f64) go to matrixmultiply unchanged. The CNN's shapes are among them: 266 positions × 192
+/// (conv 1), depth 512 and 576 (convs 2, 3), the dense layer's 1536 × 512.
 #[test]
 fn direct_gemm_gives_the_bits_of_matrixmultiply() {
     let mut rng = ChaCha8Rng::seed_from_u64(21);
-    let shapes = [(32, 17, 64), (32, 64, 64), (64, 32, 64), (64, 64, 64), (7, 64, 64), (6, 9, 16), (13, 11, 32), (9, 256, 48), (64, 257, 64), (32, 64, 17), (33, 376, 64), (1, 64, 64)];
+    let shapes = [(32, 17, 64), (32, 64, 64), (64, 32, 64), (64, 64, 64), (7, 64, 64), (6, 9, 16), (13, 11, 32), (9, 256, 48), (64, 257, 64), (32, 64, 17), (33, 376, 64), (1, 64, 64), (27, 513, 80), (13, 1100, 192), (266, 192, 32), (9, 64, 576), (32, 1536, 512), (35, 770, 1536)];
     for &(m, k, n) in &shapes {
         for a_t in [false, true] {
             let a_store: Vec<f32> = (0..(m + 5) * (k + 5)).map(|_| rng.gen_range(-1.0..1.0)).collect();

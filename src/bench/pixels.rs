@@ -131,8 +131,9 @@ pub fn forward_us(task: &str, num_options: usize, calls: usize, seed: u64) -> Re
 }
 
 /// Training rows for `task`: PPO and TDEOC for `iterations` iterations each, with the env's and
-/// the network's per-step costs measured beside them.
-pub fn train_rows(task: &str, iterations: u64, seed: u64) -> Result<Vec<PixelTrainRow>, crate::bench::train::TrainBenchError> {
+/// the network's per-step costs measured beside them; `label` (the GEMM backend when several
+/// are compared) is appended to the learner's name.
+pub fn train_rows(task: &str, iterations: u64, seed: u64, label: Option<&str>) -> Result<Vec<PixelTrainRow>, crate::bench::train::TrainBenchError> {
     let env_us = {
         let mut env = make_pixel_env(task, MiniWorldConfig::default()).map_err(crate::envs::EnvError::from)?;
         let n = env.spec().n_actions;
@@ -155,7 +156,7 @@ pub fn train_rows(task: &str, iterations: u64, seed: u64) -> Result<Vec<PixelTra
         let m = crate::bench::train::training(task, algo, iterations, 10, None)?;
         let it = m.iterations.max(1) as f64;
         rows.push(PixelTrainRow {
-            what: m.what,
+            what: label.map_or(m.what.clone(), |l| format!("{} · {l}", m.what)),
             steps_per_s: m.steps_per_s,
             rollout_s_per_iteration: m.rollout_s / it,
             update_s_per_iteration: m.update_s / it,

@@ -51,9 +51,11 @@ pub enum BenchKind {
         /// Seed of the random actions and resets.
         #[arg(long, default_value_t = 0)]
         seed: u64,
-        /// GEMM backend of the training rows: direct (default), matrixmultiply, or faer (needs a build with `--features faer`).
-        #[arg(long, default_value = "direct")]
-        gemm: String,
+        /// GEMM backends of the training rows, comma-separated (rows for each, the first one's
+        /// PPO the ratio base): direct (default), matrixmultiply (the packing kernel the pixel
+        /// learner used before `direct` took the CNN's products), or faer (a `--features faer` build).
+        #[arg(long, default_value = "direct", value_delimiter = ',')]
+        gemm: Vec<String>,
     },
     /// Training steps/s of PPO and TDEOC vs pure physics, update vs rollout time, peak RSS.
     Train {
@@ -118,6 +120,19 @@ pub enum BenchKind {
         #[arg(long, default_value_t = 3)]
         rounds: usize,
     },
+    /// The pixel CNN's update products alone: GFLOP/s with matrixmultiply and with the
+    /// `direct` kernel per product, beside this core's FMA peak.
+    CnnGemm {
+        /// Frames per minibatch (PPO's 64; OC and TDEOC use 32).
+        #[arg(long, default_value_t = 64, value_parser = clap::value_parser!(u64).range(1..=4096))]
+        batch: u64,
+        /// Alternating rounds (best of each is reported).
+        #[arg(long, default_value_t = 5)]
+        rounds: usize,
+        /// Calls per product and round.
+        #[arg(long, default_value_t = 3)]
+        reps: usize,
+    },
     /// One measurement of `bench train`, run in a child process (prints one JSON line).
     #[command(hide = true)]
     TrainOne {
@@ -144,11 +159,16 @@ pub fn run(args: BenchArgs) -> CliResult {
             print!("{}", crate::bench::physics::table(&rows));
         }
         BenchKind::Pixels { tasks, steps, rounds, seed, train_iterations, sb3_python, no_sb3, gemm } => {
-            gemm.parse::<crate::nn::gemm::Backend>().and_then(crate::nn::gemm::set_backend)?;
+            let backends = gemm.iter().map(|g| g.parse::<crate::nn::gemm::Backend>()).collect::<Result<Vec<_>, _>>()?;
             let rows = crate::bench::pixels::run(&tasks, steps, rounds, seed)?;
             print!("{}", crate::bench::pixels::table(&rows));
             if train_iterations > 0 {
-                let mut train = crate::bench::pixels::train_rows("oneroom", train_iterations, seed)?;
+                let mut train = Vec::new();
+                for &b in &backends {
+                    crate::nn::gemm::set_backend(b)?;
+                    let label = (backends.len() > 1).then_some(b.as_str());
+                    train.extend(crate::bench::pixels::train_rows("oneroom", train_iterations, seed, label)?);
+                }
                 let mut note = String::new();
                 if !no_sb3 {
                     match crate::bench::pixels::sb3_row(&sb3_python, train_iterations)? {
@@ -156,7 +176,7 @@ pub fn run(args: BenchArgs) -> CliResult {
                         Err(why) => note = format!("\nsb3-ppo row skipped: {why}. It needs a venv with `pip install miniworld stable-baselines3`, passed as --sb3-python VENV/bin/python.\n"),
                     }
                 }
-                print!("{}\nGEMM backend of our rows: {gemm}\n{note}", crate::bench::pixels::train_table("oneroom", &train));
+                print!("{}\nGEMM backend of our rows: {}\n{note}", crate::bench::pixels::train_table("oneroom", &train), gemm.join(", "));
             }
         }
         BenchKind::Train { task, iterations, algos, precision, gemm, sb3_python, no_sb3, rounds } => {
@@ -206,6 +226,11 @@ pub fn run(args: BenchArgs) -> CliResult {
         BenchKind::Parallel { task, algo, iterations, runs, rounds } => {
             let rows = crate::bench::parallel::measure(&std::env::current_exe()?, &task, &algo, iterations, runs, rounds)?;
             print!("{}", crate::bench::parallel::table(&task, &algo, runs, &rows));
+        }
+        BenchKind::CnnGemm { batch, rounds, reps } => {
+            let batch = batch as usize;
+            let rows = crate::bench::gemm::run(batch, rounds, reps);
+            print!("{}", crate::bench::gemm::table(batch, &rows, crate::bench::gemm::fma_peak_gflops(3)));
         }
         BenchKind::TrainOne { task, what, iterations, precision, gemm } => {
             gemm.parse::<crate::nn::gemm::Backend>().and_then(crate::nn::gemm::set_backend)?;

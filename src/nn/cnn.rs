@@ -11,12 +11,13 @@ use std::ops::Range;
 
 use rand::Rng;
 
-use super::conv::{relu, relu_backward, Conv2d, ImageShape};
+use super::conv::{bias_relu, relu_backward, Conv2d, ImageShape};
 use super::error::NnError;
 use super::float::Float;
-use super::gemm::MatRef;
+use super::gemm::{direct_takes, MatRef, SMALL_DIM};
+use super::kernels::matvec_t;
 use super::linear::Linear;
-use super::mlp::sized;
+use super::mlp::{sized, weights_t_blocks};
 
 /// normc gain of the dense layer (the original's `normc_initializer(1.0)`).
 pub const GAIN_DENSE: f64 = 1.0;
@@ -74,6 +75,9 @@ pub struct CnnCache<T> {
     d_features: Vec<T>,
     /// dL/d(patches) of the convolution being backpropagated.
     d_patches: Vec<T>,
+    /// The dense layer's input and output transposed (its forward as (W·xᵀ)ᵀ).
+    dense_xt: Vec<T>,
+    dense_zt: Vec<T>,
     /// Frames in the last forward.
     batch: usize,
 }
@@ -129,9 +133,31 @@ impl Cnn {
         2 * self.forward_flops() - self.convs[0].forward_flops()
     }
 
+    /// The convolutions' filters as linear layers (their Wᵀ copies: [`WeightsT::refresh`](super::mlp::WeightsT::refresh)).
+    pub fn conv_layers(&self) -> impl Iterator<Item = &Linear> + Clone {
+        self.convs.iter().map(|c| &c.linear)
+    }
+
+    /// True if every convolution's forward product goes to the `direct` GEMM once its Wᵀ is
+    /// row-major (f32, AVX-512, 16·n output channels): then a [`WeightsT`](super::mlp::WeightsT) of
+    /// [`Cnn::conv_layers`] for [`Cnn::forward_frames_with`] pays for itself.
+    pub fn forward_takes_weights_t<T: Float>(&self) -> bool {
+        self.convs.iter().all(|c| direct_takes::<T>(c.patch_len(), c.output.channels))
+    }
+
     /// Batched forward of u8 frames (each `input.len()` values, HWC), scaled by 1/255; the
     /// features are [`Cnn::features`].
     pub fn forward_frames<T: Float, F: AsRef<[u8]>>(&self, params: &[T], frames: &[F], cache: &mut CnnCache<T>) -> Result<(), NnError> {
+        self.forward_frames_with(params, None, None, frames, cache)
+    }
+
+    /// [`Cnn::forward_frames`], reading the convolutions' Wᵀ from `weights_t` (a
+    /// [`WeightsT::refresh`](super::mlp::WeightsT::refresh) of [`Cnn::conv_layers`]) when
+    /// given, and for up to [`SMALL_DIM`] frames (the rollout's one) the dense layer's Wᵀ from
+    /// `dense_t`: the same bits, the products from row-major weights. The dense layer's product
+    /// runs as (W·xᵀ)ᵀ when the `direct` GEMM takes that (a batch of 16·n frames), again with
+    /// the same bits.
+    pub fn forward_frames_with<T: Float, F: AsRef<[u8]>>(&self, params: &[T], weights_t: Option<&[T]>, dense_t: Option<&[T]>, frames: &[F], cache: &mut CnnCache<T>) -> Result<(), NnError> {
         let b = frames.len();
         for f in frames {
             if f.as_ref().len() != self.input.len() {
@@ -142,13 +168,16 @@ impl Cnn {
         let n = self.convs.len();
         cache.patches.resize_with(n, Vec::new);
         cache.acts.resize_with(n, Vec::new);
+        // u8 → [0, 1] by a table of the 256 values (the same bits as converting each one).
         let scale = T::of_f64(1.0 / 255.0);
-        for (l, conv) in self.convs.iter().enumerate() {
+        let to_unit: [T; 256] = core::array::from_fn(|v| T::of_f64(v as f64) * scale);
+        let blocks = weights_t_blocks(self.conv_layers()).map(|(_, block)| block);
+        for ((l, conv), block) in self.convs.iter().enumerate().zip(blocks) {
             let (p, k) = (conv.positions(), conv.patch_len());
             let patches = sized(&mut cache.patches[l], b * p * k);
             if l == 0 {
                 for (i, f) in frames.iter().enumerate() {
-                    conv.im2col(f.as_ref(), |v: u8| T::of_f64(f64::from(v)) * scale, &mut patches[i * p * k..(i + 1) * p * k]);
+                    conv.im2col(f.as_ref(), |v: u8| to_unit[usize::from(v)], &mut patches[i * p * k..(i + 1) * p * k]);
                 }
             } else {
                 let len = conv.input.len();
@@ -158,13 +187,24 @@ impl Cnn {
                 }
             }
             let out = sized(&mut cache.acts[l], b * p * conv.output.channels);
-            conv.forward_relu(params, &cache.patches[l], b, out);
+            conv.forward_relu(params, weights_t.map(|wt| &wt[block]), &cache.patches[l], b, out);
         }
         let flat = self.dense.in_dim;
-        let x = MatRef::row_major(&cache.acts[n - 1][..b * flat], b, flat, flat);
-        let features = sized(&mut cache.features, b * self.out_dim());
-        self.dense.affine().forward(params, x, features);
-        relu(features);
+        let CnnCache { acts, features, dense_xt, dense_zt, .. } = cache;
+        let x = &acts[n - 1][..b * flat];
+        let features = sized(features, b * self.out_dim());
+        let dense = self.dense.affine();
+        if let (Some(wt), true) = (dense_t, b <= SMALL_DIM) {
+            // Row by row, each output the small-product loops' dot product (the same bits).
+            for (xr, yr) in x.chunks_exact(flat).zip(features.chunks_exact_mut(self.out_dim())) {
+                matvec_t(wt, xr, yr);
+            }
+        } else if direct_takes::<T>(flat, b) {
+            dense.forward_linear_transposed(params, x, b, dense_xt, dense_zt, features);
+        } else {
+            dense.forward_linear(params, MatRef::row_major(x, b, flat, flat), features);
+        }
+        bias_relu(features, &params[self.dense.bias_range()]);
         Ok(())
     }
 

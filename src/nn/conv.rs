@@ -135,21 +135,27 @@ impl Conv2d {
         }
     }
 
-    /// Forward of `batch` images' patches (B·P rows): `out` (B·P × C_out) = patches·Wᵀ + b, then
-    /// ReLU in place.
-    pub fn forward_relu<T: Float>(&self, params: &[T], patches: &[T], batch: usize, out: &mut [T]) {
+    /// Forward of `batch` images' patches (B·P rows): `out` (B·P × C_out) = ReLU(patches·Wᵀ + b),
+    /// reading Wᵀ from `weights_t` (this layer's, in×out row-major: the `direct` GEMM's operand)
+    /// when given, else from the parameters in place; the same bits either way.
+    pub fn forward_relu<T: Float>(&self, params: &[T], weights_t: Option<&[T]>, patches: &[T], batch: usize, out: &mut [T]) {
         let rows = batch * self.positions();
         let x = MatRef::row_major(&patches[..rows * self.patch_len()], rows, self.patch_len(), self.patch_len());
-        self.linear.affine().forward(params, x, &mut out[..rows * self.output.channels]);
-        relu(&mut out[..rows * self.output.channels]);
+        let (affine, out) = (self.linear.affine(), &mut out[..rows * self.output.channels]);
+        match weights_t {
+            Some(wt) => affine.forward_linear_t(wt, x, out),
+            None => affine.forward_linear(params, x, out),
+        }
+        bias_relu(out, &params[self.linear.bias_range()]);
     }
 }
 
-/// max(0, x) in place.
-pub fn relu<T: Float>(x: &mut [T]) {
-    for v in x {
-        if *v < T::ZERO {
-            *v = T::ZERO;
+/// Each row of `x` ← max(0, row + `bias`) (the bias added, then ReLU: a negative sum becomes 0; −0 and NaN stay).
+pub fn bias_relu<T: Float>(x: &mut [T], bias: &[T]) {
+    for row in x.chunks_exact_mut(bias.len().max(1)) {
+        for (v, b) in row.iter_mut().zip(bias) {
+            let s = *v + *b;
+            *v = if s < T::ZERO { T::ZERO } else { s };
         }
     }
 }

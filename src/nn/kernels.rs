@@ -287,15 +287,25 @@ pub fn transpose_into<T: Float>(src: &[T], rows: usize, cols: usize, dst: &mut [
 /// same bits, but vectorised across 16 outputs at a time instead of along each short row.
 pub fn matvec_t_bias<T: Float>(wt: &[T], b: &[T], x: &[T], y: &mut [T]) {
     assert!(wt.len() == x.len() * y.len() && b.len() == y.len(), "matvec_t_bias shapes");
-    Arch::new().dispatch(MatVecT { wt, b, x, y });
+    Arch::new().dispatch(MatVecT { wt, b: Some(b), x, y, fma: true });
+}
+
+/// y = W·x from Wᵀ (in×out, row-major), each output the bits of [`dot`](W_j, x) (its four
+/// partial sums, a·b + c in two roundings): what the GEMM's small-product loops compute for one
+/// row of a batch, vectorised across 16 outputs at a time.
+pub fn matvec_t<T: Float>(wt: &[T], x: &[T], y: &mut [T]) {
+    assert!(wt.len() == x.len() * y.len(), "matvec_t shapes");
+    Arch::new().dispatch(MatVecT { wt, b: None, x, y, fma: false });
 }
 
 /// The loop of [`matvec_t_bias`], compiled once per instruction set by `pulp`.
 struct MatVecT<'a, T> {
     wt: &'a [T],
-    b: &'a [T],
+    b: Option<&'a [T]>,
     x: &'a [T],
     y: &'a mut [T],
+    /// FMA where the CPU has it ([`matvec_bias`]'s bits), or never ([`dot`]'s).
+    fma: bool,
 }
 
 /// Outputs of one block of [`MatVecT`].
@@ -306,9 +316,10 @@ impl<T: Float> WithSimd for MatVecT<'_, T> {
 
     #[inline(always)]
     fn with_simd<S: Simd>(self, _simd: S) {
-        let fused = !S::IS_SCALAR;
+        let fused = self.fma && !S::IS_SCALAR;
         let madd = |a: T, b: T, c: T| if fused { a.fma(b, c) } else { a * b + c };
-        let Self { wt, b, x, y } = self;
+        let Self { wt, b, x, y, .. } = self;
+        let with_bias = |j: usize, s: T| b.map_or(s, |b| b[j] + s);
         let (n, out) = (x.len(), y.len());
         let full = n / 4 * 4;
         let mut j = 0;
@@ -333,7 +344,7 @@ impl<T: Float> WithSimd for MatVecT<'_, T> {
                 }
             }
             for q in 0..W {
-                y[j + q] = b[j + q] + ((a0[q] + a2[q]) + (a1[q] + a3[q]) + tail[q]);
+                y[j + q] = with_bias(j + q, (a0[q] + a2[q]) + (a1[q] + a3[q]) + tail[q]);
             }
             j += W;
         }
@@ -351,7 +362,7 @@ impl<T: Float> WithSimd for MatVecT<'_, T> {
             for (i, &xi) in x.iter().enumerate().skip(full) {
                 tail = madd(wt[i * out + j], xi, tail);
             }
-            y[j] = b[j] + ((acc[0] + acc[2]) + (acc[1] + acc[3]) + tail);
+            y[j] = with_bias(j, (acc[0] + acc[2]) + (acc[1] + acc[3]) + tail);
         }
     }
 }

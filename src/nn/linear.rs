@@ -11,7 +11,7 @@ use rand::Rng;
 use super::float::Float;
 use super::gemm::{matmul, MatMut, MatRef};
 use super::init::normc;
-use super::kernels::{column_sums, matvec_bias};
+use super::kernels::{column_sums, matvec_bias, transpose_into};
 
 /// A linear layer whose parameters live in a shared flat vector.
 #[derive(Debug, Clone, PartialEq)]
@@ -109,6 +109,20 @@ impl Affine {
     fn forward_from<T: Float>(&self, w_t: MatRef<'_, T>, x: MatRef<'_, T>, z: &mut [T]) {
         let b = x.rows;
         matmul(MatMut::row_major(&mut z[..b * self.out_dim], b, self.out_dim), x, w_t, false);
+    }
+
+    /// `z` (B×out, row-major) = x·Wᵀ for the `batch` rows of `x` (B×in, contiguous), computed as
+    /// (W·xᵀ)ᵀ with W read where it is: the same sums in the same order, so the same bits as
+    /// [`Affine::forward_linear`], through the buffers `xt` (in×B) and `zt` (out×B). For a wide
+    /// layer (the CNN's dense 1536 → 512) whose Wᵀ copy would cost more than xᵀ and zᵀ.
+    pub fn forward_linear_transposed<T: Float>(&self, params: &[T], x: &[T], batch: usize, xt: &mut Vec<T>, zt: &mut Vec<T>, z: &mut [T]) {
+        let (i, o) = (self.in_dim, self.out_dim);
+        xt.resize(i * batch, T::ZERO);
+        zt.resize(o * batch, T::ZERO);
+        transpose_into(&x[..batch * i], batch, i, xt);
+        let w = MatRef::row_major(&params[self.weights.clone()], o, i, i);
+        matmul(MatMut::row_major(&mut zt[..], o, batch), w, MatRef::row_major(&xt[..], i, batch, batch), false);
+        transpose_into(&zt[..], o, batch, &mut z[..batch * o]);
     }
 
     /// `y` (B×out, row-major) = x·Wᵀ + b.

@@ -56,6 +56,30 @@ impl<T> WeightsT<T> {
     }
 }
 
+impl<T: Float> WeightsT<T> {
+    /// The Wᵀ of each of `layers` (laid out by [`weights_t_blocks`]), copied from `params`
+    /// unless the copy is there already from the same parameters.
+    pub fn refresh<'a, 'l>(&'a mut self, params: &[T], layers: impl Iterator<Item = &'l Linear> + Clone) -> &'a [T] {
+        if !self.fresh {
+            self.data.resize(layers.clone().map(|l| l.in_dim * l.out_dim).sum(), T::ZERO);
+            for (l, block) in weights_t_blocks(layers) {
+                transpose_into(&params[l.weight_range()], l.out_dim, l.in_dim, &mut self.data[block]);
+            }
+            self.fresh = true;
+        }
+        &self.data
+    }
+}
+
+/// Each of `layers` with the range of its Wᵀ in a [`WeightsT`] buffer (one after the other).
+pub fn weights_t_blocks<'l>(layers: impl Iterator<Item = &'l Linear>) -> impl Iterator<Item = (&'l Linear, Range<usize>)> {
+    layers.scan(0, |at, l| {
+        let start = *at;
+        *at += l.in_dim * l.out_dim;
+        Some((l, start..*at))
+    })
+}
+
 /// `v` resized to `n` values (reallocating only when it grows past its capacity).
 pub(crate) fn sized<T: Float>(v: &mut Vec<T>, n: usize) -> &mut [T] {
     v.resize(n, T::ZERO);
@@ -125,15 +149,6 @@ impl Mlp {
         self.forward_with(params, None, x, cache)
     }
 
-    /// Each layer with the range of its Wᵀ in a [`WeightsT`] buffer (the layers one after the other).
-    fn weights_t_blocks(&self) -> impl Iterator<Item = (&Linear, Range<usize>)> {
-        self.layers.iter().scan(0, |at, l| {
-            let start = *at;
-            *at += l.in_dim * l.out_dim;
-            Some((l, start..*at))
-        })
-    }
-
     /// True if every layer's forward product x·Wᵀ is one the `direct` GEMM takes once Wᵀ is
     /// row-major: then [`Mlp::refresh_weights_t`] before a batched forward pays for itself.
     pub fn forward_takes_weights_t<T: Float>(&self) -> bool {
@@ -143,14 +158,7 @@ impl Mlp {
     /// Every layer's Wᵀ, copied into `wt` unless it is there already from the same parameters
     /// (see [`WeightsT::params_changed`]).
     pub fn refresh_weights_t<'a, T: Float>(&self, params: &[T], wt: &'a mut WeightsT<T>) -> &'a [T] {
-        if !wt.fresh {
-            wt.data.resize(self.layers.iter().map(|l| l.in_dim * l.out_dim).sum(), T::ZERO);
-            for (l, block) in self.weights_t_blocks() {
-                transpose_into(&params[l.weight_range()], l.out_dim, l.in_dim, &mut wt.data[block]);
-            }
-            wt.fresh = true;
-        }
-        &wt.data
+        wt.refresh(params, self.layers.iter())
     }
 
     /// [`Mlp::forward`], reading the layers' Wᵀ from `weights_t` (from
@@ -159,7 +167,7 @@ impl Mlp {
         let b = x.rows;
         cache.batch = b;
         cache.acts.resize_with(self.layers.len(), Vec::new);
-        for (i, (l, block)) in self.weights_t_blocks().enumerate() {
+        for (i, (l, block)) in weights_t_blocks(self.layers.iter()).enumerate() {
             let (before, rest) = cache.acts.split_at_mut(i);
             let out = sized(&mut rest[0], b * l.out_dim);
             let input = if i == 0 { x } else { MatRef::row_major(&before[i - 1][..b * l.in_dim], b, l.in_dim, l.in_dim) };
@@ -235,7 +243,7 @@ impl Mlp {
     pub fn forward_single<'a, T: Float>(&self, params: &[T], wt: &mut WeightsT<T>, x: &[T], cache: &'a mut MlpCache<T>) -> &'a [T] {
         let wt = self.refresh_weights_t(params, wt);
         cache.single.resize_with(self.layers.len(), Vec::new);
-        for (i, (l, block)) in self.weights_t_blocks().enumerate() {
+        for (i, (l, block)) in weights_t_blocks(self.layers.iter()).enumerate() {
             let (before, rest) = cache.single.split_at_mut(i);
             let out = sized(&mut rest[0], l.out_dim);
             let input: &[T] = if i == 0 { x } else { &before[i - 1] };

@@ -29,7 +29,8 @@ use super::dist::ActionDist;
 use super::error::NnError;
 use super::float::Float;
 use super::loss::{LossCoefs, LossStats, MinibatchRows, SampleTable, TableLayout, TerminationWeights};
-use super::mlp::sized;
+use super::gemm::SMALL_DIM;
+use super::mlp::{sized, WeightsT};
 use super::option_critic::{ActOutputs, OptionCriticNet, Policy};
 
 /// Frames per block of the old-log-prob pass (bounds the im2col buffers).
@@ -42,6 +43,11 @@ pub struct PixelOptionCriticNet<T = f64> {
     cnn: Cnn,
     cache: CnnCache<T>,
     cache_next: CnnCache<T>,
+    /// The convolutions' Wᵀ (row-major operands of the `direct` GEMM), stale whenever the
+    /// parameters may have changed ([`Self::params_mut`], [`Self::head_mut`]).
+    weights_t: WeightsT<T>,
+    /// The dense layer's Wᵀ for the rollout's single frames (likewise stale on changes).
+    dense_t: WeightsT<T>,
     /// The minibatch as the head's table: CNN features of s_t and s_{t+1}, then the columns.
     feature_table: SampleTable<T>,
     d_features: Vec<T>,
@@ -59,7 +65,7 @@ impl<T: Float> PixelOptionCriticNet<T> {
         let extra: Vec<T> = init[cnn.range()].iter().map(|v| T::of_f64(*v)).collect();
         head.append_params(&extra);
         let layout = TableLayout { obs_dim: cnn.out_dim(), act_dim: 1 };
-        Ok(Self { head, cnn, cache: CnnCache::default(), cache_next: CnnCache::default(), feature_table: SampleTable::new(layout), d_features: Vec::new(), features_f64: Vec::new() })
+        Ok(Self { head, cnn, cache: CnnCache::default(), cache_next: CnnCache::default(), weights_t: WeightsT::default(), dense_t: WeightsT::default(), feature_table: SampleTable::new(layout), d_features: Vec::new(), features_f64: Vec::new() })
     }
 
     /// The option-critic network on the CNN features (its layout, heads and settings).
@@ -69,6 +75,8 @@ impl<T: Float> PixelOptionCriticNet<T> {
 
     /// The option-critic network on the CNN features, mutable (init settings).
     pub fn head_mut(&mut self) -> &mut OptionCriticNet<T> {
+        self.weights_t.params_changed();
+        self.dense_t.params_changed();
         &mut self.head
     }
 
@@ -94,6 +102,8 @@ impl<T: Float> PixelOptionCriticNet<T> {
 
     /// The flat parameter vector, mutable.
     pub fn params_mut(&mut self) -> &mut [T] {
+        self.weights_t.params_changed();
+        self.dense_t.params_changed();
         self.head.params_mut()
     }
 
@@ -109,8 +119,12 @@ impl<T: Float> PixelOptionCriticNet<T> {
         if outs.len() != frames.len() {
             return Err(NnError::ShapeMismatch { what: "outputs per frame", expected: frames.len(), got: outs.len() });
         }
-        let Self { head, cnn, cache, features_f64, .. } = self;
-        cnn.forward_frames(head.params(), frames, cache)?;
+        let Self { head, cnn, cache, features_f64, weights_t, dense_t, .. } = self;
+        let wt = conv_weights_t(cnn, head.params(), weights_t);
+        // The rollout's frames: one at a time, each reading all 786K dense weights, whose
+        // product vectorises across the outputs from a Wᵀ copy made once per update.
+        let dense_t = (frames.len() <= SMALL_DIM).then(|| dense_t.refresh(head.params(), std::iter::once(&cnn.dense)));
+        cnn.forward_frames_with(head.params(), wt, dense_t, frames, cache)?;
         let d = cnn.out_dim();
         let feats = cnn.features(cache);
         for (i, out) in outs.iter_mut().enumerate() {
@@ -125,14 +139,15 @@ impl<T: Float> PixelOptionCriticNet<T> {
     /// s_t (kept in `cache` for the backward) and, with `next`, of s_{t+1}; the other columns
     /// copied.
     fn fill_feature_table(&mut self, table: &SampleTable<T>, rows: Range<usize>, next: bool) -> Result<(), NnError> {
-        let Self { head, cnn, cache, cache_next, feature_table, .. } = self;
+        let Self { head, cnn, cache, cache_next, feature_table, weights_t, .. } = self;
         let params = head.params();
+        let wt = conv_weights_t(cnn, params, weights_t);
         let frames = table.frames(rows.clone());
         if frames.len() != rows.len() {
             return Err(NnError::ShapeMismatch { what: "frames of the pixel table's rows", expected: rows.len(), got: frames.len() });
         }
         let obs: Vec<&Arc<[u8]>> = frames.iter().map(|f| &f.0).collect();
-        cnn.forward_frames(params, &obs, cache)?;
+        cnn.forward_frames_with(params, wt, None, &obs, cache)?;
         let d = cnn.out_dim();
         let b = rows.len();
         feature_table.resize(b);
@@ -150,7 +165,7 @@ impl<T: Float> PixelOptionCriticNet<T> {
         }
         if next {
             let next_frames: Vec<&Arc<[u8]>> = frames.iter().map(|f| &f.1).collect();
-            cnn.forward_frames(params, &next_frames, cache_next)?;
+            cnn.forward_frames_with(params, wt, None, &next_frames, cache_next)?;
             let feats = cnn.features(cache_next);
             for i in 0..b {
                 feature_table.row_mut(i)[d..2 * d].copy_from_slice(&feats[i * d..(i + 1) * d]);
@@ -236,6 +251,12 @@ impl<T: Float> PixelOptionCriticNet<T> {
     pub fn old_log_prob_flops_per_sample(&self) -> usize {
         self.cnn.forward_flops() + self.head.old_log_prob_flops_per_sample()
     }
+}
+
+/// The convolutions' Wᵀ from `weights_t` (refreshed if stale) where the `direct` GEMM takes
+/// them, else `None` (the products read the parameters in place).
+fn conv_weights_t<'a, T: Float>(cnn: &Cnn, params: &[T], weights_t: &'a mut WeightsT<T>) -> Option<&'a [T]> {
+    cnn.forward_takes_weights_t::<T>().then(|| weights_t.refresh(params, cnn.conv_layers()))
 }
 
 impl<T: Float> Policy for PixelOptionCriticNet<T> {

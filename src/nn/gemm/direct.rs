@@ -1,137 +1,310 @@
-//! The `direct` products: C (+)= A·B in f32 on AVX-512 without packing, for the shapes of the
-//! 64-unit MLP layers (the forward x·Wᵀ from a row-major copy of Wᵀ, the weight gradients dZᵀ·X
-//! or Xᵀ·dZ, the input gradients dZ·W): C and B row-major with n = 16, 32, 48 or 64 columns, A
-//! with one unit stride (row- or column-major), k ≤ 256; and the 16×16-block transpose that
-//! makes those copies.
+//! The `direct` products: C (+)= A·B in f32 with AVX-512 or AVX2+FMA, C and B row-major with
+//! a multiple of 16 columns, A with one unit stride (row-major, or a transposed view), any
+//! depth. They are the MLP layers' products (the forward x·Wᵀ from a row-major copy of Wᵀ, the
+//! weight gradients dZᵀ·X or Xᵀ·dZ, the input gradients dZ·W) and the pixel CNN's (its
+//! convolutions over im2col patches, 32–64 output channels and depths up to 17,024 in a weight
+//! gradient; its dense 1536 → 512 layer); plus the 16×16-block transpose of the Wᵀ copies.
 //!
-//! matrixmultiply copies ("packs") A and B into panels on every call; at 32–64 rows that copy
-//! is a sixth of the update (`scripts/profile-update`). Here a micro-kernel holds a 4×n block of
-//! C in registers (up to 16 vectors of 16 f32) and, for l = 0 … k−1, loads B's row l where it is,
-//! broadcasts A[i][l] of its 4 rows and adds their products with FMA.
+//! The micro-kernel holds a 6 × 16·NV block of C in registers (NV = 4 vectors of 16 with
+//! AVX-512, 2 of 8 with AVX2: 24 or 12 accumulators) and, for each l of a depth block, loads
+//! B's row l, broadcasts A[i][l] of its 6 rows and adds their products with FMA. Per depth
+//! block of 256, B's rows are copied into strips of 16·NV columns (contiguous: a strip of B
+//! read in place, one cache line per row at a stride of n values, thrashes L1's sets), and a
+//! transposed A into row-block panels; A's row-major rows are read in place. Unlike
+//! matrixmultiply, which also packs A on every call (a 266·B-row im2col table for the first
+//! convolution), A is never copied when row-major. If A has at least as many rows as B
+//! columns, each row block passes over every strip, else each strip over every row block.
+//! `mujoco-train bench cnn-gemm` measures both kernels on the CNN's products beside the FMA
+//! peak of the core.
 //!
-//! Each element of C is Σ_l A[i][l]·B[l][j] accumulated from zero in the order l = 0, 1, … with
-//! one FMA per term, then added to C's old value when accumulating: exactly what
-//! matrixmultiply's AVX-512 kernel computes for k ≤ its block depth of 256 (its epilogue is
-//! C ← 1·AB + 1·C), so the two give the same bits (`tests/nn_kernels.rs` checks it) and
-//! choosing this backend changes no result.
+//! Each element of C is Σ_l A[i][l]·B[l][j] over depth blocks of 256 (l = 0…255, 256…511, …):
+//! each block's sum accumulated from zero in the order of l with one FMA per term, then added
+//! to C (the first block replaces C unless accumulating). That is exactly what matrixmultiply
+//! computes (with FMA where the CPU has it) with its depth block `S_KC` = 256 and its epilogue
+//! C ← 1·AB + 1·C, so the two give the same bits (`tests/nn_kernels.rs`, `tests/gemm_direct.rs`,
+//! `tests/gemm_direct_pixels.rs` check it) and choosing this backend changes no result.
 
-use pulp::x86::V4;
+use pulp::x86::{V3, V4};
 use pulp::{Simd, WithSimd};
 
 use super::{MatMut, MatRef};
 
-/// Rows of C in a micro-kernel's block.
-const MR: usize = 4;
+/// Columns of a width unit: the kernel takes multiples of 16 (one AVX-512 vector, two AVX2).
+const WIDTH_UNIT: usize = 16;
 
-/// Lanes of an AVX-512 f32 vector.
-const LANES: usize = 16;
+/// matrixmultiply's block depth for f32 (`S_KC`): it sums over k in blocks of this many.
+const KC: usize = 256;
 
-/// matrixmultiply's block depth for f32 (`S_KC`): beyond it, it splits the sum over k.
-const MAX_K: usize = 256;
+/// Widths the kernel takes: a positive multiple of 16 columns (any depth).
+fn shape(_k: usize, n: usize) -> bool {
+    n >= WIDTH_UNIT && n.is_multiple_of(WIDTH_UNIT)
+}
 
-/// Depth and width the kernel takes: n = 16, 32, 48 or 64, k ≤ 256.
-fn shape(k: usize, n: usize) -> bool {
-    n.is_multiple_of(LANES) && (LANES..=4 * LANES).contains(&n) && k <= MAX_K
+/// True if this CPU runs the kernel: AVX-512, or AVX2 with FMA.
+fn cpu_has_kernel() -> bool {
+    V4::try_new().is_some() || V3::try_new().is_some()
 }
 
 /// True if row-major products of depth `k` with `n` columns go to this kernel on this CPU.
 pub(super) fn takes(k: usize, n: usize) -> bool {
-    shape(k, n) && V4::try_new().is_some()
+    shape(k, n) && cpu_has_kernel()
+}
+
+/// Fewest multiply-adds of a product the AVX2 kernel takes: below, its per-call costs lose to
+/// matrixmultiply's kernel (`bench train` on Hopper and HalfCheetah, whose 64-unit layers' products
+/// are 2^18 or less: their updates were 7–10 % slower with it); the CNN's are 2^20 and more.
+const MIN_AVX2_PRODUCT: usize = 1 << 20;
+
+/// Most rows of a column-major A (copied into row-block panels, `MAX_PACKED_A_ROWS` × 256
+/// values at most: 8 MiB).
+const MAX_PACKED_A_ROWS: usize = 8192;
+
+thread_local! {
+    /// The packed depth block of B (strips) and of a column-major A (row-block panels), reused
+    /// from call to call on each thread.
+    static PACKED: std::cell::RefCell<(Vec<f32>, Vec<f32>)> = const { std::cell::RefCell::new((Vec::new(), Vec::new())) };
 }
 
 /// Computes C (+)= A·B and returns true if the views have the shapes this kernel takes and the
-/// CPU has AVX-512; returns false (C untouched) otherwise.
+/// CPU has AVX-512 or AVX2+FMA; returns false (C untouched) otherwise.
 pub(super) fn try_gemm(c: &mut MatMut<'_, f32>, a: &MatRef<'_, f32>, b: &MatRef<'_, f32>, accumulate: bool) -> bool {
-    let n = c.cols;
-    if !(c.cs == 1 && b.cs == 1 && (a.cs == 1 || a.rs == 1) && shape(a.cols, n)) {
+    if !(c.cs == 1 && b.cs == 1 && (a.cs == 1 || (a.rs == 1 && a.rows <= MAX_PACKED_A_ROWS)) && shape(a.cols, c.cols)) {
         return false;
     }
-    let Some(simd) = V4::try_new() else { return false };
-    let op = Direct { c: MatMut { data: &mut *c.data, ..*c }, a: *a, b: *b, accumulate };
-    match n / LANES {
-        1 => Simd::vectorize(simd, Block::<1>(op)),
-        2 => Simd::vectorize(simd, Block::<2>(op)),
-        3 => Simd::vectorize(simd, Block::<3>(op)),
-        _ => Simd::vectorize(simd, Block::<4>(op)),
+    let (v4, v3) = (V4::try_new(), V3::try_new());
+    if v4.is_none() && (v3.is_none() || a.rows * a.cols * c.cols < MIN_AVX2_PRODUCT) {
+        return false;
     }
+    PACKED.with(|packed| {
+        let (b_pack, a_pack) = &mut *packed.borrow_mut();
+        b_pack.resize(KC * c.cols, 0.0);
+        if a.cs != 1 {
+            a_pack.resize(KC * a.rows, 0.0);
+        }
+        let op = Gemm { c: MatMut { data: &mut *c.data, ..*c }, a: *a, b: *b, accumulate, b_pack, a_pack };
+        match (v4, v3) {
+            // 6 rows × 4 vectors of 16: 24 accumulators and B's row in the 32 registers.
+            (Some(simd), _) => Simd::vectorize(simd, Tiles::<4, 6>(op)),
+            // 6 rows × 2 vectors of 8: 12 accumulators, B's row and the broadcast in the 16.
+            (None, Some(simd)) => Simd::vectorize(simd, Tiles::<2, 6>(op)),
+            (None, None) => unreachable!("checked above"),
+        }
+    });
     true
 }
 
-struct Direct<'a> {
+/// One product and its packing buffers.
+struct Gemm<'a> {
     c: MatMut<'a, f32>,
     a: MatRef<'a, f32>,
     b: MatRef<'a, f32>,
     accumulate: bool,
+    b_pack: &'a mut [f32],
+    a_pack: &'a mut [f32],
 }
 
-/// The product with `NV` vectors per row of C.
-struct Block<'a, const NV: usize>(Direct<'a>);
+/// Where a row block's A is read: rows of the matrix itself (row-major A, from the depth
+/// block's first column) or the packed panels of a column-major A (panel of rows `i..i + R`
+/// at `i`·kc, element (r, l) at l·R + r).
+#[derive(Clone, Copy)]
+enum ABlock<'a> {
+    Rows { data: &'a [f32], rs: usize },
+    Packed(&'a [f32]),
+}
 
-impl<const NV: usize> WithSimd for Block<'_, NV> {
+/// The product by tiles of `MR` rows (then 4, 2, 1) × `NV` vectors (one strip of B): for each
+/// depth block of [`KC`], B's rows are packed into strips of `NV` vectors (each kc × width,
+/// contiguous) and a column-major A into row-block panels; then, if A has at least as many rows
+/// as B columns, each row block passes over every strip (A read once, the strips from cache),
+/// else each strip over every row block (B read once).
+struct Tiles<'a, const NV: usize, const MR: usize>(Gemm<'a>);
+
+impl<const NV: usize, const MR: usize> WithSimd for Tiles<'_, NV, MR> {
     type Output = ();
 
     #[inline(always)]
     fn with_simd<S: Simd>(self, simd: S) {
-        let Direct { c, a, b, accumulate } = self.0;
-        let (m, k) = (a.rows, a.cols);
-        let mut i = 0;
-        while i + MR <= m {
-            rows::<S, NV, MR>(simd, &mut *c.data, c.rs, &a, &b, i, k, accumulate);
-            i += MR;
-        }
-        while i < m {
-            rows::<S, NV, 1>(simd, &mut *c.data, c.rs, &a, &b, i, k, accumulate);
-            i += 1;
+        let Gemm { c, a, b, accumulate, b_pack, a_pack } = self.0;
+        let (m, k, n) = (a.rows, a.cols, c.cols);
+        let w = c_width::<S, NV>();
+        let blocks = row_blocks::<MR>(m);
+        for k0 in (0..k).step_by(KC) {
+            let kc = KC.min(k - k0);
+            let accumulate = accumulate || k0 > 0;
+            pack_b::<S>(&b, k0, kc, w, b_pack);
+            let a_block = if a.cs == 1 {
+                ABlock::Rows { data: &a.data[k0..], rs: a.rs }
+            } else {
+                pack_a(&a, k0, kc, &blocks, a_pack);
+                ABlock::Packed(a_pack)
+            };
+            let mut c = MatMut { data: &mut *c.data, ..c };
+            if m >= n {
+                for &(i, rows) in &blocks {
+                    for j in (0..n).step_by(w) {
+                        tile::<S, NV, MR>(simd, &mut c, a_block, b_pack, kc, i, rows, j, w.min(n - j), accumulate);
+                    }
+                }
+            } else {
+                for j in (0..n).step_by(w) {
+                    for &(i, rows) in &blocks {
+                        tile::<S, NV, MR>(simd, &mut c, a_block, b_pack, kc, i, rows, j, w.min(n - j), accumulate);
+                    }
+                }
+            }
         }
     }
 }
 
-/// Rows `i..i + R` of C: R×NV accumulators, one pass over l.
+/// The row blocks of `m` rows: (first row, rows) with `MR` rows, then 4, 2 and 1 for the rest.
+fn row_blocks<const MR: usize>(m: usize) -> Vec<(usize, usize)> {
+    let mut blocks: Vec<(usize, usize)> = (0..m / MR).map(|b| (b * MR, MR)).collect();
+    let mut i = m / MR * MR;
+    for r in [4, 2, 1] {
+        while r < MR && i + r <= m {
+            blocks.push((i, r));
+            i += r;
+        }
+    }
+    blocks
+}
+
+/// B's rows `k0..k0 + kc` into strips of `w` columns (the last one narrower): strip s at
+/// s·w·kc, its row l at l·width. B is read row after row (sequentially in memory) and copied
+/// vector by vector (a strip's row is 1–4 vectors: a `memcpy` call for each would cost more
+/// than the copy).
+#[inline(always)]
+fn pack_b<S: Simd>(b: &MatRef<'_, f32>, k0: usize, kc: usize, w: usize, out: &mut [f32]) {
+    let n = b.cols;
+    for l in 0..kc {
+        let row = &b.data[(k0 + l) * b.rs..(k0 + l) * b.rs + n];
+        for j in (0..n).step_by(w) {
+            let width = w.min(n - j);
+            let at = j * kc + l * width;
+            let (src, _) = S::as_simd_f32s(&row[j..j + width]);
+            let (dst, _) = S::as_mut_simd_f32s(&mut out[at..at + width]);
+            for (d, v) in dst.iter_mut().zip(src) {
+                *d = *v;
+            }
+        }
+    }
+}
+
+/// A column-major A's columns `k0..k0 + kc` into the panels of [`row_blocks`]: the panel of
+/// rows `i..i + R` at i·kc, its element (r, l) at l·R + r. A is read column after column
+/// (each is contiguous), its R ≤ 6 values for a panel copied one by one.
+#[inline(always)]
+fn pack_a(a: &MatRef<'_, f32>, k0: usize, kc: usize, blocks: &[(usize, usize)], out: &mut [f32]) {
+    for l in 0..kc {
+        let column = &a.data[(k0 + l) * a.cs..(k0 + l) * a.cs + a.rows];
+        for &(i, rows) in blocks {
+            let at = i * kc + l * rows;
+            for (d, v) in out[at..at + rows].iter_mut().zip(&column[i..i + rows]) {
+                *d = *v;
+            }
+        }
+    }
+}
+
+/// The tile of `rows` rows from `i` and `width` columns from `j` (the strip at j·kc of the
+/// packed B), by the micro-kernel of its sizes.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn tile<S: Simd, const NV: usize, const MR: usize>(simd: S, c: &mut MatMut<'_, f32>, a: ABlock<'_>, b_pack: &[f32], kc: usize, i: usize, rows: usize, j: usize, width: usize, accumulate: bool) {
+    let unit = c_width::<S, 1>();
+    let strip = &b_pack[j * kc..(j + width) * kc];
+    macro_rules! by_rows {
+        ($nv:literal) => {
+            match rows {
+                r if r == MR => micro::<S, $nv, MR>(simd, c, a, strip, kc, i, j, accumulate),
+                4 => micro::<S, $nv, 4>(simd, c, a, strip, kc, i, j, accumulate),
+                2 => micro::<S, $nv, 2>(simd, c, a, strip, kc, i, j, accumulate),
+                _ => micro::<S, $nv, 1>(simd, c, a, strip, kc, i, j, accumulate),
+            }
+        };
+    }
+    if width == c_width::<S, NV>() {
+        match rows {
+            r if r == MR => micro::<S, NV, MR>(simd, c, a, strip, kc, i, j, accumulate),
+            4 => micro::<S, NV, 4>(simd, c, a, strip, kc, i, j, accumulate),
+            2 => micro::<S, NV, 2>(simd, c, a, strip, kc, i, j, accumulate),
+            _ => micro::<S, NV, 1>(simd, c, a, strip, kc, i, j, accumulate),
+        }
+    } else {
+        // The last strip of an AVX-512 product whose width is not a multiple of 64.
+        match width / unit {
+            1 => by_rows!(1),
+            2 => by_rows!(2),
+            _ => by_rows!(3),
+        }
+    }
+}
+
+/// The R × `NV` vectors tile of C at rows `i..`, columns `j..`: R·NV accumulators over the
+/// depth block's l, from A's row block and B's packed strip (row l at l·width).
 #[inline(always)]
 #[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
-fn rows<S: Simd, const NV: usize, const R: usize>(simd: S, c: &mut [f32], rsc: usize, a: &MatRef<'_, f32>, b: &MatRef<'_, f32>, i: usize, k: usize, accumulate: bool) {
-    let n = NV * LANES;
+fn micro<S: Simd, const NV: usize, const R: usize>(simd: S, c: &mut MatMut<'_, f32>, a: ABlock<'_>, strip: &[f32], kc: usize, i: usize, j: usize, accumulate: bool) {
+    let n = c_width::<S, NV>();
     let zero = simd.splat_f32s(0.0);
     let mut acc = [[zero; NV]; R];
-    if a.cs == 1 {
-        // A row-major: each of the R rows is a contiguous slice of k values.
-        let ar: [&[f32]; R] = core::array::from_fn(|r| &a.data[(i + r) * a.rs..(i + r) * a.rs + k]);
-        for l in 0..k {
-            let br = b_row::<S, NV>(b, l, n);
+    let strip = &strip[..kc * n];
+    match a {
+        ABlock::Rows { data, rs } => {
+            // Each of the R rows is a contiguous slice of kc values.
+            let mut ar: [&[f32]; R] = [&[]; R];
             for r in 0..R {
-                let av = simd.splat_f32s(ar[r][l]);
-                for q in 0..NV {
-                    acc[r][q] = simd.mul_add_e_f32s(av, br[q], acc[r][q]);
+                ar[r] = &data[(i + r) * rs..(i + r) * rs + kc];
+            }
+            for l in 0..kc {
+                let br = b_row::<S, NV>(strip, l * n, n);
+                for r in 0..R {
+                    let av = simd.splat_f32s(ar[r][l]);
+                    for q in 0..NV {
+                        acc[r][q] = simd.mul_add_e_f32s(av, br[q], acc[r][q]);
+                    }
                 }
             }
         }
-    } else {
-        // A column-major (a transposed view): A[i..i+R][l] is contiguous for each l.
-        for l in 0..k {
-            let br = b_row::<S, NV>(b, l, n);
-            let ac = &a.data[l * a.cs + i..l * a.cs + i + R];
-            for r in 0..R {
-                let av = simd.splat_f32s(ac[r]);
-                for q in 0..NV {
-                    acc[r][q] = simd.mul_add_e_f32s(av, br[q], acc[r][q]);
+        ABlock::Packed(panels) => {
+            let panel = &panels[i * kc..i * kc + R * kc];
+            for l in 0..kc {
+                let br = b_row::<S, NV>(strip, l * n, n);
+                let ac = &panel[l * R..l * R + R];
+                for r in 0..R {
+                    let av = simd.splat_f32s(ac[r]);
+                    for q in 0..NV {
+                        acc[r][q] = simd.mul_add_e_f32s(av, br[q], acc[r][q]);
+                    }
                 }
             }
         }
     }
     for (r, acc_r) in acc.iter().enumerate() {
-        let row = &mut c[(i + r) * rsc..(i + r) * rsc + n];
-        let (cv, _) = S::as_mut_simd_f32s(row);
+        let at = (i + r) * c.rs + j;
+        let (cv, _) = S::as_mut_simd_f32s(&mut c.data[at..at + n]);
         for (dst, v) in cv.iter_mut().zip(acc_r) {
             *dst = if accumulate { simd.add_f32s(*v, *dst) } else { *v };
         }
     }
 }
 
-/// B's row l as NV vectors.
+/// Columns of C that `NV` vectors of `S` hold.
 #[inline(always)]
-fn b_row<S: Simd, const NV: usize>(b: &MatRef<'_, f32>, l: usize, n: usize) -> [S::f32s; NV] {
-    let (v, _) = S::as_simd_f32s(&b.data[l * b.rs..l * b.rs + n]);
-    core::array::from_fn(|q| v[q])
+fn c_width<S: Simd, const NV: usize>() -> usize {
+    NV * core::mem::size_of::<S::f32s>() / core::mem::size_of::<f32>()
+}
+
+/// The `NV` vectors of B's row that starts at `at` of `b` (its first `n` values).
+#[inline(always)]
+#[allow(clippy::needless_range_loop)]
+fn b_row<S: Simd, const NV: usize>(b: &[f32], at: usize, n: usize) -> [S::f32s; NV] {
+    let (v, _) = S::as_simd_f32s(&b[at..at + n]);
+    let mut out = [v[0]; NV];
+    for q in 1..NV {
+        out[q] = v[q];
+    }
+    out
 }
 
 /// `dst` (cols×rows) = the transpose of `src` (rows×cols), both row-major, in 16×16 blocks
@@ -145,6 +318,8 @@ pub(super) fn try_transpose(src: &[f32], rows: usize, cols: usize, dst: &mut [f3
 #[inline(always)]
 fn transpose(simd: V4, src: &[f32], rows: usize, cols: usize, dst: &mut [f32]) {
     use core::arch::x86_64::__m512;
+    /// Lanes of an AVX-512 f32 vector.
+    const LANES: usize = 16;
     let x = simd.avx512f;
     let (r16, c16) = (rows / LANES * LANES, cols / LANES * LANES);
     for r0 in (0..r16).step_by(LANES) {

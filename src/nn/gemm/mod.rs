@@ -1,8 +1,9 @@
 //! Matrix products of the batched network passes, C = A·B or C += A·B on strided views, with
 //! three interchangeable backends compared inside the real update (`scripts/bench-gemm`):
-//! - `direct` (the default): the packing-free AVX-512 kernel of `direct.rs` for the f32 products
-//!   it takes (the 64-unit layers' forwards from Wᵀ copies, weight and input gradients),
-//!   matrixmultiply for the rest. It gives the same bits as `matrixmultiply`.
+//! - `direct` (the default): the AVX-512 or AVX2+FMA kernel of `direct.rs` for the f32 products
+//!   it takes (C with a multiple of 16 columns: the MLP layers' and the CNN's forwards from Wᵀ
+//!   copies, weight and input gradients), matrixmultiply for the rest. It gives the same bits
+//!   as `matrixmultiply`.
 //! - `matrixmultiply` (through nalgebra's safe `gemm`, which packs and runs its AVX-512/AVX2
 //!   kernels once every dimension exceeds 5, and small loops otherwise);
 //! - `faer` (its `matmul` with `Par::Seq`), compiled in with the cargo feature `faer`.
@@ -97,7 +98,7 @@ impl<'a, T> MatMut<'a, T> {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Backend {
-    /// The packing-free AVX-512 kernel where it applies, matrixmultiply elsewhere (default).
+    /// The `direct.rs` kernel (AVX-512 or AVX2+FMA) where it applies, matrixmultiply elsewhere (default).
     Direct,
     /// `matrixmultiply` through nalgebra.
     Matrixmultiply,
@@ -199,7 +200,7 @@ impl DirectScalar for f32 {
 impl DirectScalar for f64 {}
 
 /// True if products with depth `k` and `n` columns (C and B row-major) go to the `direct`
-/// kernel here: scalar type f32, backend `direct`, a CPU with AVX-512, shapes it takes.
+/// kernel here: scalar type f32, backend `direct`, a CPU with AVX-512 or AVX2+FMA, shapes it takes.
 pub fn direct_takes<T: Float>(k: usize, n: usize) -> bool {
     backend() == Backend::Direct && T::direct_takes(k, n)
 }

@@ -1,0 +1,138 @@
+//! The products of the pixel CNN's update on their own (`mujoco-train bench cnn-gemm`): each
+//! one's shape at a minibatch of 64 frames, its GFLOP/s with matrixmultiply (packing) and with
+//! the `direct` kernel, in alternating rounds of one run on one thread, beside the FMA peak of
+//! this core (independent register-only FMA chains). Together with `bench pixels` it says how
+//! far the update is from the floor of its arithmetic.
+
+use std::time::Instant;
+
+use pulp::{Simd, WithSimd};
+
+use crate::nn::gemm::{matmul_with, Backend, MatMut, MatRef};
+use crate::nn::{CnnSpec, ImageShape};
+
+/// One product of the CNN's update: C (m×n) = A (m×k)·B (k×n).
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct GemmRow {
+    /// What it computes (layer, pass).
+    pub what: String,
+    /// Rows of C.
+    pub m: usize,
+    /// Depth.
+    pub k: usize,
+    /// Columns of C.
+    pub n: usize,
+    /// A is a transposed (column-major) view, as dZᵀ in a weight gradient.
+    pub a_transposed: bool,
+    /// Best GFLOP/s with matrixmultiply.
+    pub matrixmultiply_gflops: f64,
+    /// Best GFLOP/s with `direct`.
+    pub direct_gflops: f64,
+}
+
+/// The products of one minibatch of `batch` frames of 80×60 through PPO-for-Atari's CNN:
+/// forwards (convolutions over im2col patches from Wᵀ, the dense layer as (W·xᵀ)ᵀ), weight
+/// gradients (dZᵀ·X) and input gradients (dZ·W), as `nn::cnn` runs them.
+pub fn cnn_products(batch: usize) -> Vec<(String, usize, usize, usize, bool)> {
+    let frame = ImageShape { height: 60, width: 80, channels: 3 };
+    let cnn = crate::nn::Cnn::new(frame, &CnnSpec::atari(), 0).expect("the Atari CNN fits 80×60 frames");
+    let mut out = Vec::new();
+    for (l, c) in cnn.convs.iter().enumerate() {
+        let (rows, k, co) = (batch * c.positions(), c.patch_len(), c.output.channels);
+        out.push((format!("conv {} forward", l + 1), rows, k, co, false));
+        out.push((format!("conv {} weight gradient", l + 1), co, rows, k, true));
+        if l > 0 {
+            out.push((format!("conv {} input gradient", l + 1), rows, co, k, false));
+        }
+    }
+    let (i, o) = (cnn.dense.in_dim, cnn.dense.out_dim);
+    out.push(("dense forward (W·xᵀ)".into(), o, i, batch, false));
+    out.push(("dense weight gradient".into(), o, batch, i, true));
+    out.push(("dense input gradient".into(), batch, o, i, false));
+    out
+}
+
+/// Measures every product of [`cnn_products`] with both backends, best of `rounds` (each round
+/// runs both, alternating, `reps` calls each).
+pub fn run(batch: usize, rounds: usize, reps: usize) -> Vec<GemmRow> {
+    let mut rows = Vec::new();
+    for (what, m, k, n, a_transposed) in cnn_products(batch) {
+        let a: Vec<f32> = (0..m * k).map(|i| ((i * 7 % 13) as f32) * 0.1 - 0.6).collect();
+        let b: Vec<f32> = (0..k * n).map(|i| ((i * 5 % 11) as f32) * 0.1 - 0.5).collect();
+        let mut c = vec![0f32; m * n];
+        let av = if a_transposed { MatRef::row_major(&a, k, m, m).t() } else { MatRef::row_major(&a, m, k, k) };
+        let bv = MatRef::row_major(&b, k, n, n);
+        let mut best = [f64::MAX; 2];
+        for _ in 0..rounds.max(1) {
+            for (slot, backend) in [Backend::Matrixmultiply, Backend::Direct].into_iter().enumerate() {
+                let t = Instant::now();
+                for _ in 0..reps.max(1) {
+                    matmul_with(backend, MatMut::row_major(&mut c, m, n), av, bv, false);
+                }
+                best[slot] = best[slot].min(t.elapsed().as_secs_f64() / reps.max(1) as f64);
+            }
+        }
+        let flop = 2.0 * (m * k * n) as f64;
+        rows.push(GemmRow { what, m, k, n, a_transposed, matrixmultiply_gflops: flop / best[0] / 1e9, direct_gflops: flop / best[1] / 1e9 });
+    }
+    rows
+}
+
+/// GFLOP/s of f32 FMAs on this core with the widest vectors it has: 12 independent chains in
+/// registers (no memory traffic), best of `rounds` — the ceiling of any f32 product here.
+pub fn fma_peak_gflops(rounds: usize) -> f64 {
+    pulp::Arch::new().dispatch(FmaPeak { rounds: rounds.max(1) })
+}
+
+struct FmaPeak {
+    rounds: usize,
+}
+
+impl WithSimd for FmaPeak {
+    type Output = f64;
+
+    #[inline(always)]
+    fn with_simd<S: Simd>(self, simd: S) -> f64 {
+        const CHAINS: usize = 12;
+        const STEPS: usize = 20_000_000;
+        let lanes = core::mem::size_of::<S::f32s>() / 4;
+        let (a, b) = (simd.splat_f32s(1.000_000_1), simd.splat_f32s(0.999_999_9));
+        let mut best = f64::MAX;
+        let mut sink = 0.0f32;
+        for _ in 0..self.rounds {
+            let mut acc = [simd.splat_f32s(0.0); CHAINS];
+            let t = Instant::now();
+            for _ in 0..STEPS {
+                for v in acc.iter_mut() {
+                    *v = simd.mul_add_e_f32s(a, *v, b);
+                }
+            }
+            best = best.min(t.elapsed().as_secs_f64());
+            sink += acc.iter().map(|v| simd.reduce_sum_f32s(*v)).sum::<f32>();
+        }
+        std::hint::black_box(sink);
+        2.0 * (STEPS * CHAINS * lanes) as f64 / best / 1e9
+    }
+}
+
+/// Formats the rows and the peak as a Markdown table.
+pub fn table(batch: usize, rows: &[GemmRow], peak: f64) -> String {
+    let mut s = format!(
+        "products of the pixel CNN's update (minibatch of {batch} frames), f32, one thread; FMA peak of this core {peak:.1} GFLOP/s\n\n| product | m × k × n | A | matrixmultiply GFLOP/s | direct GFLOP/s | direct ÷ matrixmultiply | direct ÷ peak |\n|---|---|---|---|---|---|---|\n"
+    );
+    for r in rows {
+        s += &format!(
+            "| {} | {} × {} × {} | {} | {:.1} | {:.1} | {:.2} | {:.2} |\n",
+            r.what,
+            r.m,
+            r.k,
+            r.n,
+            if r.a_transposed { "transposed view" } else { "row-major" },
+            r.matrixmultiply_gflops,
+            r.direct_gflops,
+            r.direct_gflops / r.matrixmultiply_gflops,
+            r.direct_gflops / peak
+        );
+    }
+    s
+}
