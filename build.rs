@@ -23,8 +23,7 @@ fn main() {
     println!("cargo:rerun-if-env-changed=MUJOCO_LIB_DIR");
     println!("cargo:rerun-if-changed=build.rs");
 
-    let include_dir =
-        PathBuf::from(env::var("MUJOCO_INCLUDE_DIR").unwrap_or_else(|_| DEFAULT_INCLUDE_DIR.into()));
+    let include_dir = PathBuf::from(env::var("MUJOCO_INCLUDE_DIR").unwrap_or_else(|_| DEFAULT_INCLUDE_DIR.into()));
     let lib_dir = PathBuf::from(env::var("MUJOCO_LIB_DIR").unwrap_or_else(|_| DEFAULT_LIB_DIR.into()));
     let header = include_dir.join("mujoco").join("mujoco.h");
 
@@ -40,9 +39,8 @@ fn main() {
             header.display()
         )),
     };
-    let version = header_version(&text).unwrap_or_else(|| {
-        fail(&format!("{} has no `#define mjVERSION_HEADER`; is it really MuJoCo's header?", header.display()))
-    });
+    let version = header_version(&text)
+        .unwrap_or_else(|| fail(&format!("{} has no `#define mjVERSION_HEADER`; is it really MuJoCo's header?", header.display())));
     let (major, minor, patch) = (version / 100, (version / 10) % 10, version % 10);
     if format!("{major}.{minor}") != SUPPORTED_MINOR {
         fail(&format!(
@@ -72,7 +70,8 @@ fn main() {
     // The script reruns on every source change (for the provenance above); bindgen only when its
     // inputs changed: the header, this file (its options), the include directory.
     let stamp_path = out.with_extension("stamp");
-    let stamp = format!("{:016x}", fnv1a(&[text.as_bytes(), include_str!("build.rs").as_bytes(), include_dir.to_string_lossy().as_bytes()]));
+    let stamp =
+        format!("{:016x}", fnv1a(&[text.as_bytes(), include_str!("build.rs").as_bytes(), include_dir.to_string_lossy().as_bytes()]));
     if out.exists() && std::fs::read_to_string(&stamp_path).is_ok_and(|s| s == stamp) {
         return;
     }
@@ -105,8 +104,7 @@ fn header_version(text: &str) -> Option<u32> {
 }
 
 fn has_library(dir: &Path) -> bool {
-    std::fs::read_dir(dir)
-        .is_ok_and(|rd| rd.flatten().any(|e| e.file_name().to_string_lossy().starts_with("libmujoco.so")))
+    std::fs::read_dir(dir).is_ok_and(|rd| rd.flatten().any(|e| e.file_name().to_string_lossy().starts_with("libmujoco.so")))
 }
 
 /// Runs `git -C <crate dir> args…`; trimmed stdout on success.
@@ -131,7 +129,9 @@ fn build_git() {
         args.extend(INPUTS);
         git(&args).map(|s| (!s.is_empty()).to_string())
     });
-    if let (Some(git_dir), Some(common)) = (git(&["rev-parse", "--absolute-git-dir"]), git(&["rev-parse", "--path-format=absolute", "--git-common-dir"])) {
+    if let (Some(git_dir), Some(common)) =
+        (git(&["rev-parse", "--absolute-git-dir"]), git(&["rev-parse", "--path-format=absolute", "--git-common-dir"]))
+    {
         // (Only files that exist: a missing one would rerun the script on every build.)
         let reference = git(&["symbolic-ref", "-q", "HEAD"]).map(|r| format!("{common}/{r}"));
         for file in [Some(format!("{git_dir}/HEAD")), reference, Some(format!("{common}/packed-refs"))].into_iter().flatten() {
@@ -156,7 +156,9 @@ fn generate(include_dir: &Path, header: &Path) -> bindgen::Bindings {
         .clang_arg(format!("-I{}", include_dir.display()))
         .allowlist_type("mjModel|mjData|mjVFS|mjtObj|mjtWarning|mjtIntegrator|mjtNum|mjWarningStat")
         // Offscreen rendering (src/mujoco/render/): the scene, context and option types and their enums.
-        .allowlist_type("mjrContext|mjrRect|mjvScene|mjvOption|mjvCamera|mjvPerturb|mjtFramebuffer|mjtCatBit|mjtCamera|mjtRndFlag|mjtVisFlag")
+        .allowlist_type(
+            "mjrContext|mjrRect|mjvScene|mjvOption|mjvCamera|mjvPerturb|mjtFramebuffer|mjtCatBit|mjtCamera|mjtRndFlag|mjtVisFlag",
+        )
         .allowlist_function(
             "mj_(loadXML|makeData|deleteData|deleteModel|resetData|step|forward|rnePostConstraint|\
              name2id|id2name|version|defaultVFS|makeEmptyFileVFS|findFileVFS|deleteVFS|kinematics|camlight)",

@@ -12,18 +12,12 @@ fn cfg(task: &str, algo: Algo) -> TrainConfig {
 #[test]
 fn table_values_for_selected_pairs() {
     let c = cfg("hopper", Algo::Tdeoc);
-    assert_eq!(
-        (c.lr, c.tau, c.num_options, c.minibatch_size),
-        (1e-4, 0.2, 2, 32)
-    );
+    assert_eq!((c.lr, c.tau, c.num_options, c.minibatch_size), (1e-4, 0.2, 2, 32));
     assert_eq!((c.reward_scale, c.bonus_scale, c.clip_eps), (0.1, 0.1, 0.2));
     assert!((c.termination_lr - 1e-4 * 2.0 / 3.0).abs() < 1e-20);
 
     let c = cfg("humanoid", Algo::Ppo);
-    assert_eq!(
-        (c.lr, c.clip_eps, c.num_options, c.minibatch_size),
-        (1e-4, 0.1, 1, 64)
-    );
+    assert_eq!((c.lr, c.clip_eps, c.num_options, c.minibatch_size), (1e-4, 0.1, 1, 64));
     assert_eq!((c.tau, c.reward_scale), (0.0, 1.0));
 
     let c = cfg("humanoid", Algo::Tdeoc);
@@ -36,10 +30,7 @@ fn table_values_for_selected_pairs() {
     assert_eq!((c.lr, c.tau), (3e-4, 0.0)); // τ is a DEOC/TDEOC setting only
 
     let c = cfg("tmaze", Algo::Tdeoc);
-    assert_eq!(
-        (c.lr, c.tau, c.bonus_scale, c.reward_scale),
-        (3e-5, 0.0, 0.01, 1.0)
-    );
+    assert_eq!((c.lr, c.tau, c.bonus_scale, c.reward_scale), (3e-5, 0.0, 0.01, 1.0));
     let c = cfg("tmaze", Algo::Oc);
     assert_eq!(c.lr, 1e-4);
 
@@ -54,54 +45,20 @@ fn table_values_for_selected_pairs() {
 #[test]
 fn shared_defaults() {
     let c = cfg("walker2d", Algo::Oc);
-    assert_eq!(
-        (c.seed, c.total_steps, c.steps_per_iteration, c.epochs),
-        (10, 1_000_000, 2048, 10)
-    );
-    assert_eq!(
-        (
-            c.gamma,
-            c.gae_lambda,
-            c.ent_coef,
-            c.vf_coef,
-            c.omega_ent_coef
-        ),
-        (0.99, 0.95, 0.0, 1.0, 0.1)
-    );
+    assert_eq!((c.seed, c.total_steps, c.steps_per_iteration, c.epochs), (10, 1_000_000, 2048, 10));
+    assert_eq!((c.gamma, c.gae_lambda, c.ent_coef, c.vf_coef, c.omega_ent_coef), (0.99, 0.95, 0.0, 1.0, 0.1));
     assert_eq!((c.adam_beta1, c.adam_beta2, c.adam_eps), (0.9, 0.999, 1e-5));
-    assert_eq!(
-        (
-            c.bonus_pair_factor,
-            c.bonus_max_pairs,
-            c.d_scale,
-            c.deliberation_cost
-        ),
-        (2.0, 6, 10.0, 0.0)
-    );
+    assert_eq!((c.bonus_pair_factor, c.bonus_max_pairs, c.d_scale, c.deliberation_cost), (2.0, 6, 10.0, 0.0));
     assert_eq!(c.diversity, DiversityEstimator::SoftmaxCe);
     assert_eq!(c.lr_schedule, LrSchedule::Constant);
     assert!(c.bootstrap_truncation && c.standardize_advantages);
     assert_eq!(c.max_grad_norm, None);
     assert_eq!(c.hidden_sizes, vec![64, 64]);
-    assert_eq!(
-        (c.obs_clip, c.obs_std_floor, c.obs_norm_init_count),
-        (5.0, 0.1, 1e-2)
-    );
-    assert_eq!(
-        (
-            c.hidden_init_gain,
-            c.head_init_gain,
-            c.mean_head_init_gain,
-            c.log_std_init
-        ),
-        (1.0, 1.0, 0.01, 0.0)
-    );
+    assert_eq!((c.obs_clip, c.obs_std_floor, c.obs_norm_init_count), (5.0, 0.1, 1e-2));
+    assert_eq!((c.hidden_init_gain, c.head_init_gain, c.mean_head_init_gain, c.log_std_init), (1.0, 1.0, 0.01, 0.0));
     assert_eq!(c.num_iterations(), 489); // ⌈1e6 / 2048⌉
     let p = c.diversity_params();
-    assert_eq!(
-        (p.bonus_pair_factor, p.bonus_scale, p.max_pairs),
-        (2.0, 0.1, 6)
-    );
+    assert_eq!((p.bonus_pair_factor, p.bonus_scale, p.max_pairs), (2.0, 0.1, 6));
 }
 
 #[test]
@@ -149,22 +106,10 @@ fn algo_names() {
         assert_eq!(a.to_string(), s);
         assert_eq!(serde_json::to_string(&a).unwrap(), format!("\"{s}\""));
     }
-    assert!(matches!(
-        "PPO".parse::<Algo>(),
-        Err(ConfigError::UnknownAlgo { .. })
-    ));
-    assert_eq!(
-        Algo::Ppo.termination_objective(),
-        TerminationObjective::None
-    );
-    assert_eq!(
-        Algo::Deoc.termination_objective(),
-        TerminationObjective::OptionCriticAdvantage
-    );
-    assert_eq!(
-        Algo::Tdeoc.termination_objective(),
-        TerminationObjective::Diversity
-    );
+    assert!(matches!("PPO".parse::<Algo>(), Err(ConfigError::UnknownAlgo { .. })));
+    assert_eq!(Algo::Ppo.termination_objective(), TerminationObjective::None);
+    assert_eq!(Algo::Deoc.termination_objective(), TerminationObjective::OptionCriticAdvantage);
+    assert_eq!(Algo::Tdeoc.termination_objective(), TerminationObjective::Diversity);
     assert!(!Algo::Oc.augments_reward() && Algo::Tdeoc.needs_diversity_bonus());
 }
 
@@ -193,10 +138,7 @@ fn validation_errors() {
         assert_eq!(c.validate(), Err(want));
     };
     check(&|c| c.num_options = 0, ConfigError::NoOptions);
-    check(
-        &|c| c.num_options = 1,
-        ConfigError::TooFewOptions { algo: "oc", got: 1 },
-    );
+    check(&|c| c.num_options = 1, ConfigError::TooFewOptions { algo: "oc", got: 1 });
     check(
         &|c| {
             c.algorithm = Algo::Ppo;
@@ -204,142 +146,39 @@ fn validation_errors() {
         },
         ConfigError::PpoNeedsOneOption { got: 2 },
     );
-    check(
-        &|c| c.tau = 0.3,
-        ConfigError::TauWithoutAugmentation {
-            algo: "oc",
-            tau: 0.3,
-        },
-    );
+    check(&|c| c.tau = 0.3, ConfigError::TauWithoutAugmentation { algo: "oc", tau: 0.3 });
     check(
         &|c| {
             c.algorithm = Algo::Deoc;
             c.tau = 1.5;
         },
-        ConfigError::OutOfRange {
-            field: "tau",
-            value: 1.5,
-            range: "[0, 1]",
-        },
+        ConfigError::OutOfRange { field: "tau", value: 1.5, range: "[0, 1]" },
     );
     check(
         &|c| {
             c.algorithm = Algo::Tdeoc;
             c.tau = -0.1;
         },
-        ConfigError::OutOfRange {
-            field: "tau",
-            value: -0.1,
-            range: "[0, 1]",
-        },
+        ConfigError::OutOfRange { field: "tau", value: -0.1, range: "[0, 1]" },
     );
-    check(
-        &|c| c.lr = -3e-4,
-        ConfigError::OutOfRange {
-            field: "lr",
-            value: -3e-4,
-            range: "(0, inf)",
-        },
-    );
-    check(
-        &|c| c.lr = 0.0,
-        ConfigError::OutOfRange {
-            field: "lr",
-            value: 0.0,
-            range: "(0, inf)",
-        },
-    );
-    check(
-        &|c| c.termination_lr = -1.0,
-        ConfigError::OutOfRange {
-            field: "termination_lr",
-            value: -1.0,
-            range: "[0, inf)",
-        },
-    );
-    check(
-        &|c| c.minibatch_size = 0,
-        ConfigError::ZeroCount {
-            field: "minibatch_size",
-        },
-    );
-    check(
-        &|c| c.minibatch_size = 4096,
-        ConfigError::MinibatchTooLarge {
-            minibatch: 4096,
-            steps: 2048,
-        },
-    );
-    check(
-        &|c| c.epochs = 0,
-        ConfigError::ZeroCount { field: "epochs" },
-    );
-    check(
-        &|c| c.total_steps = 0,
-        ConfigError::ZeroCount {
-            field: "total_steps",
-        },
-    );
-    check(
-        &|c| c.hidden_sizes = vec![],
-        ConfigError::ZeroCount {
-            field: "hidden_sizes.len()",
-        },
-    );
-    check(
-        &|c| c.hidden_sizes = vec![64, 0],
-        ConfigError::ZeroCount {
-            field: "hidden_sizes[..]",
-        },
-    );
-    check(
-        &|c| c.clip_eps = 1.0,
-        ConfigError::OutOfRange {
-            field: "clip_eps",
-            value: 1.0,
-            range: "(0, 1)",
-        },
-    );
-    check(
-        &|c| c.gamma = 1.01,
-        ConfigError::OutOfRange {
-            field: "gamma",
-            value: 1.01,
-            range: "[0, 1]",
-        },
-    );
-    check(
-        &|c| c.adam_beta2 = 1.0,
-        ConfigError::OutOfRange {
-            field: "adam_beta2",
-            value: 1.0,
-            range: "[0, 1)",
-        },
-    );
-    check(
-        &|c| c.bonus_max_pairs = 0,
-        ConfigError::ZeroCount {
-            field: "bonus_max_pairs",
-        },
-    );
-    check(
-        &|c| c.max_grad_norm = Some(0.0),
-        ConfigError::OutOfRange {
-            field: "max_grad_norm",
-            value: 0.0,
-            range: "(0, inf)",
-        },
-    );
+    check(&|c| c.lr = -3e-4, ConfigError::OutOfRange { field: "lr", value: -3e-4, range: "(0, inf)" });
+    check(&|c| c.lr = 0.0, ConfigError::OutOfRange { field: "lr", value: 0.0, range: "(0, inf)" });
+    check(&|c| c.termination_lr = -1.0, ConfigError::OutOfRange { field: "termination_lr", value: -1.0, range: "[0, inf)" });
+    check(&|c| c.minibatch_size = 0, ConfigError::ZeroCount { field: "minibatch_size" });
+    check(&|c| c.minibatch_size = 4096, ConfigError::MinibatchTooLarge { minibatch: 4096, steps: 2048 });
+    check(&|c| c.epochs = 0, ConfigError::ZeroCount { field: "epochs" });
+    check(&|c| c.total_steps = 0, ConfigError::ZeroCount { field: "total_steps" });
+    check(&|c| c.hidden_sizes = vec![], ConfigError::ZeroCount { field: "hidden_sizes.len()" });
+    check(&|c| c.hidden_sizes = vec![64, 0], ConfigError::ZeroCount { field: "hidden_sizes[..]" });
+    check(&|c| c.clip_eps = 1.0, ConfigError::OutOfRange { field: "clip_eps", value: 1.0, range: "(0, 1)" });
+    check(&|c| c.gamma = 1.01, ConfigError::OutOfRange { field: "gamma", value: 1.01, range: "[0, 1]" });
+    check(&|c| c.adam_beta2 = 1.0, ConfigError::OutOfRange { field: "adam_beta2", value: 1.0, range: "[0, 1)" });
+    check(&|c| c.bonus_max_pairs = 0, ConfigError::ZeroCount { field: "bonus_max_pairs" });
+    check(&|c| c.max_grad_norm = Some(0.0), ConfigError::OutOfRange { field: "max_grad_norm", value: 0.0, range: "(0, inf)" });
     // NaN fails (compare by variant: NaN ≠ NaN).
     let mut c = base.clone();
     c.gae_lambda = f64::NAN;
-    assert!(matches!(
-        c.validate(),
-        Err(ConfigError::OutOfRange {
-            field: "gae_lambda",
-            ..
-        })
-    ));
+    assert!(matches!(c.validate(), Err(ConfigError::OutOfRange { field: "gae_lambda", .. })));
     // PPO with K = 1 and OC with K = 5 are fine.
     let mut c = base.clone();
     c.num_options = 5;

@@ -3,8 +3,8 @@
 use std::collections::HashMap;
 
 use deoc::algo::diversity::{
-    d_signal, d_signal_by_option, discrete_diversity_bonus, diversity_bonus, gaussian_symmetric_kl,
-    sample_option_pairs, softmax_cross_entropy, DiversityEstimator, DiversityParams,
+    d_signal, d_signal_by_option, discrete_diversity_bonus, diversity_bonus, gaussian_symmetric_kl, sample_option_pairs,
+    softmax_cross_entropy, DiversityEstimator, DiversityParams,
 };
 use deoc::algo::error::AlgoError;
 use rand::SeedableRng;
@@ -13,21 +13,10 @@ use rand_chacha::ChaCha8Rng;
 const E: f64 = std::f64::consts::E;
 
 fn params() -> DiversityParams {
-    DiversityParams {
-        bonus_pair_factor: 2.0,
-        bonus_scale: 0.1,
-        max_pairs: 6,
-    }
+    DiversityParams { bonus_pair_factor: 2.0, bonus_scale: 0.1, max_pairs: 6 }
 }
 
-fn bonus(
-    means: &[f64],
-    log_stds: &[f64],
-    k: usize,
-    d: usize,
-    est: DiversityEstimator,
-    seed: u64,
-) -> f64 {
+fn bonus(means: &[f64], log_stds: &[f64], k: usize, d: usize, est: DiversityEstimator, seed: u64) -> f64 {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     diversity_bonus(means, log_stds, k, d, est, &params(), &mut rng).unwrap()
 }
@@ -39,14 +28,7 @@ fn softmax_ce_two_options_hand_computation() {
     // −Σ p log q = ½(ln(1+e) − 1) + ½ ln(1+e) = ln(1+e) − ½ ; CE = that / act_dim(2).
     let ce = ((1.0 + E).ln() - 0.5) / 2.0;
     assert!((ce - 0.4066308437591114).abs() < 1e-15);
-    let b = bonus(
-        &[0.0, 0.0, 1.0, 0.0],
-        &[-30.0; 4],
-        2,
-        2,
-        DiversityEstimator::SoftmaxCe,
-        1,
-    );
+    let b = bonus(&[0.0, 0.0, 1.0, 0.0], &[-30.0; 4], 2, 2, DiversityEstimator::SoftmaxCe, 1);
     // R = 2 × CE × 0.1 = 0.08132616875182229.
     assert!((b - 2.0 * ce * 0.1).abs() < 1e-11, "{b}");
     // CE is ordered (p from the lower-index option): softmax-CE([1,0] → [0,0]) = ln 2 / 2.
@@ -66,14 +48,7 @@ fn softmax_ce_three_options_all_pairs_hand_computation() {
     assert!((want - 0.11764116222880594).abs() < 1e-15);
     let means = [0.0, 0.0, 1.0, 0.0, 0.0, 2.0];
     for seed in [0, 7, 123] {
-        let b = bonus(
-            &means,
-            &[-30.0; 6],
-            3,
-            2,
-            DiversityEstimator::SoftmaxCe,
-            seed,
-        );
+        let b = bonus(&means, &[-30.0; 6], 3, 2, DiversityEstimator::SoftmaxCe, seed);
         assert!((b - want).abs() < 1e-11, "seed {seed}: {b} vs {want}");
     }
 }
@@ -87,26 +62,8 @@ fn softmax_ce_uses_fresh_seeded_draws() {
     let b = bonus(&means, &log_stds, 2, 3, DiversityEstimator::SoftmaxCe, 42);
     assert_eq!(a, b);
     let mut rng = ChaCha8Rng::seed_from_u64(42);
-    let first = diversity_bonus(
-        &means,
-        &log_stds,
-        2,
-        3,
-        DiversityEstimator::SoftmaxCe,
-        &params(),
-        &mut rng,
-    )
-    .unwrap();
-    let second = diversity_bonus(
-        &means,
-        &log_stds,
-        2,
-        3,
-        DiversityEstimator::SoftmaxCe,
-        &params(),
-        &mut rng,
-    )
-    .unwrap();
+    let first = diversity_bonus(&means, &log_stds, 2, 3, DiversityEstimator::SoftmaxCe, &params(), &mut rng).unwrap();
+    let second = diversity_bonus(&means, &log_stds, 2, 3, DiversityEstimator::SoftmaxCe, &params(), &mut rng).unwrap();
     assert_eq!(first, a);
     assert_ne!(first, second);
     // Identical deterministic options: CE of a distribution with itself = its entropy / d;
@@ -117,20 +74,10 @@ fn softmax_ce_uses_fresh_seeded_draws() {
 
 #[test]
 fn one_option_gives_zero() {
-    let b = bonus(
-        &[0.3, -0.2],
-        &[0.0, 0.0],
-        1,
-        2,
-        DiversityEstimator::SoftmaxCe,
-        0,
-    );
+    let b = bonus(&[0.3, -0.2], &[0.0, 0.0], 1, 2, DiversityEstimator::SoftmaxCe, 0);
     assert_eq!(b, 0.0);
     let mut rng = ChaCha8Rng::seed_from_u64(0);
-    assert_eq!(
-        discrete_diversity_bonus(&[0.5, 0.5], 1, 2, &params(), &mut rng),
-        Ok(0.0)
-    );
+    assert_eq!(discrete_diversity_bonus(&[0.5, 0.5], 1, 2, &params(), &mut rng), Ok(0.0));
 }
 
 #[test]
@@ -157,10 +104,7 @@ fn pairs_for_k5_are_six_distinct_and_cover_all() {
         assert!((f - 0.6).abs() < 0.05, "pair {pair:?} frequency {f}");
     }
     // K ≤ 4: all pairs in lexicographic order, no randomness.
-    assert_eq!(
-        sample_option_pairs(3, 6, &mut rng),
-        vec![(0, 1), (0, 2), (1, 2)]
-    );
+    assert_eq!(sample_option_pairs(3, 6, &mut rng), vec![(0, 1), (0, 2), (1, 2)]);
     assert_eq!(sample_option_pairs(4, 6, &mut rng).len(), 6);
     assert!(sample_option_pairs(1, 6, &mut rng).is_empty());
 }
@@ -174,30 +118,13 @@ fn k5_bonus_is_mean_over_sampled_pairs() {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let pairs = sample_option_pairs(5, 6, &mut rng);
     let row = |o: usize| &means[2 * o..2 * o + 2];
-    let want = 2.0
-        * 0.1
-        * pairs
-            .iter()
-            .map(|&(i, j)| softmax_cross_entropy(row(i), row(j)))
-            .sum::<f64>()
-        / 6.0;
-    let got = bonus(
-        &means,
-        &[-30.0; 10],
-        5,
-        2,
-        DiversityEstimator::SoftmaxCe,
-        seed,
-    );
+    let want = 2.0 * 0.1 * pairs.iter().map(|&(i, j)| softmax_cross_entropy(row(i), row(j))).sum::<f64>() / 6.0;
+    let got = bonus(&means, &[-30.0; 10], 5, 2, DiversityEstimator::SoftmaxCe, seed);
     assert!((got - want).abs() < 1e-11, "{got} vs {want}");
     // And it is not the all-pairs mean (the estimator really subsamples).
-    let all = 2.0
-        * 0.1
-        * (0..5)
-            .flat_map(|i| (i + 1..5).map(move |j| (i, j)))
-            .map(|(i, j)| softmax_cross_entropy(row(i), row(j)))
-            .sum::<f64>()
-        / 10.0;
+    let all =
+        2.0 * 0.1 * (0..5).flat_map(|i| (i + 1..5).map(move |j| (i, j))).map(|(i, j)| softmax_cross_entropy(row(i), row(j))).sum::<f64>()
+            / 10.0;
     assert!((got - all).abs() > 1e-6);
 }
 
@@ -205,14 +132,7 @@ fn k5_bonus_is_mean_over_sampled_pairs() {
 fn gaussian_kl_hand_computation() {
     // Equal σ = 1, μ differ by 1 in one of 2 dims: KL = ½·1² both ways → sym 0.5; /2 dims = 0.25;
     // R = 2 · 0.25 · 0.1 = 0.05.
-    let b = bonus(
-        &[0.0, 0.0, 1.0, 0.0],
-        &[0.0; 4],
-        2,
-        2,
-        DiversityEstimator::GaussianKl,
-        3,
-    );
+    let b = bonus(&[0.0, 0.0, 1.0, 0.0], &[0.0; 4], 2, 2, DiversityEstimator::GaussianKl, 3);
     assert!((b - 0.05).abs() < 1e-15, "{b}");
     // 1-D, equal means, σ_i = 1, σ_j = e:
     //   KL(i‖j) = ln e + 1/(2e²) − ½ = ½ + 1/(2e²);  KL(j‖i) = −1 + e²/2 − ½.
@@ -229,11 +149,7 @@ fn gaussian_kl_hand_computation() {
 fn discrete_bonus_hand_computation_and_clipping() {
     let p = [0.5, 0.25, 0.25, 0.0];
     let u = [0.25; 4];
-    let ps = DiversityParams {
-        bonus_pair_factor: 2.0,
-        bonus_scale: 0.01,
-        max_pairs: 6,
-    };
+    let ps = DiversityParams { bonus_pair_factor: 2.0, bonus_scale: 0.01, max_pairs: 6 };
     let mut rng = ChaCha8Rng::seed_from_u64(0);
     // Pair (0,1) with p = option 0, q = uniform: −Σ p ln ¼ = ln 4; /4 actions → ln4/4.
     let probs: Vec<f64> = p.iter().chain(&u).copied().collect();
@@ -255,35 +171,16 @@ fn bonus_rejects_bad_shapes() {
     let est = DiversityEstimator::SoftmaxCe;
     assert_eq!(
         diversity_bonus(&[0.0; 3], &[0.0; 4], 2, 2, est, &p, &mut rng),
-        Err(AlgoError::LengthMismatch {
-            name: "means",
-            expected: 4,
-            got: 3
-        })
+        Err(AlgoError::LengthMismatch { name: "means", expected: 4, got: 3 })
     );
     assert_eq!(
         diversity_bonus(&[0.0; 4], &[0.0; 5], 2, 2, est, &p, &mut rng),
-        Err(AlgoError::LengthMismatch {
-            name: "log_stds",
-            expected: 4,
-            got: 5
-        })
+        Err(AlgoError::LengthMismatch { name: "log_stds", expected: 4, got: 5 })
     );
-    assert_eq!(
-        diversity_bonus(&[], &[], 0, 2, est, &p, &mut rng),
-        Err(AlgoError::ZeroSize {
-            name: "num_options"
-        })
-    );
-    assert_eq!(
-        diversity_bonus(&[], &[], 2, 0, est, &p, &mut rng),
-        Err(AlgoError::ZeroSize { name: "act_dim" })
-    );
+    assert_eq!(diversity_bonus(&[], &[], 0, 2, est, &p, &mut rng), Err(AlgoError::ZeroSize { name: "num_options" }));
+    assert_eq!(diversity_bonus(&[], &[], 2, 0, est, &p, &mut rng), Err(AlgoError::ZeroSize { name: "act_dim" }));
     let no_pairs = DiversityParams { max_pairs: 0, ..p };
-    assert_eq!(
-        diversity_bonus(&[0.0; 4], &[0.0; 4], 2, 2, est, &no_pairs, &mut rng),
-        Err(AlgoError::ZeroSize { name: "max_pairs" })
-    );
+    assert_eq!(diversity_bonus(&[0.0; 4], &[0.0; 4], 2, 2, est, &no_pairs, &mut rng), Err(AlgoError::ZeroSize { name: "max_pairs" }));
 }
 
 #[test]
@@ -300,12 +197,7 @@ fn estimator_names_round_trip() {
 fn d_signal_hand_computation() {
     // [1,2,3,4]: mean 2.5, std √1.25; D = (b − 2.5)/√1.25 × 10 = ±13.416..., ±4.472...
     let d = d_signal(&[1.0, 2.0, 3.0, 4.0], 10.0);
-    let want = [
-        -13.41640774499874,
-        -4.47213591499958,
-        4.47213591499958,
-        13.41640774499874,
-    ];
+    let want = [-13.41640774499874, -4.47213591499958, 4.47213591499958, 13.41640774499874];
     for (g, w) in d.iter().zip(want) {
         assert!((g - w).abs() < 1e-12, "{d:?}");
     }

@@ -7,10 +7,7 @@ use deoc::algo::gae::{compute_gae, explained_variance, standardize};
 fn assert_close(got: &[f64], want: &[f64], tol: f64) {
     assert_eq!(got.len(), want.len(), "lengths: {got:?} vs {want:?}");
     for (t, (g, w)) in got.iter().zip(want).enumerate() {
-        assert!(
-            (g - w).abs() <= tol,
-            "index {t}: got {g}, want {w} (all: {got:?})"
-        );
+        assert!((g - w).abs() <= tol, "index {t}: got {g}, want {w} (all: {got:?})");
     }
 }
 
@@ -38,17 +35,7 @@ fn rollout() -> Rollout {
 }
 
 fn run(ro: &Rollout, bootstrap_truncation: bool) -> (Vec<f64>, Vec<f64>) {
-    compute_gae(
-        &ro.r,
-        &ro.q,
-        &ro.q_next,
-        &ro.term,
-        &ro.trunc,
-        0.5,
-        0.5,
-        bootstrap_truncation,
-    )
-    .unwrap()
+    compute_gae(&ro.r, &ro.q, &ro.q_next, &ro.term, &ro.trunc, 0.5, 0.5, bootstrap_truncation).unwrap()
 }
 
 #[test]
@@ -105,17 +92,7 @@ fn gae_ignores_next_value_at_termination_even_if_nan() {
 fn gae_thesis_constants_hand_computation() {
     // γ = 0.99, λ = 0.95, r = 1, Q = 0 everywhere, no dones: δ = 1, γλ = 0.9405.
     //   A2 = 1, A1 = 1 + 0.9405 = 1.9405, A0 = 1 + 0.9405·1.9405 = 2.82504025.
-    let (adv, ret) = compute_gae(
-        &[1.0; 3],
-        &[0.0; 3],
-        &[0.0; 3],
-        &[false; 3],
-        &[false; 3],
-        0.99,
-        0.95,
-        true,
-    )
-    .unwrap();
+    let (adv, ret) = compute_gae(&[1.0; 3], &[0.0; 3], &[0.0; 3], &[false; 3], &[false; 3], 0.99, 0.95, true).unwrap();
     assert_close(&adv, &[2.82504025, 1.9405, 1.0], 1e-12);
     assert_close(&ret, &adv, 0.0);
 }
@@ -128,23 +105,13 @@ fn gae_lambda_one_is_discounted_return_minus_value() {
     let last = 4.0;
     let q_next = [q[1], q[2], q[3], q[4], last];
     let gamma: f64 = 0.9;
-    let (adv, _) =
-        compute_gae(&r, &q, &q_next, &[false; 5], &[false; 5], gamma, 1.0, true).unwrap();
+    let (adv, _) = compute_gae(&r, &q, &q_next, &[false; 5], &[false; 5], gamma, 1.0, true).unwrap();
     for t in 0..5 {
-        let mc: f64 = (t..5)
-            .map(|k| gamma.powi((k - t) as i32) * r[k])
-            .sum::<f64>()
-            + gamma.powi((5 - t) as i32) * last;
-        assert!(
-            (adv[t] - (mc - q[t])).abs() < 1e-12,
-            "t={t}: {} vs {}",
-            adv[t],
-            mc - q[t]
-        );
+        let mc: f64 = (t..5).map(|k| gamma.powi((k - t) as i32) * r[k]).sum::<f64>() + gamma.powi((5 - t) as i32) * last;
+        assert!((adv[t] - (mc - q[t])).abs() < 1e-12, "t={t}: {} vs {}", adv[t], mc - q[t]);
     }
     // λ = 0: A_t = δ_t.
-    let (adv0, _) =
-        compute_gae(&r, &q, &q_next, &[false; 5], &[false; 5], gamma, 0.0, true).unwrap();
+    let (adv0, _) = compute_gae(&r, &q, &q_next, &[false; 5], &[false; 5], gamma, 0.0, true).unwrap();
     for t in 0..5 {
         assert!((adv0[t] - (r[t] + gamma * q_next[t] - q[t])).abs() < 1e-12);
     }
@@ -152,74 +119,16 @@ fn gae_lambda_one_is_discounted_return_minus_value() {
 
 #[test]
 fn gae_rejects_bad_input() {
-    let e = compute_gae(
-        &[1.0; 3],
-        &[0.0; 2],
-        &[0.0; 3],
-        &[false; 3],
-        &[false; 3],
-        0.99,
-        0.95,
-        true,
-    );
-    assert_eq!(
-        e,
-        Err(AlgoError::LengthMismatch {
-            name: "option_values",
-            expected: 3,
-            got: 2
-        })
-    );
-    let e = compute_gae(
-        &[1.0; 3],
-        &[0.0; 3],
-        &[0.0; 3],
-        &[false; 3],
-        &[false; 4],
-        0.99,
-        0.95,
-        true,
-    );
-    assert!(matches!(
-        e,
-        Err(AlgoError::LengthMismatch {
-            name: "truncated",
-            ..
-        })
-    ));
-    let e = compute_gae(
-        &[1.0; 3],
-        &[0.0; 3],
-        &[0.0; 3],
-        &[false; 3],
-        &[false; 3],
-        1.5,
-        0.95,
-        true,
-    );
-    assert!(matches!(
-        e,
-        Err(AlgoError::OutOfRange { name: "gamma", .. })
-    ));
-    let e = compute_gae(
-        &[1.0],
-        &[0.0],
-        &[0.0],
-        &[false],
-        &[false],
-        0.99,
-        f64::NAN,
-        true,
-    );
-    assert!(matches!(
-        e,
-        Err(AlgoError::OutOfRange { name: "lambda", .. })
-    ));
+    let e = compute_gae(&[1.0; 3], &[0.0; 2], &[0.0; 3], &[false; 3], &[false; 3], 0.99, 0.95, true);
+    assert_eq!(e, Err(AlgoError::LengthMismatch { name: "option_values", expected: 3, got: 2 }));
+    let e = compute_gae(&[1.0; 3], &[0.0; 3], &[0.0; 3], &[false; 3], &[false; 4], 0.99, 0.95, true);
+    assert!(matches!(e, Err(AlgoError::LengthMismatch { name: "truncated", .. })));
+    let e = compute_gae(&[1.0; 3], &[0.0; 3], &[0.0; 3], &[false; 3], &[false; 3], 1.5, 0.95, true);
+    assert!(matches!(e, Err(AlgoError::OutOfRange { name: "gamma", .. })));
+    let e = compute_gae(&[1.0], &[0.0], &[0.0], &[false], &[false], 0.99, f64::NAN, true);
+    assert!(matches!(e, Err(AlgoError::OutOfRange { name: "lambda", .. })));
     // Empty rollout is fine.
-    assert_eq!(
-        compute_gae(&[], &[], &[], &[], &[], 0.99, 0.95, true),
-        Ok((vec![], vec![]))
-    );
+    assert_eq!(compute_gae(&[], &[], &[], &[], &[], 0.99, 0.95, true), Ok((vec![], vec![])));
 }
 
 #[test]
@@ -232,10 +141,7 @@ fn standardize_hand_computation() {
     assert!((x[0] - (-1.3416407864998738)).abs() < 1e-7);
     let mean: f64 = x.iter().sum::<f64>() / 4.0;
     let var: f64 = x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / 4.0;
-    assert!(
-        mean.abs() < 1e-15 && (var - 1.0).abs() < 1e-7,
-        "mean {mean} var {var}"
-    );
+    assert!(mean.abs() < 1e-15 && (var - 1.0).abs() < 1e-7, "mean {mean} var {var}");
     // Constant input: zeros, not NaN; empty input: no-op.
     let mut c = [3.0; 5];
     standardize(&mut c);
@@ -258,15 +164,6 @@ fn explained_variance_hand_computation() {
     let neg: Vec<f64> = y.iter().map(|v| 2.0 * m - v).collect();
     assert!((explained_variance(&neg, &y).unwrap() - (-3.0)).abs() < 1e-12);
     // Zero-variance target: NaN (as baselines); mismatched lengths: error.
-    assert!(explained_variance(&[1.0, 2.0], &[5.0, 5.0])
-        .unwrap()
-        .is_nan());
-    assert!(matches!(
-        explained_variance(&[1.0], &[1.0, 2.0]),
-        Err(AlgoError::LengthMismatch {
-            name: "pred",
-            expected: 2,
-            got: 1
-        })
-    ));
+    assert!(explained_variance(&[1.0, 2.0], &[5.0, 5.0]).unwrap().is_nan());
+    assert!(matches!(explained_variance(&[1.0], &[1.0, 2.0]), Err(AlgoError::LengthMismatch { name: "pred", expected: 2, got: 1 })));
 }

@@ -72,10 +72,7 @@ fn new_batch_at_or_above_min_with_short_store_trains_on_concatenation() {
     }
     // Empty store, n = 500: trains on exactly the new data (concatenation with nothing).
     let mut st: OptionStore<u32> = OptionStore::new(200);
-    assert_eq!(
-        st.decide(batch(1, 500)),
-        ReuseDecision::TrainConcatenated(batch(1, 500))
-    );
+    assert_eq!(st.decide(batch(1, 500)), ReuseDecision::TrainConcatenated(batch(1, 500)));
 }
 
 #[test]
@@ -98,17 +95,11 @@ fn replace_and_skip_when_store_used_and_new_below_min() {
 fn train_on_new_only_when_both_at_or_above_min() {
     // s = 300, n = 250 (m = 200, K ≥ 3): train on the 250 new only; store := new.
     let mut st = store_with(200, 300);
-    assert_eq!(
-        st.decide(batch(2, 250)),
-        ReuseDecision::TrainNew(batch(2, 250))
-    );
+    assert_eq!(st.decide(batch(2, 250)), ReuseDecision::TrainNew(batch(2, 250)));
     assert_eq!(st.samples(), &batch(2, 250)[..]);
     // Boundaries: n = m exactly and s = m exactly both count as "enough".
     let mut st = store_with(200, 200);
-    assert_eq!(
-        st.decide(batch(2, 200)),
-        ReuseDecision::TrainNew(batch(2, 200))
-    );
+    assert_eq!(st.decide(batch(2, 200)), ReuseDecision::TrainNew(batch(2, 200)));
 }
 
 #[test]
@@ -119,11 +110,7 @@ fn multi_iteration_sequence() {
     let mut trained = Vec::new();
     for (it, n) in [70usize, 70, 30, 200, 10, 155].into_iter().enumerate() {
         let d = st.decide(batch(it as u32 + 1, n));
-        trained.push((
-            d.trains(),
-            d.into_samples().map_or(0, |v| v.len()),
-            st.len(),
-        ));
+        trained.push((d.trains(), d.into_samples().map_or(0, |v| v.len()), st.len()));
     }
     assert_eq!(
         trained,
@@ -198,5 +185,9 @@ fn the_rule_is_saved_with_the_store() {
     assert_eq!(serde_json::from_value::<OptionStore<u32>>(json.clone()).unwrap(), st);
     let mut old = json;
     old.as_object_mut().unwrap().remove("rule");
-    assert_eq!(serde_json::from_value::<OptionStore<u32>>(old).unwrap().rule(), SpecOrOriginal::Spec, "a store saved before the setting existed");
+    assert_eq!(
+        serde_json::from_value::<OptionStore<u32>>(old).unwrap().rule(),
+        SpecOrOriginal::Spec,
+        "a store saved before the setting existed"
+    );
 }

@@ -72,7 +72,15 @@ struct ScriptedEnv {
 impl ScriptedEnv {
     fn new(episodes: Vec<Episode>) -> (ScriptedEnv, Arc<Mutex<Calls>>) {
         let calls = Arc::new(Mutex::new(Calls::default()));
-        let spec = EnvSpec { name: "scripted".into(), obs_dim: 2, act_dim: 2, action_low: vec![-1.0; 2], action_high: vec![1.0; 2], max_episode_steps: 1000, dt: 1.0 };
+        let spec = EnvSpec {
+            name: "scripted".into(),
+            obs_dim: 2,
+            act_dim: 2,
+            action_low: vec![-1.0; 2],
+            action_high: vec![1.0; 2],
+            max_episode_steps: 1000,
+            dt: 1.0,
+        };
         // The trait hands out a model; a real (empty) MuJoCo model serves.
         let model = Arc::new(Model::from_xml_str("<mujoco/>").unwrap());
         (ScriptedEnv { spec, episodes, episode: None, t: 0, obs: vec![0.0; 2], calls: calls.clone(), model }, calls)
@@ -201,7 +209,8 @@ fn switches_next_option_bootstrap_and_deliberation_cost() {
     assert!(r.terminated.iter().chain(&r.truncated).all(|&f| !f) && r.episodes.is_empty());
     // The reward that enters learning: reward_scale·r − dc at each termination (also the
     // re-draw of the same option), τ = 0 for OC.
-    let learn: Vec<f64> = (0..6).map(|t| augmented_reward(r.rewards[t], cfg.reward_scale, cfg.deliberation_cost, r.switched[t], r.bonus[t], 0.0)).collect();
+    let learn: Vec<f64> =
+        (0..6).map(|t| augmented_reward(r.rewards[t], cfg.reward_scale, cfg.deliberation_cost, r.switched[t], r.bonus[t], 0.0)).collect();
     assert_eq!(learn, vec![0.1, 0.1 * 2.0 - 0.5, 0.1 * 3.0 - 0.5, 0.1 * 4.0, 0.1 * 5.0, 0.1 * 6.0]);
     // Observations and actions: s_t and s_{t+1} as the env gave them, one action per step.
     assert_eq!(r.obs.iter().map(|o| o.vector().unwrap()[0]).collect::<Vec<_>>(), vec![STAY, STAY, SWITCH, SWITCH, STAY, STAY]);

@@ -55,14 +55,17 @@ fn oc_lowers_beta_for_an_option_better_than_v() {
     assert_eq!(better, 1.0, "an option better than V gets a positive weight");
     for option in [0, 1] {
         // The network's own Q(s',o) − V(s'), mixed signs.
-        let (before, after, w) = step(option, &|q, v, _| termination_weight(TerminationObjective::OptionCriticAdvantage, q, v, 0.0, 0.0, false));
+        let (before, after, w) =
+            step(option, &|q, v, _| termination_weight(TerminationObjective::OptionCriticAdvantage, q, v, 0.0, 0.0, false));
         assert!(weighted_change(&before, &after, &w) < 0.0, "option {option}");
         // Every sample's option better than V (dc shifts all advantages up): mean β goes down.
-        let (before, after, w) = step(option, &|q, v, _| termination_weight(TerminationObjective::OptionCriticAdvantage, q, v, 0.0, 10.0, false));
+        let (before, after, w) =
+            step(option, &|q, v, _| termination_weight(TerminationObjective::OptionCriticAdvantage, q, v, 0.0, 10.0, false));
         assert!(w.iter().all(|&x| x > 0.0));
         assert!(mean(&after) < mean(&before), "option {option}: β lowered for a better option");
         // Every sample's option worse than V: mean β goes up.
-        let (before, after, w) = step(option, &|q, v, _| termination_weight(TerminationObjective::OptionCriticAdvantage, q, v, 0.0, -10.0, false));
+        let (before, after, w) =
+            step(option, &|q, v, _| termination_weight(TerminationObjective::OptionCriticAdvantage, q, v, 0.0, -10.0, false));
         assert!(w.iter().all(|&x| x < 0.0));
         assert!(mean(&after) > mean(&before), "option {option}: β raised for a worse option");
     }

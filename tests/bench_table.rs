@@ -8,7 +8,8 @@ fn row(what: &str, steps_per_s: f64, rollout_s: f64, env_s: f64, update_s: f64, 
 
 #[test]
 fn table_gives_ratios_task_seconds_share_and_gflops() {
-    let rows = [row("physics", 1000.0, 0.5, 0.5, 0.0, 0.0), row("ppo", 800.0, 1.0, 0.9, 0.25, 5e9), row("tdeoc", 640.0, 1.2, 0.95, 0.4, 8e9)];
+    let rows =
+        [row("physics", 1000.0, 0.5, 0.5, 0.0, 0.0), row("ppo", 800.0, 1.0, 0.9, 0.25, 5e9), row("tdeoc", 640.0, 1.2, 0.95, 0.4, 8e9)];
     let t = table("hopper", &rows, "a note");
     // ppo: 800/1000 = 0.800; share 0.25/1.25 = 20 %; 5e9/0.25 = 20.0 GFLOP/s.
     assert!(t.contains("| ppo | 800 | 0.800 | 1.00 | 0.90 | 0.25 | 20% | 20.0 | 14.2 |"), "{t}");

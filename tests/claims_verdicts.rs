@@ -5,10 +5,10 @@ use std::path::{Path, PathBuf};
 
 use deoc::claims::judge::Finding;
 use deoc::claims::{judge_all, ClaimSet, ClaimVerdict, Verdict};
-use deoc::results::scores::StatsOptions;
-use deoc::log::messages::{EventKind, Event};
+use deoc::log::messages::{Event, EventKind};
 use deoc::log::{read_run, IterationMetrics, RunLog};
 use deoc::results::runs::RunSeries;
+use deoc::results::scores::StatsOptions;
 use deoc::results::stats::Bootstrap;
 use serde_json::json;
 use std::collections::BTreeMap;
@@ -45,10 +45,26 @@ fn write(dir: &Path, spec: &Spec) -> RunSeries {
     let mut log = RunLog::create(&sub, &format!("{name}-20270101T000000Z")).unwrap();
     let n = spec.returns.len() as u64;
     log.write_config(&json!({"task": spec.task, "algorithm": spec.algo, "seed": spec.seed, "total_steps": n * STEPS})).unwrap();
-    log.write_metadata("sweep", BTreeMap::from([("experiment".to_string(), spec.experiment.to_string()), ("run".to_string(), name.clone()), ("overrides".to_string(), spec.overrides.to_string())])).unwrap();
+    log.write_metadata(
+        "sweep",
+        BTreeMap::from([
+            ("experiment".to_string(), spec.experiment.to_string()),
+            ("run".to_string(), name.clone()),
+            ("overrides".to_string(), spec.overrides.to_string()),
+        ]),
+    )
+    .unwrap();
     for (i, r) in spec.returns.iter().enumerate() {
         let i = i as u64;
-        let m = IterationMetrics { iteration: i, global_step: (i + 1) * STEPS, episode_return_mean: Some(*r), episodes: 1, option_steps: spec.option_steps.clone(), mean_option_duration: Some(5.0), ..Default::default() };
+        let m = IterationMetrics {
+            iteration: i,
+            global_step: (i + 1) * STEPS,
+            episode_return_mean: Some(*r),
+            episodes: 1,
+            option_steps: spec.option_steps.clone(),
+            mean_option_duration: Some(5.0),
+            ..Default::default()
+        };
         log.log_message(i, &m).unwrap();
     }
     if spec.finished {
@@ -75,7 +91,11 @@ fn group(dir: &Path, e: &str, task: &str, algo: &str, finals: &[f64]) -> Vec<Run
 /// Judges the claims of `toml` (a claims file's text) on `runs`.
 fn judge(toml: &str, runs: &[RunSeries]) -> Vec<ClaimVerdict> {
     let set = ClaimSet::parse(Path::new("test-claims.toml"), toml).unwrap();
-    judge_all(&set, runs, &StatsOptions { bootstrap: Bootstrap { resamples: 2000, confidence: 0.95, seed: 0 }, adapt_window: 2, baseline: "ppo".into() })
+    judge_all(
+        &set,
+        runs,
+        &StatsOptions { bootstrap: Bootstrap { resamples: 2000, confidence: 0.95, seed: 0 }, adapt_window: 2, baseline: "ppo".into() },
+    )
 }
 
 /// A claims file with one claim of the given checks on experiment `e`, tasks `tasks`.
@@ -138,7 +158,9 @@ fn a_gap_is_judged_against_its_claimed_size() {
     let dir = folder("gap");
     let mut runs = group(&dir, "e", "walker2d", "tdeoc", &[100.0, 100.0, 100.0]);
     runs.extend(group(&dir, "e", "walker2d", "oc", &[0.0, 0.0, 0.0]));
-    let gap = |size: f64| judge(&claim("e", "\"walker2d\"", "", &format!(r#"{{ kind = "gap", x = "tdeoc", y = "oc", at_least = {size} }}"#)), &runs);
+    let gap = |size: f64| {
+        judge(&claim("e", "\"walker2d\"", "", &format!(r#"{{ kind = "gap", x = "tdeoc", y = "oc", at_least = {size} }}"#)), &runs)
+    };
     let v = gap(50.0);
     let e = only(&v).estimate.unwrap();
     assert_eq!((e.point, e.lo, e.hi), (100.0, 100.0, 100.0));
@@ -163,7 +185,12 @@ fn thresholds_on_the_dominant_share_of_the_last_half() {
         spec.option_steps = vec![60, 40];
         write(&dir, &spec)
     }));
-    let toml = claim("e", "\"halfcheetah\"", "metric = \"dominant_share\"", r#"{ kind = "at_least", group = "oc", value = 0.9 }, { kind = "at_most", group = "tdeoc", value = 0.75 }, { kind = "at_most", group = "oc", value = 0.75 }"#);
+    let toml = claim(
+        "e",
+        "\"halfcheetah\"",
+        "metric = \"dominant_share\"",
+        r#"{ kind = "at_least", group = "oc", value = 0.9 }, { kind = "at_most", group = "tdeoc", value = 0.75 }, { kind = "at_most", group = "oc", value = 0.75 }"#,
+    );
     let v = judge(&toml, &runs);
     let verdicts: Vec<Verdict> = v[0].findings.iter().map(|f| f.verdict).collect();
     assert_eq!(verdicts, [Verdict::Holds, Verdict::Holds, Verdict::Contradicted]);
@@ -254,7 +281,8 @@ fn missing_or_unfinished_runs_are_not_run_and_unmeasured_checks_say_so() {
 fn a_cut_reads_every_run_only_up_to_its_step() {
     let dir = folder("cut");
     // tdeoc's return is the iteration index (0..19); oc's is 15 throughout.
-    let mut runs: Vec<RunSeries> = (0..3).map(|s| write(&dir, &Spec::new("e", "hopper", "tdeoc", 10 + s, (0..20).map(f64::from).collect()))).collect();
+    let mut runs: Vec<RunSeries> =
+        (0..3).map(|s| write(&dir, &Spec::new("e", "hopper", "tdeoc", 10 + s, (0..20).map(f64::from).collect()))).collect();
     runs.extend((0..3).map(|s| write(&dir, &Spec::new("e", "hopper", "oc", 10 + s, vec![15.0; 20]))));
     // Uncut: the final window is the last 2 iterations (18, 19): 18.5 > 15.
     let v = judge(&claim("e", "\"hopper\"", "", r#"{ kind = "greater", x = "tdeoc", y = "oc" }"#), &runs);
@@ -298,7 +326,11 @@ fn the_claims_file_names_what_is_wrong() {
     assert!(e.contains("unknown metric \"speed\""), "{e}");
     let e = err(&claim("e", "\"hopper\"", "", r#"{ kind = "greater", x = "tdeoc[k=3", y = "b" }"#));
     assert!(e.contains("end with ']'"), "{e}");
-    let twice = format!("{}\n{}", claim("e", "\"hopper\"", "", r#"{ kind = "greater", x = "a", y = "b" }"#), claim("e", "\"hopper\"", "", r#"{ kind = "greater", x = "a", y = "b" }"#));
+    let twice = format!(
+        "{}\n{}",
+        claim("e", "\"hopper\"", "", r#"{ kind = "greater", x = "a", y = "b" }"#),
+        claim("e", "\"hopper\"", "", r#"{ kind = "greater", x = "a", y = "b" }"#)
+    );
     assert!(err(&twice).contains("the id is used twice"));
 }
 

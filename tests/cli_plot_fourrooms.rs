@@ -30,7 +30,26 @@ fn is_svg(p: &Path) -> bool {
 fn plot_reads_short_runs_and_writes_figures_and_a_csv_of_the_logged_values() {
     let runs = tmp("runs");
     for (algo, seed) in [("ppo", "1"), ("ppo", "2"), ("tdeoc", "1")] {
-        run_ok(bin().args(["hopper", "--algo", algo, "--seed", seed, "--steps", "1536", "--steps-per-iteration", "512", "--epochs", "1", "--progress", "quiet", "--out"]).arg(&runs));
+        run_ok(
+            bin()
+                .args([
+                    "hopper",
+                    "--algo",
+                    algo,
+                    "--seed",
+                    seed,
+                    "--steps",
+                    "1536",
+                    "--steps-per-iteration",
+                    "512",
+                    "--epochs",
+                    "1",
+                    "--progress",
+                    "quiet",
+                    "--out",
+                ])
+                .arg(&runs),
+        );
     }
     std::fs::write(runs.join("notes.mcap"), b"not an mcap file").unwrap();
     let out = tmp("figs");
@@ -62,7 +81,11 @@ fn plot_reads_short_runs_and_writes_figures_and_a_csv_of_the_logged_values() {
             if let Some(r) = m.episode_return_mean {
                 let found = csv.lines().any(|l| {
                     let c: Vec<&str> = l.split(',').collect();
-                    c[0] == name && c[1] == "hopper" && c[4] == m.global_step.to_string() && c[5] == "episode_return_mean" && c[6].parse::<f64>().unwrap() == r
+                    c[0] == name
+                        && c[1] == "hopper"
+                        && c[4] == m.global_step.to_string()
+                        && c[5] == "episode_return_mean"
+                        && c[6].parse::<f64>().unwrap() == r
                 });
                 assert!(found, "{name} step {}: return {r} missing from the CSV", m.global_step);
             }

@@ -1,9 +1,9 @@
 //! The §9 settings on the training command line: `--head-init` and `--reuse-rule` reach the
 //! configuration, are validated, and are written into the run log's config.
+use clap::Parser;
 use deoc::algo::config::SpecOrOriginal;
 use deoc::cli::train::build_config;
 use deoc::cli::{Cli, Command};
-use clap::Parser;
 use std::path::Path;
 use std::process::Command as Process;
 

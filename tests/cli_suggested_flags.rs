@@ -29,7 +29,10 @@ fn check(subcommand: &str, extra: &[&str]) {
     assert!(suggested.contains(&"--out".to_string()), "{subcommand}: suggests --out: {err}");
     let help = String::from_utf8(bin().args([subcommand, "--help"]).output().unwrap().stdout).unwrap();
     for flag in suggested {
-        assert!(help.contains(&format!("{flag} ")) || help.contains(&format!("{flag}\n")) || help.contains(&format!("{flag} <")), "{subcommand}: suggests {flag}, which `{subcommand} --help` does not list");
+        assert!(
+            help.contains(&format!("{flag} ")) || help.contains(&format!("{flag}\n")) || help.contains(&format!("{flag} <")),
+            "{subcommand}: suggests {flag}, which `{subcommand} --help` does not list"
+        );
     }
 }
 

@@ -63,7 +63,20 @@ fn bad_flags_give_clear_errors() {
 fn sigterm_ends_the_log_cleanly_and_exits_75() {
     let dir = tmp("sigterm");
     let mut child = bin()
-        .args(["hopper", "--algo", "ppo", "--steps", "10000000", "--steps-per-iteration", "512", "--epochs", "1", "--progress", "lines", "--out"])
+        .args([
+            "hopper",
+            "--algo",
+            "ppo",
+            "--steps",
+            "10000000",
+            "--steps-per-iteration",
+            "512",
+            "--epochs",
+            "1",
+            "--progress",
+            "lines",
+            "--out",
+        ])
         .arg(&dir)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())

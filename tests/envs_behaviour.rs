@@ -8,7 +8,13 @@ fn env(task: &str) -> Box<dyn deoc::envs::Env> {
 
 #[test]
 fn observation_and_action_sizes() {
-    let expected = [("halfcheetah", 17, 6, 1.0, 0.05), ("hopper", 11, 3, 1.0, 0.008), ("walker2d", 17, 6, 1.0, 0.008), ("ant", 27, 8, 1.0, 0.05), ("humanoid", 376, 17, 0.4, 0.015)];
+    let expected = [
+        ("halfcheetah", 17, 6, 1.0, 0.05),
+        ("hopper", 11, 3, 1.0, 0.008),
+        ("walker2d", 17, 6, 1.0, 0.008),
+        ("ant", 27, 8, 1.0, 0.05),
+        ("humanoid", 376, 17, 0.4, 0.015),
+    ];
     for (task, obs, act, bound, dt) in expected {
         let e = env(task);
         let s = e.spec();
@@ -25,7 +31,14 @@ fn observation_and_action_sizes() {
 /// and the return, which also checks the healthy rules and the 1000-step truncation.
 #[test]
 fn zero_action_rollouts_match_the_spec_table() {
-    let table = [("halfcheetah", false, 1000, -0.246373, false), ("hopper", false, 141, 133.890021, true), ("walker2d", false, 131, 121.942967, true), ("ant", false, 1000, 1000.0, false), ("ant", true, 1000, 993.173696, false), ("humanoid", false, 40, 206.143286, true)];
+    let table = [
+        ("halfcheetah", false, 1000, -0.246373, false),
+        ("hopper", false, 141, 133.890021, true),
+        ("walker2d", false, 131, 121.942967, true),
+        ("ant", false, 1000, 1000.0, false),
+        ("ant", true, 1000, 993.173696, false),
+        ("humanoid", false, 40, 206.143286, true),
+    ];
     for (task, contact_forces, steps, total, terminates) in table {
         let mut e = make(task, &EnvOptions { contact_forces, ..Default::default() }).unwrap();
         e.reset_exact().unwrap();
@@ -61,8 +74,13 @@ fn stats(xs: &[f64]) -> (f64, f64) {
 #[test]
 fn reset_noise_ranges_and_distributions() {
     // (task, qpos uniform half-width, qvel: Ok(normal std) or Err(uniform half-width))
-    let table: [(&str, f64, Result<f64, f64>); 5] =
-        [("halfcheetah", 0.1, Ok(0.1)), ("hopper", 5e-3, Err(5e-3)), ("walker2d", 5e-3, Err(5e-3)), ("ant", 0.1, Ok(0.1)), ("humanoid", 0.01, Err(0.01))];
+    let table: [(&str, f64, Result<f64, f64>); 5] = [
+        ("halfcheetah", 0.1, Ok(0.1)),
+        ("hopper", 5e-3, Err(5e-3)),
+        ("walker2d", 5e-3, Err(5e-3)),
+        ("ant", 0.1, Ok(0.1)),
+        ("humanoid", 0.01, Err(0.01)),
+    ];
     for (task, qpos_scale, qvel_noise) in table {
         let mut e = env(task);
         e.reset_exact().unwrap();

@@ -110,7 +110,10 @@ fn check(file: &str, task: &str, contact_forces: bool, expected_obs_dim: usize, 
             CtrlCost::PairwiseSum | CtrlCost::Float32 => {
                 let bound = if ctrl == CtrlCost::Float32 { 2f64.powi(-22) } else { 1e-15 };
                 assert!(rel <= bound, "{file} step {step}: ctrl cost {ctrl_ours} vs Gymnasium's {ctrl_ref} (rel {rel:e})");
-                assert!((out.reward - reward_ref).abs() <= bound * ctrl_ref.abs() + 4.0 * f64::EPSILON * reward_ref.abs(), "{file} step {step}: reward");
+                assert!(
+                    (out.reward - reward_ref).abs() <= bound * ctrl_ref.abs() + 4.0 * f64::EPSILON * reward_ref.abs(),
+                    "{file} step {step}: reward"
+                );
             }
         }
         worst_ctrl = worst_ctrl.max(rel);
@@ -120,7 +123,10 @@ fn check(file: &str, task: &str, contact_forces: bool, expected_obs_dim: usize, 
         }
     }
     let last_terminated = steps.last().unwrap()["terminated"].as_bool().unwrap();
-    eprintln!("{file}: {} steps, state and observation identical, max rel Δctrl_cost {worst_ctrl:e}, terminated at end: {last_terminated}", actions.len());
+    eprintln!(
+        "{file}: {} steps, state and observation identical, max rel Δctrl_cost {worst_ctrl:e}, terminated at end: {last_terminated}",
+        actions.len()
+    );
 }
 
 #[test]

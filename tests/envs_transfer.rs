@@ -3,8 +3,8 @@
 //! obstacle is out of reach, the switch at the first reset after the switch point (reported
 //! once), the hurdle really blocking the cheetah, and typed option errors.
 use deoc::envs::{
-    make, proximity, BoxObstacle, Env, EnvError, EnvOptions, ObstacleChange, ObstacleEnv, ObstacleSchedule, ObstacleTask,
-    TransferSwitch, SENSOR_RANGE, STEPS_PER_ITERATION, TASK_NAMES,
+    make, proximity, BoxObstacle, Env, EnvError, EnvOptions, ObstacleChange, ObstacleEnv, ObstacleSchedule, ObstacleTask, TransferSwitch,
+    SENSOR_RANGE, STEPS_PER_ITERATION, TASK_NAMES,
 };
 use std::f64::consts::PI;
 use std::path::PathBuf;
@@ -235,10 +235,12 @@ fn the_hurdle_blocks_the_cheetah() {
     let task = ObstacleTask::HalfCheetahHurdle;
     let run = |env: &mut ObstacleEnv| {
         env.reset(Some(0)).unwrap();
-        (0..1000).map(|k| {
-            env.step(&gait(k)).unwrap();
-            env.qpos()[0]
-        }).fold(f64::MIN, f64::max)
+        (0..1000)
+            .map(|k| {
+                env.step(&gait(k)).unwrap();
+                env.qpos()[0]
+            })
+            .fold(f64::MIN, f64::max)
     };
     let free = run(&mut far_away(task));
     assert!(free > 10.5, "without the hurdle the gait carries the torso past the hurdle's far face (max x {free})");
@@ -297,7 +299,8 @@ fn invalid_options_give_typed_errors() {
 #[test]
 fn custom_heights_reach_the_model() {
     let change = ObstacleChange::HurdleHeight { before: 0.25, after: 0.4 };
-    let schedule = ObstacleTask::HalfCheetahHurdle.schedule(Some(&TransferSwitch { switch_after_steps: 7, obstacle: Some(change) })).unwrap();
+    let schedule =
+        ObstacleTask::HalfCheetahHurdle.schedule(Some(&TransferSwitch { switch_after_steps: 7, obstacle: Some(change) })).unwrap();
     assert_eq!((schedule.before.top(), schedule.after.top(), schedule.switch_after_steps), (0.25, 0.4, 7));
     assert_eq!(schedule.before.centre, [10.0, 0.0, 0.125]);
     let text = ObstacleTask::HalfCheetahHurdle.mjcf(&schedule.after).unwrap();

@@ -2,8 +2,7 @@
 //! walls stop the ball, the 500-step cap, reset noise, and the switch that removes the most
 //! visited goal (ties keep (0.3, 0.3)).
 use deoc::envs::{
-    goal_reached, goal_to_remove, make, Env, EnvError, EnvOptions, StepOutcome, TMaze, TransferSwitch, GOALS,
-    TMAZE_MAX_EPISODE_STEPS,
+    goal_reached, goal_to_remove, make, Env, EnvError, EnvOptions, StepOutcome, TMaze, TransferSwitch, GOALS, TMAZE_MAX_EPISODE_STEPS,
 };
 
 const RIGHT: usize = 0;
@@ -184,7 +183,9 @@ fn the_switch_removes_the_most_visited_goal() {
 
 #[test]
 fn ties_keep_the_right_goal_and_make_reports_the_switch() {
-    let mut e = make("tmaze", &EnvOptions { transfer: Some(TransferSwitch { switch_after_steps: 0, obstacle: None }), ..Default::default() }).unwrap();
+    let mut e =
+        make("tmaze", &EnvOptions { transfer: Some(TransferSwitch { switch_after_steps: 0, obstacle: None }), ..Default::default() })
+            .unwrap();
     e.reset(Some(0)).unwrap();
     let switch = e.take_task_switch().unwrap();
     assert_eq!((switch.at_env_step, &switch.details["removed_goal"]), (0, &serde_json::json!([-0.3, 0.3])));

@@ -4,7 +4,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use deoc::fourrooms::config::{Algorithm, ExperimentConfig};
 use deoc::fourrooms::env::BOTTOM_RIGHT_ROOM;
-use deoc::fourrooms::experiment::{run_experiment, run_rng, run_single, ExperimentResult, RunResult, AlgorithmResult};
+use deoc::fourrooms::experiment::{run_experiment, run_rng, run_single, AlgorithmResult, ExperimentResult, RunResult};
 use deoc::fourrooms::summary::{mean_termination_map, oc_minus_tdeoc, steps_mean_std, window_mean};
 use deoc::results::smooth::{moving_average, moving_average_segments};
 use rand::RngCore;
@@ -85,7 +85,8 @@ fn invalid_configs_are_rejected() {
 
 #[test]
 fn both_learners_learn_to_reach_the_goal() {
-    let config = ExperimentConfig { runs: 6, episodes: 300, goal_move_episode: None, snapshot_after_episodes: 300, ..ExperimentConfig::default() };
+    let config =
+        ExperimentConfig { runs: 6, episodes: 300, goal_move_episode: None, snapshot_after_episodes: 300, ..ExperimentConfig::default() };
     let result = run_experiment(&config, &none).unwrap();
     for a in &result.algorithms {
         let early = window_mean(&a.runs, 0, 20).unwrap().mean;
@@ -95,7 +96,13 @@ fn both_learners_learn_to_reach_the_goal() {
 }
 
 fn run(steps: Vec<u32>) -> RunResult {
-    RunResult { initial_goal: 62, steps_per_episode: steps, moved_goal: None, termination_at_snapshot: vec![vec![0.2, 0.4]], termination_final: vec![vec![1.0, 0.0]] }
+    RunResult {
+        initial_goal: 62,
+        steps_per_episode: steps,
+        moved_goal: None,
+        termination_at_snapshot: vec![vec![0.2, 0.4]],
+        termination_final: vec![vec![1.0, 0.0]],
+    }
 }
 
 #[test]

@@ -6,11 +6,23 @@ use deoc::fourrooms::experiment::{AlgorithmResult, ExperimentResult, RunResult};
 use deoc::fourrooms::recovery::{recovery_stats, recovery_table, RecoveryStats};
 
 fn run(steps: &[u32]) -> RunResult {
-    RunResult { initial_goal: 62, steps_per_episode: steps.to_vec(), moved_goal: Some(70), termination_at_snapshot: vec![], termination_final: vec![] }
+    RunResult {
+        initial_goal: 62,
+        steps_per_episode: steps.to_vec(),
+        moved_goal: Some(70),
+        termination_at_snapshot: vec![],
+        termination_final: vec![],
+    }
 }
 
 fn result(oc: &[&[u32]], tdeoc: &[&[u32]], move_at: Option<usize>, seed: u64) -> ExperimentResult {
-    let config = ExperimentConfig { runs: oc.len(), episodes: oc[0].len(), goal_move_episode: move_at, root_seed: seed, ..ExperimentConfig::default() };
+    let config = ExperimentConfig {
+        runs: oc.len(),
+        episodes: oc[0].len(),
+        goal_move_episode: move_at,
+        root_seed: seed,
+        ..ExperimentConfig::default()
+    };
     ExperimentResult {
         config,
         algorithms: vec![
@@ -87,7 +99,10 @@ fn intervals_are_reproducible_and_follow_the_root_seed() {
     assert_eq!(w, vec![(5, 15), (5, 35), (5, 40)]);
     assert_eq!(a.peak_episodes, 30);
     let table = recovery_table(&a);
-    assert!(table.contains("| peak per-episode mean, 5–35 |") && table.contains("| mean, 5–15 |") && table.contains("OC − TDEOC"), "{table}");
+    assert!(
+        table.contains("| peak per-episode mean, 5–35 |") && table.contains("| mean, 5–15 |") && table.contains("OC − TDEOC"),
+        "{table}"
+    );
 }
 
 #[test]

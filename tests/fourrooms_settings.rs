@@ -1,7 +1,7 @@
 //! Four-rooms settings: the original's goal carry-over (algorithms.md §9 row 11), per-algorithm
 //! agent settings, validation, every setting on the `fourrooms` command line (and in the logged
 //! config), and `fourrooms --tune`.
-use deoc::fourrooms::config::{AgentConfig, AlgorithmAgent, Algorithm, ExperimentConfig, LearningRates};
+use deoc::fourrooms::config::{AgentConfig, Algorithm, AlgorithmAgent, ExperimentConfig, LearningRates};
 use deoc::fourrooms::env::{BOTTOM_RIGHT_ROOM, DEFAULT_GOAL};
 use deoc::fourrooms::experiment::{run_experiment, run_single};
 use deoc::fourrooms::summary::window_mean;
@@ -10,7 +10,15 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn small(runs: usize, seed: u64) -> ExperimentConfig {
-    ExperimentConfig { runs, episodes: 60, goal_move_episode: Some(30), snapshot_after_episodes: 30, root_seed: seed, bootstrap_resamples: 200, ..ExperimentConfig::default() }
+    ExperimentConfig {
+        runs,
+        episodes: 60,
+        goal_move_episode: Some(30),
+        snapshot_after_episodes: 30,
+        root_seed: seed,
+        bootstrap_resamples: 200,
+        ..ExperimentConfig::default()
+    }
 }
 
 fn none(_: usize, _: usize) {}
@@ -41,7 +49,10 @@ fn goal_carry_over_chains_the_runs_of_each_algorithm() {
 fn agent_overrides_apply_to_their_algorithm_only() {
     let base = small(3, 2);
     let lr = LearningRates { critic: 0.25, action_critic: 0.25, intra: 0.02, termination: 0.2 };
-    let tuned = ExperimentConfig { agent_overrides: vec![AlgorithmAgent { algorithm: Algorithm::Tdeoc, agent: base.agent.with_learning_rates(Algorithm::Tdeoc, lr) }], ..base.clone() };
+    let tuned = ExperimentConfig {
+        agent_overrides: vec![AlgorithmAgent { algorithm: Algorithm::Tdeoc, agent: base.agent.with_learning_rates(Algorithm::Tdeoc, lr) }],
+        ..base.clone()
+    };
     assert_eq!(tuned.agent_for(Algorithm::Oc), &base.agent);
     assert_eq!(tuned.agent_for(Algorithm::Tdeoc).learning_rates(Algorithm::Tdeoc), lr);
     assert_eq!(tuned.agent_for(Algorithm::Tdeoc).lr_term_oc, base.agent.lr_term_oc, "only TDEOC's termination lr changes");
@@ -59,12 +70,21 @@ fn bad_settings_are_rejected_with_the_field_named() {
     };
     check(ExperimentConfig { agent: AgentConfig { lr_intra: -0.1, ..AgentConfig::default() }, ..small(1, 0) }, "lr_intra = -0.1");
     check(ExperimentConfig { agent: AgentConfig { lr_term_tdeoc: f64::NAN, ..AgentConfig::default() }, ..small(1, 0) }, "lr_term_tdeoc");
-    check(ExperimentConfig { agent: AgentConfig { termination_init: f64::INFINITY, ..AgentConfig::default() }, ..small(1, 0) }, "termination_init");
+    check(
+        ExperimentConfig { agent: AgentConfig { termination_init: f64::INFINITY, ..AgentConfig::default() }, ..small(1, 0) },
+        "termination_init",
+    );
     check(ExperimentConfig { bootstrap_resamples: 0, ..small(1, 0) }, "bootstrap_resamples");
     let mut c = small(1, 0);
     c.env.initial_goal = 104;
     check(c, "goal cell = 104");
-    let bad_override = ExperimentConfig { agent_overrides: vec![AlgorithmAgent { algorithm: Algorithm::Oc, agent: AgentConfig { lr_critic: -1.0, ..AgentConfig::default() } }], ..small(1, 0) };
+    let bad_override = ExperimentConfig {
+        agent_overrides: vec![AlgorithmAgent {
+            algorithm: Algorithm::Oc,
+            agent: AgentConfig { lr_critic: -1.0, ..AgentConfig::default() },
+        }],
+        ..small(1, 0)
+    };
     check(bad_override, "lr_critic = -1");
 }
 
@@ -99,7 +119,10 @@ fn tuning_picks_the_lowest_score_and_scores_are_reproducible() {
         let direct = ExperimentConfig {
             algorithms: vec![a.algorithm],
             root_seed: 5,
-            agent_overrides: vec![AlgorithmAgent { algorithm: a.algorithm, agent: config.agent.with_learning_rates(a.algorithm, p.learning_rates) }],
+            agent_overrides: vec![AlgorithmAgent {
+                algorithm: a.algorithm,
+                agent: config.agent.with_learning_rates(a.algorithm, p.learning_rates),
+            }],
             ..config.clone()
         };
         let runs = run_experiment(&direct, &none).unwrap();
@@ -138,25 +161,85 @@ fn run_cli(args: &[&str], out: &Path) -> (String, deoc::log::RunRecord) {
 #[test]
 fn every_setting_is_on_the_command_line_and_in_the_logged_config() {
     let args = [
-        "--runs", "2", "--episodes", "40", "--goal-move", "20", "--seed", "4", "--options", "3",
-        "--intra-option-temperature", "0.002", "--pi-omega-temperature", "0.003", "--lr-critic", "0.4", "--lr-action-critic", "0.3",
-        "--lr-intra", "0.02", "--lr-term-oc", "0.2", "--lr-term-tdeoc", "0.07", "--discount", "0.98", "--termination-init", "-0.5",
-        "--intra-option-baseline", "--bonus-pairs", "2", "--bonus-pair-sampling", "original-with-replacement", "--bonus-prob-clip", "1e-12",
-        "--original-cached-critic-value", "--slip-probability", "0.25", "--max-steps", "500", "--initial-goal", "61",
-        "--goal-move-cells", "70,71", "--snapshot-after", "10", "--goal-carry-over", "--bootstrap-resamples", "300",
+        "--runs",
+        "2",
+        "--episodes",
+        "40",
+        "--goal-move",
+        "20",
+        "--seed",
+        "4",
+        "--options",
+        "3",
+        "--intra-option-temperature",
+        "0.002",
+        "--pi-omega-temperature",
+        "0.003",
+        "--lr-critic",
+        "0.4",
+        "--lr-action-critic",
+        "0.3",
+        "--lr-intra",
+        "0.02",
+        "--lr-term-oc",
+        "0.2",
+        "--lr-term-tdeoc",
+        "0.07",
+        "--discount",
+        "0.98",
+        "--termination-init",
+        "-0.5",
+        "--intra-option-baseline",
+        "--bonus-pairs",
+        "2",
+        "--bonus-pair-sampling",
+        "original-with-replacement",
+        "--bonus-prob-clip",
+        "1e-12",
+        "--original-cached-critic-value",
+        "--slip-probability",
+        "0.25",
+        "--max-steps",
+        "500",
+        "--initial-goal",
+        "61",
+        "--goal-move-cells",
+        "70,71",
+        "--snapshot-after",
+        "10",
+        "--goal-carry-over",
+        "--bootstrap-resamples",
+        "300",
     ];
     let (stdout, run) = run_cli(&args, &tmp("all"));
     let c = &run.config;
     let a = &c["agent"];
-    for (key, want) in [("intra_option_temperature", 0.002), ("pi_omega_temperature", 0.003), ("lr_critic", 0.4), ("lr_action_critic", 0.3), ("lr_intra", 0.02), ("lr_term_oc", 0.2), ("lr_term_tdeoc", 0.07), ("discount", 0.98), ("termination_init", -0.5), ("bonus_prob_clip", 1e-12)] {
+    for (key, want) in [
+        ("intra_option_temperature", 0.002),
+        ("pi_omega_temperature", 0.003),
+        ("lr_critic", 0.4),
+        ("lr_action_critic", 0.3),
+        ("lr_intra", 0.02),
+        ("lr_term_oc", 0.2),
+        ("lr_term_tdeoc", 0.07),
+        ("discount", 0.98),
+        ("termination_init", -0.5),
+        ("bonus_prob_clip", 1e-12),
+    ] {
         assert_eq!(a[key].as_f64(), Some(want), "agent.{key}");
     }
     assert_eq!((a["num_options"].as_u64(), a["bonus_pairs"].as_u64()), (Some(3), Some(2)));
     assert_eq!(a["bonus_pair_sampling"], "original-with-replacement");
     assert_eq!((a["intra_option_baseline"].as_bool(), a["original_cached_critic_value"].as_bool()), (Some(true), Some(true)));
-    assert_eq!((c["env"]["slip_probability"].as_f64(), c["env"]["max_steps"].as_u64(), c["env"]["initial_goal"].as_u64()), (Some(0.25), Some(500), Some(61)));
+    assert_eq!(
+        (c["env"]["slip_probability"].as_f64(), c["env"]["max_steps"].as_u64(), c["env"]["initial_goal"].as_u64()),
+        (Some(0.25), Some(500), Some(61))
+    );
     assert_eq!(c["env"]["goal_move_cells"], serde_json::json!([70, 71]));
-    assert_eq!((c["snapshot_after_episodes"].as_u64(), c["goal_carry_over"].as_bool(), c["bootstrap_resamples"].as_u64()), (Some(10), Some(true), Some(300)));
+    assert_eq!(
+        (c["snapshot_after_episodes"].as_u64(), c["goal_carry_over"].as_bool(), c["bootstrap_resamples"].as_u64()),
+        (Some(10), Some(true), Some(300))
+    );
     // The runs followed the settings: run 0 starts at 61, run 1 at run 0's moved goal (70 or 71).
     let runs = &run.other_topics["/fourrooms/run"];
     let oc: Vec<&serde_json::Value> = runs.iter().map(|m| &m.json).filter(|j| j["algo"] == "oc").collect();
@@ -188,9 +271,30 @@ fn bad_flag_values_fail_with_clear_messages() {
 
 #[test]
 fn tune_on_the_command_line_evaluates_the_chosen_rates_on_fresh_seeds() {
-    let args = ["--tune", "--tune-factors", "1,2", "--tune-runs", "2", "--tune-seed", "8", "--runs", "2", "--episodes", "40", "--goal-move", "20", "--seed", "3", "--bootstrap-resamples", "100"];
+    let args = [
+        "--tune",
+        "--tune-factors",
+        "1,2",
+        "--tune-runs",
+        "2",
+        "--tune-seed",
+        "8",
+        "--runs",
+        "2",
+        "--episodes",
+        "40",
+        "--goal-move",
+        "20",
+        "--seed",
+        "3",
+        "--bootstrap-resamples",
+        "100",
+    ];
     let (stdout, run) = run_cli(&args, &tmp("tune"));
-    assert!(stdout.contains("Tuning: 16 grid points per algorithm (2 runs each, seed 8), score = mean steps over episodes 20–40"), "{stdout}");
+    assert!(
+        stdout.contains("Tuning: 16 grid points per algorithm (2 runs each, seed 8), score = mean steps over episodes 20–40"),
+        "{stdout}"
+    );
     let tunes = &run.other_topics["/fourrooms/tune"];
     assert_eq!(tunes.len(), 2, "one message per algorithm");
     let overrides = run.config["agent_overrides"].as_array().unwrap();

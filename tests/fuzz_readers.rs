@@ -23,7 +23,8 @@ const DEFAULT_INPUTS: u64 = 2000;
 /// The files of `tests/fuzz_corpus/<reader>/`, sorted, with their names.
 fn corpus(reader: &str) -> Vec<(String, Vec<u8>)> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fuzz_corpus").join(reader);
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display())).map(|e| e.unwrap().path()).collect();
+    let mut files: Vec<PathBuf> =
+        std::fs::read_dir(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display())).map(|e| e.unwrap().path()).collect();
     files.sort();
     files.into_iter().map(|p| (p.file_name().unwrap().to_string_lossy().into_owned(), std::fs::read(&p).unwrap())).collect()
 }
@@ -40,7 +41,11 @@ fn scratch(reader: &str) -> PathBuf {
 fn check(t: &Tally, seeds: usize) {
     println!("{}", t.table());
     assert_eq!(t.inputs, harness::inputs(DEFAULT_INPUTS).max(seeds as u64));
-    assert_eq!(t.panics, 0, "{}: {} inputs panicked; first: {:?} (inputs kept in target/fuzz-failures/)", t.reader, t.panics, t.first_panic);
+    assert_eq!(
+        t.panics, 0,
+        "{}: {} inputs panicked; first: {:?} (inputs kept in target/fuzz-failures/)",
+        t.reader, t.panics, t.first_panic
+    );
     assert_eq!(t.slow, 0, "{}: {} inputs took over {:?}", t.reader, t.slow, harness::SLOW);
     assert!(t.ok >= seeds as u64, "{}: only {} inputs read correctly, fewer than the {seeds} seeds", t.reader, t.ok);
 }
@@ -52,7 +57,7 @@ fn pick<'a>(rng: &mut rand_chacha::ChaCha8Rng, seeds: &'a [Vec<u8>]) -> (&'a [u8
 
 /// Rewrites a checkpoint's payload length and CRC to fit its (mutated) bytes, so the mutation
 /// reaches the payload decoder instead of stopping at the checksum.
-fn reseal(b: &mut Vec<u8>) {
+fn reseal(b: &mut [u8]) {
     let m = deoc::checkpoint::MAGIC.len();
     if b.len() < m + 4 || !b.starts_with(deoc::checkpoint::MAGIC) {
         return;
@@ -77,23 +82,29 @@ fn checkpoint_decode() {
         let c = deoc::checkpoint::decode(path, s).expect("a corpus checkpoint decodes");
         assert_eq!(&deoc::checkpoint::encode(&c).unwrap(), s, "a corpus checkpoint re-encodes to its bytes");
     }
-    let t = harness::run("checkpoint", harness::inputs(DEFAULT_INPUTS).max(seeds.len() as u64), &seeds, |rng| {
-        let (a, b) = pick(rng, &seeds);
-        let mut m = mutate_bytes(rng, a, b);
-        if rng.gen_bool(0.7) {
-            reseal(&mut m);
-        }
-        m
-    }, |input| {
-        let header = deoc::checkpoint::read_header(path, input);
-        match deoc::checkpoint::decode(path, input) {
-            Ok(c) => {
-                assert_eq!(header.as_ref().ok(), Some(&c.header), "read_header agrees with decode");
-                Outcome::Ok
+    let t = harness::run(
+        "checkpoint",
+        harness::inputs(DEFAULT_INPUTS).max(seeds.len() as u64),
+        &seeds,
+        |rng| {
+            let (a, b) = pick(rng, &seeds);
+            let mut m = mutate_bytes(rng, a, b);
+            if rng.gen_bool(0.7) {
+                reseal(&mut m);
             }
-            Err(e) => Outcome::Err(kind(&format!("{e:?}"))),
-        }
-    });
+            m
+        },
+        |input| {
+            let header = deoc::checkpoint::read_header(path, input);
+            match deoc::checkpoint::decode(path, input) {
+                Ok(c) => {
+                    assert_eq!(header.as_ref().ok(), Some(&c.header), "read_header agrees with decode");
+                    Outcome::Ok
+                }
+                Err(e) => Outcome::Err(kind(&format!("{e:?}"))),
+            }
+        },
+    );
     check(&t, seeds.len());
 }
 
@@ -120,16 +131,22 @@ fn mcap_read_run() {
             (hostile, r) => panic!("corpus run {name} (hostile: {hostile}): {r:?}"),
         }
     }
-    let t = harness::run("mcap", harness::inputs(DEFAULT_INPUTS).max(seeds.len() as u64), &seeds, |rng| {
-        let (a, b) = pick(rng, &seeds);
-        mutate_bytes(rng, a, b)
-    }, |input| {
-        std::fs::write(&file, input).unwrap();
-        match deoc::log::read_run(&file) {
-            Ok(_) => Outcome::Ok,
-            Err(e) => Outcome::Err(log_kind(&e)),
-        }
-    });
+    let t = harness::run(
+        "mcap",
+        harness::inputs(DEFAULT_INPUTS).max(seeds.len() as u64),
+        &seeds,
+        |rng| {
+            let (a, b) = pick(rng, &seeds);
+            mutate_bytes(rng, a, b)
+        },
+        |input| {
+            std::fs::write(&file, input).unwrap();
+            match deoc::log::read_run(&file) {
+                Ok(_) => Outcome::Ok,
+                Err(e) => Outcome::Err(log_kind(&e)),
+            }
+        },
+    );
     let _ = std::fs::remove_dir_all(&dir);
     check(&t, seeds.len() - named.iter().filter(|(n, _)| n.starts_with("hostile")).count());
 }
@@ -142,16 +159,22 @@ fn toml_reader(reader: &str, parse: impl Fn(&Path, &str) -> Result<(), String>) 
         parse(path, std::str::from_utf8(s).unwrap()).expect("a corpus file parses");
     }
     let texts: Vec<String> = seeds.iter().map(|s| String::from_utf8(s.clone()).unwrap()).collect();
-    let t = harness::run(reader, harness::inputs(DEFAULT_INPUTS).max(seeds.len() as u64), &seeds, |rng| {
-        let (a, b) = (rng.gen_range(0..texts.len()), rng.gen_range(0..texts.len()));
-        mutate_text(rng, &texts[a], &texts[b]).into_bytes()
-    }, |input| {
-        let text = String::from_utf8_lossy(input);
-        match parse(path, &text) {
-            Ok(()) => Outcome::Ok,
-            Err(k) => Outcome::Err(k),
-        }
-    });
+    let t = harness::run(
+        reader,
+        harness::inputs(DEFAULT_INPUTS).max(seeds.len() as u64),
+        &seeds,
+        |rng| {
+            let (a, b) = (rng.gen_range(0..texts.len()), rng.gen_range(0..texts.len()));
+            mutate_text(rng, &texts[a], &texts[b]).into_bytes()
+        },
+        |input| {
+            let text = String::from_utf8_lossy(input);
+            match parse(path, &text) {
+                Ok(()) => Outcome::Ok,
+                Err(k) => Outcome::Err(k),
+            }
+        },
+    );
     check(&t, seeds.len());
     t
 }
@@ -198,16 +221,26 @@ fn mjcf_model() {
         assert!(matches!(load(s, task_of(name)), Outcome::Ok), "corpus model {name} loads");
     }
     let mut i = 0usize;
-    let t = harness::run("mjcf", harness::inputs(DEFAULT_INPUTS).max(seeds.len() as u64), &seeds, |rng| {
-        let (a, b) = (rng.gen_range(0..seeds.len()), rng.gen_range(0..seeds.len()));
-        task.set(a);
-        let (ta, tb) = (String::from_utf8_lossy(&seeds[a]).into_owned(), String::from_utf8_lossy(&seeds[b]).into_owned());
-        if rng.gen_bool(0.5) { mutate_text(rng, &ta, &tb).into_bytes() } else { mutate_bytes(rng, &seeds[a], &seeds[b]) }
-    }, |input| {
-        let which = if i < named.len() { i } else { task.get() };
-        i += 1;
-        load(input, task_of(&named[which].0))
-    });
+    let t = harness::run(
+        "mjcf",
+        harness::inputs(DEFAULT_INPUTS).max(seeds.len() as u64),
+        &seeds,
+        |rng| {
+            let (a, b) = (rng.gen_range(0..seeds.len()), rng.gen_range(0..seeds.len()));
+            task.set(a);
+            let (ta, tb) = (String::from_utf8_lossy(&seeds[a]).into_owned(), String::from_utf8_lossy(&seeds[b]).into_owned());
+            if rng.gen_bool(0.5) {
+                mutate_text(rng, &ta, &tb).into_bytes()
+            } else {
+                mutate_bytes(rng, &seeds[a], &seeds[b])
+            }
+        },
+        |input| {
+            let which = if i < named.len() { i } else { task.get() };
+            i += 1;
+            load(input, task_of(&named[which].0))
+        },
+    );
     let _ = std::fs::remove_dir_all(&dir);
     check(&t, seeds.len());
 }

@@ -22,14 +22,16 @@ fn train(task: &str, algo: Algo, backend: Backend, iterations: u64) -> (Vec<f32>
     let (od, ad) = (env.spec().obs_dim, env.spec().act_dim);
     env.reset(None).unwrap();
     let mut collector = Collector::new(Box::new(env), cfg.num_options, cfg.seed);
-    let mut net = OptionCriticNet::<f32>::new(od, ad, cfg.num_options, &cfg.hidden_sizes, &mut stream_rng(cfg.seed, RngStream::Init)).unwrap();
+    let mut net =
+        OptionCriticNet::<f32>::new(od, ad, cfg.num_options, &cfg.hidden_sizes, &mut stream_rng(cfg.seed, RngStream::Init)).unwrap();
     let init = net.params().to_vec();
     let mut adam = Adam::new(net.num_params(), net.param_groups(cfg.lr, cfg.termination_lr), AdamConfig::default()).unwrap();
     let mut norm = ObsNormalizer::new(od, ObsNormalizerConfig::default());
     let mut stores: Vec<OptionStore<_>> = (0..cfg.num_options).map(|_| OptionStore::new(cfg.reuse_min_samples())).collect();
     let (mut rng, mut buffers) = (stream_rng(cfg.seed, RngStream::Minibatch), UpdateBuffers::default());
     for i in 0..iterations {
-        let rollout = collector.collect(&cfg, &mut net, &norm, cfg.steps_per_iteration, i * cfg.steps_per_iteration as u64).unwrap().clone();
+        let rollout =
+            collector.collect(&cfg, &mut net, &norm, cfg.steps_per_iteration, i * cfg.steps_per_iteration as u64).unwrap().clone();
         update(&cfg, &mut net, &mut norm, &mut adam, &mut stores, &rollout, &mut rng, 0.0, &mut buffers).unwrap();
     }
     (init, net.params().to_vec())

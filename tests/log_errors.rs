@@ -19,10 +19,7 @@ fn directory_under_a_regular_file_is_a_clear_error() {
     std::fs::write(&file, b"x").unwrap();
     let bad = file.join("runs");
     let err = RunLog::create(&bad, "run").expect_err("must fail");
-    assert!(
-        matches!(&err, LogError::DirNotWritable { path, .. } if path == &bad),
-        "{err:?}"
-    );
+    assert!(matches!(&err, LogError::DirNotWritable { path, .. } if path == &bad), "{err:?}");
     let msg = err.to_string();
     assert!(msg.contains(&bad.display().to_string()), "{msg}");
     assert!(msg.contains("writable directory"), "{msg}");
@@ -42,10 +39,7 @@ fn non_mcap_file_names_the_file() {
     let path = dir.join("notes.mcap");
     std::fs::write(&path, b"this is not an mcap file").unwrap();
     let err = read_run(&path).expect_err("must fail");
-    assert!(
-        matches!(&err, LogError::NotMcap { path: p } if p == &path),
-        "{err:?}"
-    );
+    assert!(matches!(&err, LogError::NotMcap { path: p } if p == &path), "{err:?}");
     assert!(err.to_string().contains("notes.mcap"));
 }
 
@@ -70,9 +64,7 @@ fn empty_file_is_an_empty_truncated_run() {
 fn config_must_be_an_object_and_topics_must_not_change_schema() {
     let dir = tempdir("config");
     let mut log = RunLog::create(&dir, "c").unwrap();
-    let err = log
-        .write_config(&vec![1, 2])
-        .expect_err("array is no config");
+    let err = log.write_config(&vec![1, 2]).expect_err("array is no config");
     assert!(matches!(err, LogError::ConfigNotObject { .. }));
     let a = deoc::log::Topic::new("/t", "a", "{}");
     let b = deoc::log::Topic::new("/t", "b", "{}");

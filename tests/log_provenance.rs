@@ -8,13 +8,7 @@ use deoc::log::Provenance;
 
 /// Runs git in `dir`, panicking with the command on failure.
 fn git(dir: &Path, args: &[&str]) {
-    let ok = Command::new("git")
-        .arg("-C")
-        .arg(dir)
-        .args(args)
-        .status()
-        .expect("git installed")
-        .success();
+    let ok = Command::new("git").arg("-C").arg(dir).args(args).status().expect("git installed").success();
     assert!(ok, "git {args:?} failed");
 }
 
@@ -26,19 +20,7 @@ fn git_revision_and_dirty_flag() {
     git(&dir, &["init", "-q"]);
     std::fs::write(dir.join("a.txt"), "a").unwrap();
     git(&dir, &["add", "a.txt"]);
-    git(
-        &dir,
-        &[
-            "-c",
-            "user.name=t",
-            "-c",
-            "user.email=t@t",
-            "commit",
-            "-q",
-            "-m",
-            "init",
-        ],
-    );
+    git(&dir, &["-c", "user.name=t", "-c", "user.email=t@t", "commit", "-q", "-m", "init"]);
     let start = UNIX_EPOCH + Duration::from_secs(1_797_176_580);
     let p = Provenance::collect_in(&dir, 42, "2.2.2", start);
     assert_eq!(p.git_revision.len(), 40, "{}", p.git_revision);
@@ -47,10 +29,7 @@ fn git_revision_and_dirty_flag() {
     assert_eq!(p.start_time_utc, "2026-12-13T15:43:00Z");
     assert_eq!(p.seed, "42");
     std::fs::write(dir.join("a.txt"), "changed").unwrap();
-    assert_eq!(
-        Provenance::collect_in(&dir, 42, "2.2.2", start).git_dirty,
-        "true"
-    );
+    assert_eq!(Provenance::collect_in(&dir, 42, "2.2.2", start).git_dirty, "true");
 }
 
 #[test]
@@ -81,6 +60,11 @@ fn a_run_records_the_revision_its_binary_was_built_from() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR"));
     let (head, _) = deoc::log::provenance::checkout_git(dir);
     assert_eq!(p.git_revision, head, "build.rs did not rerun after HEAD moved");
-    let out = Command::new("git").arg("-C").arg(dir).args(["status", "--porcelain", "--", "src", "mjcf", "build.rs", "Cargo.toml", "Cargo.lock"]).output().unwrap();
+    let out = Command::new("git")
+        .arg("-C")
+        .arg(dir)
+        .args(["status", "--porcelain", "--", "src", "mjcf", "build.rs", "Cargo.toml", "Cargo.lock"])
+        .output()
+        .unwrap();
     assert_eq!(p.git_dirty, (!out.stdout.is_empty()).to_string());
 }

@@ -4,10 +4,7 @@
 use std::path::Path;
 
 use deoc::log::messages::EventKind;
-use deoc::log::{
-    read_run, EpisodeRecord, Event, FieldSpec, FieldType, IterationMetrics, Provenance, RunLog,
-    Topic,
-};
+use deoc::log::{read_run, EpisodeRecord, Event, FieldSpec, FieldType, IterationMetrics, Provenance, RunLog, Topic};
 use serde_json::json;
 
 mod mcap_check;
@@ -56,25 +53,15 @@ fn steps_topic() -> Topic {
         FieldSpec::req("episode", FieldType::Integer, "Episode index."),
         FieldSpec::req("steps", FieldType::Integer, "Steps to the goal."),
     ];
-    Topic::from_fields(
-        "/fourrooms/steps",
-        "deoc.FourRoomsSteps",
-        "Steps per episode.",
-        &fields,
-    )
+    Topic::from_fields("/fourrooms/steps", "deoc.FourRoomsSteps", "Steps per episode.", &fields)
 }
 
 /// Writes the test run into `dir` and returns its path.
 fn write_run(dir: &Path) -> std::path::PathBuf {
     let mut log = RunLog::create(dir, "hopper-deoc-s3-20261213T154300Z").expect("create");
-    log.write_config(
-        &json!({"task": "hopper", "algo": "deoc", "seed": 3, "lr": 0.0003, "options": 2}),
-    )
-    .expect("config");
-    log.write_provenance(&Provenance::collect(3, "2.2.2"))
-        .expect("provenance");
-    log.log_message(1, &Event::new(EventKind::RunStart, 0, 0, "start"))
-        .expect("event");
+    log.write_config(&json!({"task": "hopper", "algo": "deoc", "seed": 3, "lr": 0.0003, "options": 2})).expect("config");
+    log.write_provenance(&Provenance::collect(3, "2.2.2")).expect("provenance");
+    log.log_message(1, &Event::new(EventKind::RunStart, 0, 0, "start")).expect("event");
     for i in 0..5 {
         log.log_message(10 + i, &metrics(i)).expect("iteration");
         let ep = EpisodeRecord {
@@ -84,12 +71,7 @@ fn write_run(dir: &Path) -> std::path::PathBuf {
             option_steps: (i % 2 == 0).then(|| vec![60, 40 + i]),
         };
         log.log_message(10 + i, &ep).expect("episode");
-        log.log(
-            &steps_topic(),
-            10 + i,
-            &json!({"episode": i, "steps": 400 - i}),
-        )
-        .expect("custom");
+        log.log(&steps_topic(), 10 + i, &json!({"episode": i, "steps": 400 - i})).expect("custom");
         log.flush().expect("flush");
     }
     let mut end = Event::new(EventKind::RunEnd, 10240, 4, "done");
@@ -104,10 +86,7 @@ fn write_run(dir: &Path) -> std::path::PathBuf {
 fn rust_reader_reads_back_every_value() {
     let dir = tempdir("roundtrip");
     let path = write_run(&dir);
-    assert_eq!(
-        path.file_name().unwrap(),
-        "hopper-deoc-s3-20261213T154300Z.mcap"
-    );
+    assert_eq!(path.file_name().unwrap(), "hopper-deoc-s3-20261213T154300Z.mcap");
     let run = read_run(&path).expect("read");
     assert!(!run.truncated);
     let expected: Vec<_> = (0..5).map(metrics).collect();
@@ -138,13 +117,8 @@ fn refuses_to_overwrite() {
     let dir = tempdir("overwrite");
     write_run(&dir);
     let err = RunLog::create(&dir, "hopper-deoc-s3-20261213T154300Z").expect_err("must refuse");
-    assert!(
-        matches!(err, deoc::log::LogError::AlreadyExists { .. }),
-        "{err}"
-    );
-    assert!(err
-        .to_string()
-        .contains("hopper-deoc-s3-20261213T154300Z.mcap"));
+    assert!(matches!(err, deoc::log::LogError::AlreadyExists { .. }), "{err}");
+    assert!(err.to_string().contains("hopper-deoc-s3-20261213T154300Z.mcap"));
 }
 
 #[test]
@@ -155,23 +129,13 @@ fn python_mcap_reader_validates_every_channel_schema_and_metadata() {
     assert_eq!(summary["truncated"], false, "{summary}");
     assert_eq!(summary["errors"], json!([]), "{summary}");
     let ch = &summary["channels"];
-    for (topic, n) in [
-        ("/train/iteration", 5),
-        ("/train/episode", 5),
-        ("/event", 2),
-        ("/fourrooms/steps", 5),
-    ] {
+    for (topic, n) in [("/train/iteration", 5), ("/train/episode", 5), ("/event", 2), ("/fourrooms/steps", 5)] {
         assert_eq!(ch[topic]["messages"], n, "{topic}: {summary}");
         assert_eq!(ch[topic]["invalid"], 0, "{topic}");
         assert_eq!(ch[topic]["message_encoding"], "json");
     }
     assert_eq!(ch["/train/iteration"]["schema"], "deoc.IterationMetrics");
-    for name in [
-        "deoc.IterationMetrics",
-        "deoc.EpisodeRecord",
-        "deoc.Event",
-        "deoc.FourRoomsSteps",
-    ] {
+    for name in ["deoc.IterationMetrics", "deoc.EpisodeRecord", "deoc.Event", "deoc.FourRoomsSteps"] {
         assert_eq!(summary["schemas"][name]["encoding"], "jsonschema");
         assert_eq!(summary["schemas"][name]["parses"], true);
     }

@@ -19,16 +19,9 @@ fn check<M: LogMessage + Serialize>(sample: &M) {
     let mut names: Vec<_> = props.keys().collect();
     keys.sort();
     names.sort();
-    assert_eq!(
-        keys, names,
-        "struct fields vs schema properties of {}",
-        topic.name
-    );
+    assert_eq!(keys, names, "struct fields vs schema properties of {}", topic.name);
     for r in schema["required"].as_array().unwrap() {
-        assert!(
-            msg.contains_key(r.as_str().unwrap()),
-            "{r} required but not serialized"
-        );
+        assert!(msg.contains_key(r.as_str().unwrap()), "{r} required but not serialized");
     }
     for (k, v) in msg {
         let ty = &props[k]["type"];
@@ -47,17 +40,8 @@ fn check<M: LogMessage + Serialize>(sample: &M) {
             Value::Bool(_) => "boolean",
         };
         let ok = types.contains(&actual) || (actual == "integer" && types.contains(&"number"));
-        assert!(
-            ok,
-            "{}.{k}: value {v} not of schema type {types:?}",
-            topic.name
-        );
-        assert!(
-            props[k]["description"]
-                .as_str()
-                .is_some_and(|d| !d.is_empty()),
-            "{k} lacks a description"
-        );
+        assert!(ok, "{}.{k}: value {v} not of schema type {types:?}", topic.name);
+        assert!(props[k]["description"].as_str().is_some_and(|d| !d.is_empty()), "{k} lacks a description");
     }
 }
 
@@ -76,43 +60,37 @@ fn iteration_schema_matches_struct() {
 
 #[test]
 fn an_iteration_logged_before_the_beta_statistics_reads_back_without_them() {
-    let mut v = serde_json::to_value(IterationMetrics { beta_quantiles: vec![0.25, 0.5, 0.75], beta_d_correlation: Some(0.5), ..Default::default() }).unwrap();
+    let mut v = serde_json::to_value(IterationMetrics {
+        beta_quantiles: vec![0.25, 0.5, 0.75],
+        beta_d_correlation: Some(0.5),
+        ..Default::default()
+    })
+    .unwrap();
     let o = v.as_object_mut().unwrap();
-    assert_eq!((o.remove("beta_quantiles"), o.remove("beta_d_correlation")), (Some(serde_json::json!([0.25, 0.5, 0.75])), Some(serde_json::json!(0.5))));
+    assert_eq!(
+        (o.remove("beta_quantiles"), o.remove("beta_d_correlation")),
+        (Some(serde_json::json!([0.25, 0.5, 0.75])), Some(serde_json::json!(0.5)))
+    );
     let back: IterationMetrics = serde_json::from_value(v).unwrap();
     assert!(back.beta_quantiles.is_empty() && back.beta_d_correlation.is_none());
 }
 
 #[test]
 fn episode_and_event_schemas_match_structs() {
-    check(&EpisodeRecord {
-        global_step: 1,
-        r#return: 2.5,
-        length: 3,
-        option_steps: Some(vec![1, 2]),
-    });
+    check(&EpisodeRecord { global_step: 1, r#return: 2.5, length: 3, option_steps: Some(vec![1, 2]) });
     check(&Event::new(EventKind::RunStart, 0, 0, "hi"));
 }
 
 #[test]
 fn episode_without_option_steps_omits_the_optional_key() {
-    let v = serde_json::to_value(EpisodeRecord {
-        global_step: 1,
-        r#return: 2.0,
-        length: 3,
-        option_steps: None,
-    })
-    .unwrap();
+    let v = serde_json::to_value(EpisodeRecord { global_step: 1, r#return: 2.0, length: 3, option_steps: None }).unwrap();
     assert_eq!(v.as_object().unwrap().len(), 3);
     assert_eq!(v["return"], 2.0);
 }
 
 #[test]
 fn nan_loss_is_written_as_null_and_read_back_as_nan() {
-    let m = IterationMetrics {
-        policy_loss: f64::NAN,
-        ..Default::default()
-    };
+    let m = IterationMetrics { policy_loss: f64::NAN, ..Default::default() };
     let text = serde_json::to_string(&m).unwrap();
     assert!(text.contains("\"policy_loss\":null"), "{text}");
     let back: IterationMetrics = serde_json::from_str(&text).unwrap();
@@ -123,15 +101,9 @@ fn nan_loss_is_written_as_null_and_read_back_as_nan() {
 fn file_stem_and_utc_formatting() {
     // 1797176580 s = 2026-12-13 15:43:00 UTC (Python datetime).
     let t = UNIX_EPOCH + Duration::from_secs(1_797_176_580);
-    assert_eq!(
-        run_file_stem("hopper", "tdeoc", 7, t),
-        "hopper-tdeoc-s7-20261213T154300Z"
-    );
+    assert_eq!(run_file_stem("hopper", "tdeoc", 7, t), "hopper-tdeoc-s7-20261213T154300Z");
     // 951868799 s = 2000-02-29 23:59:59 UTC (leap day, end of day).
-    assert_eq!(
-        utc_iso8601(UNIX_EPOCH + Duration::from_secs(951_868_799)),
-        "2000-02-29T23:59:59Z"
-    );
+    assert_eq!(utc_iso8601(UNIX_EPOCH + Duration::from_secs(951_868_799)), "2000-02-29T23:59:59Z");
     assert_eq!(utc_iso8601(UNIX_EPOCH), "1970-01-01T00:00:00Z");
 }
 

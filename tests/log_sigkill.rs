@@ -17,29 +17,13 @@ fn dir() -> PathBuf {
 #[ignore = "child process entry point of killed_run_leaves_readable_prefix"]
 fn child_writer() {
     let mut log = RunLog::create(&dir(), "killed").unwrap();
-    log.write_config(&serde_json::json!({"task": "walker", "algo": "tdeoc", "seed": 9}))
-        .unwrap();
+    log.write_config(&serde_json::json!({"task": "walker", "algo": "tdeoc", "seed": 9})).unwrap();
     for i in 0..3 {
-        log.log_message(
-            i,
-            &IterationMetrics {
-                iteration: i,
-                global_step: 10 * i,
-                ..Default::default()
-            },
-        )
-        .unwrap();
+        log.log_message(i, &IterationMetrics { iteration: i, global_step: 10 * i, ..Default::default() }).unwrap();
         log.flush().unwrap();
     }
     // An unflushed message, then wait to be killed.
-    log.log_message(
-        3,
-        &IterationMetrics {
-            iteration: 3,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    log.log_message(3, &IterationMetrics { iteration: 3, ..Default::default() }).unwrap();
     std::fs::write(dir().join("ready"), b"1").unwrap();
     std::thread::sleep(Duration::from_secs(60));
 }
@@ -56,10 +40,7 @@ fn killed_run_leaves_readable_prefix() {
         .unwrap();
     let start = Instant::now();
     while !dir().join("ready").exists() {
-        assert!(
-            start.elapsed() < Duration::from_secs(30),
-            "child never became ready"
-        );
+        assert!(start.elapsed() < Duration::from_secs(30), "child never became ready");
         std::thread::sleep(Duration::from_millis(20));
     }
     child.kill().unwrap(); // SIGKILL on Unix: no destructor, no finish()
@@ -67,12 +48,6 @@ fn killed_run_leaves_readable_prefix() {
     assert!(!status.success());
     let run = read_run(&dir().join("killed.mcap")).unwrap();
     assert!(run.truncated);
-    assert_eq!(
-        run.iterations
-            .iter()
-            .map(|m| m.iteration)
-            .collect::<Vec<_>>(),
-        vec![0, 1, 2]
-    );
+    assert_eq!(run.iterations.iter().map(|m| m.iteration).collect::<Vec<_>>(), vec![0, 1, 2]);
     assert_eq!(run.config["algo"], "tdeoc");
 }

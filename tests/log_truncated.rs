@@ -33,8 +33,7 @@ fn tempdir(name: &str) -> PathBuf {
 fn flushed_prefix_of_unfinished_writer_is_readable() {
     let dir = tempdir("flush");
     let mut log = RunLog::create(&dir, "run").unwrap();
-    log.write_config(&json!({"task": "hopper", "algo": "ppo", "seed": 1}))
-        .unwrap();
+    log.write_config(&json!({"task": "hopper", "algo": "ppo", "seed": 1})).unwrap();
     for i in 0..3 {
         log.log_message(i, &metrics(i)).unwrap();
         log.flush().unwrap();
@@ -84,18 +83,10 @@ fn every_cut_of_a_file_reads_as_a_growing_prefix() {
         let run = read_run(&cut_path).unwrap_or_else(|e| panic!("cut at {cut}: {e}"));
         assert!(run.truncated, "cut at {cut} of {}", bytes.len());
         assert!(run.iterations.len() >= last, "prefix shrank at {cut}");
-        assert_eq!(
-            run.iterations,
-            (0..run.iterations.len() as u64)
-                .map(metrics)
-                .collect::<Vec<_>>()
-        );
+        assert_eq!(run.iterations, (0..run.iterations.len() as u64).map(metrics).collect::<Vec<_>>());
         last = run.iterations.len();
     }
-    assert_eq!(
-        last, 4,
-        "all flushed iterations are readable before the summary section"
-    );
+    assert_eq!(last, 4, "all flushed iterations are readable before the summary section");
 }
 
 #[test]
@@ -103,16 +94,12 @@ fn python_checker_flags_a_message_that_breaks_its_schema() {
     let dir = tempdir("invalid");
     let mut log = RunLog::create(&dir, "run").unwrap();
     let topic = <IterationMetrics as deoc::log::messages::LogMessage>::topic();
-    log.log(&topic, 0, &json!({"iteration": 0, "global_step": "many"}))
-        .unwrap();
+    log.log(&topic, 0, &json!({"iteration": 0, "global_step": "many"})).unwrap();
     log.finish().unwrap();
     let py = check_with_python(log.path());
     assert_eq!(py["channels"]["/train/iteration"]["invalid"], 1, "{py}");
     let errors = py["errors"].to_string();
-    assert!(
-        errors.contains("missing required field wall_time_s"),
-        "{errors}"
-    );
+    assert!(errors.contains("missing required field wall_time_s"), "{errors}");
     assert!(errors.contains("global_step"), "{errors}");
 }
 

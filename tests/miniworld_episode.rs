@@ -67,8 +67,15 @@ fn a_scripted_agent_reaches_the_box_in_oneroom() {
             let s = env.state();
             let (dx, dz) = (s.goal_pos[0] - s.agent_pos[0], s.goal_pos[1] - s.agent_pos[1]);
             // Forward is (cos dir, −sin dir), so the goal's bearing is atan2(−dz, dx).
-            let err = ((-dz).atan2(dx) - s.agent_dir + 3.0 * std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI) - std::f64::consts::PI;
-            let action = if err.abs() < 7.6f64.to_radians() { 2 } else if err > 0.0 { 0 } else { 1 };
+            let err =
+                ((-dz).atan2(dx) - s.agent_dir + 3.0 * std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI) - std::f64::consts::PI;
+            let action = if err.abs() < 7.6f64.to_radians() {
+                2
+            } else if err > 0.0 {
+                0
+            } else {
+                1
+            };
             let o = env.step(action).unwrap();
             if o.terminated || o.truncated {
                 let t = env.state().step_count;
@@ -100,7 +107,11 @@ fn render_command_writes_what_the_agent_sees() {
     std::fs::create_dir_all(&dir).unwrap();
     let (frame, big, top) = (dir.join("frame.png"), dir.join("big.png"), dir.join("top.png"));
     let exe = env!("CARGO_BIN_EXE_mujoco-train");
-    let out = Command::new(exe).args(["render", "sidewalk", "--seed", "3", "--steps", "12", "--scale", "1", "--out"]).arg(&frame).output().unwrap();
+    let out = Command::new(exe)
+        .args(["render", "sidewalk", "--seed", "3", "--steps", "12", "--scale", "1", "--out"])
+        .arg(&frame)
+        .output()
+        .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let (w, h, pixels) = read_png(&frame);
     assert_eq!((w, h), (80, 60));
@@ -115,7 +126,13 @@ fn render_command_writes_what_the_agent_sees() {
         }
     }
     assert!(pixels == env.obs(), "the PNG is not the observation");
-    let out = Command::new(exe).args(["render", "oneroom", "--actions", "left,forward,2,back", "--top"]).arg(&top).arg("--out").arg(&big).output().unwrap();
+    let out = Command::new(exe)
+        .args(["render", "oneroom", "--actions", "left,forward,2,back", "--top"])
+        .arg(&top)
+        .arg("--out")
+        .arg(&big)
+        .output()
+        .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(String::from_utf8_lossy(&out.stdout).contains("steps 4"), "{}", String::from_utf8_lossy(&out.stdout));
     assert_eq!(read_png(&big).0, 320);
@@ -125,7 +142,11 @@ fn render_command_writes_what_the_agent_sees() {
     assert!(tpix.chunks(3).filter(|p| p[0] > 200 && p[1] < 40 && p[2] < 40).count() > 20);
     let bad = Command::new(exe).args(["render", "oneroom", "--actions", "jump", "--out"]).arg(&big).output().unwrap();
     assert!(!bad.status.success());
-    assert!(String::from_utf8_lossy(&bad.stderr).contains("action \"jump\" is not one of left (0), right (1), forward (2), back (3)"), "{}", String::from_utf8_lossy(&bad.stderr));
+    assert!(
+        String::from_utf8_lossy(&bad.stderr).contains("action \"jump\" is not one of left (0), right (1), forward (2), back (3)"),
+        "{}",
+        String::from_utf8_lossy(&bad.stderr)
+    );
     let bad = Command::new(exe).args(["render", "tmaze", "--out"]).arg(&big).output().unwrap();
     assert!(String::from_utf8_lossy(&bad.stderr).contains("unknown pixel task \"tmaze\""), "{}", String::from_utf8_lossy(&bad.stderr));
     std::fs::remove_dir_all(&dir).unwrap();

@@ -16,10 +16,14 @@ type Sample = ([f64; 2], f64, [f64; 2], f64, Vec<f64>);
 
 fn sample(task: &dyn MiniWorldTask, version: PlacementVersion, seed: u64) -> Vec<Sample> {
     let assets = Assets::locate(None);
-    let radii: Vec<f64> = task.meshes().iter().map(|m| {
-        let e = assets.mesh_extents(m.name).unwrap();
-        e.radius(e.scale_for_height(m.height))
-    }).collect();
+    let radii: Vec<f64> = task
+        .meshes()
+        .iter()
+        .map(|m| {
+            let e = assets.mesh_extents(m.name).unwrap();
+            e.radius(e.scale_for_height(m.height))
+        })
+        .collect();
     let empty = World::new(task.rooms().unwrap());
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     (0..EPISODES)
@@ -67,7 +71,9 @@ fn oneroom_placement() {
 
 #[test]
 fn tmaze_placement() {
-    for (version, z_lo, x_hi, x_open) in [(PlacementVersion::Miniworld2020, 6.565685, 7.6, false), (PlacementVersion::Miniworld2_1, 5.434315, 8.0, true)] {
+    for (version, z_lo, x_hi, x_open) in
+        [(PlacementVersion::Miniworld2020, 6.565685, 7.6, false), (PlacementVersion::Miniworld2_1, 5.434315, 8.0, true)]
+    {
         let s = sample(&TMaze { goal: TMazeGoal::RandomArm }, version, 2);
         fills("box x", s.iter().map(|x| x.0[0]), 8.565685, 11.434315, false);
         fills("box |z|", s.iter().map(|x| x.0[1].abs()), z_lo, 7.434315, false);
@@ -117,30 +123,53 @@ fn seeded_placement_repeats_and_seeds_differ() {
 #[test]
 fn wall_segments_are_the_specs() {
     let round = |w: &World| {
-        let mut v: Vec<[i64; 4]> = w.segments().iter().map(|s| {
-            let (a, b) = if s[0] <= s[1] { (s[0], s[1]) } else { (s[1], s[0]) };
-            [a[0], a[1], b[0], b[1]].map(|c| (c * 1000.0).round() as i64)
-        }).collect();
+        let mut v: Vec<[i64; 4]> = w
+            .segments()
+            .iter()
+            .map(|s| {
+                let (a, b) = if s[0] <= s[1] { (s[0], s[1]) } else { (s[1], s[0]) };
+                [a[0], a[1], b[0], b[1]].map(|c| (c * 1000.0).round() as i64)
+            })
+            .collect();
         v.sort();
         v
     };
     let k = |c: [f64; 4]| c.map(|x| (x * 1000.0).round() as i64);
-    let expect = |list: Vec<[f64; 4]>| { let mut v: Vec<[i64; 4]> = list.into_iter().map(k).collect(); v.sort(); v };
-    assert_eq!(round(&World::new(OneRoom.rooms().unwrap())), expect(vec![[0.0, 0.0, 0.0, 10.0], [0.0, 0.0, 10.0, 0.0], [0.0, 10.0, 10.0, 10.0], [10.0, 0.0, 10.0, 10.0]]));
+    let expect = |list: Vec<[f64; 4]>| {
+        let mut v: Vec<[i64; 4]> = list.into_iter().map(k).collect();
+        v.sort();
+        v
+    };
+    assert_eq!(
+        round(&World::new(OneRoom.rooms().unwrap())),
+        expect(vec![[0.0, 0.0, 0.0, 10.0], [0.0, 0.0, 10.0, 0.0], [0.0, 10.0, 10.0, 10.0], [10.0, 0.0, 10.0, 10.0]])
+    );
     // TMaze: z = ±2 (x −1..8), x = −1, x = 12 (z −8..8), z = ±8 (x 8..12), x = 8 over z −8..−2 and 2..8.
     assert_eq!(
         round(&World::new(TMaze::default().rooms().unwrap())),
         expect(vec![
-            [-1.0, -2.0, 8.0, -2.0], [-1.0, 2.0, 8.0, 2.0], [-1.0, -2.0, -1.0, 2.0], [12.0, -8.0, 12.0, 8.0],
-            [8.0, -8.0, 12.0, -8.0], [8.0, 8.0, 12.0, 8.0], [8.0, -8.0, 8.0, -2.0], [8.0, 2.0, 8.0, 8.0],
+            [-1.0, -2.0, 8.0, -2.0],
+            [-1.0, 2.0, 8.0, 2.0],
+            [-1.0, -2.0, -1.0, 2.0],
+            [12.0, -8.0, 12.0, 8.0],
+            [8.0, -8.0, 12.0, -8.0],
+            [8.0, 8.0, 12.0, 8.0],
+            [8.0, -8.0, 8.0, -2.0],
+            [8.0, 2.0, 8.0, 8.0],
         ])
     );
     // Sidewalk: z = 0 and 12 (x −3..0), x = −3; street x = 6, z = ±80, x = 0 over z −80..0 and 12..80.
     assert_eq!(
         round(&World::new(Sidewalk.rooms().unwrap())),
         expect(vec![
-            [-3.0, 0.0, 0.0, 0.0], [-3.0, 12.0, 0.0, 12.0], [-3.0, 0.0, -3.0, 12.0], [6.0, -80.0, 6.0, 80.0],
-            [0.0, -80.0, 6.0, -80.0], [0.0, 80.0, 6.0, 80.0], [0.0, -80.0, 0.0, 0.0], [0.0, 12.0, 0.0, 80.0],
+            [-3.0, 0.0, 0.0, 0.0],
+            [-3.0, 12.0, 0.0, 12.0],
+            [-3.0, 0.0, -3.0, 12.0],
+            [6.0, -80.0, 6.0, 80.0],
+            [0.0, -80.0, 6.0, -80.0],
+            [0.0, 80.0, 6.0, 80.0],
+            [0.0, -80.0, 0.0, 0.0],
+            [0.0, 12.0, 0.0, 80.0],
         ])
     );
 }

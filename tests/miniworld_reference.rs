@@ -32,10 +32,15 @@ fn frames_match_miniworld_for_the_same_poses() {
         let mut env = make_pixel_env(our_name(case["task"].as_str().unwrap()), MiniWorldConfig::default()).unwrap();
         env.reset(Some(0)).unwrap();
         let a: Vec<f64> = case["agent"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
-        let entities: Vec<([f64; 2], f64)> = case["entities"].as_array().unwrap().iter().map(|p| {
-            let p: Vec<f64> = p.as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
-            ([p[0], p[1]], p[2])
-        }).collect();
+        let entities: Vec<([f64; 2], f64)> = case["entities"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| {
+                let p: Vec<f64> = p.as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+                ([p[0], p[1]], p[2])
+            })
+            .collect();
         let ours = env.set_poses([a[0], a[1]], a[2], &entities).unwrap().to_vec();
         let (w, h, theirs) = read_png(&dir.join(format!("{name}.png")));
         assert_eq!((w, h), (80, 60));
@@ -46,7 +51,11 @@ fn frames_match_miniworld_for_the_same_poses() {
         // Rooms and the box match to rounding; Sidewalk's cones differ a little (MiniWorld lights
         // its scaled meshes with GL_NORMALIZE off; measured 0.22 and 0.32 mean, 0.3 and 0.5 %).
         let (max_mean, max_far) = if name.starts_with("sidewalk") { (0.5, 0.01) } else { (0.05, 0.001) };
-        failures += &if mean > max_mean || far > max_far { format!("{name}: mean {mean:.3} (limit {max_mean}), far {far:.4} (limit {max_far})\n") } else { String::new() };
+        failures += &if mean > max_mean || far > max_far {
+            format!("{name}: mean {mean:.3} (limit {max_mean}), far {far:.4} (limit {max_far})\n")
+        } else {
+            String::new()
+        };
     }
     eprint!("{report}");
     assert!(failures.is_empty(), "frames differ from MiniWorld's:\n{failures}");

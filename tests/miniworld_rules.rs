@@ -132,8 +132,13 @@ fn episodes_truncate_at_the_limit_with_reward_zero() {
         let mut e = make_pixel_env(task, MiniWorldConfig::default()).unwrap();
         e.reset(Some(1)).unwrap();
         // The agent spins in place far from the box (and off the street).
-        let (agent, goal) = match task { "oneroom" => ([2.0, 2.0], [9.0, 9.0]), "miniworld-tmaze" => ([1.0, 0.0], [10.0, 7.5]), _ => ([-1.5, 1.0], [-1.5, 11.0]) };
-        let poses: Vec<([f64; 2], f64)> = e.world().entities.iter().map(|x| if x.radius == BOX_RADIUS { (goal, 0.0) } else { (x.pos, x.dir) }).collect();
+        let (agent, goal) = match task {
+            "oneroom" => ([2.0, 2.0], [9.0, 9.0]),
+            "miniworld-tmaze" => ([1.0, 0.0], [10.0, 7.5]),
+            _ => ([-1.5, 1.0], [-1.5, 11.0]),
+        };
+        let poses: Vec<([f64; 2], f64)> =
+            e.world().entities.iter().map(|x| if x.radius == BOX_RADIUS { (goal, 0.0) } else { (x.pos, x.dir) }).collect();
         e.set_poses(agent, 0.0, &poses).unwrap();
         for t in 1..=limit {
             let o = e.step(LEFT).unwrap();
@@ -217,13 +222,16 @@ fn domain_randomisation_draws_movement_within_the_ranges() {
         e.step(LEFT).unwrap();
         turns.push(e.state().agent_dir.to_degrees());
     }
-    assert!(steps.iter().all(|&(f, d)| (0.12..=0.17).contains(&f) && (-0.05..=0.05).contains(&d)), "{:?}", steps.iter().find(|&&(f, d)| !((0.12..=0.17).contains(&f) && (-0.05..=0.05).contains(&d))));
+    assert!(
+        steps.iter().all(|&(f, d)| (0.12..=0.17).contains(&f) && (-0.05..=0.05).contains(&d)),
+        "{:?}",
+        steps.iter().find(|&&(f, d)| !((0.12..=0.17).contains(&f) && (-0.05..=0.05).contains(&d)))
+    );
     assert!(turns.iter().all(|t| (10.0..=20.0).contains(t)), "{turns:?}");
     let spread = |v: Vec<f64>| v.iter().cloned().fold(f64::NEG_INFINITY, f64::max) - v.iter().cloned().fold(f64::INFINITY, f64::min);
     assert!(spread(steps.iter().map(|s| s.0).collect()) > 0.04, "forward steps are not randomised");
     assert!(spread(turns) > 8.0, "turns are not randomised");
 }
-
 
 #[test]
 fn missing_assets_are_named_with_the_fix() {

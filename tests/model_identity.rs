@@ -54,7 +54,12 @@ fn differences(model: &Model, reference: &Value) -> Vec<String> {
             out.push(format!("{name}[{i}]: {a} vs reference {b}"));
         }
     }
-    for (kind, key, count) in [(ObjKind::Body, "body", model.nbody()), (ObjKind::Joint, "joint", model.njnt()), (ObjKind::Geom, "geom", model.ngeom()), (ObjKind::Actuator, "actuator", model.nu())] {
+    for (kind, key, count) in [
+        (ObjKind::Body, "body", model.nbody()),
+        (ObjKind::Joint, "joint", model.njnt()),
+        (ObjKind::Geom, "geom", model.ngeom()),
+        (ObjKind::Actuator, "actuator", model.nu()),
+    ] {
         let names: Vec<String> = (0..count).map(|i| model.name(kind, i).unwrap_or_default()).collect();
         let want: Vec<&str> = reference["names"][key].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
         if names != want {

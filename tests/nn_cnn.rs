@@ -71,7 +71,8 @@ fn atari_trunk_shapes_on_80_by_60_frames() {
 
 fn small() -> (Cnn, ImageShape) {
     let input = ImageShape { height: 13, width: 11, channels: 3 };
-    let spec = CnnSpec { convs: vec![ConvSpec { filters: 4, kernel: 3, stride: 2 }, ConvSpec { filters: 5, kernel: 2, stride: 1 }], dense: 6 };
+    let spec =
+        CnnSpec { convs: vec![ConvSpec { filters: 4, kernel: 3, stride: 2 }, ConvSpec { filters: 5, kernel: 2, stride: 1 }], dense: 6 };
     (Cnn::new(input, &spec, 0).unwrap(), input)
 }
 

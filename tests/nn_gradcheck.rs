@@ -38,59 +38,30 @@ fn close(a: f64, n: f64) -> bool {
 
 /// Checks: analytic == FD on `allowed`; analytic exactly 0 elsewhere. Returns the largest |FD|
 /// outside `allowed` (non-zero where a stop-gradient cuts a real dependence).
-fn check(
-    net: &mut OptionCriticNet,
-    mb: &Minibatch,
-    coefs: &LossCoefs,
-    allowed: &[Range<usize>],
-    label: &str,
-) -> f64 {
+fn check(net: &mut OptionCriticNet, mb: &Minibatch, coefs: &LossCoefs, allowed: &[Range<usize>], label: &str) -> f64 {
     let g = analytic(net, mb, coefs);
     let mut max_outside_fd: f64 = 0.0;
     let mut max_inside: f64 = 0.0;
     for i in 0..net.num_params() {
         let n = fd(net, mb, coefs, i);
         if in_ranges(i, allowed) {
-            assert!(
-                close(g[i], n),
-                "{label}: param {i}: analytic {} vs fd {}",
-                g[i],
-                n
-            );
+            assert!(close(g[i], n), "{label}: param {i}: analytic {} vs fd {}", g[i], n);
             max_inside = max_inside.max(g[i].abs());
         } else {
-            assert_eq!(
-                g[i], 0.0,
-                "{label}: param {i} outside the allowed set has gradient {}",
-                g[i]
-            );
+            assert_eq!(g[i], 0.0, "{label}: param {i} outside the allowed set has gradient {}", g[i]);
             max_outside_fd = max_outside_fd.max(n.abs());
         }
     }
-    assert!(
-        max_inside > 1e-4,
-        "{label}: gradient vanishes, the check would be vacuous"
-    );
+    assert!(max_inside > 1e-4, "{label}: gradient vanishes, the check would be vacuous");
     max_outside_fd
 }
 
 fn terms(policy: bool, value: bool, omega: bool, termination: bool) -> LossTerms {
-    LossTerms {
-        policy,
-        value,
-        omega,
-        termination,
-    }
+    LossTerms { policy, value, omega, termination }
 }
 
 fn coefs(t: LossTerms) -> LossCoefs {
-    LossCoefs {
-        clip_eps: 0.2,
-        ent_coef: 0.03,
-        vf_coef: 0.7,
-        omega_ent_coef: 0.1,
-        terms: t,
-    }
+    LossCoefs { clip_eps: 0.2, ent_coef: 0.03, vf_coef: 0.7, omega_ent_coef: 0.1, terms: t }
 }
 
 fn policy_allowed(net: &OptionCriticNet, o: usize) -> Vec<Range<usize>> {
@@ -106,13 +77,7 @@ fn policy_term_gradient_and_stop_gradients() {
             let mut n = net(k, 10 + k as u64);
             let mb = minibatch(&mut n, o, 100 + o as u64, &RATIOS, &ADV_SIGN);
             let allowed = policy_allowed(&n, o);
-            check(
-                &mut n,
-                &mb,
-                &coefs(terms(true, false, false, false)),
-                &allowed,
-                &format!("policy K={k} o={o}"),
-            );
+            check(&mut n, &mb, &coefs(terms(true, false, false, false)), &allowed, &format!("policy K={k} o={o}"));
         }
     }
 }
@@ -124,13 +89,7 @@ fn value_term_gradient_and_stop_gradients() {
         let mut n = net(k, 20 + k as u64);
         let mb = minibatch(&mut n, o, 200, &RATIOS, &ADV_SIGN);
         let l = n.layout();
-        check(
-            &mut n,
-            &mb,
-            &coefs(terms(false, true, false, false)),
-            &[l.value_trunk, l.q_head],
-            &format!("value K={k}"),
-        );
+        check(&mut n, &mb, &coefs(terms(false, true, false, false)), &[l.value_trunk, l.q_head], &format!("value K={k}"));
     }
 }
 
@@ -141,18 +100,9 @@ fn omega_term_moves_only_pi_omega_head() {
             let mut n = net(k, 30 + k as u64);
             let mb = minibatch(&mut n, o, 300 + o as u64, &RATIOS, &ADV_SIGN);
             let l = n.layout();
-            let outside = check(
-                &mut n,
-                &mb,
-                &coefs(terms(false, false, true, false)),
-                &[l.pi_omega_head],
-                &format!("omega K={k} o={o}"),
-            );
+            let outside = check(&mut n, &mb, &coefs(terms(false, false, true, false)), &[l.pi_omega_head], &format!("omega K={k} o={o}"));
             // The omega loss really depends on the policy trunk; the gradient is stopped there.
-            assert!(
-                outside > 1e-4,
-                "omega K={k}: trunk dependence expected, got {outside}"
-            );
+            assert!(outside > 1e-4, "omega K={k}: trunk dependence expected, got {outside}");
         }
     }
 }
@@ -164,17 +114,8 @@ fn termination_term_moves_only_beta_head() {
             let mut n = net(k, 40 + k as u64);
             let mb = minibatch(&mut n, o, 400 + o as u64, &RATIOS, &ADV_SIGN);
             let l = n.layout();
-            let outside = check(
-                &mut n,
-                &mb,
-                &coefs(terms(false, false, false, true)),
-                &[l.beta_head],
-                &format!("termination K={k} o={o}"),
-            );
-            assert!(
-                outside > 1e-4,
-                "termination K={k}: value-trunk dependence expected, got {outside}"
-            );
+            let outside = check(&mut n, &mb, &coefs(terms(false, false, false, true)), &[l.beta_head], &format!("termination K={k} o={o}"));
+            assert!(outside > 1e-4, "termination K={k}: value-trunk dependence expected, got {outside}");
         }
     }
 }
@@ -188,12 +129,7 @@ fn combined_loss_gradient_matches_sum_of_terms() {
         let all = coefs(LossTerms::ALL);
         let l = n.layout();
         let mut allowed = policy_allowed(&n, o);
-        allowed.extend([
-            l.value_trunk.clone(),
-            l.q_head,
-            l.pi_omega_head.clone(),
-            l.beta_head.clone(),
-        ]);
+        allowed.extend([l.value_trunk.clone(), l.q_head, l.pi_omega_head.clone(), l.beta_head.clone()]);
         // Trunk parameters: only the policy and value terms may move them (stop-gradients), so
         // their FD reference is that of policy + value; heads: FD of the whole loss.
         let trunk_terms = coefs(terms(true, true, false, false));
@@ -205,11 +141,7 @@ fn combined_loss_gradient_matches_sum_of_terms() {
             }
             let trunk = l.value_trunk.contains(&i) || l.policy_trunk.contains(&i);
             let num = fd(&mut n, &mb, if trunk { &trunk_terms } else { &all }, i);
-            assert!(
-                close(g[i], num),
-                "combined K={k}: param {i}: analytic {} vs fd {num}",
-                g[i]
-            );
+            assert!(close(g[i], num), "combined K={k}: param {i}: analytic {} vs fd {num}", g[i]);
         }
         // total and gradient are the sums of the separately computed terms
         let g_all = analytic(&mut n, &mb, &all);
@@ -227,15 +159,7 @@ fn combined_loss_gradient_matches_sum_of_terms() {
             g_sum.iter_mut().zip(&g).for_each(|(s, x)| *s += x);
         }
         assert!((s_all.total - total).abs() < 1e-12);
-        assert!(
-            (s_all.total
-                - (s_all.policy_loss
-                    + s_all.value_loss
-                    + s_all.omega_loss
-                    + s_all.termination_loss))
-                .abs()
-                < 1e-12
-        );
+        assert!((s_all.total - (s_all.policy_loss + s_all.value_loss + s_all.omega_loss + s_all.termination_loss)).abs() < 1e-12);
         for i in 0..g_all.len() {
             assert!((g_all[i] - g_sum[i]).abs() < 1e-12, "param {i}");
         }
@@ -250,9 +174,7 @@ fn k1_has_no_beta_or_pi_omega_and_their_losses_are_zero() {
     assert_eq!(n.num_params(), l.log_std.end);
     let mb = minibatch(&mut n, 0, 600, &RATIOS, &ADV_SIGN);
     let mut g = vec![1.0; n.num_params()];
-    let s = n
-        .loss_and_grad(&mb, &coefs(terms(false, false, true, true)), &mut g)
-        .unwrap();
+    let s = n.loss_and_grad(&mb, &coefs(terms(false, false, true, true)), &mut g).unwrap();
     assert_eq!((s.omega_loss, s.termination_loss, s.total), (0.0, 0.0, 0.0));
     assert!(g.iter().all(|x| *x == 0.0));
     let groups = n.param_groups(3e-4, 2e-4);
@@ -262,10 +184,7 @@ fn k1_has_no_beta_or_pi_omega_and_their_losses_are_zero() {
 
 #[test]
 fn clip_active_samples_contribute_no_gradient() {
-    let no_ent = LossCoefs {
-        ent_coef: 0.0,
-        ..coefs(terms(true, false, false, false))
-    };
+    let no_ent = LossCoefs { ent_coef: 0.0, ..coefs(terms(true, false, false, false)) };
     for k in 1..=3 {
         let o = k - 1;
         let mut n = net(k, 70 + k as u64);
@@ -275,18 +194,10 @@ fn clip_active_samples_contribute_no_gradient() {
         let mb = minibatch(&mut n, o, 700, &ratios, &signs);
         let mut g = vec![f64::NAN; n.num_params()];
         let s = n.loss_and_grad(&mb, &no_ent, &mut g).unwrap();
-        assert!(
-            g.iter().all(|x| *x == 0.0),
-            "K={k}: clip-active samples leaked gradient"
-        );
+        assert!(g.iter().all(|x| *x == 0.0), "K={k}: clip-active samples leaked gradient");
         let clipped = [1.2, 0.8, 1.2, 0.8];
         let expect = -(0..4).map(|i| clipped[i] * mb.advantages[i]).sum::<f64>() / 4.0;
-        assert!(
-            (s.policy_loss - expect).abs() < 1e-9,
-            "{} vs {}",
-            s.policy_loss,
-            expect
-        );
+        assert!((s.policy_loss - expect).abs() < 1e-9, "{} vs {}", s.policy_loss, expect);
         assert_eq!(s.clip_fraction, 1.0);
         // FD agrees that the loss is locally flat
         for i in policy_allowed(&n, o).into_iter().flatten().step_by(7) {
@@ -310,10 +221,7 @@ fn clip_active_samples_contribute_no_gradient() {
         let g_sub = analytic(&mut n, &sub, &no_ent);
         for i in 0..g_full.len() {
             let (a, b) = (g_full[i] * B as f64, g_sub[i] * keep.len() as f64);
-            assert!(
-                (a - b).abs() <= 1e-10 * (1.0 + a.abs()),
-                "K={k} param {i}: {a} vs {b}"
-            );
+            assert!((a - b).abs() <= 1e-10 * (1.0 + a.abs()), "K={k} param {i}: {a} vs {b}");
         }
         // and the diagnostics: approx_kl = mean(−ln ρ), clip_fraction = share with |ρ−1| > ε
         let s = n.loss(&full, &no_ent).unwrap();

@@ -27,9 +27,7 @@ fn tanh_matches_libm_to_a_few_ulp() {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let mut worst = (0u64, 0.0);
     let mut xs: Vec<f64> = Vec::new();
-    for scale in [
-        1e-300, 1e-12, 1e-6, 1e-3, 0.1, 0.35, 0.5, 1.0, 2.0, 5.0, 10.0, 25.0, 1e3,
-    ] {
+    for scale in [1e-300, 1e-12, 1e-6, 1e-3, 0.1, 0.35, 0.5, 1.0, 2.0, 5.0, 10.0, 25.0, 1e3] {
         for _ in 0..20_000 {
             xs.push(rng.gen_range(-1.0..1.0) * scale);
         }
@@ -42,17 +40,7 @@ fn tanh_matches_libm_to_a_few_ulp() {
             xs.push(-(c + i as f64 * 1e-9));
         }
     }
-    xs.extend([
-        0.0,
-        19.0,
-        19.5,
-        20.0,
-        20.5,
-        700.0,
-        1e308,
-        f64::MAX,
-        f64::MIN_POSITIVE,
-    ]);
+    xs.extend([0.0, 19.0, 19.5, 20.0, 20.5, 700.0, 1e308, f64::MAX, f64::MIN_POSITIVE]);
     let mut ys = xs.clone();
     tanh_slice(&mut ys);
     for (x, y) in xs.iter().zip(&ys) {
@@ -65,12 +53,7 @@ fn tanh_matches_libm_to_a_few_ulp() {
         assert_eq!(y.to_bits(), tanh(*x).to_bits());
     }
     println!("worst tanh error: {} ulp at x = {:e}", worst.0, worst.1);
-    assert!(
-        worst.0 <= 4,
-        "worst tanh error {} ulp at x = {:e}",
-        worst.0,
-        worst.1
-    );
+    assert!(worst.0 <= 4, "worst tanh error {} ulp at x = {:e}", worst.0, worst.1);
 }
 
 #[test]
@@ -191,7 +174,19 @@ fn matmul_on_strided_views_matches_loops_for_every_backend_and_shape() {
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     let backends: Vec<Backend> = Backend::ALL.into_iter().filter(|b| b.available()).collect();
     // The shapes of the network: heads (1, 2, 3 columns), B = 32/64 rows, odd widths.
-    for &(m, k, n) in &[(32, 64, 1), (1, 32, 64), (32, 1, 64), (32, 64, 2), (2, 32, 64), (9, 7, 3), (32, 17, 64), (64, 64, 64), (64, 32, 376), (33, 376, 64), (6, 64, 64)] {
+    for &(m, k, n) in &[
+        (32, 64, 1),
+        (1, 32, 64),
+        (32, 1, 64),
+        (32, 64, 2),
+        (2, 32, 64),
+        (9, 7, 3),
+        (32, 17, 64),
+        (64, 64, 64),
+        (64, 32, 376),
+        (33, 376, 64),
+        (6, 64, 64),
+    ] {
         // A: rows inside a wider table (row stride k + 5) or transposed storage; B: Wᵀ-style.
         for (a_t, b_t) in [(false, false), (true, false), (false, true), (true, true)] {
             let a_store: Vec<f64> = (0..(m + 5) * (k + 5)).map(|_| rng.gen_range(-1.0..1.0)).collect();
@@ -250,7 +245,26 @@ fn transposed_matvec_gives_the_bits_of_the_row_wise_one() {
 #[test]
 fn direct_gemm_gives_the_bits_of_matrixmultiply() {
     let mut rng = ChaCha8Rng::seed_from_u64(21);
-    let shapes = [(32, 17, 64), (32, 64, 64), (64, 32, 64), (64, 64, 64), (7, 64, 64), (6, 9, 16), (13, 11, 32), (9, 256, 48), (64, 257, 64), (32, 64, 17), (33, 376, 64), (1, 64, 64), (27, 513, 80), (13, 1100, 192), (266, 192, 32), (9, 64, 576), (32, 1536, 512), (35, 770, 1536)];
+    let shapes = [
+        (32, 17, 64),
+        (32, 64, 64),
+        (64, 32, 64),
+        (64, 64, 64),
+        (7, 64, 64),
+        (6, 9, 16),
+        (13, 11, 32),
+        (9, 256, 48),
+        (64, 257, 64),
+        (32, 64, 17),
+        (33, 376, 64),
+        (1, 64, 64),
+        (27, 513, 80),
+        (13, 1100, 192),
+        (266, 192, 32),
+        (9, 64, 576),
+        (32, 1536, 512),
+        (35, 770, 1536),
+    ];
     for &(m, k, n) in &shapes {
         for a_t in [false, true] {
             let a_store: Vec<f32> = (0..(m + 5) * (k + 5)).map(|_| rng.gen_range(-1.0..1.0)).collect();
@@ -263,11 +277,18 @@ fn direct_gemm_gives_the_bits_of_matrixmultiply() {
                 matmul_with(Backend::Direct, MatMut::row_major(&mut direct, m, n), a, b, accumulate);
                 matmul_with(Backend::Matrixmultiply, MatMut::row_major(&mut mm, m, n), a, b, accumulate);
                 for i in 0..m * n {
-                    assert_eq!(direct[i].to_bits(), mm[i].to_bits(), "{m}x{k}x{n} a_t={a_t} accumulate={accumulate} element {i}: {} vs {}", direct[i], mm[i]);
+                    assert_eq!(
+                        direct[i].to_bits(),
+                        mm[i].to_bits(),
+                        "{m}x{k}x{n} a_t={a_t} accumulate={accumulate} element {i}: {} vs {}",
+                        direct[i],
+                        mm[i]
+                    );
                 }
                 // And both are the plain product: Σ_l A·B in f64 within f32 rounding.
                 let (r, c) = (m / 2, n - 1);
-                let exact: f64 = (0..k).map(|l| a.data[r * a.rs + l * a.cs] as f64 * b.data[l * b.rs + c * b.cs] as f64).sum::<f64>() + if accumulate { start[r * n + c] as f64 } else { 0.0 };
+                let exact: f64 = (0..k).map(|l| a.data[r * a.rs + l * a.cs] as f64 * b.data[l * b.rs + c * b.cs] as f64).sum::<f64>()
+                    + if accumulate { start[r * n + c] as f64 } else { 0.0 };
                 assert!((direct[r * n + c] as f64 - exact).abs() < 1e-5 * k as f64, "{m}x{k}x{n}: {} vs {exact}", direct[r * n + c]);
             }
         }
@@ -313,29 +334,4 @@ fn table_rows_are_permuted_in_place() {
     assert_eq!((v.rows, v.cols, v.rs, v.data[0], v.data[v.rs + 1]), (2, 2, layout.width(), 52.0, 43.0));
     assert!(t.permute_rows(&[0, 0, 1, 2, 3, 4], &mut Vec::new(), &mut Vec::new()).is_err(), "not a permutation");
     assert!(t.permute_rows(&[0, 1], &mut Vec::new(), &mut Vec::new()).is_err(), "wrong length");
-}
-
-/// Rough timing of the kernel tanh against `f64::tanh` (`--ignored --nocapture`).
-#[test]
-#[ignore]
-fn time_tanh() {
-    let mut rng = ChaCha8Rng::seed_from_u64(4);
-    let orig: Vec<f64> = (0..4096).map(|_| rng.gen_range(-3.0..3.0)).collect();
-    let mut xs = orig.clone();
-    let time = |f: &mut dyn FnMut(&mut [f64]), xs: &mut Vec<f64>| {
-        let mut best = f64::INFINITY;
-        for _ in 0..20 {
-            let t = std::time::Instant::now();
-            for _ in 0..50 {
-                xs.copy_from_slice(&orig);
-                f(xs);
-            }
-            best = best.min(t.elapsed().as_secs_f64() / (50.0 * 4096.0));
-        }
-        best * 1e9
-    };
-    let fast = time(&mut |x| tanh_slice(x), &mut xs);
-    let libm = time(&mut |x| x.iter_mut().for_each(|v| *v = v.tanh()), &mut xs);
-    let copy = time(&mut |_| {}, &mut xs);
-    println!("ns/elem: kernel tanh {fast:.2}, f64::tanh {libm:.2}, copy only {copy:.2}");
 }

@@ -7,18 +7,14 @@ mod common;
 use common::*;
 use deoc::nn::dist::*;
 use deoc::nn::{
-    ActOutputs, Adam, AdamConfig, AdamVariant, Linear, NnError, ObsNormalizer, ObsNormalizerConfig,
-    OptionCriticNet, ParamGroup,
+    ActOutputs, Adam, AdamConfig, AdamVariant, Linear, NnError, ObsNormalizer, ObsNormalizerConfig, OptionCriticNet, ParamGroup,
 };
 use nalgebra::DMatrix;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 fn row_norms(l: &Linear, params: &[f64]) -> Vec<f64> {
-    params[l.weight_range()]
-        .chunks(l.in_dim)
-        .map(|r| r.iter().map(|w| w * w).sum::<f64>().sqrt())
-        .collect()
+    params[l.weight_range()].chunks(l.in_dim).map(|r| r.iter().map(|w| w * w).sum::<f64>().sqrt()).collect()
 }
 
 #[test]
@@ -47,11 +43,7 @@ fn network_init_follows_spec_gains() {
     // mean head: norm 0.01 per output unit; K·act_dim = 6 rows of width 6
     let mean = Linear::new(6, 6, l.mean_head.start);
     assert!(row_norms(&mean, p).iter().all(|n| (n - 0.01).abs() < 1e-15));
-    for (range, width) in [
-        (l.q_head.clone(), 6),
-        (l.beta_head.clone(), 6),
-        (l.pi_omega_head.clone(), 6),
-    ] {
+    for (range, width) in [(l.q_head.clone(), 6), (l.beta_head.clone(), 6), (l.pi_omega_head.clone(), 6)] {
         let head = Linear::new(width, 2, range.start);
         assert_eq!(head.range(), range);
         assert!(row_norms(&head, p).iter().all(|n| (n - 1.0).abs() < 1e-14));
@@ -60,15 +52,7 @@ fn network_init_follows_spec_gains() {
     let first = Linear::new(OBS_DIM, 7, l.policy_trunk.start);
     assert!(row_norms(&first, p).iter().all(|n| (n - 1.0).abs() < 1e-14));
     // layout is contiguous and covers every parameter once
-    let order = [
-        &l.value_trunk,
-        &l.q_head,
-        &l.policy_trunk,
-        &l.mean_head,
-        &l.log_std,
-        &l.pi_omega_head,
-        &l.beta_head,
-    ];
+    let order = [&l.value_trunk, &l.q_head, &l.policy_trunk, &l.mean_head, &l.log_std, &l.pi_omega_head, &l.beta_head];
     assert_eq!(order[0].start, 0);
     for w in order.windows(2) {
         assert_eq!(w[0].end, w[1].start);
@@ -85,24 +69,12 @@ fn network_init_follows_spec_gains() {
 #[test]
 fn invalid_sizes_are_typed_errors() {
     let mut rng = ChaCha8Rng::seed_from_u64(3);
-    assert!(matches!(
-        OptionCriticNet::<f64>::new(0, 2, 2, &[4], &mut rng),
-        Err(NnError::InvalidSize {
-            what: "obs_dim",
-            ..
-        })
-    ));
-    assert!(matches!(
-        OptionCriticNet::<f64>::new(3, 2, 0, &[4], &mut rng),
-        Err(NnError::InvalidSize { .. })
-    ));
+    assert!(matches!(OptionCriticNet::<f64>::new(0, 2, 2, &[4], &mut rng), Err(NnError::InvalidSize { what: "obs_dim", .. })));
+    assert!(matches!(OptionCriticNet::<f64>::new(3, 2, 0, &[4], &mut rng), Err(NnError::InvalidSize { .. })));
     assert!(OptionCriticNet::<f64>::new(3, 2, 2, &[4, 0], &mut rng).is_err());
     let mut net = OptionCriticNet::<f64>::new(3, 2, 2, &[4], &mut rng).unwrap();
     let mut out = ActOutputs::new(2, 2);
-    assert!(matches!(
-        net.act_outputs(&[0.0; 4], &mut out),
-        Err(NnError::ShapeMismatch { .. })
-    ));
+    assert!(matches!(net.act_outputs(&[0.0; 4], &mut out), Err(NnError::ShapeMismatch { .. })));
     assert!(net.evaluate(&DMatrix::zeros(2, 4)).is_err());
 }
 
@@ -110,61 +82,23 @@ fn invalid_sizes_are_typed_errors() {
 /// [1, 2, 3, −1], group A = {0} lr 0.1, group B = {1, 3} lr 0.01, index 2 in no group.
 #[test]
 fn adam_two_steps_two_groups_match_hand_computation() {
-    let groups = vec![
-        ParamGroup {
-            ranges: vec![0..1],
-            lr: 0.1,
-        },
-        ParamGroup {
-            ranges: vec![1..2, 3..4],
-            lr: 0.01,
-        },
-    ];
+    let groups = vec![ParamGroup { ranges: vec![0..1], lr: 0.1 }, ParamGroup { ranges: vec![1..2, 3..4], lr: 0.01 }];
     let grads = [[0.5, -1.0, 7.0, 1e-3], [0.2, 0.4, 7.0, -2e-3]];
     let expect_baselines = [
-        [
-            0.9000632055784856,
-            2.0099968387220235,
-            3.0,
-            -1.0075974692664795,
-        ],
-        [
-            0.8102584430389691,
-            2.0134518823278773,
-            3.0,
-            -1.0043900736065654,
-        ],
+        [0.9000632055784856, 2.0099968387220235, 3.0, -1.0075974692664795],
+        [0.8102584430389691, 2.0134518823278773, 3.0, -1.0043900736065654],
     ];
-    let expect_pytorch = [
-        [0.9000019999600007, 2.009999900001, 3.0, -1.00990099009901],
-        [
-            0.8101468396423617,
-            2.0134559130922294,
-            3.0,
-            -1.0062629602971032,
-        ],
-    ];
-    for (variant, expect) in [
-        (AdamVariant::Baselines, expect_baselines),
-        (AdamVariant::PyTorch, expect_pytorch),
-    ] {
-        let cfg = AdamConfig {
-            variant,
-            ..AdamConfig::default()
-        };
+    let expect_pytorch =
+        [[0.9000019999600007, 2.009999900001, 3.0, -1.00990099009901], [0.8101468396423617, 2.0134559130922294, 3.0, -1.0062629602971032]];
+    for (variant, expect) in [(AdamVariant::Baselines, expect_baselines), (AdamVariant::PyTorch, expect_pytorch)] {
+        let cfg = AdamConfig { variant, ..AdamConfig::default() };
         assert_eq!((cfg.beta1, cfg.beta2, cfg.eps), (0.9, 0.999, 1e-5));
         let mut adam = Adam::new(4, groups.clone(), cfg).unwrap();
         let mut p = [1.0f64, 2.0, 3.0, -1.0];
         for (g, e) in grads.iter().zip(expect) {
             adam.step(&mut p, g).unwrap();
             for i in 0..4 {
-                assert!(
-                    (p[i] - e[i]).abs() < 1e-13,
-                    "{variant:?} step {} param {i}: {} vs {}",
-                    adam.steps(),
-                    p[i],
-                    e[i]
-                );
+                assert!((p[i] - e[i]).abs() < 1e-13, "{variant:?} step {} param {i}: {} vs {}", adam.steps(), p[i], e[i]);
             }
         }
     }
@@ -177,38 +111,10 @@ fn adam_two_steps_two_groups_match_hand_computation() {
 #[test]
 fn adam_rejects_bad_groups_and_lengths() {
     let cfg = AdamConfig::default();
-    assert!(Adam::<f64>::new(
-        3,
-        vec![ParamGroup {
-            ranges: vec![0..4],
-            lr: 1.0
-        }],
-        cfg
-    )
-    .is_err());
-    let overlap = vec![
-        ParamGroup {
-            ranges: vec![0..2],
-            lr: 1.0,
-        },
-        ParamGroup {
-            ranges: vec![1..3],
-            lr: 1.0,
-        },
-    ];
-    assert!(matches!(
-        Adam::<f64>::new(3, overlap, cfg),
-        Err(NnError::InvalidParamGroup { group: 1, .. })
-    ));
-    let mut adam = Adam::new(
-        3,
-        vec![ParamGroup {
-            ranges: vec![0..3],
-            lr: 1.0,
-        }],
-        cfg,
-    )
-    .unwrap();
+    assert!(Adam::<f64>::new(3, vec![ParamGroup { ranges: vec![0..4], lr: 1.0 }], cfg).is_err());
+    let overlap = vec![ParamGroup { ranges: vec![0..2], lr: 1.0 }, ParamGroup { ranges: vec![1..3], lr: 1.0 }];
+    assert!(matches!(Adam::<f64>::new(3, overlap, cfg), Err(NnError::InvalidParamGroup { group: 1, .. })));
+    let mut adam = Adam::new(3, vec![ParamGroup { ranges: vec![0..3], lr: 1.0 }], cfg).unwrap();
     assert!(adam.step(&mut [0.0; 3], &[0.0; 2]).is_err());
     assert!(adam.set_lr(1, 0.5).is_err());
     adam.set_lr(0, 0.5).unwrap();
@@ -241,12 +147,7 @@ fn normalizer_matches_hand_computation_with_floor_and_clip() {
     assert_eq!(n.normalize(&[0.0, 0.0, -1.0]).unwrap()[2], -5.0);
     // matrix API agrees with the slice API; serde round-trip keeps the statistics
     let mut m = ObsNormalizer::new(3, ObsNormalizerConfig::default());
-    m.update_matrix(&DMatrix::from_row_slice(
-        2,
-        3,
-        &[1.0, 10.0, 0.0, 3.0, 10.0, 0.0],
-    ))
-    .unwrap();
+    m.update_matrix(&DMatrix::from_row_slice(2, 3, &[1.0, 10.0, 0.0, 3.0, 10.0, 0.0])).unwrap();
     assert_eq!(m, n);
     let mut x = DMatrix::from_row_slice(1, 3, &[2.5, 10.0, 0.3]);
     m.normalize_matrix_in_place(&mut x).unwrap();
@@ -266,8 +167,7 @@ fn gaussian_log_prob_matches_closed_form() {
     let dens: f64 = (0..2)
         .map(|i| {
             let s = f64::exp(ls[i]);
-            (-(a[i] - mu[i]).powi(2) / (2.0 * s * s)).exp()
-                / (s * (2.0 * std::f64::consts::PI).sqrt())
+            (-(a[i] - mu[i]).powi(2) / (2.0 * s * s)).exp() / (s * (2.0 * std::f64::consts::PI).sqrt())
         })
         .product();
     assert!((lp - dens.ln()).abs() < 1e-12);
@@ -281,8 +181,7 @@ fn gaussian_log_prob_matches_closed_form() {
         lsp[i] += h;
         lsm[i] -= h;
         let fd_m = (gaussian_log_prob(&a, &mp, &ls) - gaussian_log_prob(&a, &mm, &ls)) / (2.0 * h);
-        let fd_s =
-            (gaussian_log_prob(&a, &mu, &lsp) - gaussian_log_prob(&a, &mu, &lsm)) / (2.0 * h);
+        let fd_s = (gaussian_log_prob(&a, &mu, &lsp) - gaussian_log_prob(&a, &mu, &lsm)) / (2.0 * h);
         assert!((dm[i] - fd_m).abs() < 1e-8 && (dls[i] - fd_s).abs() < 1e-8);
     }
     // entropy: Σ(logσ + ½ln(2πe))
@@ -325,12 +224,7 @@ fn softmax_entropy_and_sigmoid() {
     assert_eq!(sigmoid(0.0), 0.5);
     assert!((sigmoid(2.0) - 1.0 / (1.0 + (-2.0f64).exp())).abs() < 1e-16);
     assert!((sigmoid(-800.0)).abs() < 1e-300 && sigmoid(800.0) == 1.0);
-    assert!(
-        (sigmoid_grad_from_value(sigmoid(0.7))
-            - (sigmoid(0.7 + 1e-6) - sigmoid(0.7 - 1e-6)) / 2e-6)
-            .abs()
-            < 1e-9
-    );
+    assert!((sigmoid_grad_from_value(sigmoid(0.7)) - (sigmoid(0.7 + 1e-6) - sigmoid(0.7 - 1e-6)) / 2e-6).abs() < 1e-9);
 }
 
 /// The single-observation hot path and the batched path give the same numbers.
@@ -370,26 +264,15 @@ fn act_outputs_agree_with_evaluate() {
 fn param_groups_drive_adam_per_group() {
     let mut n = net(2, 90);
     let l = n.layout();
-    let mut adam = Adam::new(
-        n.num_params(),
-        n.param_groups(1e-3, 0.0),
-        AdamConfig::default(),
-    )
-    .unwrap();
+    let mut adam = Adam::new(n.num_params(), n.param_groups(1e-3, 0.0), AdamConfig::default()).unwrap();
     let mb = minibatch(&mut n, 1, 900, &RATIOS, &ADV_SIGN);
     let mut g = vec![0.0; n.num_params()];
-    n.loss_and_grad(&mb, &deoc::nn::LossCoefs::default(), &mut g)
-        .unwrap();
+    n.loss_and_grad(&mb, &deoc::nn::LossCoefs::default(), &mut g).unwrap();
     let before = n.params().to_vec();
     let mut p = n.params().to_vec();
     adam.step(&mut p, &g).unwrap();
     n.params_mut().copy_from_slice(&p);
-    assert_eq!(
-        &n.params()[l.beta_head.clone()],
-        &before[l.beta_head.clone()]
-    );
-    let moved = (0..l.beta_head.start)
-        .filter(|&i| n.params()[i] != before[i])
-        .count();
+    assert_eq!(&n.params()[l.beta_head.clone()], &before[l.beta_head.clone()]);
+    let moved = (0..l.beta_head.start).filter(|&i| n.params()[i] != before[i]).count();
     assert!(moved > 100, "{moved}");
 }

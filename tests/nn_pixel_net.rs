@@ -6,7 +6,10 @@
 
 use std::sync::Arc;
 
-use deoc::nn::{ActOutputs, CnnSpec, ConvSpec, ImageShape, LossCoefs, LossTerms, MinibatchRows, PixelOptionCriticNet, Policy, SampleTable, TerminationWeights};
+use deoc::nn::{
+    ActOutputs, CnnSpec, ConvSpec, ImageShape, LossCoefs, LossTerms, MinibatchRows, PixelOptionCriticNet, Policy, SampleTable,
+    TerminationWeights,
+};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -78,7 +81,9 @@ fn whole_gradient_matches_finite_differences_cnn_included() {
         let t = table(&mut n, o, 30 + k as u64);
         let head = n.head().layout();
         let stopped = [head.pi_omega_head.clone(), head.beta_head.clone()];
-        for (terms, label) in [(LossTerms { policy: true, value: true, omega: false, termination: false }, "policy + value"), (LossTerms::ALL, "all terms")] {
+        for (terms, label) in
+            [(LossTerms { policy: true, value: true, omega: false, termination: false }, "policy + value"), (LossTerms::ALL, "all terms")]
+        {
             let c = coefs(terms);
             let mut g = vec![f64::NAN; n.num_params()];
             let mb = MinibatchRows { option: o, table: &t, rows: 0..t.rows(), termination: TerminationWeights::Column };
@@ -102,7 +107,12 @@ fn whole_gradient_matches_finite_differences_cnn_included() {
                     assert_eq!(g[i], 0.0, "{label} K={k}: stopped head param {i} moved");
                     continue;
                 }
-                assert!((g[i] - fd).abs() <= 1e-6 + 1e-4 * fd.abs().max(g[i].abs()), "{label} K={k}: param {i} (CNN {:?}): analytic {} vs fd {fd}", n.cnn_range(), g[i]);
+                assert!(
+                    (g[i] - fd).abs() <= 1e-6 + 1e-4 * fd.abs().max(g[i].abs()),
+                    "{label} K={k}: param {i} (CNN {:?}): analytic {} vs fd {fd}",
+                    n.cnn_range(),
+                    g[i]
+                );
                 if n.cnn_range().contains(&i) && g[i].abs() > 1e-4 {
                     cnn_moved += 1;
                 }
@@ -116,7 +126,15 @@ fn whole_gradient_matches_finite_differences_cnn_included() {
 
 #[test]
 fn batched_outputs_equal_single_ones_and_groups_cover_the_cnn() {
-    let mut n = PixelOptionCriticNet::<f32>::new(ImageShape { height: 60, width: 80, channels: 3 }, &CnnSpec::atari(), N_ACTIONS, 2, &[64, 64], &mut ChaCha8Rng::seed_from_u64(1)).unwrap();
+    let mut n = PixelOptionCriticNet::<f32>::new(
+        ImageShape { height: 60, width: 80, channels: 3 },
+        &CnnSpec::atari(),
+        N_ACTIONS,
+        2,
+        &[64, 64],
+        &mut ChaCha8Rng::seed_from_u64(1),
+    )
+    .unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(2);
     let frames: Vec<Vec<u8>> = (0..3).map(|_| (0..80 * 60 * 3).map(|_| rng.gen::<u8>()).collect()).collect();
     let mut batch = vec![ActOutputs::with_dist(2, n.action_dist()); 3];

@@ -22,7 +22,8 @@ struct Parts<T> {
 }
 
 fn parts<T: Float>(cfg: &TrainConfig, obs_dim: usize, act_dim: usize) -> Parts<T> {
-    let net = OptionCriticNet::<T>::new(obs_dim, act_dim, cfg.num_options, &cfg.hidden_sizes, &mut stream_rng(cfg.seed, RngStream::Init)).unwrap();
+    let net = OptionCriticNet::<T>::new(obs_dim, act_dim, cfg.num_options, &cfg.hidden_sizes, &mut stream_rng(cfg.seed, RngStream::Init))
+        .unwrap();
     let adam = Adam::new(net.num_params(), net.param_groups(cfg.lr, cfg.termination_lr), AdamConfig::default()).unwrap();
     let norm = ObsNormalizer::new(obs_dim, ObsNormalizerConfig::default());
     let stores = (0..cfg.num_options).map(|_| deoc::algo::reuse::OptionStore::new(cfg.reuse_min_samples())).collect();
@@ -50,8 +51,12 @@ fn f32_and_f64_updates_agree_on_the_first_iterations() {
         }
         for iteration in 0..3 {
             let rollout = collector.collect(&cfg, &mut p64.net, &p64.norm, cfg.steps_per_iteration, iteration * 2048).unwrap().clone();
-            let s64 = update(&cfg, &mut p64.net, &mut p64.norm, &mut p64.adam, &mut p64.stores, &rollout, &mut p64.rng, 0.0, &mut p64.buffers).unwrap();
-            let s32 = update(&cfg, &mut p32.net, &mut p32.norm, &mut p32.adam, &mut p32.stores, &rollout, &mut p32.rng, 0.0, &mut p32.buffers).unwrap();
+            let s64 =
+                update(&cfg, &mut p64.net, &mut p64.norm, &mut p64.adam, &mut p64.stores, &rollout, &mut p64.rng, 0.0, &mut p64.buffers)
+                    .unwrap();
+            let s32 =
+                update(&cfg, &mut p32.net, &mut p32.norm, &mut p32.adam, &mut p32.stores, &rollout, &mut p32.rng, 0.0, &mut p32.buffers)
+                    .unwrap();
             assert_eq!(s64.minibatches, s32.minibatches);
             assert_eq!(s64.trained, s32.trained);
             let (a, b) = (&s64.loss, &s32.loss);

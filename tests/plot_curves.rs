@@ -2,19 +2,11 @@
 
 use deoc::log::IterationMetrics;
 use deoc::plot::csv::metric_values;
-use deoc::results::curves::{
-    dominant_option, interpolate, mean_curve, option_activity, return_points,
-};
+use deoc::results::curves::{dominant_option, interpolate, mean_curve, option_activity, return_points};
 
 /// An iteration with a return and option steps.
 fn it(i: u64, step: u64, ret: Option<f64>, option_steps: Vec<u64>) -> IterationMetrics {
-    IterationMetrics {
-        iteration: i,
-        global_step: step,
-        episode_return_mean: ret,
-        option_steps,
-        ..Default::default()
-    }
+    IterationMetrics { iteration: i, global_step: step, episode_return_mean: ret, option_steps, ..Default::default() }
 }
 
 #[test]
@@ -49,22 +41,14 @@ fn mean_and_std_over_seeds_on_the_grid() {
 
 #[test]
 fn return_points_skip_iterations_without_episodes() {
-    let iters = [
-        it(0, 100, None, vec![]),
-        it(1, 200, Some(3.0), vec![]),
-        it(2, 300, Some(f64::NAN), vec![]),
-    ];
+    let iters = [it(0, 100, None, vec![]), it(1, 200, Some(3.0), vec![]), it(2, 300, Some(f64::NAN), vec![])];
     assert_eq!(return_points(&iters), vec![(200.0, 3.0)]);
 }
 
 #[test]
 fn dominant_option_is_the_one_with_most_steps_over_the_run() {
     // Option 1 leads early, option 2 overall (10+0+90 = 100 > 60+30+5 = 95).
-    let iters = [
-        it(0, 1, None, vec![5, 60, 10]),
-        it(1, 2, None, vec![0, 30, 0]),
-        it(2, 3, None, vec![5, 5, 90]),
-    ];
+    let iters = [it(0, 1, None, vec![5, 60, 10]), it(1, 2, None, vec![0, 30, 0]), it(2, 3, None, vec![5, 5, 90])];
     assert_eq!(dominant_option(&iters), Some(2));
     let act = option_activity(&iters).unwrap();
     assert_eq!(act.dominant_steps, vec![10.0, 0.0, 90.0]);
@@ -86,25 +70,13 @@ fn csv_metrics_flatten_arrays_and_drop_nulls() {
         ..Default::default()
     };
     let v = metric_values(&serde_json::to_value(&m).unwrap());
-    let get = |k: &str| {
-        v.iter()
-            .find(|(name, _)| name == k)
-            .map(|(_, x)| x.as_str())
-    };
+    let get = |k: &str| v.iter().find(|(name, _)| name == k).map(|(_, x)| x.as_str());
     assert_eq!(get("option_steps[1]"), Some("4"));
     assert_eq!(get("log_std_mean[0]"), Some("-0.5"));
     assert_eq!(get("policy_loss"), Some("0.125"));
     assert_eq!(get("iteration"), Some("2"));
-    assert_eq!(
-        get("global_step"),
-        None,
-        "global_step is a column, not a metric"
-    );
-    assert_eq!(
-        get("episode_return_mean"),
-        None,
-        "null (undefined) values are left out"
-    );
+    assert_eq!(get("global_step"), None, "global_step is a column, not a metric");
+    assert_eq!(get("episode_return_mean"), None, "null (undefined) values are left out");
 }
 
 #[test]

@@ -17,8 +17,5 @@ fn font_error_tells_how_to_fix_it() {
         source: std::io::Error::from(std::io::ErrorKind::NotFound),
     };
     let msg = err.to_string();
-    assert!(
-        msg.contains("DejaVuSans.ttf") && msg.contains("fonts-dejavu-core"),
-        "{msg}"
-    );
+    assert!(msg.contains("DejaVuSans.ttf") && msg.contains("fonts-dejavu-core"), "{msg}");
 }

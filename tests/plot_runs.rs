@@ -31,8 +31,7 @@ fn write_run(dir: &Path, algo: &str, seed: u64, kill_after: Option<u64>) {
     let stem = format!("hopper-{algo}-s{seed}-20261213T154300Z");
     let scratch = dir.join("scratch");
     let mut log = RunLog::create(if kill_after.is_some() { &scratch } else { dir }, &stem).unwrap();
-    log.write_config(&json!({"task": "hopper", "algorithm": algo, "seed": seed}))
-        .unwrap();
+    log.write_config(&json!({"task": "hopper", "algorithm": algo, "seed": seed})).unwrap();
     for i in 0..10 {
         log.log_message(i, &metrics(algo, seed, i)).unwrap();
         log.flush().unwrap();
@@ -68,11 +67,7 @@ fn plots_csv_and_report() {
     assert_eq!(report.read.used.len(), 4, "{report:?}");
     assert_eq!(report.read.skipped.len(), 1);
     assert!(report.read.skipped[0].0.ends_with("garbage.mcap"));
-    assert!(
-        report.read.skipped[0].1.contains("garbage.mcap"),
-        "{}",
-        report.read.skipped[0].1
-    );
+    assert!(report.read.skipped[0].1.contains("garbage.mcap"), "{}", report.read.skipped[0].1);
     assert_eq!(report.read.truncated.len(), 1);
     assert!(report.read.truncated[0].ends_with("hopper-deoc-s2-20261213T154300Z.mcap"));
 
@@ -84,57 +79,31 @@ fn plots_csv_and_report() {
             "png" => assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{f:?}"),
             "svg" => {
                 let text = String::from_utf8(bytes).unwrap();
-                assert!(
-                    text.contains("<svg") && text.trim_end().ends_with("</svg>"),
-                    "{f:?}"
-                );
+                assert!(text.contains("<svg") && text.trim_end().ends_with("</svg>"), "{f:?}");
             }
             other => panic!("unexpected figure type {other}"),
         }
     }
     let svg = std::fs::read_to_string(out.join("learning_curve_hopper.svg")).unwrap();
-    assert!(
-        svg.contains("deoc (1-2 seeds)") && svg.contains("ppoc (2 seeds)"),
-        "legend names algos"
-    );
-    assert!(out
-        .join("option_activity_hopper-deoc-s1-20261213T154300Z.png")
-        .is_file());
+    assert!(svg.contains("deoc (1-2 seeds)") && svg.contains("ppoc (2 seeds)"), "legend names algos");
+    assert!(out.join("option_activity_hopper-deoc-s1-20261213T154300Z.png").is_file());
 
     // The CSV holds exactly the logged values.
     let text = std::fs::read_to_string(&report.csv).unwrap();
     let mut lines = text.lines();
-    assert_eq!(
-        lines.next(),
-        Some("run,task,algo,seed,global_step,metric,value")
-    );
+    assert_eq!(lines.next(), Some("run,task,algo,seed,global_step,metric,value"));
     let mut table: HashMap<(String, u64, String), f64> = HashMap::new();
     let mut rows_per_run: HashMap<String, usize> = HashMap::new();
     for line in lines {
         let cols: Vec<&str> = line.split(',').collect();
         assert_eq!(cols.len(), 7, "{line}");
         assert_eq!(cols[1], "hopper");
-        assert_eq!(
-            cols[0],
-            format!("hopper-{}-s{}-20261213T154300Z", cols[2], cols[3])
-        );
+        assert_eq!(cols[0], format!("hopper-{}-s{}-20261213T154300Z", cols[2], cols[3]));
         *rows_per_run.entry(cols[0].to_string()).or_default() += 1;
-        let key = (
-            cols[0].to_string(),
-            cols[4].parse().unwrap(),
-            cols[5].to_string(),
-        );
-        assert!(
-            table.insert(key, cols[6].parse().unwrap()).is_none(),
-            "duplicate row {line}"
-        );
+        let key = (cols[0].to_string(), cols[4].parse().unwrap(), cols[5].to_string());
+        assert!(table.insert(key, cols[6].parse().unwrap()).is_none(), "duplicate row {line}");
     }
-    for (algo, seed, iters) in [
-        ("ppoc", 1, 10),
-        ("ppoc", 2, 10),
-        ("deoc", 1, 10),
-        ("deoc", 2, 6),
-    ] {
+    for (algo, seed, iters) in [("ppoc", 1, 10), ("ppoc", 2, 10), ("deoc", 1, 10), ("deoc", 2, 6)] {
         let run = format!("hopper-{algo}-s{seed}-20261213T154300Z");
         for i in 0..iters {
             let m = metrics(algo, seed, i);
@@ -144,11 +113,7 @@ fn plots_csv_and_report() {
             assert_eq!(v("option_steps[1]"), m.option_steps[1] as f64);
             assert_eq!(v("log_std_mean[0]"), m.log_std_mean[0]);
             assert_eq!(v("update_s"), 0.25);
-            let ret = table.get(&(
-                run.clone(),
-                m.global_step,
-                "episode_return_mean".to_string(),
-            ));
+            let ret = table.get(&(run.clone(), m.global_step, "episode_return_mean".to_string()));
             assert_eq!(ret.copied(), m.episode_return_mean, "{run} iteration {i}");
         }
         // No rows from beyond the truncation point.

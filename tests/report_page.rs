@@ -6,8 +6,8 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use deoc::results::stats::{iqm, mean, median};
 use deoc::report::{write_report, ReportError, ReportOptions};
+use deoc::results::stats::{iqm, mean, median};
 
 mod report_fixture;
 
@@ -59,14 +59,26 @@ fn read_scores(path: &Path) -> Vec<Score> {
         .map(|l| {
             let f = csv_fields(l);
             assert_eq!(f.len(), 6, "{l}");
-            Score { task: f[0].clone(), algo: f[1].clone(), seed: f[2].clone(), settings: f[3].clone(), metric: f[4].clone(), value: f[5].parse().unwrap() }
+            Score {
+                task: f[0].clone(),
+                algo: f[1].clone(),
+                seed: f[2].clone(),
+                settings: f[3].clone(),
+                metric: f[4].clone(),
+                value: f[5].parse().unwrap(),
+            }
         })
         .collect()
 }
 
 /// Decodes the HTML entities Chromium writes in attribute values and text.
 fn unescape(s: &str) -> String {
-    s.replace("&quot;", "\"").replace("&#39;", "'").replace("&lt;", "<").replace("&gt;", ">").replace("&nbsp;", "\u{a0}").replace("&amp;", "&")
+    s.replace("&quot;", "\"")
+        .replace("&#39;", "'")
+        .replace("&lt;", "<")
+        .replace("&gt;", ">")
+        .replace("&nbsp;", "\u{a0}")
+        .replace("&amp;", "&")
 }
 
 /// The attributes of the start tag beginning at `tag` (`<td a="1" b="x">…`).
@@ -107,9 +119,12 @@ fn text_of(piece: &str, name: &str) -> String {
 }
 
 /// A parsed table: its attributes and, per row, the row attributes and cells by column key.
+/// A cell's attributes and text, by its column.
+type Cells = HashMap<String, (HashMap<String, String>, String)>;
+
 struct ParsedTable {
     attrs: HashMap<String, String>,
-    rows: Vec<(HashMap<String, String>, HashMap<String, (HashMap<String, String>, String)>)>,
+    rows: Vec<(HashMap<String, String>, Cells)>,
 }
 
 fn tables(dom: &str) -> Vec<ParsedTable> {
@@ -146,7 +161,18 @@ fn chromium(page: &Path, name: &str, extra: &[String]) -> (String, String) {
     let profile = profile_dir(name);
     let url = format!("file://{}", std::fs::canonicalize(page).unwrap().display());
     let out = Command::new("chromium")
-        .args(["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking", "--disable-component-update", "--disable-sync", "--enable-logging=stderr", "--v=0"])
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--enable-logging=stderr",
+            "--v=0",
+        ])
         .arg(format!("--user-data-dir={}", profile.display()))
         .args(extra)
         .arg(&url)
@@ -164,7 +190,11 @@ fn close(a: f64, b: f64) -> bool {
 
 /// The first number in a cell's text and how many decimals it shows.
 fn first_number(text: &str) -> (f64, usize) {
-    let s: String = text.chars().skip_while(|c| !(c.is_ascii_digit() || *c == '-')).take_while(|c| c.is_ascii_digit() || *c == '.' || *c == '-').collect();
+    let s: String = text
+        .chars()
+        .skip_while(|c| !(c.is_ascii_digit() || *c == '-'))
+        .take_while(|c| c.is_ascii_digit() || *c == '.' || *c == '-')
+        .collect();
     let decimals = s.split_once('.').map_or(0, |(_, f)| f.len());
     (s.parse().unwrap_or_else(|_| panic!("no number in {text:?}")), decimals)
 }
@@ -188,15 +218,34 @@ fn report_page_renders_in_chromium_and_its_tables_match_scores_csv() {
     }
 
     // Every figure file is on the page as a non-empty inline SVG.
-    let mut stems: Vec<String> = outcome.figures.iter().filter(|p| p.extension().is_some_and(|e| e == "svg")).map(|p| p.file_stem().unwrap().to_string_lossy().into_owned()).collect();
+    let mut stems: Vec<String> = outcome
+        .figures
+        .iter()
+        .filter(|p| p.extension().is_some_and(|e| e == "svg"))
+        .map(|p| p.file_stem().unwrap().to_string_lossy().into_owned())
+        .collect();
     stems.sort();
-    for must in ["learning_hopper", "learning_iqm_hopper", "learning_tmaze", "eval_tmaze", "options_tmaze", "terminations_tmaze", "beta_hopper", "aggregate_iqm", "performance_profile", "probability_of_improvement", "trajectories_tmaze_tdeoc_s1", "trajectories_tmaze_tdeoc___num_options__3__s2"] {
+    for must in [
+        "learning_hopper",
+        "learning_iqm_hopper",
+        "learning_tmaze",
+        "eval_tmaze",
+        "options_tmaze",
+        "terminations_tmaze",
+        "beta_hopper",
+        "aggregate_iqm",
+        "performance_profile",
+        "probability_of_improvement",
+        "trajectories_tmaze_tdeoc_s1",
+        "trajectories_tmaze_tdeoc___num_options__3__s2",
+    ] {
         assert!(stems.iter().any(|s| s == must), "figure {must} missing: {stems:?}");
     }
     let figures = elements(&dom, "figure");
     assert_eq!(figures.len(), stems.len(), "one <figure> per figure file");
     for stem in &stems {
-        let f = figures.iter().find(|f| attrs(f).get("data-figure") == Some(stem)).unwrap_or_else(|| panic!("figure {stem} not on the page"));
+        let f =
+            figures.iter().find(|f| attrs(f).get("data-figure") == Some(stem)).unwrap_or_else(|| panic!("figure {stem} not on the page"));
         let f = &f[..f.find("</figure>").unwrap()];
         let svg = attrs(&f[f.find("<svg").unwrap()..]);
         let vb: Vec<f64> = svg["viewBox"].split_whitespace().map(|v| v.parse().unwrap()).collect();
@@ -209,7 +258,13 @@ fn report_page_renders_in_chromium_and_its_tables_match_scores_csv() {
 
     // Table numbers equal scores.csv.
     let tables = tables(&dom);
-    let of = |task: &str, algo: &str, settings: &str, metric: &str| -> Vec<f64> { scores.iter().filter(|s| s.task == task && s.algo == algo && s.settings == settings && s.metric == metric).map(|s| s.value).collect() };
+    let of = |task: &str, algo: &str, settings: &str, metric: &str| -> Vec<f64> {
+        scores
+            .iter()
+            .filter(|s| s.task == task && s.algo == algo && s.settings == settings && s.metric == metric)
+            .map(|s| s.value)
+            .collect()
+    };
     let value = |cells: &HashMap<String, (HashMap<String, String>, String)>, col: &str| -> f64 {
         let (a, text) = cells.get(col).unwrap_or_else(|| panic!("no column {col}: {cells:?}"));
         a.get("data-value").unwrap_or_else(|| panic!("{col}: {text:?} has no data-value")).parse().unwrap()
@@ -233,12 +288,27 @@ fn report_page_renders_in_chromium_and_its_tables_match_scores_csv() {
                     let s = of(&task, &row["data-algo"], &row["data-settings"], metric);
                     assert!(!s.is_empty());
                     assert_eq!(value(cells, "runs"), s.len() as f64);
-                    assert!(close(value(cells, "mean"), mean(&s)) && close(value(cells, "median"), median(&s)) && close(value(cells, "iqm"), iqm(&s)), "{kind} {task} {row:?}");
+                    assert!(
+                        close(value(cells, "mean"), mean(&s))
+                            && close(value(cells, "median"), median(&s))
+                            && close(value(cells, "iqm"), iqm(&s)),
+                        "{kind} {task} {row:?}"
+                    );
                     let (lo, hi): (f64, f64) = (cells["iqm"].0["data-lo"].parse().unwrap(), cells["iqm"].0["data-hi"].parse().unwrap());
                     assert!(lo <= iqm(&s) + 1e-9 && iqm(&s) <= hi + 1e-9);
                 }
                 "per-run" => {
-                    let s: Vec<f64> = scores.iter().filter(|s| s.task == task && s.algo == row["data-algo"] && s.settings == row["data-settings"] && s.seed == row["data-seed"] && s.metric == "final_return").map(|s| s.value).collect();
+                    let s: Vec<f64> = scores
+                        .iter()
+                        .filter(|s| {
+                            s.task == task
+                                && s.algo == row["data-algo"]
+                                && s.settings == row["data-settings"]
+                                && s.seed == row["data-seed"]
+                                && s.metric == "final_return"
+                        })
+                        .map(|s| s.value)
+                        .collect();
                     assert_eq!(s.len(), 1, "{row:?}");
                     assert!(close(value(cells, "final_return"), s[0]));
                 }
@@ -262,7 +332,11 @@ fn report_page_renders_in_chromium_and_its_tables_match_scores_csv() {
                 "aggregate" => {
                     let label = &row["data-label"];
                     if !label.contains(' ') {
-                        let s: Vec<f64> = scores.iter().filter(|s| &s.algo == label && s.settings == "{}" && s.metric == "normalised_final_return").map(|s| s.value).collect();
+                        let s: Vec<f64> = scores
+                            .iter()
+                            .filter(|s| &s.algo == label && s.settings == "{}" && s.metric == "normalised_final_return")
+                            .map(|s| s.value)
+                            .collect();
                         assert!(close(value(cells, "iqm"), iqm(&s)) && close(value(cells, "mean"), mean(&s)), "{label}");
                     }
                 }
@@ -277,7 +351,8 @@ fn report_page_renders_in_chromium_and_its_tables_match_scores_csv() {
                     }
                     let e = &cells["enrichment"].1;
                     if e != "—" {
-                        let nums: Vec<f64> = e.split(|ch: char| !(ch.is_ascii_digit() || ch == '.' || ch == '-')).filter_map(|s| s.parse().ok()).collect();
+                        let nums: Vec<f64> =
+                            e.split(|ch: char| !(ch.is_ascii_digit() || ch == '.' || ch == '-')).filter_map(|s| s.parse().ok()).collect();
                         assert!(nums.len() >= 3 && nums[1] <= nums[0] + 1e-9 && nums[0] <= nums[2] + 1e-9, "{e}");
                     }
                 }
@@ -287,7 +362,9 @@ fn report_page_renders_in_chromium_and_its_tables_match_scores_csv() {
         }
     }
     assert!(checked.get("localisation").copied().unwrap_or(0) >= 3, "TMaze's localisation rows: {checked:?}");
-    for (kind, n) in [("final", 6), ("eval-final", 4), ("per-run", 11), ("adaptation", 4), ("aggregate", 4), ("poi", 7), ("aggregate-poi", 6)] {
+    for (kind, n) in
+        [("final", 6), ("eval-final", 4), ("per-run", 11), ("adaptation", 4), ("aggregate", 4), ("poi", 7), ("aggregate-poi", 6)]
+    {
         assert_eq!(checked.get(kind).copied().unwrap_or(0), n, "{kind} rows: {checked:?}");
     }
 
@@ -296,7 +373,11 @@ fn report_page_renders_in_chromium_and_its_tables_match_scores_csv() {
     assert_eq!(pre.len(), 2);
     // Screenshot: the page paints (a blank page compresses to a few kB).
     let shot = out.join("screenshot.png");
-    chromium(&outcome.html, "shot", &[format!("--screenshot={}", shot.display()), "--window-size=1280,2200".to_string(), "--hide-scrollbars".to_string()]);
+    chromium(
+        &outcome.html,
+        "shot",
+        &[format!("--screenshot={}", shot.display()), "--window-size=1280,2200".to_string(), "--hide-scrollbars".to_string()],
+    );
     let png = std::fs::read(&shot).unwrap();
     assert!(png.starts_with(b"\x89PNG") && png.len() > 60_000, "screenshot {} bytes", png.len());
 }
@@ -334,7 +415,14 @@ fn folders_without_runs_are_clear_errors() {
 fn the_command_prints_progress_and_writes_the_outputs() {
     let dir = report_fixture::sweep();
     let out = dir.parent().unwrap().join("report_cli");
-    let o = Command::new(env!("CARGO_BIN_EXE_mujoco-train")).arg("report").arg(dir).arg("--out").arg(&out).args(["--resamples", "2000", "--smooth", "1"]).output().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_mujoco-train"))
+        .arg("report")
+        .arg(dir)
+        .arg("--out")
+        .arg(&out)
+        .args(["--resamples", "2000", "--smooth", "1"])
+        .output()
+        .unwrap();
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{stderr}");
     assert!(stderr.contains("report: [1/") && stderr.contains("warning: "), "{stderr}");

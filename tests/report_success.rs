@@ -4,10 +4,10 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use deoc::log::messages::{EventKind, EpisodeRecord, Event};
+use deoc::log::messages::{EpisodeRecord, Event, EventKind};
 use deoc::log::{IterationMetrics, RunLog, Topic};
-use deoc::results::eval::{final_eval_success, EvalRound};
 use deoc::report::{write_report, ReportOptions};
+use deoc::results::eval::{final_eval_success, EvalRound};
 use serde_json::json;
 
 /// Steps per iteration of the hand-written runs.
@@ -40,11 +40,23 @@ fn write_run(dir: &Path, task: &str) -> PathBuf {
             log.log_message(t, &EpisodeRecord { global_step, r#return: r, length: 100, option_steps: None }).unwrap();
         }
         let mean = mine.iter().map(|e| e.1).sum::<f64>() / mine.len() as f64;
-        let m = IterationMetrics { iteration: i, global_step: (i + 1) * STEPS, episode_return_mean: Some(mean), episodes: mine.len() as u64, option_steps: vec![STEPS], ..Default::default() };
+        let m = IterationMetrics {
+            iteration: i,
+            global_step: (i + 1) * STEPS,
+            episode_return_mean: Some(mean),
+            episodes: mine.len() as u64,
+            option_steps: vec![STEPS],
+            ..Default::default()
+        };
         log.log_message(t, &m).unwrap();
     }
     for (e, r) in [0.9, 0.0, 0.8, 0.7].into_iter().enumerate() {
-        log.log(&eval, ITERATIONS * 1_000_000, &json!({"iteration": ITERATIONS, "global_step": ITERATIONS * STEPS, "episode": e, "return": r, "length": 90})).unwrap();
+        log.log(
+            &eval,
+            ITERATIONS * 1_000_000,
+            &json!({"iteration": ITERATIONS, "global_step": ITERATIONS * STEPS, "episode": e, "return": r, "length": 90}),
+        )
+        .unwrap();
     }
     log.log_message(ITERATIONS * 1_000_000, &Event::new(EventKind::RunEnd, ITERATIONS * STEPS, ITERATIONS, "budget reached")).unwrap();
     log.finish().unwrap();
@@ -65,7 +77,8 @@ fn scores(out: &Path) -> BTreeMap<(String, String), f64> {
 
 #[test]
 fn final_eval_success_weights_the_final_windows_rounds_by_episodes() {
-    let round = |iteration, episodes, successes| EvalRound { iteration, global_step: iteration * STEPS, mean_return: 0.5, episodes, successes };
+    let round =
+        |iteration, episodes, successes| EvalRound { iteration, global_step: iteration * STEPS, mean_return: 0.5, episodes, successes };
     let rounds = [round(5, 3, 1), round(18, 2, 2), round(20, 4, 1)];
     // 20 iterations: window 2, rounds at iterations ≥ 18: (2 + 1) / (2 + 4).
     assert_eq!(final_eval_success(&rounds, 20), Some(0.5));
@@ -95,7 +108,8 @@ fn the_report_gives_goal_tasks_success_rates_and_mujoco_tasks_none() {
     assert!(md.contains("oneroom: final success rate"), "{md}");
     assert!(md.contains("oneroom: final evaluation success rate"), "{md}");
     assert!(!md.contains("hopper: final success rate"), "{md}");
-    let figures: Vec<String> = std::fs::read_dir(out.join("figures")).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    let figures: Vec<String> =
+        std::fs::read_dir(out.join("figures")).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
     assert!(figures.iter().any(|f| f.starts_with("success_oneroom")), "{figures:?}");
     assert!(!figures.iter().any(|f| f.starts_with("success_hopper")), "{figures:?}");
 }

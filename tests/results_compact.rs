@@ -89,19 +89,32 @@ fn the_report_from_compact_records_equals_the_report_from_full_logs() {
     assert_eq!(compact_scores, full_scores);
     // The trajectory figures (the last paths before and after the switch) are the same too.
     let figures = |r: &str| {
-        let mut f: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir.join(r).join("figures")).unwrap().map(|e| e.unwrap().path()).filter(|p| p.to_string_lossy().contains("trajectories_") && p.extension().is_some_and(|e| e == "svg")).map(|p| (p.file_name().unwrap().to_string_lossy().into_owned(), std::fs::read(&p).unwrap())).collect();
+        let mut f: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir.join(r).join("figures"))
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.to_string_lossy().contains("trajectories_") && p.extension().is_some_and(|e| e == "svg"))
+            .map(|p| (p.file_name().unwrap().to_string_lossy().into_owned(), std::fs::read(&p).unwrap()))
+            .collect();
         f.sort();
         f
     };
     assert_eq!(figures("report-full").len(), 6, "one per TMaze run");
     assert!(figures("report-compact") == figures("report-full"));
-    assert!(deoc::report::trajectory::EPISODES_PER_PANEL <= deoc::log::compact::PATHS_KEPT_PER_PHASE);
+    const { assert!(deoc::report::trajectory::EPISODES_PER_PANEL <= deoc::log::compact::PATHS_KEPT_PER_PHASE) };
     assert!(full_claims.lines().count() >= 4, "{full_claims}");
     assert!(!full_claims.contains("not run"), "{full_claims}");
     assert_eq!(compact_claims, full_claims);
     // A campaign continued elsewhere skips what the results folder holds.
     let elsewhere = dir.join("elsewhere");
-    let skipped = ok(bin().args(["sweep", "run"]).arg(&file).args(["--jobs", "2", "--out"]).arg(&elsewhere).arg("--skip-recorded").arg(&results).output().unwrap());
+    let skipped = ok(bin()
+        .args(["sweep", "run"])
+        .arg(&file)
+        .args(["--jobs", "2", "--out"])
+        .arg(&elsewhere)
+        .arg("--skip-recorded")
+        .arg(&results)
+        .output()
+        .unwrap());
     assert!(skipped.contains("12 of 12 runs already recorded"), "{skipped}");
     assert!(!elsewhere.join("compact").join("hopper-ppo-s1").exists(), "no run was started:\n{skipped}");
     let after = ok(bin().args(["results", "add"]).arg(elsewhere.join("compact")).arg(&results).output().unwrap());
@@ -109,21 +122,42 @@ fn the_report_from_compact_records_equals_the_report_from_full_logs() {
     // ... and refuses records made with other settings, naming the setting.
     let changed = dir.join("changed.toml");
     std::fs::write(&changed, std::fs::read_to_string(&file).unwrap().replace("epochs = 2", "epochs = 3")).unwrap();
-    let o = bin().args(["sweep", "run"]).arg(&changed).args(["--out"]).arg(dir.join("changed")).arg("--skip-recorded").arg(&results).output().unwrap();
+    let o = bin()
+        .args(["sweep", "run"])
+        .arg(&changed)
+        .args(["--out"])
+        .arg(dir.join("changed"))
+        .arg("--skip-recorded")
+        .arg(&results)
+        .output()
+        .unwrap();
     let text = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && text.contains("epochs: 3 here, 2 in the record"), "{text}");
     // The README's status table, from the records, written between its markers.
     let readme = dir.join("README.md");
-    std::fs::write(&readme, format!("# R\n{}\nold\n{}\ntail\n", deoc::claims::output::STATUS_BEGIN, deoc::claims::output::STATUS_END)).unwrap();
-    let status = ok(bin().args(["results", "status"]).arg(dir.join("results")).arg("--claims").arg(&c).arg("--readme").arg(&readme).output().unwrap());
+    std::fs::write(&readme, format!("# R\n{}\nold\n{}\ntail\n", deoc::claims::output::STATUS_BEGIN, deoc::claims::output::STATUS_END))
+        .unwrap();
+    let status = ok(bin()
+        .args(["results", "status"])
+        .arg(dir.join("results"))
+        .arg("--claims")
+        .arg(&c)
+        .arg("--readme")
+        .arg(&readme)
+        .output()
+        .unwrap());
     let table = std::fs::read_to_string(&readme).unwrap();
     assert!(table.starts_with("# R\n") && table.ends_with("\ntail\n") && !table.contains("\nold\n"), "{table}");
     for id in ["| x1 |", "| x2 |"] {
         assert!(table.contains(id) && status.contains(id), "{table}");
     }
     let verdict = |id: &str| full_claims.lines().find(|l| l.starts_with(&format!("{id},"))).unwrap().split(',').nth(2).unwrap().to_string();
-    assert!(table.contains(&format!("| x1 | - | tdeoc beats ppo | **{}** | 1–3 |", verdict("x1"))), "the same verdict as the report's: {table}");
-    let no_markers = bin().args(["results", "status"]).arg(dir.join("results")).arg("--claims").arg(&c).arg("--readme").arg(&file).output().unwrap();
+    assert!(
+        table.contains(&format!("| x1 | - | tdeoc beats ppo | **{}** | 1–3 |", verdict("x1"))),
+        "the same verdict as the report's: {table}"
+    );
+    let no_markers =
+        bin().args(["results", "status"]).arg(dir.join("results")).arg("--claims").arg(&c).arg("--readme").arg(&file).output().unwrap();
     assert!(!no_markers.status.success() && String::from_utf8_lossy(&no_markers.stderr).contains("no reproduction-status block"));
     // The full logs are larger than the records and the report read the records, not the logs.
     for e in std::fs::read_dir(results.join("runs")).unwrap() {
@@ -134,7 +168,12 @@ fn the_report_from_compact_records_equals_the_report_from_full_logs() {
         assert_eq!(record.iterations.len(), 6);
         let paths = record.other_topics.get("/train/trajectory").map_or(0, Vec::len);
         let tmaze = p.to_string_lossy().contains("tmaze");
-        assert!(if tmaze { paths > 0 && paths <= 2 * deoc::log::compact::PATHS_KEPT_PER_PHASE } else { paths == 0 }, "{} paths in {}", paths, p.display());
+        assert!(
+            if tmaze { paths > 0 && paths <= 2 * deoc::log::compact::PATHS_KEPT_PER_PHASE } else { paths == 0 },
+            "{} paths in {}",
+            paths,
+            p.display()
+        );
     }
 }
 
@@ -142,7 +181,24 @@ fn the_report_from_compact_records_equals_the_report_from_full_logs() {
 fn a_record_is_the_same_bytes_every_time_and_the_python_reader_reads_it() {
     let dir = tmp("bytes");
     let run = dir.join("run");
-    ok(bin().args(["hopper", "--algo", "tdeoc", "--steps", "2048", "--steps-per-iteration", "512", "--epochs", "1", "--progress", "quiet", "--out"]).arg(&run).output().unwrap());
+    ok(bin()
+        .args([
+            "hopper",
+            "--algo",
+            "tdeoc",
+            "--steps",
+            "2048",
+            "--steps-per-iteration",
+            "512",
+            "--epochs",
+            "1",
+            "--progress",
+            "quiet",
+            "--out",
+        ])
+        .arg(&run)
+        .output()
+        .unwrap());
     let log = std::fs::read_dir(&run).unwrap().map(|e| e.unwrap().path()).find(|p| p.extension().is_some_and(|e| e == "mcap")).unwrap();
     let full = read_run(&log).unwrap();
     let (a, b) = (dir.join("a.mcap"), dir.join("b.mcap"));
@@ -157,9 +213,18 @@ fn a_record_is_the_same_bytes_every_time_and_the_python_reader_reads_it() {
     assert_eq!(back.config, full.config);
     assert_eq!(back.iterations.len(), full.iterations.len());
     for (m, f) in back.iterations.iter().zip(&full.iterations) {
-        assert_eq!((m.global_step, m.episode_return_mean, m.episode_length_mean, &m.option_steps), (f.global_step, f.episode_return_mean, f.episode_length_mean, &f.option_steps), "exact");
+        assert_eq!(
+            (m.global_step, m.episode_return_mean, m.episode_length_mean, &m.option_steps),
+            (f.global_step, f.episode_return_mean, f.episode_length_mean, &f.option_steps),
+            "exact"
+        );
         let near = |a: Option<f64>, b: Option<f64>, tol: f64| a.zip(b).is_some_and(|(a, b)| (a - b).abs() <= tol);
-        assert!(near(m.termination_rate, f.termination_rate, 5e-4) && near(m.beta_mean, f.beta_mean, 5e-4) && near(m.mean_option_duration, f.mean_option_duration, 5e-3), "option diagnostics to 3 and 2 decimals");
+        assert!(
+            near(m.termination_rate, f.termination_rate, 5e-4)
+                && near(m.beta_mean, f.beta_mean, 5e-4)
+                && near(m.mean_option_duration, f.mean_option_duration, 5e-3),
+            "option diagnostics to 3 and 2 decimals"
+        );
         assert!(m.beta_quantiles.iter().zip(&f.beta_quantiles).all(|(a, b)| (a - b).abs() <= 5e-4) && m.beta_quantiles.len() == 3);
         assert!(m.policy_loss.is_nan() && m.update_s.is_nan() && m.log_std_mean.is_empty(), "diagnostics and timings are dropped");
     }

@@ -73,7 +73,9 @@ fn preemptible_task() {
             let target = format!("{}_{}", var("SLURM_ARRAY_JOB_ID"), var("SLURM_ARRAY_TASK_ID"));
             // `rc=sig15`: the requeue's own SIGTERM reached `scontrol` before it exited (Slurm signals every process of the job)
             let rc = match std::process::Command::new("scontrol").args(["requeue", &target]).status() {
-                Ok(s) => s.code().map_or_else(|| format!("sig{}", std::os::unix::process::ExitStatusExt::signal(&s).unwrap_or(-1)), |c| c.to_string()),
+                Ok(s) => s
+                    .code()
+                    .map_or_else(|| format!("sig{}", std::os::unix::process::ExitStatusExt::signal(&s).unwrap_or(-1)), |c| c.to_string()),
                 Err(e) => format!("spawn-error:{e}"),
             };
             log(&format!("requeued rc={rc}"));
@@ -145,7 +147,13 @@ fn wait_started(slurm: &LocalSlurm, job: u64, path: &Path, nth: usize, timeout: 
         if ev.iter().filter(|e| e.name == "start").count() > nth {
             return ev;
         }
-        assert!(t0.elapsed() < timeout, "{} has no start #{nth} after {timeout:?}; squeue: {:#?}\n{}", path.display(), slurm.tasks(job), slurm.log_tails());
+        assert!(
+            t0.elapsed() < timeout,
+            "{} has no start #{nth} after {timeout:?}; squeue: {:#?}\n{}",
+            path.display(),
+            slurm.tasks(job),
+            slurm.log_tails()
+        );
         std::thread::sleep(Duration::from_millis(100));
     }
 }
@@ -233,7 +241,10 @@ fn usr1_preemption_requeues_only_that_task_which_restarts_with_restart_count_1()
     // task 1: usr1 -> requeue of itself succeeds -> SIGTERM -> restart with SLURM_RESTART_COUNT=1 -> done
     assert_eq!(names(&e1), ["start", "usr1", "requeued", "term", "start", "done"], "{e1:#?}");
     let requeue_rc = find(&e1, "requeued", 0).fields["rc"].as_str();
-    assert!(requeue_rc == "0" || requeue_rc == "sig15", "scontrol requeue ended with {requeue_rc} (wanted 0, or killed by the requeue's SIGTERM)");
+    assert!(
+        requeue_rc == "0" || requeue_rc == "sig15",
+        "scontrol requeue ended with {requeue_rc} (wanted 0, or killed by the requeue's SIGTERM)"
+    );
     assert_eq!(find(&e1, "start", 0).fields["restart"], "unset");
     assert_eq!(find(&e1, "start", 1).fields["restart"], "1");
     assert_eq!(find(&e1, "start", 1).fields["job"], find(&e1, "start", 0).fields["job"], "a requeued task keeps its job id");
@@ -332,7 +343,12 @@ fn slurm_local_up_down_status_are_idempotent_and_stop_only_their_own_daemons() {
     let dir = dir.canonicalize().unwrap();
     let line = format!("export SLURM_CONF={}/etc/slurm.conf\n", dir.display());
     assert_eq!(String::from_utf8_lossy(&up.stdout), line, "stdout must be exactly the line to eval");
-    let pids = |d: &Path| -> Vec<u32> { ["slurmctld", "slurmd"].iter().map(|n| std::fs::read_to_string(d.join(format!("run/{n}.pid"))).unwrap().trim().parse().unwrap()).collect() };
+    let pids = |d: &Path| -> Vec<u32> {
+        ["slurmctld", "slurmd"]
+            .iter()
+            .map(|n| std::fs::read_to_string(d.join(format!("run/{n}.pid"))).unwrap().trim().parse().unwrap())
+            .collect()
+    };
     let first = pids(&dir);
     assert!(first.iter().all(|&p| slurm_fixture::pid_alive(p)), "{first:?}");
     for (pid, name) in first.iter().zip(["slurmctld", "slurmd"]) {
@@ -345,7 +361,10 @@ fn slurm_local_up_down_status_are_idempotent_and_stop_only_their_own_daemons() {
     assert_eq!(pids(&dir), first, "a second `up` must not restart the daemons");
     let status = slurm_fixture::slurm_local("status", &dir, &[]);
     let text = String::from_utf8_lossy(&status.stdout);
-    assert!(status.status.success() && text.contains(&format!("slurmctld: running (pid {})", first[0])) && text.contains("node:      idle"), "{text}");
+    assert!(
+        status.status.success() && text.contains(&format!("slurmctld: running (pid {})", first[0])) && text.contains("node:      idle"),
+        "{text}"
+    );
 
     let down = slurm_fixture::slurm_local("down", &dir, &[]);
     assert!(down.status.success(), "{}", slurm_fixture::output_text(&down));

@@ -32,11 +32,17 @@ fn the_issue_example_expands_to_every_combination_with_presets_kept() {
     let runs = runs(ISSUE_EXAMPLE).unwrap();
     assert_eq!(runs.len(), 2 * 3 * 2 * 3);
     let names: Vec<&str> = runs.iter().map(|r| r.name.as_str()).collect();
-    assert_eq!(&names[..4], ["hopper-ppo-clip_eps=0.1-s20", "hopper-ppo-clip_eps=0.1-s21", "hopper-ppo-clip_eps=0.1-s22", "hopper-ppo-clip_eps=0.2-s20"]);
+    assert_eq!(
+        &names[..4],
+        ["hopper-ppo-clip_eps=0.1-s20", "hopper-ppo-clip_eps=0.1-s21", "hopper-ppo-clip_eps=0.1-s22", "hopper-ppo-clip_eps=0.2-s20"]
+    );
     let get = |name: &str| runs.iter().find(|r| r.name == name).unwrap();
     // Unset settings keep the per-task, per-algorithm presets.
     let ppo = get("hopper-ppo-clip_eps=0.2-s21");
-    assert_eq!((ppo.cfg.lr, ppo.cfg.num_options, ppo.cfg.tau, ppo.cfg.clip_eps, ppo.cfg.seed, ppo.cfg.total_steps), (3e-4, 1, 0.0, 0.2, 21, 1_000_000));
+    assert_eq!(
+        (ppo.cfg.lr, ppo.cfg.num_options, ppo.cfg.tau, ppo.cfg.clip_eps, ppo.cfg.seed, ppo.cfg.total_steps),
+        (3e-4, 1, 0.0, 0.2, 21, 1_000_000)
+    );
     let tdeoc = get("hopper-tdeoc-clip_eps=0.1-s20");
     assert_eq!((tdeoc.cfg.lr, tdeoc.cfg.tau, tdeoc.cfg.clip_eps), (1e-4, 0.5, 0.1));
     // Per-task lr, and the termination lr keeps its 2/3 ratio as --lr does.
@@ -66,10 +72,19 @@ obstacle_before = 2.8
 obstacle_after = 3.5
 "#;
     let runs = runs(text).unwrap();
-    assert_eq!(runs.iter().map(|r| r.name.as_str()).collect::<Vec<_>>(), [
-        "hopper-icewall-oc-s1", "hopper-icewall-tdeoc-num_options=2-s1", "hopper-icewall-tdeoc-num_options=3-s1", "hopper-icewall-tdeoc-num_options=4-s1",
-        "hopper-oc-s1", "hopper-tdeoc-num_options=2-s1", "hopper-tdeoc-num_options=3-s1", "hopper-tdeoc-num_options=4-s1",
-    ]);
+    assert_eq!(
+        runs.iter().map(|r| r.name.as_str()).collect::<Vec<_>>(),
+        [
+            "hopper-icewall-oc-s1",
+            "hopper-icewall-tdeoc-num_options=2-s1",
+            "hopper-icewall-tdeoc-num_options=3-s1",
+            "hopper-icewall-tdeoc-num_options=4-s1",
+            "hopper-oc-s1",
+            "hopper-tdeoc-num_options=2-s1",
+            "hopper-tdeoc-num_options=3-s1",
+            "hopper-tdeoc-num_options=4-s1",
+        ]
+    );
     let wall = &runs[2];
     assert_eq!(wall.cfg.num_options, 3);
     let switch = wall.env_options.transfer.as_ref().unwrap();

@@ -13,7 +13,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::sync::{Mutex, MutexGuard, OnceLock};
 use std::time::Duration;
-use sweep_fixture::{assert_same_run, bin, files_ending, progress_iteration, run_record, status_json, sweep, text, tmp, wait_until, write_stale_lock};
+use sweep_fixture::{
+    assert_same_run, bin, files_ending, progress_iteration, run_record, status_json, sweep, text, tmp, wait_until, write_stale_lock,
+};
 
 const RUNS: [&str; 2] = ["hopper-ppo-s1", "hopper-tdeoc-s1"];
 /// Iterations of every run (512 steps each): long enough to be killed mid-run.
@@ -53,7 +55,8 @@ fn reference() -> &'static Path {
 
 /// Whether `pid` is a live (non-zombie) process.
 fn alive(pid: u64) -> bool {
-    std::fs::read_to_string(format!("/proc/{pid}/stat")).is_ok_and(|s| s.rsplit_once(')').and_then(|(_, rest)| rest.split_whitespace().next()).is_some_and(|st| st != "Z" && st != "X"))
+    std::fs::read_to_string(format!("/proc/{pid}/stat"))
+        .is_ok_and(|s| s.rsplit_once(')').and_then(|(_, rest)| rest.split_whitespace().next()).is_some_and(|st| st != "Z" && st != "X"))
 }
 
 fn json_file(path: &Path) -> Value {
@@ -98,7 +101,12 @@ fn a_sweep_killed_with_sigkill_stops_its_runs_and_they_resume_bit_identically() 
 /// `F finished now, D done before, R running elsewhere, X failed` of a sweep's last line.
 fn summary_counts(output: &str) -> [u64; 4] {
     let line = output.lines().rev().find_map(|l| l.strip_prefix("sweep faults: ")).unwrap_or_else(|| panic!("no summary line: {output}"));
-    let n = |label: &str| line.split(", ").find_map(|part| part.strip_suffix(label)).and_then(|n| n.parse().ok()).unwrap_or_else(|| panic!("{label} in {line}"));
+    let n = |label: &str| {
+        line.split(", ")
+            .find_map(|part| part.strip_suffix(label))
+            .and_then(|n| n.parse().ok())
+            .unwrap_or_else(|| panic!("{label} in {line}"))
+    };
     [n(" finished now"), n(" done before"), n(" running elsewhere"), n(" failed")]
 }
 
@@ -173,7 +181,14 @@ fn a_full_disk_stops_runs_resumably_and_they_end_bit_identical_once_space_is_fre
     let o = sweep(&["run", "--jobs", "2"], &file, &out);
     let t = text(&o);
     assert_eq!(o.status.code(), Some(75), "resumable, not failed: {t}");
-    assert!(t.contains("the disk is full") && t.contains("No space left on device") && t.contains("they are resumable") && t.contains("partial files of the writes that failed are already removed") && t.contains("Free space, then run the same command again"), "{t}");
+    assert!(
+        t.contains("the disk is full")
+            && t.contains("No space left on device")
+            && t.contains("they are resumable")
+            && t.contains("partial files of the writes that failed are already removed")
+            && t.contains("Free space, then run the same command again"),
+        "{t}"
+    );
     assert!(!t.contains("FAILED") && !t.contains("runs failed"), "{t}");
     assert_eq!(files_ending(&out, ".tmp"), Vec::<PathBuf>::new(), "no stray temporary files");
     let rows = status_json(&file, &out);
@@ -270,8 +285,10 @@ fn hostile_names_and_text_stay_in_their_folders_and_out_of_html_and_shell() {
     let o = in_dir(&["sweep", "slurm", "hostile.toml", "--out", "out2", "--dry-run"]);
     assert!(o.status.success(), "{}", text(&o));
     let script = String::from_utf8_lossy(&o.stdout).to_string();
-    let runs_array: String = script.lines().skip_while(|l| *l != "RUNS=(").take_while(|l| *l != ")").chain([")"]).collect::<Vec<_>>().join("\n");
-    let read_back = Command::new("bash").current_dir(&dir).arg("-c").arg(format!("{runs_array}\nprintf '%s\\n' \"${{RUNS[@]}}\"")).output().unwrap();
+    let runs_array: String =
+        script.lines().skip_while(|l| *l != "RUNS=(").take_while(|l| *l != ")").chain([")"]).collect::<Vec<_>>().join("\n");
+    let read_back =
+        Command::new("bash").current_dir(&dir).arg("-c").arg(format!("{runs_array}\nprintf '%s\\n' \"${{RUNS[@]}}\"")).output().unwrap();
     assert_eq!(String::from_utf8_lossy(&read_back.stdout).lines().collect::<Vec<_>>(), names);
 
     // The report shows the description, escaped; no tag from a file gets into the page.

@@ -47,7 +47,11 @@ fn a_sweep_runs_everything_once_and_a_stopped_sweep_resumes_exactly() {
     assert!(text(&again).contains("4 done, 0 running elsewhere, 0 failed") && text(&again).contains("0 to run"), "{}", text(&again));
     // The sweep folder's status works from the folder too; the table counts the states.
     let table = bin().args(["sweep", "status"]).arg(reference.join("resume")).output().unwrap();
-    assert!(String::from_utf8_lossy(&table.stdout).contains("4 runs: 4 done, 0 running, 0 resumable, 0 failed, 0 pending"), "{}", text(&table));
+    assert!(
+        String::from_utf8_lossy(&table.stdout).contains("4 runs: 4 done, 0 running, 0 resumable, 0 failed, 0 pending"),
+        "{}",
+        text(&table)
+    );
     // The run's MCAP knows its sweep.
     let r = run_record(&reference.join("resume").join("hopper-tdeoc-s2"));
     assert_eq!(r.metadata["sweep"]["run"], "hopper-tdeoc-s2");
@@ -56,7 +60,15 @@ fn a_sweep_runs_everything_once_and_a_stopped_sweep_resumes_exactly() {
 
     // Stopped by SIGTERM while the first two runs are under way: each checkpoints, the sweep exits 75.
     let out = dir.join("stopped");
-    let child = bin().args(["sweep", "run"]).arg(&file).args(["--jobs", "2", "--out"]).arg(&out).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
+    let child = bin()
+        .args(["sweep", "run"])
+        .arg(&file)
+        .args(["--jobs", "2", "--out"])
+        .arg(&out)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
     let first = out.join("resume").join(RUNS[0]);
     wait_until(Duration::from_secs(60), "the sweep never got going", || progress_iteration(&first) >= 5);
     Command::new("kill").args(["-TERM", &child.id().to_string()]).status().unwrap();
@@ -80,13 +92,21 @@ fn a_run_held_by_a_live_process_is_refused_and_a_stale_lock_taken_over() {
     let dir = tmp("locks");
     let file = experiment(&dir, "locks", "");
     let out = dir.join("out");
-    let mut holder = bin().args(["sweep", "exec"]).arg(&file).args(["--run", "hopper-ppo-s1", "--progress", "quiet", "--out"]).arg(&out).stdout(Stdio::null()).stderr(Stdio::null()).spawn().unwrap();
+    let mut holder = bin()
+        .args(["sweep", "exec"])
+        .arg(&file)
+        .args(["--run", "hopper-ppo-s1", "--progress", "quiet", "--out"])
+        .arg(&out)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
     let lock = out.join("locks/hopper-ppo-s1/run.lock");
     wait_until(Duration::from_secs(20), "the holder never took the lock", || lock.exists());
     let o = sweep(&["exec", "--run", "hopper-ppo-s1"], &file, &out);
     assert!(!o.status.success() && text(&o).contains("already running (pid"), "{}", text(&o));
     let rows = status_json(&file, &out);
-    if !holder.try_wait().unwrap().is_some() {
+    if holder.try_wait().unwrap().is_none() {
         assert_eq!(rows[0]["state"], "running", "{:?}", rows[0]);
     }
     assert!(holder.wait().unwrap().success());
@@ -131,7 +151,16 @@ fn the_slurm_array_script_has_one_task_per_unfinished_run() {
     assert!(o.status.success(), "{}", text(&o));
     let script = String::from_utf8_lossy(&o.stdout).to_string();
     assert_eq!(script, std::fs::read_to_string(out.join("dry/slurm/array.sbatch")).unwrap());
-    for line in ["#SBATCH --array=0-2%2", "#SBATCH --time=01:00:00", "#SBATCH --partition=cpu", "#SBATCH --signal=B:USR1@120", "#SBATCH --requeue", "#SBATCH --open-mode=append", "#SBATCH --cpus-per-task=1", "RUN=${RUNS[$SLURM_ARRAY_TASK_ID]}"] {
+    for line in [
+        "#SBATCH --array=0-2%2",
+        "#SBATCH --time=01:00:00",
+        "#SBATCH --partition=cpu",
+        "#SBATCH --signal=B:USR1@120",
+        "#SBATCH --requeue",
+        "#SBATCH --open-mode=append",
+        "#SBATCH --cpus-per-task=1",
+        "RUN=${RUNS[$SLURM_ARRAY_TASK_ID]}",
+    ] {
         assert!(script.contains(line), "{line} missing:\n{script}");
     }
     let runs: Vec<&str> = script.lines().skip_while(|l| *l != "RUNS=(").skip(1).take_while(|l| *l != ")").map(str::trim).collect();
@@ -142,7 +171,8 @@ fn the_slurm_array_script_has_one_task_per_unfinished_run() {
     assert!(!o.status.success() && text(&o).contains("\"1 hour\" is not a valid value"), "{}", text(&o));
     // The experiment file's errors come before anything is written.
     let bad = dir.join("bad.toml");
-    std::fs::write(&bad, "name = \"bad\"\ntasks = [\"hopper\"]\nalgos = [\"ppo\"]\nseeds = [1]\nsteps = 10\n[settings]\ntau = 0.3\n").unwrap();
+    std::fs::write(&bad, "name = \"bad\"\ntasks = [\"hopper\"]\nalgos = [\"ppo\"]\nseeds = [1]\nsteps = 10\n[settings]\ntau = 0.3\n")
+        .unwrap();
     let o = sweep(&["run"], &bad, &out);
     assert!(text(&o).contains("run hopper-ppo-s1") && text(&o).contains("line 7"), "{}", text(&o));
     assert!(!out.join("bad").exists(), "nothing made for a bad file");

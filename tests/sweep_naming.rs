@@ -82,7 +82,8 @@ fn values_that_collided_or_were_unsafe_get_distinct_encoded_names() {
 /// A random JSON value from a hostile alphabet (separators, quotes, shell and HTML syntax, the
 /// encoding's own `@` and `%`, non-ASCII), nested up to `depth`.
 fn hostile(rng: &mut ChaCha8Rng, depth: u32) -> Json {
-    const PIECES: [&str; 24] = ["a", "b", "x", "1", "/", "\\", ".", "..", "_", "-", "@", "%", "%2F", " ", "'", "\"", "$(", "`", "<", ">", "\n", "é", "~", "="];
+    const PIECES: [&str; 24] =
+        ["a", "b", "x", "1", "/", "\\", ".", "..", "_", "-", "@", "%", "%2F", " ", "'", "\"", "$(", "`", "<", ">", "\n", "é", "~", "="];
     match rng.gen_range(0..if depth == 0 { 3 } else { 5 }) {
         0 | 1 => Json::String((0..rng.gen_range(0..6)).map(|_| PIECES[rng.gen_range(0..PIECES.len())]).collect()),
         2 => [json!(rng.gen_range(0..3)), json!(rng.gen_bool(0.5)), json!(0.5), Json::Null][rng.gen_range(0..4)].clone(),

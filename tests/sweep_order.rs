@@ -10,16 +10,29 @@ fn names(runs: &[deoc::sweep::RunPlan]) -> Vec<&str> {
 
 #[test]
 fn runs_start_seed_by_seed_in_the_files_order_even_when_the_first_are_done() {
-    let e = Experiment::parse(Path::new("order.toml"), "name = \"order\"\ntasks = [\"hopper\", \"walker2d\"]\nalgos = [\"ppo\", \"tdeoc\"]\nseeds = [12, 10, 11]\nsteps = 2048\n").unwrap();
+    let e = Experiment::parse(
+        Path::new("order.toml"),
+        "name = \"order\"\ntasks = [\"hopper\", \"walker2d\"]\nalgos = [\"ppo\", \"tdeoc\"]\nseeds = [12, 10, 11]\nsteps = 2048\n",
+    )
+    .unwrap();
     let plans = plan(&e).unwrap();
     let mut all = plans.clone();
     seed_major(&mut all, &plans);
     assert_eq!(
         names(&all),
         [
-            "hopper-ppo-s12", "hopper-tdeoc-s12", "walker2d-ppo-s12", "walker2d-tdeoc-s12",
-            "hopper-ppo-s10", "hopper-tdeoc-s10", "walker2d-ppo-s10", "walker2d-tdeoc-s10",
-            "hopper-ppo-s11", "hopper-tdeoc-s11", "walker2d-ppo-s11", "walker2d-tdeoc-s11",
+            "hopper-ppo-s12",
+            "hopper-tdeoc-s12",
+            "walker2d-ppo-s12",
+            "walker2d-tdeoc-s12",
+            "hopper-ppo-s10",
+            "hopper-tdeoc-s10",
+            "walker2d-ppo-s10",
+            "walker2d-tdeoc-s10",
+            "hopper-ppo-s11",
+            "hopper-tdeoc-s11",
+            "walker2d-ppo-s11",
+            "walker2d-tdeoc-s11",
         ]
     );
     // The first run done: the rest of seed 12 still comes first (the seed of the first run still

@@ -25,7 +25,11 @@ fn a_preempted_array_task_checkpoints_requeues_and_resumes_to_the_same_run() {
     assert!(o.status.success(), "{}", text(&o));
 
     let out = dir.join("out");
-    let job: u64 = slurm.run(exe, &["sweep", "slurm", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--signal-margin", "60"]).trim().parse().expect("prints the job id");
+    let job: u64 = slurm
+        .run(exe, &["sweep", "slurm", file.to_str().unwrap(), "--out", out.to_str().unwrap(), "--signal-margin", "60"])
+        .trim()
+        .parse()
+        .expect("prints the job id");
     let victim = out.join("preempt/hopper-tdeoc-s3");
     let start = Instant::now();
     while progress_iteration(&victim) < 6 {
@@ -35,7 +39,11 @@ fn a_preempted_array_task_checkpoints_requeues_and_resumes_to_the_same_run() {
     slurm.run("scancel", &["-b", "-s", "USR1", &format!("{job}_1")]);
     let tasks = slurm.wait_done(job, Duration::from_secs(120));
     assert!(tasks.iter().all(|t| t.state == "COMPLETED"), "{tasks:#?}");
-    assert_eq!(tasks.iter().map(|t| (t.array_task_id, t.restarts)).collect::<Vec<_>>(), [(Some(0), 0), (Some(1), 1)], "only the pre-empted task was requeued");
+    assert_eq!(
+        tasks.iter().map(|t| (t.array_task_id, t.restarts)).collect::<Vec<_>>(),
+        [(Some(0), 0), (Some(1), 1)],
+        "only the pre-empted task was requeued"
+    );
 
     let resumed = run_record(&victim);
     assert_eq!(resumed.parts.len(), 2, "one part per process");

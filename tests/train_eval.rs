@@ -39,7 +39,10 @@ fn request(c: &TrainConfig, options: &EnvOptions, dir: &Path, eval: Option<EvalS
 }
 
 fn deterministic(r: &RunRecord) -> Vec<IterationMetrics> {
-    r.iterations.iter().map(|m| IterationMetrics { wall_time_s: 0.0, env_steps_per_s: 0.0, update_s: 0.0, rollout_s: 0.0, ..m.clone() }).collect()
+    r.iterations
+        .iter()
+        .map(|m| IterationMetrics { wall_time_s: 0.0, env_steps_per_s: 0.0, update_s: 0.0, rollout_s: 0.0, ..m.clone() })
+        .collect()
 }
 
 fn topic<T: serde::de::DeserializeOwned>(r: &RunRecord, name: &str) -> Vec<T> {

@@ -3,8 +3,8 @@
 //! (PPO and TDEOC), with the reuse store's frames saved as u8; the same seed gives the same run
 //! and another seed another; the presets of Tables A.5/A.6; and a learning smoke test: a CNN
 //! option learner must learn which action a frame's colour pays for.
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use deoc::algo::config::{Algo, LrSchedule, TrainConfig};
 use deoc::algo::learner::Learner;
@@ -51,7 +51,10 @@ fn presets_follow_tables_a5_and_a6() {
         let oc = TrainConfig::for_task(task, Algo::Oc).unwrap();
         let tdeoc = TrainConfig::for_task(task, Algo::Tdeoc).unwrap();
         for c in [&oc, &tdeoc] {
-            assert_eq!((c.epochs, c.ent_coef, c.lr_schedule, c.bonus_scale, c.tau, c.steps_per_iteration), (4, 0.1, LrSchedule::Linear, 0.01, 0.0, 2048));
+            assert_eq!(
+                (c.epochs, c.ent_coef, c.lr_schedule, c.bonus_scale, c.tau, c.steps_per_iteration),
+                (4, 0.1, LrSchedule::Linear, 0.01, 0.0, 2048)
+            );
             assert_eq!((c.clip_eps, c.gamma, c.gae_lambda, c.reward_scale, c.num_options), (0.2, 0.99, 0.95, 1.0, 2));
         }
         assert_eq!((oc.lr, tdeoc.lr), (3e-4, 1e-4));

@@ -5,10 +5,10 @@
 //! checkpoint of another config, a corrupt one (with fallback to the previous), none, or two.
 use deoc::algo::config::{Algo, TrainConfig};
 use deoc::algo::learner::ModelState;
-use deoc::nn::Precision;
 use deoc::checkpoint::{self, CheckpointError};
 use deoc::envs::{EnvOptions, TransferSwitch};
 use deoc::log::{read_run, Event, IterationMetrics, RunRecord, StopReason, StopSource};
+use deoc::nn::Precision;
 use deoc::train::{run_request, Resume, RunError, RunRequest, RunSummary};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -63,7 +63,10 @@ fn no_stop() -> AtomicBool {
 
 /// The metrics without the wall-clock fields.
 fn deterministic(r: &RunRecord) -> Vec<IterationMetrics> {
-    r.iterations.iter().map(|m| IterationMetrics { wall_time_s: 0.0, env_steps_per_s: 0.0, update_s: 0.0, rollout_s: 0.0, ..m.clone() }).collect()
+    r.iterations
+        .iter()
+        .map(|m| IterationMetrics { wall_time_s: 0.0, env_steps_per_s: 0.0, update_s: 0.0, rollout_s: 0.0, ..m.clone() })
+        .collect()
 }
 
 /// Events other than the lifecycle ones (which differ by construction).
@@ -98,7 +101,13 @@ fn stopped_and_resumed(cfg: &TrainConfig, options: &EnvOptions, name: &str, k: u
 
 #[test]
 fn stop_and_resume_is_bit_identical_for_ppo_oc_and_tdeoc() {
-    for (algo, precision) in [(Algo::Ppo, Precision::F32), (Algo::Oc, Precision::F32), (Algo::Tdeoc, Precision::F32), (Algo::Ppo, Precision::F64), (Algo::Tdeoc, Precision::F64)] {
+    for (algo, precision) in [
+        (Algo::Ppo, Precision::F32),
+        (Algo::Oc, Precision::F32),
+        (Algo::Tdeoc, Precision::F32),
+        (Algo::Ppo, Precision::F64),
+        (Algo::Tdeoc, Precision::F64),
+    ] {
         let mut cfg = small("hopper", algo, 7, 7);
         cfg.precision = precision;
         let options = EnvOptions::default();
@@ -110,7 +119,8 @@ fn stop_and_resume_is_bit_identical_for_ppo_oc_and_tdeoc() {
         assert_eq!(first.log, joined.path);
         assert_same_run(&reference, &joined, &format!("{algo} {precision}"));
         // The checkpoint holds the parameters and Adam moments in the run's own float type.
-        let saved = checkpoint::load_latest(&tmp_keep(&format!("stop_{algo}_{precision}")), &first.run_stem).unwrap().checkpoint.learner.model;
+        let saved =
+            checkpoint::load_latest(&tmp_keep(&format!("stop_{algo}_{precision}")), &first.run_stem).unwrap().checkpoint.learner.model;
         assert_eq!(saved.precision(), precision);
         match saved {
             ModelState::F32 { params, adam } => assert!(params.len() == adam.len() && params.iter().any(|p| *p != 0.0)),
@@ -198,7 +208,8 @@ fn a_corrupt_checkpoint_is_reported_and_the_previous_one_used() {
     let reference = reference_run(&cfg, &EnvOptions::default(), "ref_corrupt");
     let dir = tmp("corrupt");
     // Checkpoints at 2 and 4, then the stop at 5 writes one more: latest = 5, previous = 4.
-    let first = run_request(&request(&cfg, &EnvOptions::default(), &dir, Resume::Never, 2), &StopAfter { n: 5, asked: AtomicU64::new(0) }).unwrap();
+    let first =
+        run_request(&request(&cfg, &EnvOptions::default(), &dir, Resume::Never, 2), &StopAfter { n: 5, asked: AtomicU64::new(0) }).unwrap();
     let latest = checkpoint::checkpoint_path(&dir, &first.run_stem);
     let mut bytes = std::fs::read(&latest).unwrap();
     let n = bytes.len();
@@ -226,11 +237,28 @@ fn a_corrupt_checkpoint_is_reported_and_the_previous_one_used() {
 
 fn cli(dir: &Path, extra: &[&str]) -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_mujoco-train"));
-    c.args(["hopper", "--algo", "oc", "--seed", "12", "--steps", "6144", "--steps-per-iteration", "512", "--epochs", "2", "--checkpoint-every", "3", "--progress", "lines", "--out"])
-        .arg(dir)
-        .args(extra)
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped());
+    c.args([
+        "hopper",
+        "--algo",
+        "oc",
+        "--seed",
+        "12",
+        "--steps",
+        "6144",
+        "--steps-per-iteration",
+        "512",
+        "--epochs",
+        "2",
+        "--checkpoint-every",
+        "3",
+        "--progress",
+        "lines",
+        "--out",
+    ])
+    .arg(dir)
+    .args(extra)
+    .stdout(Stdio::null())
+    .stderr(Stdio::piped());
     c
 }
 
@@ -238,7 +266,11 @@ fn cli(dir: &Path, extra: &[&str]) -> Command {
 fn wait_for_iterations(dir: &Path, n: usize) {
     let start = Instant::now();
     loop {
-        let logged = std::fs::read_dir(dir).ok().and_then(|mut d| d.find_map(|e| e.ok().map(|e| e.path()).filter(|p| p.extension().is_some_and(|x| x == "mcap")))).and_then(|p| read_run(&p).ok()).map_or(0, |r| r.iterations.len());
+        let logged = std::fs::read_dir(dir)
+            .ok()
+            .and_then(|mut d| d.find_map(|e| e.ok().map(|e| e.path()).filter(|p| p.extension().is_some_and(|x| x == "mcap"))))
+            .and_then(|p| read_run(&p).ok())
+            .map_or(0, |r| r.iterations.len());
         if logged >= n {
             return;
         }

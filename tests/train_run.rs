@@ -56,7 +56,10 @@ fn tdeoc_run_log_has_every_channel_schema_and_metadata() {
         assert!(m.beta_d_correlation.is_some_and(|r| (-1.0..=1.0).contains(&r)), "{:?}", m.beta_d_correlation);
         assert_eq!((m.d_mean_by_option.len(), m.beta_mean_by_option.len()), (2, 2));
         let (b, beta) = (&m.beta_mean_by_option, m.beta_mean.unwrap());
-        assert!(beta >= b[0].min(b[1]) - 1e-12 && beta <= b[0].max(b[1]) + 1e-12, "the mean β lies between the options' means: {b:?} {beta}");
+        assert!(
+            beta >= b[0].min(b[1]) - 1e-12 && beta <= b[0].max(b[1]) + 1e-12,
+            "the mean β lies between the options' means: {b:?} {beta}"
+        );
         let n: Vec<f64> = m.option_steps.iter().map(|&s| s as f64).collect();
         let overall = (m.d_mean_by_option[0] * n[0] + m.d_mean_by_option[1] * n[1]) / (n[0] + n[1]);
         assert!(overall.abs() < 0.25 && m.d_mean_by_option.iter().any(|d| *d != 0.0), "D is standardised over the batch (episode ends included), so the options' means over their decisions average to near 0: {:?} → {overall}", m.d_mean_by_option);
@@ -96,7 +99,9 @@ fn same_seed_and_config_give_identical_metrics() {
     use deoc::nn::Precision;
     let strip = |r: &deoc::log::RunRecord| r.iterations.iter().map(deterministic_part).collect::<Vec<_>>();
     let mut by_precision = Vec::new();
-    for (algo, precision) in [(Algo::Ppo, Precision::F32), (Algo::Oc, Precision::F32), (Algo::Tdeoc, Precision::F32), (Algo::Tdeoc, Precision::F64)] {
+    for (algo, precision) in
+        [(Algo::Ppo, Precision::F32), (Algo::Oc, Precision::F32), (Algo::Tdeoc, Precision::F32), (Algo::Tdeoc, Precision::F64)]
+    {
         let cfg = |seed| TrainConfig { precision, ..small("hopper", algo, seed, 1024) };
         let a = read_run(&train(cfg(5), &tmp(&format!("det_a_{algo}_{precision}")))).unwrap();
         let b = read_run(&train(cfg(5), &tmp(&format!("det_b_{algo}_{precision}")))).unwrap();
@@ -119,7 +124,8 @@ fn unwritable_log_directory_fails_before_training() {
     std::fs::create_dir_all(&dir).unwrap();
     let file = dir.join("a-file");
     std::fs::write(&file, b"x").unwrap();
-    let err = run(small("hopper", Algo::Ppo, 1, 512), &EnvOptions::default(), &file.join("runs"), Display::Quiet, &AtomicBool::new(false)).unwrap_err();
+    let err = run(small("hopper", Algo::Ppo, 1, 512), &EnvOptions::default(), &file.join("runs"), Display::Quiet, &AtomicBool::new(false))
+        .unwrap_err();
     assert!(matches!(err, RunError::Log(_)), "{err}");
     assert!(err.to_string().contains("a-file"), "{err}");
 }

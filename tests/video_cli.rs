@@ -13,12 +13,29 @@ fn writes_the_gif_and_the_filmstrip_and_says_what_it_filmed() {
     let run = trained("cli").0.checkpoint.parent().unwrap().to_path_buf();
     let dir = tmp("cli_ok");
     let out = dir.join("hop.gif");
-    let o = video(&["hopper", "--checkpoint", run.to_str().unwrap(), "--out", out.to_str().unwrap(), "--size", "120x90", "--max-steps", "12", "--episodes", "2", "--filmstrip-frames", "3"]);
+    let o = video(&[
+        "hopper",
+        "--checkpoint",
+        run.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--size",
+        "120x90",
+        "--max-steps",
+        "12",
+        "--episodes",
+        "2",
+        "--filmstrip-frames",
+        "3",
+    ]);
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{stdout}{}", String::from_utf8_lossy(&o.stderr));
     assert!(stdout.contains("deterministic policy") && stdout.contains("episode 2: return"), "{stdout}");
     // 12 steps at every 5th: states 0, 5, 10, 12 of each episode.
-    assert!(stdout.contains("wrote") && stdout.contains("8 frames of 120x130, every 5 steps, 25.00 frames/s = 1.00x real time"), "{stdout}");
+    assert!(
+        stdout.contains("wrote") && stdout.contains("8 frames of 120x130, every 5 steps, 25.00 frames/s = 1.00x real time"),
+        "{stdout}"
+    );
     assert_eq!(read_gif(&out).len(), 8);
     let (w, _, _) = read_png(&dir.join("hop.filmstrip.png"));
     assert_eq!(w, 8 + 3 * (120 + 8), "three panels in a row");
@@ -32,7 +49,18 @@ fn bad_input_is_one_error_line() {
         (vec!["hopper", "--checkpoint", run.to_str().unwrap(), "--out", "x.avi"], "unsupported extension \"avi\""),
         (vec!["sidewalk", "--checkpoint", run.to_str().unwrap(), "--out", "x.gif"], "pixel task"),
         (vec!["hopper", "--checkpoint", dir.join("none").to_str().unwrap(), "--out", "x.gif"], "no checkpoint at"),
-        (vec!["hopper", "--checkpoint", run.to_str().unwrap(), "--out", dir.join("x.mp4").to_str().unwrap(), "--ffmpeg", "/nonexistent/ffmpeg"], "apt-get install ffmpeg"),
+        (
+            vec![
+                "hopper",
+                "--checkpoint",
+                run.to_str().unwrap(),
+                "--out",
+                dir.join("x.mp4").to_str().unwrap(),
+                "--ffmpeg",
+                "/nonexistent/ffmpeg",
+            ],
+            "apt-get install ffmpeg",
+        ),
     ] {
         let o = video(&args);
         let stderr = String::from_utf8_lossy(&o.stderr);
@@ -46,7 +74,10 @@ fn help_names_the_encoders() {
     let o = video(&["--help"]);
     let help = String::from_utf8_lossy(&o.stdout);
     assert!(help.contains("gif") && help.contains("Debian package `ffmpeg`"), "{help}");
-    assert!(["oneroom", "miniworld-tmaze", "sidewalk", "hopper", "agent's own 80x60 view"].iter().all(|t| help.contains(t)), "help names the tasks it films: {help}");
+    assert!(
+        ["oneroom", "miniworld-tmaze", "sidewalk", "hopper", "agent's own 80x60 view"].iter().all(|t| help.contains(t)),
+        "help names the tasks it films: {help}"
+    );
 }
 
 #[test]

@@ -58,13 +58,21 @@ fn unknown_and_mismatched_tasks() {
     r.task = "hoppr".into();
     let e = make_video(&r).unwrap_err();
     assert!(matches!(e, VideoError::UnknownTask { .. }), "{e:?}");
-    assert!(e.to_string().contains("hopper-icewall") && e.to_string().contains("tmaze") && e.to_string().contains("oneroom"), "lists the valid tasks: {e}");
+    assert!(
+        e.to_string().contains("hopper-icewall") && e.to_string().contains("tmaze") && e.to_string().contains("oneroom"),
+        "lists the valid tasks: {e}"
+    );
     // A MuJoCo checkpoint for a pixel task: the problem (kinds) and both fixes.
     r.task = "oneroom".into();
     let e = make_video(&r).unwrap_err();
     assert!(matches!(&e, VideoError::KindMismatch { found, task_kind: "pixel", found_kind: "MuJoCo", .. } if found == "hopper"), "{e:?}");
     let m = e.to_string();
-    assert!(m.contains("a hopper run, a MuJoCo task, but oneroom is a pixel task") && m.contains("mujoco-train video hopper --checkpoint") && m.contains("mujoco-train oneroom --out"), "{m}");
+    assert!(
+        m.contains("a hopper run, a MuJoCo task, but oneroom is a pixel task")
+            && m.contains("mujoco-train video hopper --checkpoint")
+            && m.contains("mujoco-train oneroom --out"),
+        "{m}"
+    );
     assert!(!dir.join("a.gif").exists(), "no output for a refused checkpoint");
     r.task = "walker2d".into();
     let e = make_video(&r).unwrap_err();
@@ -105,7 +113,8 @@ fn unwritable_outputs_and_unsupported_extensions() {
 #[test]
 fn settings_out_of_range() {
     let dir = tmp("errors_settings");
-    let cases: [(&str, fn(&mut VideoRequest)); 4] = [
+    type Case = (&'static str, fn(&mut VideoRequest));
+    let cases: [Case; 4] = [
         ("--episodes must be at least 1", |r| r.episodes = 0),
         ("--max-steps must be at least 1", |r| r.max_steps = Some(0)),
         ("--every must be at least 1", |r| r.every = Some(0)),
@@ -139,6 +148,8 @@ fn mp4_through_ffmpeg() {
     assert!(e.to_string().contains("apt-get install ffmpeg") && e.to_string().contains(".gif"), "{e}");
     assert!(!dir.join("run.mp4").exists());
     if !ffmpeg_installed() {
+        // CI (`.ci/run` sets CI) must encode: scripts/setup installs ffmpeg there.
+        assert!(std::env::var_os("CI").is_none(), "ffmpeg is not installed in CI: scripts/setup installs the Debian package ffmpeg");
         println!("skipping the MP4 encoding check: ffmpeg is not installed (Debian package ffmpeg; scripts/setup installs it)");
         return;
     }
@@ -148,7 +159,17 @@ fn mp4_through_ffmpeg() {
     // Hopper at every step: 125 frames/s; 6 states, the last held 1 s (125 frames).
     assert_eq!((s.frames.clone(), s.fps), (vec![6], 125.0));
     let probe = Command::new("ffprobe")
-        .args(["-v", "error", "-count_frames", "-select_streams", "v:0", "-show_entries", "stream=codec_name,width,height,nb_read_frames,r_frame_rate", "-of", "csv=p=0"])
+        .args([
+            "-v",
+            "error",
+            "-count_frames",
+            "-select_streams",
+            "v:0",
+            "-show_entries",
+            "stream=codec_name,width,height,nb_read_frames,r_frame_rate",
+            "-of",
+            "csv=p=0",
+        ])
         .arg(dir.join("run.mp4"))
         .output()
         .unwrap();

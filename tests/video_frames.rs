@@ -41,7 +41,10 @@ fn marks_switches_and_returns() {
     assert_eq!(e.len(), 6);
     assert_eq!(e.termination_states(), [2, 3, 5]);
     assert_eq!(e.switch_states(), [2, 5]);
-    assert_eq!([0, 2, 3, 4, 5, 6].map(|t| e.mark_at(t)), [Mark::None, Mark::Switched, Mark::Terminated, Mark::None, Mark::Switched, Mark::None]);
+    assert_eq!(
+        [0, 2, 3, 4, 5, 6].map(|t| e.mark_at(t)),
+        [Mark::None, Mark::Switched, Mark::Terminated, Mark::None, Mark::Switched, Mark::None]
+    );
     assert_eq!((e.option_at(4), e.option_at(6)), (1, 0), "the final state shows the last option");
     assert_eq!((e.return_until(0), e.return_until(3), e.total_return()), (0.0, 6.0, 21.0));
     assert_eq!(e.option_steps(3), [3, 3, 0]);
@@ -74,7 +77,10 @@ fn band_shows_the_option_and_the_timeline() {
     // re-pick at s_3 (column 60, upper half only).
     let y = h + BAR_HEIGHT;
     let mid = y + (BAND_HEIGHT - BAR_HEIGHT) / 2 + 2;
-    assert_eq!([10, 30, 50, 70, 90, 110].map(|x| c.pixel(x, mid)), [option_rgb(0), option_rgb(0), option_rgb(1), option_rgb(1), FUTURE, FUTURE]);
+    assert_eq!(
+        [10, 30, 50, 70, 90, 110].map(|x| c.pixel(x, mid)),
+        [option_rgb(0), option_rgb(0), option_rgb(1), option_rgb(1), FUTURE, FUTURE]
+    );
     assert_eq!([c.pixel(39, y), c.pixel(40, y + 12), c.pixel(39, mid)], [INK; 3]);
     assert_eq!([c.pixel(60, y), c.pixel(60, y + 6)], [REPICK_TICK; 2]);
     assert_eq!(c.pixel(60, y + 10), option_rgb(1), "the re-pick tick is half height");

@@ -215,7 +215,14 @@ fn pixel_view_draws_the_observation_and_the_path_in_option_colours() {
     let start = scene.states[0].agent.pos;
     let end = scene.states[8].agent.pos;
     assert!((end[0] - start[0]).hypot(end[1] - start[1]) > 1.1, "the agent walked {start:?} -> {end:?}");
-    let e = EpisodeTrace { reset_seed: Some(5), scene: scene.into(), options: vec![0, 0, 0, 0, 1, 1, 1, 1], terminated: vec![false; 9], rewards: vec![0.0; 8], cut: false };
+    let e = EpisodeTrace {
+        reset_seed: Some(5),
+        scene: scene.into(),
+        options: vec![0, 0, 0, 0, 1, 1, 1, 1],
+        terminated: vec![false; 9],
+        rewards: vec![0.0; 8],
+        cut: false,
+    };
     // The default picture: the view enlarged 4 times beside a 320 × 240 view from above.
     let (w, h) = default_size("oneroom");
     assert_eq!((w, h), (640, 240));
@@ -257,7 +264,14 @@ fn every_pixel_task_is_seen_with_the_agent_where_it_stands() {
     for task in ["oneroom", "miniworld-tmaze", "sidewalk"] {
         let mut env = make_pixel_env(task, MiniWorldConfig::default()).unwrap();
         env.reset(Some(2)).unwrap();
-        let e = EpisodeTrace { reset_seed: Some(2), scene: env.first_state().into(), options: vec![0], terminated: vec![false, false], rewards: vec![0.0], cut: false };
+        let e = EpisodeTrace {
+            reset_seed: Some(2),
+            scene: env.first_state().into(),
+            options: vec![0],
+            terminated: vec![false, false],
+            rewards: vec![0.0],
+            cut: false,
+        };
         let mut view = PixelView::new(task, &EnvOptions::default(), w, h).unwrap();
         let mut rgb = vec![0; w * h * 3];
         view.render(&e, 0, &mut rgb).unwrap();
@@ -270,9 +284,15 @@ fn every_pixel_task_is_seen_with_the_agent_where_it_stands() {
         let whole = x1 - x0 + 2.0 <= MAX_TOP_SPAN && z1 - z0 + 2.0 <= MAX_TOP_SPAN;
         assert_eq!(whole, task != "sidewalk", "{task}: only Sidewalk's street is larger than the window");
         if whole {
-            assert!(region.x[0] <= x0 - 1.0 && region.x[1] >= x1 + 1.0 && region.z[0] <= z0 - 1.0 && region.z[1] >= z1 + 1.0, "{task}: the whole world {region:?}");
+            assert!(
+                region.x[0] <= x0 - 1.0 && region.x[1] >= x1 + 1.0 && region.z[0] <= z0 - 1.0 && region.z[1] >= z1 + 1.0,
+                "{task}: the whole world {region:?}"
+            );
         }
-        assert!(region.x[1] - region.x[0] <= MAX_TOP_SPAN * 4.0 / 3.0 + 1e-9 && region.z[1] - region.z[0] <= MAX_TOP_SPAN + 1e-9, "{task}: {region:?}");
+        assert!(
+            region.x[1] - region.x[0] <= MAX_TOP_SPAN * 4.0 / 3.0 + 1e-9 && region.z[1] - region.z[0] <= MAX_TOP_SPAN + 1e-9,
+            "{task}: {region:?}"
+        );
         let [px, py] = region.pixel(pos, w / 2, h);
         let red = (0..w * h)
             .filter(|&i| {
@@ -309,9 +329,19 @@ fn filmstrip_panels_are_the_recorded_observations() {
         // away from the switch frame's border.
         let panel = agent_panel(&rgb, w, 3, [x, y]);
         let expected = scaled(&pixels(e).obs[t]);
-        let inner = |v: &[u8]| -> Vec<u8> { (0..v.len() / 3).filter(|&j| (10..60 * SCALE - 10).contains(&(j / (80 * SCALE))) && (10..80 * SCALE - 10).contains(&(j % (80 * SCALE)))).flat_map(|j| v[3 * j..3 * j + 3].to_vec()).collect() };
+        let inner = |v: &[u8]| -> Vec<u8> {
+            (0..v.len() / 3)
+                .filter(|&j| (10..60 * SCALE - 10).contains(&(j / (80 * SCALE))) && (10..80 * SCALE - 10).contains(&(j % (80 * SCALE))))
+                .flat_map(|j| v[3 * j..3 * j + 3].to_vec())
+                .collect()
+        };
         assert!(inner(&panel) == inner(&expected), "panel {i} (state {t}) shows its observation");
-        assert_eq!(&rgb[3 * ((y + H + 30) * w + x + 9)..][..3], &option_rgb(e.option_at(t)), "panel {i}: chip of option {}", e.option_at(t));
+        assert_eq!(
+            &rgb[3 * ((y + H + 30) * w + x + 9)..][..3],
+            &option_rgb(e.option_at(t)),
+            "panel {i}: chip of option {}",
+            e.option_at(t)
+        );
     }
 }
 
@@ -323,7 +353,12 @@ fn a_checkpoint_of_the_other_kind_names_the_problem_and_the_fix() {
     let e = make_video(&r).unwrap_err();
     assert!(matches!(&e, VideoError::KindMismatch { found, task_kind: "MuJoCo", found_kind: "pixel", .. } if found == "oneroom"), "{e:?}");
     let m = e.to_string();
-    assert!(m.contains("a oneroom run, a pixel task, but hopper is a MuJoCo task") && m.contains("mujoco-train video oneroom --checkpoint") && m.contains("mujoco-train hopper --out"), "{m}");
+    assert!(
+        m.contains("a oneroom run, a pixel task, but hopper is a MuJoCo task")
+            && m.contains("mujoco-train video oneroom --checkpoint")
+            && m.contains("mujoco-train hopper --out"),
+        "{m}"
+    );
     // Another pixel task: the task mismatch, with the command that films it.
     r.task = "sidewalk".into();
     let e = make_video(&r).unwrap_err();
@@ -337,7 +372,20 @@ fn cli_films_a_pixel_checkpoint_and_says_its_pace() {
     let dir = tmp("pixels_cli");
     let out = dir.join("room.gif");
     let o = Command::new(env!("CARGO_BIN_EXE_mujoco-train"))
-        .args(["video", "oneroom", "--checkpoint", trained().0.to_str().unwrap(), "--out", out.to_str().unwrap(), "--size", "320x120", "--max-steps", "10", "--filmstrip-frames", "2"])
+        .args([
+            "video",
+            "oneroom",
+            "--checkpoint",
+            trained().0.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--size",
+            "320x120",
+            "--max-steps",
+            "10",
+            "--filmstrip-frames",
+            "2",
+        ])
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&o.stdout);

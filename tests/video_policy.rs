@@ -44,10 +44,12 @@ fn independent_options(stochastic: bool) -> Vec<Vec<usize>> {
     let draw = |p: &[f64], rng: &mut rand_chacha::ChaCha8Rng| {
         let u: f64 = rng.gen();
         let mut acc = 0.0;
-        p.iter().position(|&q| {
-            acc += q;
-            u < acc
-        }).unwrap_or(p.len() - 1)
+        p.iter()
+            .position(|&q| {
+                acc += q;
+                u < acc
+            })
+            .unwrap_or(p.len() - 1)
     };
     let mut out = ActOutputs::new(2, 3);
     let mut buf = vec![0.0; 11];
@@ -118,7 +120,10 @@ fn stochastic_video_samples_from_the_seed_streams_and_its_bar_follows_the_option
     assert_eq!(options, independent_options(true), "actions from stream_rng(seed, Actions), options from stream_rng(seed, Options)");
     let switches: usize = s.episodes.iter().map(|e| e.switch_states().len()).sum();
     let repicks: usize = s.episodes.iter().map(|e| e.termination_states().len()).sum::<usize>() - switches;
-    assert!(switches >= 3 && repicks >= 3, "the sampled policy switches ({switches}) and re-picks ({repicks}) often enough to test the marks");
+    assert!(
+        switches >= 3 && repicks >= 3,
+        "the sampled policy switches ({switches}) and re-picks ({repicks}) often enough to test the marks"
+    );
     check_frames(&dir.join("run.gif"), &s.episodes, (W, H), 1, 2, 100);
 }
 

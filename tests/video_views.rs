@@ -14,7 +14,14 @@ fn state(task: &str, dx: f64) -> EpisodeTrace {
     env.reset(Some(3)).unwrap();
     let mut q = env.qpos().to_vec();
     q[0] += dx;
-    EpisodeTrace { reset_seed: Some(3), scene: MujocoScene { model: env.model().clone(), qpos: vec![q] }.into(), options: vec![0], terminated: vec![false], rewards: vec![0.0], cut: false }
+    EpisodeTrace {
+        reset_seed: Some(3),
+        scene: MujocoScene { model: env.model().clone(), qpos: vec![q] }.into(),
+        options: vec![0],
+        terminated: vec![false],
+        rewards: vec![0.0],
+        cut: false,
+    }
 }
 
 fn render(task: &str, e: &EpisodeTrace) -> Vec<u8> {
@@ -82,14 +89,21 @@ fn tmaze_is_seen_from_above_with_the_ball_at_its_position() {
         scene.qpos[0] = vec![x, y];
         let rgb = render("tmaze", &e);
         // The ball (0.2, 0.2, 0.9): its centroid.
-        let ball: Vec<(usize, usize)> = (0..W * H).filter(|&i| rgb[3 * i + 2] > 150 && rgb[3 * i] < 120 && rgb[3 * i + 1] < 120).map(|i| (i % W, i / W)).collect();
+        let ball: Vec<(usize, usize)> =
+            (0..W * H).filter(|&i| rgb[3 * i + 2] > 150 && rgb[3 * i] < 120 && rgb[3 * i + 1] < 120).map(|i| (i % W, i / W)).collect();
         assert!(ball.len() > 20, "ball at ({x}, {y}): {} pixels", ball.len());
-        let (cx, cy) = (ball.iter().map(|p| p.0 as f64).sum::<f64>() / ball.len() as f64, ball.iter().map(|p| p.1 as f64).sum::<f64>() / ball.len() as f64);
+        let (cx, cy) = (
+            ball.iter().map(|p| p.0 as f64).sum::<f64>() / ball.len() as f64,
+            ball.iter().map(|p| p.1 as f64).sum::<f64>() / ball.len() as f64,
+        );
         // Pinhole from 1 m above (0, 0.125, 0), fovy 45°: the ball's top (z = 0.06) is 0.94 m away.
         let t = (22.5f64).to_radians().tan();
         let (u, v) = (x / 0.94 / (t * W as f64 / H as f64), (y - 0.125) / 0.94 / t);
         let (ex, ey) = ((1.0 + u) * W as f64 / 2.0, (1.0 - v) * H as f64 / 2.0);
-        assert!((cx - ex).abs() < 2.5 && (cy - ey).abs() < 2.5, "ball at ({x}, {y}) drawn at ({cx:.1}, {cy:.1}), expected ({ex:.1}, {ey:.1})");
+        assert!(
+            (cx - ex).abs() < 2.5 && (cy - ey).abs() < 2.5,
+            "ball at ({x}, {y}) drawn at ({cx:.1}, {cy:.1}), expected ({ex:.1}, {ey:.1})"
+        );
     }
 }
 

@@ -88,10 +88,7 @@ impl FromStr for Algo {
         Self::ALL
             .into_iter()
             .find(|a| a.as_str() == s)
-            .ok_or_else(|| ConfigError::UnknownAlgo {
-                name: s.to_string(),
-                valid: Self::ALL.map(|a| a.as_str()).join(", "),
-            })
+            .ok_or_else(|| ConfigError::UnknownAlgo { name: s.to_string(), valid: Self::ALL.map(|a| a.as_str()).join(", ") })
     }
 }
 
@@ -126,10 +123,7 @@ impl FromStr for LrSchedule {
         Self::ALL
             .into_iter()
             .find(|l| l.as_str() == s)
-            .ok_or_else(|| ConfigError::UnknownSchedule {
-                name: s.to_string(),
-                valid: Self::ALL.map(|l| l.as_str()).join(", "),
-            })
+            .ok_or_else(|| ConfigError::UnknownSchedule { name: s.to_string(), valid: Self::ALL.map(|l| l.as_str()).join(", ") })
     }
 }
 
@@ -325,11 +319,7 @@ impl TrainConfig {
 
     /// The scalars `diversity_bonus` needs (pair factor, scale, max pairs).
     pub fn diversity_params(&self) -> DiversityParams {
-        DiversityParams {
-            bonus_pair_factor: self.bonus_pair_factor,
-            bonus_scale: self.bonus_scale,
-            max_pairs: self.bonus_max_pairs,
-        }
+        DiversityParams { bonus_pair_factor: self.bonus_pair_factor, bonus_scale: self.bonus_scale, max_pairs: self.bonus_max_pairs }
     }
 
     /// Number of iterations the budget allows: ⌈total_steps / steps_per_iteration⌉ (0 if T = 0).

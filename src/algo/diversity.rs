@@ -38,10 +38,7 @@ pub enum DiversityEstimator {
 
 impl DiversityEstimator {
     /// All estimators, in CLI order.
-    pub const ALL: [DiversityEstimator; 2] = [
-        DiversityEstimator::SoftmaxCe,
-        DiversityEstimator::GaussianKl,
-    ];
+    pub const ALL: [DiversityEstimator; 2] = [DiversityEstimator::SoftmaxCe, DiversityEstimator::GaussianKl];
 
     /// CLI / config name (`softmax-ce`, `gaussian-kl`).
     pub fn as_str(self) -> &'static str {
@@ -65,10 +62,7 @@ impl FromStr for DiversityEstimator {
         Self::ALL
             .into_iter()
             .find(|e| e.as_str() == s)
-            .ok_or_else(|| ConfigError::UnknownEstimator {
-                name: s.to_string(),
-                valid: Self::ALL.map(|e| e.as_str()).join(", "),
-            })
+            .ok_or_else(|| ConfigError::UnknownEstimator { name: s.to_string(), valid: Self::ALL.map(|e| e.as_str()).join(", ") })
     }
 }
 
@@ -85,11 +79,7 @@ pub struct DiversityParams {
 
 impl Default for DiversityParams {
     fn default() -> Self {
-        DiversityParams {
-            bonus_pair_factor: 2.0,
-            bonus_scale: 0.1,
-            max_pairs: 6,
-        }
+        DiversityParams { bonus_pair_factor: 2.0, bonus_scale: 0.1, max_pairs: 6 }
     }
 }
 
@@ -99,19 +89,12 @@ pub fn all_option_pairs(num_options: usize) -> Vec<(usize, usize)> {
 }
 
 /// The unordered option pairs (i<j) the bonus averages over; see the module docs.
-pub fn sample_option_pairs(
-    num_options: usize,
-    max_pairs: usize,
-    rng: &mut impl Rng,
-) -> Vec<(usize, usize)> {
+pub fn sample_option_pairs(num_options: usize, max_pairs: usize, rng: &mut impl Rng) -> Vec<(usize, usize)> {
     let all = all_option_pairs(num_options);
     if all.len() <= max_pairs {
         return all;
     }
-    rand::seq::index::sample(rng, all.len(), max_pairs)
-        .into_iter()
-        .map(|k| all[k])
-        .collect()
+    rand::seq::index::sample(rng, all.len(), max_pairs).into_iter().map(|k| all[k]).collect()
 }
 
 /// Numerically stable softmax over a vector of action components.
@@ -130,11 +113,7 @@ pub fn categorical_cross_entropy(p: &[f64], q: &[f64]) -> f64 {
 /// CE of two distributions clipped to [`clip`, 1], per dimension: −Σ_d p_d·log q_d / len.
 pub fn clipped_cross_entropy(p: &[f64], q: &[f64], clip: f64) -> f64 {
     let clip = |x: f64| x.clamp(clip, 1.0);
-    -p.iter()
-        .zip(q)
-        .map(|(&pd, &qd)| clip(pd) * clip(qd).ln())
-        .sum::<f64>()
-        / p.len() as f64
+    -p.iter().zip(q).map(|(&pd, &qd)| clip(pd) * clip(qd).ln()).sum::<f64>() / p.len() as f64
 }
 
 /// Softmax-CE of two sampled actions: CE(softmax(a_i), softmax(a_j)) / act_dim (spec §4).
@@ -148,22 +127,14 @@ pub fn gaussian_kl(mu_i: &[f64], log_std_i: &[f64], mu_j: &[f64], log_std_j: &[f
         .map(|d| {
             let var_i = (2.0 * log_std_i[d]).exp();
             let var_j = (2.0 * log_std_j[d]).exp();
-            log_std_j[d] - log_std_i[d] + (var_i + (mu_i[d] - mu_j[d]).powi(2)) / (2.0 * var_j)
-                - 0.5
+            log_std_j[d] - log_std_i[d] + (var_i + (mu_i[d] - mu_j[d]).powi(2)) / (2.0 * var_j) - 0.5
         })
         .sum()
 }
 
 /// Symmetrised Gaussian KL per action dimension: ½[KL(i‖j) + KL(j‖i)] / act_dim.
-pub fn gaussian_symmetric_kl(
-    mu_i: &[f64],
-    log_std_i: &[f64],
-    mu_j: &[f64],
-    log_std_j: &[f64],
-) -> f64 {
-    0.5 * (gaussian_kl(mu_i, log_std_i, mu_j, log_std_j)
-        + gaussian_kl(mu_j, log_std_j, mu_i, log_std_i))
-        / mu_i.len() as f64
+pub fn gaussian_symmetric_kl(mu_i: &[f64], log_std_i: &[f64], mu_j: &[f64], log_std_j: &[f64]) -> f64 {
+    0.5 * (gaussian_kl(mu_i, log_std_i, mu_j, log_std_j) + gaussian_kl(mu_j, log_std_j, mu_i, log_std_i)) / mu_i.len() as f64
 }
 
 /// R_bonus(s) for Gaussian options (spec §4). `means`, `log_stds`: row-major K × act_dim.
@@ -192,12 +163,9 @@ pub fn diversity_bonus(
                 let a_j = sample_gaussian(row(means, j, act_dim), row(log_stds, j, act_dim), rng);
                 softmax_cross_entropy(&a_i, &a_j)
             }
-            DiversityEstimator::GaussianKl => gaussian_symmetric_kl(
-                row(means, i, act_dim),
-                row(log_stds, i, act_dim),
-                row(means, j, act_dim),
-                row(log_stds, j, act_dim),
-            ),
+            DiversityEstimator::GaussianKl => {
+                gaussian_symmetric_kl(row(means, i, act_dim), row(log_stds, i, act_dim), row(means, j, act_dim), row(log_stds, j, act_dim))
+            }
         };
     }
     Ok(params.bonus_pair_factor * (total / pairs.len() as f64) * params.bonus_scale)
@@ -215,26 +183,13 @@ pub fn discrete_diversity_bonus(
     params: &DiversityParams,
     rng: &mut impl Rng,
 ) -> Result<f64, AlgoError> {
-    check_shape(
-        "action_probs",
-        action_probs.len(),
-        num_options,
-        num_actions,
-        params,
-    )?;
+    check_shape("action_probs", action_probs.len(), num_options, num_actions, params)?;
     if num_options == 1 {
         return Ok(0.0);
     }
     let pairs = sample_option_pairs(num_options, params.max_pairs, rng);
-    let total: f64 = pairs
-        .iter()
-        .map(|&(i, j)| {
-            categorical_cross_entropy(
-                row(action_probs, i, num_actions),
-                row(action_probs, j, num_actions),
-            )
-        })
-        .sum();
+    let total: f64 =
+        pairs.iter().map(|&(i, j)| categorical_cross_entropy(row(action_probs, i, num_actions), row(action_probs, j, num_actions))).sum();
     Ok(params.bonus_pair_factor * (total / pairs.len() as f64) * params.bonus_scale)
 }
 
@@ -249,7 +204,9 @@ pub fn policy_diversity_bonus(
     probs: &mut Vec<f64>,
 ) -> Result<f64, AlgoError> {
     match out.dist {
-        crate::nn::ActionDist::Gaussian { act_dim } => diversity_bonus(&out.mean, &out.log_std, out.num_options, act_dim, estimator, params, rng),
+        crate::nn::ActionDist::Gaussian { act_dim } => {
+            diversity_bonus(&out.mean, &out.log_std, out.num_options, act_dim, estimator, params, rng)
+        }
         crate::nn::ActionDist::Categorical { n_actions } => {
             out.action_probs_into(probs);
             discrete_diversity_bonus(probs, out.num_options, n_actions, params, rng)
@@ -265,10 +222,7 @@ pub fn d_signal(bonuses: &[f64], d_scale: f64) -> Vec<f64> {
         return Vec::new();
     }
     let (mean, std) = mean_std(bonuses);
-    bonuses
-        .iter()
-        .map(|b| (b - mean) / (std + STANDARDIZE_EPS) * d_scale)
-        .collect()
+    bonuses.iter().map(|b| (b - mean) / (std + STANDARDIZE_EPS) * d_scale).collect()
 }
 
 /// D standardised over each option's own steps ([`d_signal`] on the steps of each option,
@@ -302,17 +256,9 @@ fn sample_gaussian(mean: &[f64], log_std: &[f64], rng: &mut impl Rng) -> Vec<f64
 }
 
 /// Validate a K × dim row-major slice and the pair budget.
-fn check_shape(
-    name: &'static str,
-    len: usize,
-    num_options: usize,
-    dim: usize,
-    params: &DiversityParams,
-) -> Result<(), AlgoError> {
+fn check_shape(name: &'static str, len: usize, num_options: usize, dim: usize, params: &DiversityParams) -> Result<(), AlgoError> {
     if num_options == 0 {
-        return Err(AlgoError::ZeroSize {
-            name: "num_options",
-        });
+        return Err(AlgoError::ZeroSize { name: "num_options" });
     }
     if dim == 0 {
         return Err(AlgoError::ZeroSize { name: "act_dim" });
@@ -322,11 +268,7 @@ fn check_shape(
     }
     let expected = num_options * dim;
     if len != expected {
-        return Err(AlgoError::LengthMismatch {
-            name,
-            expected,
-            got: len,
-        });
+        return Err(AlgoError::LengthMismatch { name, expected, got: len });
     }
     Ok(())
 }

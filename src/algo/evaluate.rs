@@ -144,7 +144,13 @@ impl<'a, R: OptionRule> EpisodeStepper<'a, R> {
 
 /// Runs `episodes` episodes of the deterministic policy on `env`, the first reset seeded with
 /// `seed`.
-pub fn evaluate(net: &mut dyn Policy, norm: &ObsNormalizer, env: &mut dyn Task, episodes: usize, seed: u64) -> Result<Vec<EvalEpisode>, RolloutError> {
+pub fn evaluate(
+    net: &mut dyn Policy,
+    norm: &ObsNormalizer,
+    env: &mut dyn Task,
+    episodes: usize,
+    seed: u64,
+) -> Result<Vec<EvalEpisode>, RolloutError> {
     let k = net.num_options();
     let mut stepper = EpisodeStepper::new(net, norm, Deterministic);
     let mut results = Vec::with_capacity(episodes);

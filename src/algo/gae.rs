@@ -68,25 +68,13 @@ pub fn compute_gae(
             1.0
         };
         // At a termination the next value is ignored entirely (it may be garbage).
-        let next_value = if bootstrap > 0.0 {
-            next_option_values[t]
-        } else {
-            0.0
-        };
+        let next_value = if bootstrap > 0.0 { next_option_values[t] } else { 0.0 };
         let delta = rewards[t] + gamma * next_value - option_values[t];
-        let carry = if done {
-            0.0
-        } else {
-            gamma * lambda * last_gae_lam
-        };
+        let carry = if done { 0.0 } else { gamma * lambda * last_gae_lam };
         last_gae_lam = delta + carry;
         advantages[t] = last_gae_lam;
     }
-    let returns = advantages
-        .iter()
-        .zip(option_values)
-        .map(|(a, q)| a + q)
-        .collect();
+    let returns = advantages.iter().zip(option_values).map(|(a, q)| a + q).collect();
     Ok((advantages, returns))
 }
 
@@ -134,11 +122,7 @@ fn check_len(name: &'static str, expected: usize, got: usize) -> Result<(), Algo
     if got == expected {
         Ok(())
     } else {
-        Err(AlgoError::LengthMismatch {
-            name,
-            expected,
-            got,
-        })
+        Err(AlgoError::LengthMismatch { name, expected, got })
     }
 }
 
@@ -147,10 +131,6 @@ fn check_unit(name: &'static str, value: f64) -> Result<(), AlgoError> {
     if (0.0..=1.0).contains(&value) {
         Ok(())
     } else {
-        Err(AlgoError::OutOfRange {
-            name,
-            value,
-            range: "[0, 1]",
-        })
+        Err(AlgoError::OutOfRange { name, value, range: "[0, 1]" })
     }
 }

@@ -3,9 +3,9 @@
 //! and one update (§5–§7), and returns the iteration's metrics (§11).
 use super::config::TrainConfig;
 use super::error::ConfigError;
+use super::evaluate::{evaluate, EvalEpisode};
 use super::reuse::OptionStore;
 use super::rollout::{Collector, CollectorState, Rollout, RolloutError};
-use super::evaluate::{evaluate, EvalEpisode};
 use super::sample::Sample;
 use super::seeding::{eval_seed, stream_rng, RngStream};
 use super::update::{mean_by_option, update, UpdateBuffers, UpdateError, UpdateStats};
@@ -14,7 +14,10 @@ use crate::log::messages::{EpisodeRecord, IterationMetrics};
 
 /// The quantiles of β logged per iteration (`beta_quantiles`).
 pub const BETA_QUANTILES: [f64; 3] = [0.1, 0.5, 0.9];
-use crate::nn::{Adam, AdamConfig, AdamVariant, CnnSpec, Float, NnError, ObsNormalizer, ObsNormalizerConfig, OptionCriticNet, ParamGroup, PixelOptionCriticNet, Policy, Precision, TrainNet};
+use crate::nn::{
+    Adam, AdamConfig, AdamVariant, CnnSpec, Float, NnError, ObsNormalizer, ObsNormalizerConfig, OptionCriticNet, ParamGroup,
+    PixelOptionCriticNet, Policy, Precision, TrainNet,
+};
 use rand_chacha::ChaCha8Rng;
 use std::time::Instant;
 
@@ -110,7 +113,11 @@ struct Model<T, N> {
 }
 
 fn adam_for<T: Float>(cfg: &TrainConfig, num_params: usize, groups: Vec<ParamGroup>) -> Result<Adam<T>, TrainError> {
-    Ok(Adam::new(num_params, groups, AdamConfig { beta1: cfg.adam_beta1, beta2: cfg.adam_beta2, eps: cfg.adam_eps, variant: AdamVariant::Baselines })?)
+    Ok(Adam::new(
+        num_params,
+        groups,
+        AdamConfig { beta1: cfg.adam_beta1, beta2: cfg.adam_beta2, eps: cfg.adam_eps, variant: AdamVariant::Baselines },
+    )?)
 }
 
 impl<T: Float> Model<T, OptionCriticNet<T>> {
@@ -127,7 +134,8 @@ impl<T: Float> Model<T, PixelOptionCriticNet<T>> {
     /// The pixel network: PPO-for-Atari's CNN under the option-critic heads (`nn::pixel_net`).
     fn new_pixels(cfg: &TrainConfig, frame: crate::nn::ImageShape, n_actions: usize) -> Result<Self, TrainError> {
         let mut init_rng = stream_rng(cfg.seed, RngStream::Init);
-        let mut net = PixelOptionCriticNet::<T>::new(frame, &CnnSpec::atari(), n_actions, cfg.num_options, &cfg.hidden_sizes, &mut init_rng)?;
+        let mut net =
+            PixelOptionCriticNet::<T>::new(frame, &CnnSpec::atari(), n_actions, cfg.num_options, &cfg.hidden_sizes, &mut init_rng)?;
         apply_init_settings(cfg, net.head_mut(), &mut init_rng);
         let adam = adam_for(cfg, net.num_params(), net.head().param_groups(cfg.lr, cfg.termination_lr))?;
         Ok(Model { net, adam, buffers: UpdateBuffers::default() })
@@ -148,7 +156,6 @@ impl<T: Float, N: TrainNet<T>> Model<T, N> {
         self.adam = adam.clone();
         Ok(())
     }
-
 }
 
 impl<T: Float> Model<T, OptionCriticNet<T>> {
@@ -156,7 +163,9 @@ impl<T: Float> Model<T, OptionCriticNet<T>> {
     fn log_std_mean(&self) -> Vec<f64> {
         let (k, ad) = (self.net.num_options(), self.net.act_dim());
         let start = self.net.layout().log_std.start;
-        (0..k).map(|o| self.net.params()[start + o * ad..start + (o + 1) * ad].iter().map(|v| v.as_f64()).sum::<f64>() / ad as f64).collect()
+        (0..k)
+            .map(|o| self.net.params()[start + o * ad..start + (o + 1) * ad].iter().map(|v| v.as_f64()).sum::<f64>() / ad as f64)
+            .collect()
     }
 }
 
@@ -257,7 +266,19 @@ impl Learner {
         let stores = (0..k).map(|_| OptionStore::with_rule(cfg.reuse_min_samples(), cfg.reuse_rule)).collect();
         let collector = Collector::new(env, k, cfg.seed);
         let rng_minibatch = stream_rng(cfg.seed, RngStream::Minibatch);
-        Ok(Learner { cfg, model, norm, stores, collector, rng_minibatch, iteration: 0, global_step: 0, started: Instant::now(), wall_time_before_s: 0.0, trajectory_every: None })
+        Ok(Learner {
+            cfg,
+            model,
+            norm,
+            stores,
+            collector,
+            rng_minibatch,
+            iteration: 0,
+            global_step: 0,
+            started: Instant::now(),
+            wall_time_before_s: 0.0,
+            trajectory_every: None,
+        })
     }
 
     /// A learner for `cfg` on `env` that continues from `state` (saved by [`Learner::save_state`]
@@ -270,7 +291,13 @@ impl Learner {
             (Models::F64(m), ModelState::F64 { params, adam }) => m.restore(params, adam)?,
             (Models::PixelsF32(m), ModelState::F32 { params, adam }) => m.restore(params, adam)?,
             (Models::PixelsF64(m), ModelState::F64 { params, adam }) => m.restore(params, adam)?,
-            (_, saved) => return Err(TrainError::StateMismatch(format!("precision: the configuration has {}, the state {}", l.cfg.precision, saved.precision()))),
+            (_, saved) => {
+                return Err(TrainError::StateMismatch(format!(
+                    "precision: the configuration has {}, the state {}",
+                    l.cfg.precision,
+                    saved.precision()
+                )))
+            }
         }
         if state.normalizer.obs_dim() != l.norm.obs_dim() {
             return Err(mismatch("normaliser dimensions", l.norm.obs_dim(), state.normalizer.obs_dim()));
@@ -374,7 +401,7 @@ impl Learner {
     /// One rollout of T steps and one update.
     pub fn iterate(&mut self) -> Result<IterationOutput, TrainError> {
         if let Some(k) = self.trajectory_every {
-            self.collector.set_trajectory_recording(Some(self.iteration % k == 0));
+            self.collector.set_trajectory_recording(Some(self.iteration.is_multiple_of(k)));
         }
         let t0 = Instant::now();
         let steps = self.cfg.steps_per_iteration;
@@ -387,7 +414,17 @@ impl Learner {
         let progress = *global_step as f64 / cfg.total_steps.max(1) as f64;
         *global_step += rollout.len() as u64;
         let t1 = Instant::now();
-        let stats = with_model!(&mut *model, |m| update(cfg, &mut m.net, norm, &mut m.adam, stores, rollout, rng_minibatch, progress, &mut m.buffers))?;
+        let stats = with_model!(&mut *model, |m| update(
+            cfg,
+            &mut m.net,
+            norm,
+            &mut m.adam,
+            stores,
+            rollout,
+            rng_minibatch,
+            progress,
+            &mut m.buffers
+        ))?;
         let update_s = t1.elapsed().as_secs_f64();
         let log_std_mean = match &*model {
             Models::F32(m) => m.log_std_mean(),
@@ -397,14 +434,33 @@ impl Learner {
         };
         let wall_time_s = self.wall_time_s();
         let rollout = self.collector.last_rollout();
-        let metrics = Self::metrics(&self.cfg, self.iteration, self.global_step, wall_time_s, log_std_mean, rollout, &stats, rollout_s, update_s);
+        let metrics =
+            Self::metrics(&self.cfg, self.iteration, self.global_step, wall_time_s, log_std_mean, rollout, &stats, rollout_s, update_s);
         self.iteration += 1;
         let episodes = rollout.episodes.clone();
-        Ok(IterationOutput { metrics, episodes, physics_warnings: rollout.physics_warnings.clone(), task_switches: rollout.task_switches.clone(), trajectories: rollout.trajectories.clone(), update_flops: stats.flops, rollout_env_s: rollout.env_s })
+        Ok(IterationOutput {
+            metrics,
+            episodes,
+            physics_warnings: rollout.physics_warnings.clone(),
+            task_switches: rollout.task_switches.clone(),
+            trajectories: rollout.trajectories.clone(),
+            update_flops: stats.flops,
+            rollout_env_s: rollout.env_s,
+        })
     }
 
     #[allow(clippy::too_many_arguments)]
-    fn metrics(cfg: &TrainConfig, iteration: u64, global_step: u64, wall_time_s: f64, log_std_mean: Vec<f64>, r: &Rollout, u: &UpdateStats, rollout_s: f64, update_s: f64) -> IterationMetrics {
+    fn metrics(
+        cfg: &TrainConfig,
+        iteration: u64,
+        global_step: u64,
+        wall_time_s: f64,
+        log_std_mean: Vec<f64>,
+        r: &Rollout,
+        u: &UpdateStats,
+        rollout_s: f64,
+        update_s: f64,
+    ) -> IterationMetrics {
         let k = cfg.num_options;
         let options = k > 1;
         let n = r.len();
@@ -421,7 +477,11 @@ impl Learner {
         let betas: Vec<f64> = decisions.iter().map(|&i| r.beta_next[i]).collect();
         let mut sorted = betas.clone();
         sorted.sort_by(f64::total_cmp);
-        let beta_quantiles = if options && !sorted.is_empty() { BETA_QUANTILES.iter().map(|&q| crate::results::stats::quantile_sorted(&sorted, q)).collect() } else { Vec::new() };
+        let beta_quantiles = if options && !sorted.is_empty() {
+            BETA_QUANTILES.iter().map(|&q| crate::results::stats::quantile_sorted(&sorted, q)).collect()
+        } else {
+            Vec::new()
+        };
         let bonus_used = options && cfg.algorithm.needs_diversity_bonus();
         IterationMetrics {
             iteration,
@@ -439,7 +499,11 @@ impl Learner {
             d_std: u.d_mean_std.map(|d| d.1),
             beta_mean: if options { mean(&betas) } else { None },
             beta_quantiles,
-            beta_mean_by_option: if options { mean_by_option(k, decisions.iter().map(|&i| (r.options[i], r.beta_next[i]))) } else { Vec::new() },
+            beta_mean_by_option: if options {
+                mean_by_option(k, decisions.iter().map(|&i| (r.options[i], r.beta_next[i])))
+            } else {
+                Vec::new()
+            },
             beta_d_correlation: u.beta_d_correlation,
             d_mean_by_option: u.d_mean_by_option.clone(),
             policy_loss: u.loss.policy_loss,
@@ -483,4 +547,3 @@ fn apply_init_settings<T: Float>(cfg: &TrainConfig, net: &mut OptionCriticNet<T>
         crate::nn::init::original_head_init(net, cfg.head_init_gain, cfg.mean_head_init_gain, init_rng);
     }
 }
-

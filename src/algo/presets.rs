@@ -21,7 +21,7 @@
 //!   on the transfer tasks twice the switch point, so the switch is mid-run: hurdle 2000
 //!   iterations, ice wall 1000, TMaze 200 (× 2048 steps).
 
-use super::config::{DScope, Algo, LrSchedule, SpecOrOriginal, TrainConfig};
+use super::config::{Algo, DScope, LrSchedule, SpecOrOriginal, TrainConfig};
 use super::diversity::DiversityEstimator;
 use super::error::ConfigError;
 
@@ -101,22 +101,10 @@ fn task_row(task: &str) -> Option<TaskRow> {
         "hopper" => loco(0.2),
         "walker2d" => loco(0.2),
         "ant" => loco(0.2),
-        "humanoid" => TaskRow {
-            lr_ppo: 1e-4,
-            lr_oc: 1e-4,
-            lr_deoc: 1e-4,
-            lr_tdeoc: 3.33e-5,
-            clip_eps: 0.1,
-            ..loco(0.4)
-        },
+        "humanoid" => TaskRow { lr_ppo: 1e-4, lr_oc: 1e-4, lr_deoc: 1e-4, lr_tdeoc: 3.33e-5, clip_eps: 0.1, ..loco(0.4) },
         "halfcheetah-hurdle" => transfer(0.6, 1000),
         "hopper-icewall" => transfer(0.4, 500),
-        "tmaze" => TaskRow {
-            lr_tdeoc: 3e-5,
-            locomotion: false,
-            bonus_scale: 0.01,
-            ..transfer(0.0, 100)
-        },
+        "tmaze" => TaskRow { lr_tdeoc: 3e-5, locomotion: false, bonus_scale: 0.01, ..transfer(0.0, 100) },
         "oneroom" => pixels(500_000),
         "miniworld-tmaze" | "miniworld-tmaze-left" | "miniworld-tmaze-right" | "sidewalk" => pixels(2_000_000),
         _ => return None,
@@ -126,10 +114,7 @@ fn task_row(task: &str) -> Option<TaskRow> {
 impl TrainConfig {
     /// Defaults for `task` and `algo` (spec §1, §8; transfer-tasks.md); error lists valid tasks.
     pub fn for_task(task: &str, algo: Algo) -> Result<TrainConfig, ConfigError> {
-        let row = task_row(task).ok_or_else(|| ConfigError::UnknownTask {
-            name: task.to_string(),
-            valid: TASK_NAMES.join(", "),
-        })?;
+        let row = task_row(task).ok_or_else(|| ConfigError::UnknownTask { name: task.to_string(), valid: TASK_NAMES.join(", ") })?;
         let num_options = if algo.uses_options() { 2 } else { 1 };
         let lr = match algo {
             Algo::Ppo => row.lr_ppo,
@@ -139,11 +124,7 @@ impl TrainConfig {
         };
         // τ only enters the reward of DEOC/TDEOC; for PPO/OC it is 0 by definition (spec §1).
         let tau = if algo.augments_reward() { row.tau } else { 0.0 };
-        let reward_scale = if row.locomotion && num_options >= 2 {
-            0.1
-        } else {
-            1.0
-        };
+        let reward_scale = if row.locomotion && num_options >= 2 { 0.1 } else { 1.0 };
         Ok(TrainConfig {
             task: task.to_string(),
             algorithm: algo,

@@ -61,10 +61,7 @@ impl<S> ReuseDecision<S> {
 
     /// True if the option is trained this iteration.
     pub fn trains(&self) -> bool {
-        matches!(
-            self,
-            ReuseDecision::TrainConcatenated(_) | ReuseDecision::TrainNew(_)
-        )
+        matches!(self, ReuseDecision::TrainConcatenated(_) | ReuseDecision::TrainNew(_))
     }
 }
 
@@ -87,11 +84,7 @@ impl<S: Clone> OptionStore<S> {
 
     /// An empty store with the minimum m and the given `reuse_rule` (see the module doc).
     pub fn with_rule(min_samples: usize, rule: SpecOrOriginal) -> Self {
-        OptionStore {
-            min_samples,
-            rule,
-            samples: Vec::new(),
-        }
+        OptionStore { min_samples, rule, samples: Vec::new() }
     }
 
     /// The reuse rule (`spec` or `original`).

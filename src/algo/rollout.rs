@@ -4,10 +4,10 @@
 use super::config::TrainConfig;
 use super::diversity::{policy_diversity_bonus, DiversityParams};
 use super::error::AlgoError;
-use super::seeding::{env_seed, stream_rng, RngStream};
-use crate::log::{EpisodeRecord, TrajectoryRecord};
 use super::sample::Obs;
+use super::seeding::{env_seed, stream_rng, RngStream};
 use crate::envs::{EnvError, EnvState, ObsRef, Task, TaskSwitch};
+use crate::log::{EpisodeRecord, TrajectoryRecord};
 use crate::mujoco::MjError;
 use crate::nn::{ActOutputs, NnError, ObsNormalizer, Policy};
 use rand::Rng;
@@ -101,7 +101,12 @@ impl Rollout {
         !(self.terminated[i] || self.truncated[i])
     }
     fn clear(&mut self) {
-        *self = Rollout { obs: std::mem::take(&mut self.obs), next_obs: std::mem::take(&mut self.next_obs), actions: std::mem::take(&mut self.actions), ..Default::default() };
+        *self = Rollout {
+            obs: std::mem::take(&mut self.obs),
+            next_obs: std::mem::take(&mut self.next_obs),
+            actions: std::mem::take(&mut self.actions),
+            ..Default::default()
+        };
         self.obs.clear();
         self.next_obs.clear();
         self.actions.clear();
@@ -256,7 +261,13 @@ impl Collector {
 
     /// The network's outputs at `obs`: a normalised vector observation, or a frame as it is
     /// (the pixel network scales it itself).
-    pub(crate) fn evaluate(net: &mut dyn Policy, norm: &ObsNormalizer, obs: ObsRef<'_>, buf: &mut [f64], out: &mut ActOutputs) -> Result<(), NnError> {
+    pub(crate) fn evaluate(
+        net: &mut dyn Policy,
+        norm: &ObsNormalizer,
+        obs: ObsRef<'_>,
+        buf: &mut [f64],
+        out: &mut ActOutputs,
+    ) -> Result<(), NnError> {
         match obs {
             ObsRef::Vector(v) => {
                 norm.normalize_into(v, buf)?;
@@ -391,7 +402,12 @@ impl Collector {
                 }
             }
             if episode_end {
-                b.episodes.push(EpisodeRecord { global_step: step, r#return: self.episode_return, length: self.episode_length, option_steps: None });
+                b.episodes.push(EpisodeRecord {
+                    global_step: step,
+                    r#return: self.episode_return,
+                    length: self.episode_length,
+                    option_steps: None,
+                });
                 self.needs_reset = true;
                 self.reset_episode(net, norm, step)?;
                 state = Obs::copy_of(self.env.current_obs());

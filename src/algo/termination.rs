@@ -22,7 +22,14 @@ use super::config::TerminationObjective;
 /// w for one sample: OC/DEOC w = Q(s',o) − V(s') + dc (minimising lowers β where the option is
 /// better than the policy over options); TDEOC w = −D(s') (minimising maximises β·D, thesis
 /// Eq. 4.1); 0 at a terminal s' (no termination decision is taken there) and for PPO.
-pub fn termination_weight(objective: TerminationObjective, q_next: f64, v_next: f64, d_next: f64, deliberation_cost: f64, terminal: bool) -> f64 {
+pub fn termination_weight(
+    objective: TerminationObjective,
+    q_next: f64,
+    v_next: f64,
+    d_next: f64,
+    deliberation_cost: f64,
+    terminal: bool,
+) -> f64 {
     if terminal {
         return 0.0;
     }

@@ -62,7 +62,6 @@ pub fn mean_by_option(k: usize, values: impl Iterator<Item = (usize, f64)>) -> V
     sum_count.iter().map(|&(sum, n)| if n > 0 { sum / n as f64 } else { 0.0 }).collect()
 }
 
-
 /// Buffers of the update kept across iterations: one training table per option, the gradient,
 /// the permutation and the normalisation row (no allocation once they have grown).
 #[derive(Debug, Clone, Default)]
@@ -78,7 +77,19 @@ pub struct UpdateBuffers<T> {
 /// Normalised `obs` and `next_obs` (vector observations; frames go beside the table, as they
 /// are), the action and the targets of one sample, as table row `i`.
 #[allow(clippy::too_many_arguments)]
-fn write_row<T: Float>(table: &mut SampleTable<T>, i: usize, norm: &ObsNormalizer, buf: &mut Vec<f64>, obs: &Obs, next_obs: &Obs, action: &[f64], adv: f64, ret: f64, weight: f64, terminal: bool) -> Result<(), NnError> {
+fn write_row<T: Float>(
+    table: &mut SampleTable<T>,
+    i: usize,
+    norm: &ObsNormalizer,
+    buf: &mut Vec<f64>,
+    obs: &Obs,
+    next_obs: &Obs,
+    action: &[f64],
+    adv: f64,
+    ret: f64,
+    weight: f64,
+    terminal: bool,
+) -> Result<(), NnError> {
     let layout = table.layout();
     let od = layout.obs_dim;
     match (obs, next_obs) {
@@ -91,7 +102,13 @@ fn write_row<T: Float>(table: &mut SampleTable<T>, i: usize, norm: &ObsNormalize
             crate::nn::float::convert_into(buf, &mut row[layout.next_obs()..layout.next_obs() + od]);
         }
         (Obs::Pixels(o), Obs::Pixels(n)) if table.is_pixels() => table.set_frames(i, o.clone(), n.clone()),
-        _ => return Err(NnError::ShapeMismatch { what: "observation kind of a sample (vector vs pixels) for the network", expected: od, got: 0 }),
+        _ => {
+            return Err(NnError::ShapeMismatch {
+                what: "observation kind of a sample (vector vs pixels) for the network",
+                expected: od,
+                got: 0,
+            })
+        }
     }
     let row = table.row_mut(i);
     crate::nn::float::convert_into(action, &mut row[layout.action()..layout.action() + layout.act_dim]);
@@ -124,8 +141,16 @@ pub fn update<T: Float, N: TrainNet<T>>(
     let rewards: Vec<f64> = (0..t)
         .map(|i| augmented_reward(rollout.rewards[i], cfg.reward_scale, cfg.deliberation_cost, rollout.switched[i], rollout.bonus[i], tau))
         .collect();
-    let (mut adv, ret) =
-        compute_gae(&rewards, &rollout.q, &rollout.next_q, &rollout.terminated, &rollout.truncated, cfg.gamma, cfg.gae_lambda, cfg.bootstrap_truncation)?;
+    let (mut adv, ret) = compute_gae(
+        &rewards,
+        &rollout.q,
+        &rollout.next_q,
+        &rollout.terminated,
+        &rollout.truncated,
+        cfg.gamma,
+        cfg.gae_lambda,
+        cfg.bootstrap_truncation,
+    )?;
     stats.explained_variance = explained_variance(&rollout.q, &ret).ok().filter(|v| v.is_finite());
     if cfg.standardize_advantages {
         standardize(&mut adv);
@@ -169,7 +194,19 @@ pub fn update<T: Float, N: TrainNet<T>>(
         table.resize(t);
         for i in 0..t {
             let w = termination_weight(objective, 0.0, 0.0, d[i], dc, terminal(i));
-            write_row(table, i, norm, obs_buf, &rollout.obs[i], &rollout.next_obs[i], &rollout.actions[i * act_dim..(i + 1) * act_dim], adv[i], ret[i], w, terminal(i))?;
+            write_row(
+                table,
+                i,
+                norm,
+                obs_buf,
+                &rollout.obs[i],
+                &rollout.next_obs[i],
+                &rollout.actions[i * act_dim..(i + 1) * act_dim],
+                adv[i],
+                ret[i],
+                w,
+                terminal(i),
+            )?;
         }
         if t >= cfg.minibatch_size {
             train.push(0);
@@ -214,7 +251,13 @@ pub fn update<T: Float, N: TrainNet<T>>(
             adam.set_lr(1, cfg.termination_lr * frac)?;
         }
     }
-    let coefs = LossCoefs { clip_eps: cfg.clip_eps, ent_coef: cfg.ent_coef, vf_coef: cfg.vf_coef, omega_ent_coef: cfg.omega_ent_coef, ..Default::default() };
+    let coefs = LossCoefs {
+        clip_eps: cfg.clip_eps,
+        ent_coef: cfg.ent_coef,
+        vf_coef: cfg.vf_coef,
+        omega_ent_coef: cfg.omega_ent_coef,
+        ..Default::default()
+    };
     grad.resize(net.num_params(), T::ZERO);
     let oc_weights = objective == TerminationObjective::OptionCriticAdvantage && k > 1;
     let flops_per_sample = net.minibatch_flops_per_sample(oc_weights) as f64;
@@ -231,7 +274,9 @@ pub fn update<T: Float, N: TrainNet<T>>(
             table.permute_rows(perm, spare, seen)?;
             let table = &*table;
             // OC/DEOC: Q(s',o) − V(s') + dc from the current weights, a constant for the gradient (§6).
-            let live_weight = |row: usize, q_next: f64, v_next: f64| termination_weight(objective, q_next, v_next, 0.0, dc, table.get(row, layout.terminal()) != T::ZERO);
+            let live_weight = |row: usize, q_next: f64, v_next: f64| {
+                termination_weight(objective, q_next, v_next, 0.0, dc, table.get(row, layout.terminal()) != T::ZERO)
+            };
             for start in (0..n / mb * mb).step_by(mb) {
                 let termination = if oc_weights { TerminationWeights::FromValues(&live_weight) } else { TerminationWeights::Column };
                 let rows = MinibatchRows { option, table, rows: start..start + mb, termination };
@@ -275,7 +320,17 @@ fn scale(mut s: LossStats, n: usize) -> LossStats {
         return s;
     }
     let f = 1.0 / n as f64;
-    for v in [&mut s.total, &mut s.policy_loss, &mut s.value_loss, &mut s.omega_loss, &mut s.termination_loss, &mut s.entropy, &mut s.omega_entropy, &mut s.approx_kl, &mut s.clip_fraction] {
+    for v in [
+        &mut s.total,
+        &mut s.policy_loss,
+        &mut s.value_loss,
+        &mut s.omega_loss,
+        &mut s.termination_loss,
+        &mut s.entropy,
+        &mut s.omega_entropy,
+        &mut s.approx_kl,
+        &mut s.clip_fraction,
+    ] {
         *v *= f;
     }
     s

@@ -9,18 +9,13 @@ impl TrainConfig {
     pub fn validate(&self) -> Result<(), ConfigError> {
         self.validate_options()?;
         if self.total_steps == 0 {
-            return Err(ConfigError::ZeroCount {
-                field: "total_steps",
-            });
+            return Err(ConfigError::ZeroCount { field: "total_steps" });
         }
         count("steps_per_iteration", self.steps_per_iteration)?;
         count("epochs", self.epochs)?;
         count("minibatch_size", self.minibatch_size)?;
         if self.minibatch_size > self.steps_per_iteration {
-            return Err(ConfigError::MinibatchTooLarge {
-                minibatch: self.minibatch_size,
-                steps: self.steps_per_iteration,
-            });
+            return Err(ConfigError::MinibatchTooLarge { minibatch: self.minibatch_size, steps: self.steps_per_iteration });
         }
         // A reuse store released with fewer samples than one minibatch would be dropped untrained.
         if self.num_options > 1 && self.reuse_min_samples() < self.minibatch_size {
@@ -46,14 +41,8 @@ impl TrainConfig {
         count("bonus_max_pairs", self.bonus_max_pairs)?;
         non_negative("d_scale", self.d_scale)?;
         non_negative("deliberation_cost", self.deliberation_cost)?;
-        count(
-            "reuse_min_samples_few_options",
-            self.reuse_min_samples_few_options,
-        )?;
-        count(
-            "reuse_min_samples_many_options",
-            self.reuse_min_samples_many_options,
-        )?;
+        count("reuse_min_samples_few_options", self.reuse_min_samples_few_options)?;
+        count("reuse_min_samples_many_options", self.reuse_min_samples_many_options)?;
         count("hidden_sizes.len()", self.hidden_sizes.len())?;
         for &h in &self.hidden_sizes {
             count("hidden_sizes[..]", h)?;
@@ -76,12 +65,7 @@ impl TrainConfig {
         }
         match self.algorithm {
             Algo::Ppo if k != 1 => return Err(ConfigError::PpoNeedsOneOption { got: k }),
-            a if a.uses_options() && k < 2 => {
-                return Err(ConfigError::TooFewOptions {
-                    algo: a.as_str(),
-                    got: k,
-                })
-            }
+            a if a.uses_options() && k < 2 => return Err(ConfigError::TooFewOptions { algo: a.as_str(), got: k }),
             _ => {}
         }
         if self.head_init == SpecOrOriginal::Original && k < 2 {
@@ -89,10 +73,7 @@ impl TrainConfig {
         }
         closed_unit("tau", self.tau)?;
         if !self.algorithm.augments_reward() && self.tau != 0.0 {
-            return Err(ConfigError::TauWithoutAugmentation {
-                algo: self.algorithm.as_str(),
-                tau: self.tau,
-            });
+            return Err(ConfigError::TauWithoutAugmentation { algo: self.algorithm.as_str(), tau: self.tau });
         }
         Ok(())
     }
@@ -108,20 +89,11 @@ fn count(field: &'static str, value: usize) -> Result<(), ConfigError> {
 }
 
 /// Error unless `ok` (the range check) holds.
-fn range(
-    field: &'static str,
-    value: f64,
-    ok: bool,
-    range: &'static str,
-) -> Result<(), ConfigError> {
+fn range(field: &'static str, value: f64, ok: bool, range: &'static str) -> Result<(), ConfigError> {
     if ok {
         Ok(())
     } else {
-        Err(ConfigError::OutOfRange {
-            field,
-            value,
-            range,
-        })
+        Err(ConfigError::OutOfRange { field, value, range })
     }
 }
 

@@ -75,7 +75,15 @@ pub fn measure(task: &str, algo: Algo, iterations: u64, saves: usize) -> Result<
 pub fn table(rows: &[CheckpointCost], every: u64) -> String {
     let mut s = format!("| task | algo | checkpoint MiB | write ms (median) | iteration s | share of the run at every {every} iterations |\n|---|---|---|---|---|---|\n");
     for r in rows {
-        s += &format!("| {} | {} | {:.2} | {:.1} | {:.3} | {:.3}% |\n", r.task, r.algo, r.bytes as f64 / (1024.0 * 1024.0), 1e3 * r.save_s, r.iteration_s, 100.0 * r.share(every));
+        s += &format!(
+            "| {} | {} | {:.2} | {:.1} | {:.3} | {:.3}% |\n",
+            r.task,
+            r.algo,
+            r.bytes as f64 / (1024.0 * 1024.0),
+            1e3 * r.save_s,
+            r.iteration_s,
+            100.0 * r.share(every)
+        );
     }
     s
 }

@@ -15,7 +15,11 @@ pub struct ParallelRound {
 }
 
 fn spawn(exe: &Path, task: &str, algo: &str, iterations: u64) -> std::io::Result<Child> {
-    Command::new(exe).args(["bench", "train-one", task, algo, &iterations.to_string()]).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn()
+    Command::new(exe)
+        .args(["bench", "train-one", task, algo, &iterations.to_string()])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
 }
 
 fn collect(child: Child) -> Result<f64, Box<dyn std::error::Error>> {
@@ -27,7 +31,14 @@ fn collect(child: Child) -> Result<f64, Box<dyn std::error::Error>> {
 }
 
 /// `rounds` rounds of: the run alone, then `n` copies at once.
-pub fn measure(exe: &Path, task: &str, algo: &str, iterations: u64, n: usize, rounds: usize) -> Result<Vec<ParallelRound>, Box<dyn std::error::Error>> {
+pub fn measure(
+    exe: &Path,
+    task: &str,
+    algo: &str,
+    iterations: u64,
+    n: usize,
+    rounds: usize,
+) -> Result<Vec<ParallelRound>, Box<dyn std::error::Error>> {
     let mut out = Vec::new();
     for _ in 0..rounds.max(1) {
         let alone = collect(spawn(exe, task, algo, iterations)?)?;

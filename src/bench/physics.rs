@@ -40,9 +40,8 @@ fn bench_task(task: &str, steps: usize, rounds: usize, seed: u64) -> Result<Phys
     let mut env = make(task, &EnvOptions::default())?;
     let spec = env.spec().clone();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let actions: Vec<Vec<f64>> = (0..steps)
-        .map(|_| spec.action_low.iter().zip(&spec.action_high).map(|(l, h)| rng.gen_range(*l..*h)).collect())
-        .collect();
+    let actions: Vec<Vec<f64>> =
+        (0..steps).map(|_| spec.action_low.iter().zip(&spec.action_high).map(|(l, h)| rng.gen_range(*l..*h)).collect()).collect();
     // Reset points come from the interface run, so both loops simulate the same episodes.
     let mut resets = vec![false; steps];
     env.reset(Some(seed))?;

@@ -58,7 +58,14 @@ fn bench_task(task: &str, steps: usize, rounds: usize, seed: u64) -> Result<Pixe
             best[2 * k + 1] = best[2 * k + 1].max(steps as f64 / t.elapsed().as_secs_f64());
         }
     }
-    Ok(PixelRow { task: task.to_string(), render_fps: best[0], steps_per_s: best[1], render_fps_no_msaa: best[2], steps_per_s_no_msaa: best[3], build_s })
+    Ok(PixelRow {
+        task: task.to_string(),
+        render_fps: best[0],
+        steps_per_s: best[1],
+        render_fps_no_msaa: best[2],
+        steps_per_s_no_msaa: best[3],
+        build_s,
+    })
 }
 
 /// Formats the rows as a Markdown table.
@@ -121,7 +128,8 @@ pub fn forward_us(task: &str, num_options: usize, calls: usize, seed: u64) -> Re
         }
     }
     let frame = crate::nn::ImageShape { height: spec.height, width: spec.width, channels: 3 };
-    let mut net = PixelOptionCriticNet::<f32>::new(frame, &CnnSpec::atari(), spec.n_actions, num_options, &[64, 64], &mut rng).map_err(crate::algo::learner::TrainError::from)?;
+    let mut net = PixelOptionCriticNet::<f32>::new(frame, &CnnSpec::atari(), spec.n_actions, num_options, &[64, 64], &mut rng)
+        .map_err(crate::algo::learner::TrainError::from)?;
     let mut out = ActOutputs::with_dist(num_options, net.action_dist());
     let t = Instant::now();
     for i in 0..calls {
@@ -133,7 +141,12 @@ pub fn forward_us(task: &str, num_options: usize, calls: usize, seed: u64) -> Re
 /// Training rows for `task`: PPO and TDEOC for `iterations` iterations each, with the env's and
 /// the network's per-step costs measured beside them; `label` (the GEMM backend when several
 /// are compared) is appended to the learner's name.
-pub fn train_rows(task: &str, iterations: u64, seed: u64, label: Option<&str>) -> Result<Vec<PixelTrainRow>, crate::bench::train::TrainBenchError> {
+pub fn train_rows(
+    task: &str,
+    iterations: u64,
+    seed: u64,
+    label: Option<&str>,
+) -> Result<Vec<PixelTrainRow>, crate::bench::train::TrainBenchError> {
     let env_us = {
         let mut env = make_pixel_env(task, MiniWorldConfig::default()).map_err(crate::envs::EnvError::from)?;
         let n = env.spec().n_actions;
@@ -175,7 +188,13 @@ pub const SB3_SCRIPT: &str = include_str!("../../scripts/sb3_ppo_miniworld_bench
 /// SB3's PPO `CnnPolicy` on MiniWorld-OneRoom-v0 with `python` for `iterations` × 2048 steps;
 /// `Ok(Err(why))` when it cannot run (not installed, not headless).
 pub fn sb3_row(python: &str, iterations: u64) -> Result<Result<PixelTrainRow, String>, std::io::Error> {
-    let out = match std::process::Command::new(python).arg("-c").arg(SB3_SCRIPT).arg(iterations.to_string()).env("PYGLET_HEADLESS", "true").output() {
+    let out = match std::process::Command::new(python)
+        .arg("-c")
+        .arg(SB3_SCRIPT)
+        .arg(iterations.to_string())
+        .env("PYGLET_HEADLESS", "true")
+        .output()
+    {
         Ok(o) => o,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Err(format!("{python} not found"))),
         Err(e) => return Err(e),
@@ -187,9 +206,19 @@ pub fn sb3_row(python: &str, iterations: u64) -> Result<Result<PixelTrainRow, St
     // pyglet prints to stdout ("Falling back to num_samples=4"): the JSON is the last line.
     let stdout = String::from_utf8_lossy(&out.stdout);
     let line = stdout.lines().rev().find(|l| l.trim_start().starts_with('{')).unwrap_or("");
-    let m: crate::bench::train::TrainMeasurement = serde_json::from_str(line).map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidData, format!("SB3 script output: {e}")))?;
+    let m: crate::bench::train::TrainMeasurement =
+        serde_json::from_str(line).map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidData, format!("SB3 script output: {e}")))?;
     let it = iterations.max(1) as f64;
-    Ok(Ok(PixelTrainRow { what: m.what, steps_per_s: m.steps_per_s, rollout_s_per_iteration: m.rollout_s / it, update_s_per_iteration: m.update_s / it, env_us_per_step: f64::NAN, forward_us_per_step: f64::NAN, update_gflops: f64::NAN, peak_rss_mib: m.peak_rss_mib }))
+    Ok(Ok(PixelTrainRow {
+        what: m.what,
+        steps_per_s: m.steps_per_s,
+        rollout_s_per_iteration: m.rollout_s / it,
+        update_s_per_iteration: m.update_s / it,
+        env_us_per_step: f64::NAN,
+        forward_us_per_step: f64::NAN,
+        update_gflops: f64::NAN,
+        peak_rss_mib: m.peak_rss_mib,
+    }))
 }
 
 /// Formats the training rows as a Markdown table (the ratio column is to the first row, PPO).

@@ -84,12 +84,27 @@ pub fn physics(task: &str, steps: usize, seed: u64) -> Result<TrainMeasurement, 
         }
     }
     let s = t.elapsed().as_secs_f64();
-    Ok(TrainMeasurement { what: "physics".into(), steps_per_s: steps as f64 / s, rollout_s: s, update_s: 0.0, peak_rss_mib: peak_rss_mib(), update_flops: 0.0, iterations: 0, env_s: s })
+    Ok(TrainMeasurement {
+        what: "physics".into(),
+        steps_per_s: steps as f64 / s,
+        rollout_s: s,
+        update_s: 0.0,
+        peak_rss_mib: peak_rss_mib(),
+        update_flops: 0.0,
+        iterations: 0,
+        env_s: s,
+    })
 }
 
 /// Training: `iterations` full iterations of `algo` with the task's default configuration
 /// (at `precision`, or the default), on any task (pixel tasks too).
-pub fn training(task: &str, algo: Algo, iterations: u64, seed: u64, precision: Option<crate::nn::Precision>) -> Result<TrainMeasurement, TrainBenchError> {
+pub fn training(
+    task: &str,
+    algo: Algo,
+    iterations: u64,
+    seed: u64,
+    precision: Option<crate::nn::Precision>,
+) -> Result<TrainMeasurement, TrainBenchError> {
     let mut cfg = TrainConfig::for_task(task, algo)?;
     cfg.seed = seed;
     if let Some(p) = precision {
@@ -108,7 +123,16 @@ pub fn training(task: &str, algo: Algo, iterations: u64, seed: u64, precision: O
         env_s += out.rollout_env_s;
     }
     let s = t.elapsed().as_secs_f64();
-    Ok(TrainMeasurement { what: algo.as_str().into(), steps_per_s: learner.global_step() as f64 / s, rollout_s, update_s, peak_rss_mib: peak_rss_mib(), update_flops, iterations, env_s })
+    Ok(TrainMeasurement {
+        what: algo.as_str().into(),
+        steps_per_s: learner.global_step() as f64 / s,
+        rollout_s,
+        update_s,
+        peak_rss_mib: peak_rss_mib(),
+        update_flops,
+        iterations,
+        env_s,
+    })
 }
 
 /// The script of the SB3 row (also in `scripts/`, to run by hand).
@@ -127,7 +151,9 @@ pub fn sb3(python: &str, task: &str, iterations: u64) -> Result<Result<TrainMeas
         let why = stderr.lines().rev().find(|l| !l.trim().is_empty()).unwrap_or("no message").trim().to_string();
         return Ok(Err(format!("{python} could not run it ({why})")));
     }
-    serde_json::from_slice::<TrainMeasurement>(&out.stdout).map(Ok).map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidData, format!("SB3 script output: {e}")))
+    serde_json::from_slice::<TrainMeasurement>(&out.stdout)
+        .map(Ok)
+        .map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidData, format!("SB3 script output: {e}")))
 }
 
 /// Formats the table: rows physics, ppo, tdeoc (and sb3-ppo) with ratios to physics and the
@@ -140,7 +166,11 @@ pub fn table(task: &str, rows: &[TrainMeasurement], note: &str) -> String {
     let mut s = format!("task: {task} (one thread)\n\n| run | steps/s | ratio to physics | rollout s | of it in the task | update s | update share | update GFLOP/s | peak RSS MiB |\n|---|---|---|---|---|---|---|---|---|\n");
     for r in rows {
         let share = if r.rollout_s + r.update_s > 0.0 { r.update_s / (r.rollout_s + r.update_s) } else { 0.0 };
-        let flops = if r.what == "sb3-ppo" { ppo_flops_per_iteration.map(|f| f * (r.steps_per_s * (r.rollout_s + r.update_s) / 2048.0).round()) } else { Some(r.update_flops) };
+        let flops = if r.what == "sb3-ppo" {
+            ppo_flops_per_iteration.map(|f| f * (r.steps_per_s * (r.rollout_s + r.update_s) / 2048.0).round())
+        } else {
+            Some(r.update_flops)
+        };
         let gflops = match flops {
             Some(f) if f > 0.0 && r.update_s > 0.0 => format!("{:.1}", f / r.update_s / 1e9),
             _ => "–".to_string(),

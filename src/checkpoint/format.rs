@@ -88,9 +88,18 @@ fn header_of<'a>(path: &'a Path, bytes: &'a [u8]) -> Result<(CheckpointHeader, R
     let mut r = Reader { path, bytes, at: MAGIC.len() };
     let len = u32::from_le_bytes(r.take(4, "header length")?.try_into().expect("4 bytes")) as usize;
     let raw = r.take(len, "header")?;
-    let header: CheckpointHeader = serde_json::from_slice(raw).map_err(|e| CheckpointError::Decode { path: path.to_path_buf(), part: "header", reason: e.to_string() })?;
+    let header: CheckpointHeader = serde_json::from_slice(raw).map_err(|e| CheckpointError::Decode {
+        path: path.to_path_buf(),
+        part: "header",
+        reason: e.to_string(),
+    })?;
     if header.format_version != FORMAT_VERSION {
-        return Err(CheckpointError::FormatVersion { path: path.to_path_buf(), found: header.format_version, supported: FORMAT_VERSION, crate_version: header.crate_version.clone() });
+        return Err(CheckpointError::FormatVersion {
+            path: path.to_path_buf(),
+            found: header.format_version,
+            supported: FORMAT_VERSION,
+            crate_version: header.crate_version.clone(),
+        });
     }
     Ok((header, r))
 }
@@ -104,7 +113,8 @@ pub fn read_header(path: &Path, bytes: &[u8]) -> Result<CheckpointHeader, Checkp
 pub fn decode(path: &Path, bytes: &[u8]) -> Result<Checkpoint, CheckpointError> {
     let (header, mut r) = header_of(path, bytes)?;
     let len = u64::from_le_bytes(r.take(8, "payload length")?.try_into().expect("8 bytes"));
-    let len = usize::try_from(len).map_err(|_| CheckpointError::Truncated { path: path.to_path_buf(), what: format!("payload length {len} is impossible") })?;
+    let len = usize::try_from(len)
+        .map_err(|_| CheckpointError::Truncated { path: path.to_path_buf(), what: format!("payload length {len} is impossible") })?;
     let payload = r.take(len, "payload")?;
     let body_end = r.at;
     let stored = u32::from_le_bytes(r.take(4, "checksum")?.try_into().expect("4 bytes"));
@@ -113,7 +123,11 @@ pub fn decode(path: &Path, bytes: &[u8]) -> Result<Checkpoint, CheckpointError> 
         return Err(CheckpointError::Checksum { path: path.to_path_buf(), expected: stored, found });
     }
     if r.at != bytes.len() {
-        return Err(CheckpointError::Decode { path: path.to_path_buf(), part: "payload", reason: format!("{} bytes after the checksum", bytes.len() - r.at) });
+        return Err(CheckpointError::Decode {
+            path: path.to_path_buf(),
+            part: "payload",
+            reason: format!("{} bytes after the checksum", bytes.len() - r.at),
+        });
     }
     let bad = |reason: String| CheckpointError::Decode { path: path.to_path_buf(), part: "payload", reason };
     let p: Payload = postcard::from_bytes(payload).map_err(|e| bad(e.to_string()))?;

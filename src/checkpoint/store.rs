@@ -82,11 +82,21 @@ pub fn load_latest(dir: &Path, stem: &str) -> Result<Loaded, CheckpointError> {
         Err(e) => {
             let prev = previous_path(dir, stem);
             if !prev.exists() {
-                return Err(CheckpointError::NoneReadable { dir: dir.to_path_buf(), stem: stem.to_string(), latest: Box::new(e), previous: "none kept".into() });
+                return Err(CheckpointError::NoneReadable {
+                    dir: dir.to_path_buf(),
+                    stem: stem.to_string(),
+                    latest: Box::new(e),
+                    previous: "none kept".into(),
+                });
             }
             match read(&prev) {
                 Ok(checkpoint) => Ok(Loaded { checkpoint, path: prev, fell_back: Some(e.to_string()) }),
-                Err(p) => Err(CheckpointError::NoneReadable { dir: dir.to_path_buf(), stem: stem.to_string(), latest: Box::new(e), previous: p.to_string() }),
+                Err(p) => Err(CheckpointError::NoneReadable {
+                    dir: dir.to_path_buf(),
+                    stem: stem.to_string(),
+                    latest: Box::new(e),
+                    previous: p.to_string(),
+                }),
             }
         }
     }

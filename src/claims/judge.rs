@@ -54,7 +54,10 @@ impl Verdict {
     /// The verdict of several findings (see the module docs).
     pub fn combine(verdicts: impl IntoIterator<Item = Verdict>) -> Verdict {
         let v: Vec<Verdict> = verdicts.into_iter().collect();
-        [Verdict::Contradicted, Verdict::NotRun, Verdict::Undecided, Verdict::NotMeasured].into_iter().find(|k| v.contains(k)).unwrap_or(Verdict::Holds)
+        [Verdict::Contradicted, Verdict::NotRun, Verdict::Undecided, Verdict::NotMeasured]
+            .into_iter()
+            .find(|k| v.contains(k))
+            .unwrap_or(Verdict::Holds)
     }
 }
 
@@ -119,7 +122,10 @@ fn in_group(run: &RunSeries, sel: &GroupSel) -> bool {
     sel.settings.iter().all(|(k, v)| {
         o.get(k).is_some_and(|have| match have {
             serde_json::Value::String(s) => s == v,
-            other => other.to_string() == *v || other.as_f64().zip(v.parse::<f64>().ok()).is_some_and(|(a, b)| a == b),
+            other => {
+                let text = other.to_string();
+                text == *v || other.as_f64().zip(v.parse::<f64>().ok()).is_some_and(|(a, b)| a == b)
+            }
         })
     })
 }
@@ -151,7 +157,8 @@ impl<'a> Pool<'a> {
     /// The metric's values of a group's runs that cover the cut, read up to it.
     fn sample(&self, sel: &GroupSel, metric: Metric, at_step: Option<u64>, opt: &StatsOptions) -> Sample {
         let members: Vec<&RunSeries> = self.runs.iter().copied().filter(|r| in_group(r, sel)).collect();
-        let mut complete: Vec<RunSeries> = members.iter().filter(|r| covers(r, at_step)).map(|r| at_step.map_or_else(|| (*r).clone(), |n| cut_run(r, n))).collect();
+        let mut complete: Vec<RunSeries> =
+            members.iter().filter(|r| covers(r, at_step)).map(|r| at_step.map_or_else(|| (*r).clone(), |n| cut_run(r, n))).collect();
         complete.sort_by_key(|r| (r.seed.parse::<u64>().unwrap_or(u64::MAX), r.seed.clone()));
         let mut warnings = Vec::new();
         let (mut values, mut seeds, mut budget) = (Vec::new(), Vec::new(), 0);
@@ -213,7 +220,11 @@ fn lacking(samples: &[&Sample], experiment: &str, task: &str, at_step: Option<u6
     let cut = at_step.map_or(String::new(), |n| format!(" at step {n}"));
     for s in samples {
         if s.complete < MIN_RUNS {
-            let what = if s.runs.total == 0 { format!("no {} runs", s.runs.label) } else { format!("{} of {} {} runs complete{cut}", s.complete, s.runs.total, s.runs.label) };
+            let what = if s.runs.total == 0 {
+                format!("no {} runs", s.runs.label)
+            } else {
+                format!("{} of {} {} runs complete{cut}", s.complete, s.runs.total, s.runs.label)
+            };
             return Some((Verdict::NotRun, format!("{what} on {task} in {experiment}; needs {MIN_RUNS}")));
         }
         if s.values.len() < MIN_RUNS {
@@ -246,14 +257,24 @@ fn judge_pair(kind: &CheckKind, b: &Bootstrap, key: &str, s: &BTreeMap<String, S
         CheckKind::Gap { x, y, at_least } => {
             let (sx, sy) = (g(x), g(y));
             let e = b.two_sample(key, std::slice::from_ref(&sx.values), std::slice::from_ref(&sy.values), |a, c| iqm(&a[0]) - iqm(&c[0]));
-            Judged { verdict: side(&e, |v| v >= *at_least, |v| v < *at_least), statistic: format!("IQM({}) − IQM({}) ≥ {}", x.label(), y.label(), num(*at_least)), estimate: Some(e), detail: format!("IQM {} {} vs {} {}", x.label(), num(iqm(&sx.values)), y.label(), num(iqm(&sy.values))) }
+            Judged {
+                verdict: side(&e, |v| v >= *at_least, |v| v < *at_least),
+                statistic: format!("IQM({}) − IQM({}) ≥ {}", x.label(), y.label(), num(*at_least)),
+                estimate: Some(e),
+                detail: format!("IQM {} {} vs {} {}", x.label(), num(iqm(&sx.values)), y.label(), num(iqm(&sy.values))),
+            }
         }
         CheckKind::AtLeast { group, value } | CheckKind::AtMost { group, value } => {
             let at_least = matches!(kind, CheckKind::AtLeast { .. });
             let e = b.iqm(key, &g(group).values);
             let verdict = if at_least { side(&e, |v| v >= *value, |v| v < *value) } else { side(&e, |v| v <= *value, |v| v > *value) };
             let per_run = g(group).values.iter().map(|v| num(*v)).collect::<Vec<_>>().join(", ");
-            Judged { verdict, statistic: format!("IQM({}) {} {}", group.label(), if at_least { "≥" } else { "≤" }, num(*value)), estimate: Some(e), detail: format!("per run: {per_run}") }
+            Judged {
+                verdict,
+                statistic: format!("IQM({}) {} {}", group.label(), if at_least { "≥" } else { "≤" }, num(*value)),
+                estimate: Some(e),
+                detail: format!("per run: {per_run}"),
+            }
         }
         CheckKind::Spread { x, y, stat } => {
             let f = match stat {
@@ -266,7 +287,12 @@ fn judge_pair(kind: &CheckKind, b: &Bootstrap, key: &str, s: &BTreeMap<String, S
             };
             let (sx, sy) = (g(x), g(y));
             let e = b.two_sample(key, std::slice::from_ref(&sx.values), std::slice::from_ref(&sy.values), |a, c| f(&a[0]) / f(&c[0]));
-            Judged { verdict: side(&e, |v| v < 1.0, |v| v > 1.0), statistic: format!("{name}({}) / {name}({}) < 1", x.label(), y.label()), estimate: Some(e), detail: format!("{name} {} {} vs {} {}", x.label(), num(f(&sx.values)), y.label(), num(f(&sy.values))) }
+            Judged {
+                verdict: side(&e, |v| v < 1.0, |v| v > 1.0),
+                statistic: format!("{name}({}) / {name}({}) < 1", x.label(), y.label()),
+                estimate: Some(e),
+                detail: format!("{name} {} {} vs {} {}", x.label(), num(f(&sx.values)), y.label(), num(f(&sy.values))),
+            }
         }
         CheckKind::Same(groups) => {
             let mut parts = Vec::new();
@@ -282,7 +308,12 @@ fn judge_pair(kind: &CheckKind, b: &Bootstrap, key: &str, s: &BTreeMap<String, S
                     parts.push(format!("{} {}", j.statistic, estimate_text(&e)));
                 }
             }
-            Judged { verdict, statistic: format!("no pair of {} differs", groups.iter().map(GroupSel::label).collect::<Vec<_>>().join(", ")), estimate: None, detail: parts.join("; ") }
+            Judged {
+                verdict,
+                statistic: format!("no pair of {} differs", groups.iter().map(GroupSel::label).collect::<Vec<_>>().join(", ")),
+                estimate: None,
+                detail: parts.join("; "),
+            }
         }
         CheckKind::Ordering(_) | CheckKind::Aggregate { .. } | CheckKind::NotMeasured(_) => unreachable!("judged by judge_check"),
     }
@@ -291,7 +322,11 @@ fn judge_pair(kind: &CheckKind, b: &Bootstrap, key: &str, s: &BTreeMap<String, S
 /// The groups a check reads.
 fn groups_of(kind: &CheckKind) -> Vec<GroupSel> {
     match kind {
-        CheckKind::Greater { x, y } | CheckKind::Less { x, y } | CheckKind::Gap { x, y, .. } | CheckKind::Spread { x, y, .. } | CheckKind::Aggregate { x, y } => vec![x.clone(), y.clone()],
+        CheckKind::Greater { x, y }
+        | CheckKind::Less { x, y }
+        | CheckKind::Gap { x, y, .. }
+        | CheckKind::Spread { x, y, .. }
+        | CheckKind::Aggregate { x, y } => vec![x.clone(), y.clone()],
         CheckKind::AtLeast { group, .. } | CheckKind::AtMost { group, .. } => vec![group.clone()],
         CheckKind::Ordering(g) | CheckKind::Same(g) => g.clone(),
         CheckKind::NotMeasured(_) => Vec::new(),
@@ -313,9 +348,25 @@ fn judge_check(claim: &Claim, n: usize, check: &Check, runs: &[RunSeries], opt: 
         at_step: check.at_step,
         budget: samples.iter().map(|s| s.budget).max().unwrap_or(0),
     };
-    let not_run = |task: &str, why: String, experiment: &str| Finding { check: n, task: task.to_string(), verdict: Verdict::NotRun, statistic: String::new(), estimate: None, detail: why, groups: Vec::new(), experiment: experiment.to_string(), metric: check.metric, at_step: check.at_step, budget: 0 };
+    let not_run = |task: &str, why: String, experiment: &str| Finding {
+        check: n,
+        task: task.to_string(),
+        verdict: Verdict::NotRun,
+        statistic: String::new(),
+        estimate: None,
+        detail: why,
+        groups: Vec::new(),
+        experiment: experiment.to_string(),
+        metric: check.metric,
+        at_step: check.at_step,
+        budget: 0,
+    };
     if let CheckKind::NotMeasured(reason) = &check.kind {
-        return check.tasks.iter().map(|t| Finding { verdict: Verdict::NotMeasured, detail: reason.clone(), ..not_run(t, String::new(), &check.experiments[0]) }).collect();
+        return check
+            .tasks
+            .iter()
+            .map(|t| Finding { verdict: Verdict::NotMeasured, detail: reason.clone(), ..not_run(t, String::new(), &check.experiments[0]) })
+            .collect();
     }
     let groups = groups_of(&check.kind);
     // Samples per task, from the first experiment that has runs of it.
@@ -354,20 +405,43 @@ fn judge_check(claim: &Claim, n: usize, check: &Check, runs: &[RunSeries], opt: 
                     xs.push(a);
                     ys.push(c);
                 }
-                _ => return vec![Finding { verdict: Verdict::Undecided, detail: format!("{task}: {}'s IQM is not positive, so scores cannot be normalised by it", opt.baseline), ..not_run(&tasks, String::new(), exp) }],
+                _ => {
+                    return vec![Finding {
+                        verdict: Verdict::Undecided,
+                        detail: format!("{task}: {}'s IQM is not positive, so scores cannot be normalised by it", opt.baseline),
+                        ..not_run(&tasks, String::new(), exp)
+                    }]
+                }
             }
             used.extend([sx.clone(), sy.clone()]);
         }
         let stat = |a: &[Vec<f64>], c: &[Vec<f64>]| iqm(&a.concat()) - iqm(&c.concat());
         let e = b.two_sample(&key(&tasks), &xs, &ys, stat);
-        let j = Judged { verdict: side(&e, |v| v > 0.0, |v| v < 0.0), statistic: format!("IQM of {}-normalised scores, {} − {} > 0", opt.baseline, x.label(), y.label()), estimate: Some(e), detail: format!("aggregate IQM {} {} vs {} {} over {}", x.label(), num(iqm(&xs.concat())), y.label(), num(iqm(&ys.concat())), names.join(", ")) };
+        let j = Judged {
+            verdict: side(&e, |v| v > 0.0, |v| v < 0.0),
+            statistic: format!("IQM of {}-normalised scores, {} − {} > 0", opt.baseline, x.label(), y.label()),
+            estimate: Some(e),
+            detail: format!(
+                "aggregate IQM {} {} vs {} {} over {}",
+                x.label(),
+                num(iqm(&xs.concat())),
+                y.label(),
+                num(iqm(&ys.concat())),
+                names.join(", ")
+            ),
+        };
         let refs: Vec<&Sample> = used.iter().collect();
         return vec![finding(&tasks, j, &refs, &experiment)];
     }
     let mut out = missing;
     for (task, experiment, samples) in &per_task {
         let pairs: Vec<(CheckKind, String)> = match &check.kind {
-            CheckKind::Ordering(order) => order.windows(2).map(|w| (CheckKind::Greater { x: w[0].clone(), y: w[1].clone() }, format!("{}/{}>{}", key(task), w[0].label(), w[1].label()))).collect(),
+            CheckKind::Ordering(order) => order
+                .windows(2)
+                .map(|w| {
+                    (CheckKind::Greater { x: w[0].clone(), y: w[1].clone() }, format!("{}/{}>{}", key(task), w[0].label(), w[1].label()))
+                })
+                .collect(),
             other => vec![(other.clone(), key(task))],
         };
         for (kind, k) in pairs {
@@ -387,7 +461,8 @@ pub fn judge_all(set: &ClaimSet, runs: &[RunSeries], opt: &StatsOptions) -> Vec<
     set.claims
         .iter()
         .map(|claim| {
-            let findings: Vec<Finding> = claim.checks.iter().enumerate().flat_map(|(i, c)| judge_check(claim, i + 1, c, runs, opt)).collect();
+            let findings: Vec<Finding> =
+                claim.checks.iter().enumerate().flat_map(|(i, c)| judge_check(claim, i + 1, c, runs, opt)).collect();
             ClaimVerdict { verdict: Verdict::combine(findings.iter().map(|f| f.verdict)), claim: claim.clone(), findings }
         })
         .collect()

@@ -30,7 +30,9 @@ pub fn run_metric(r: &RunView, metric: Metric, adapt_window: usize) -> Option<f6
         Metric::FinalReturn => r.final_return,
         Metric::FinalSuccessRate => r.final_success,
         Metric::PreSwitchReturn => run_adaptation(r, adapt_window).and_then(|a| a.pre),
-        Metric::RecoveryIterations => run_adaptation(r, adapt_window).filter(|a| !a.nothing_to_recover() && a.pre.is_some()).map(|a| a.recovery.map_or(f64::INFINITY, |k| k as f64)),
+        Metric::RecoveryIterations => run_adaptation(r, adapt_window)
+            .filter(|a| !a.nothing_to_recover() && a.pre.is_some())
+            .map(|a| a.recovery.map_or(f64::INFINITY, |k| k as f64)),
         Metric::DominantShare => {
             let last = &it[it.len() - it.len().div_ceil(2)..];
             let k = last.iter().map(|m| m.option_steps.len()).max()?;

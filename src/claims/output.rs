@@ -4,7 +4,8 @@ use super::judge::{estimate_text, ClaimVerdict, Finding, Verdict};
 use crate::plot::csv::field;
 
 /// Column header of `claims.csv`.
-pub const CLAIMS_HEADER: &str = "id,figure,claim_verdict,check,task,verdict,statistic,point,lo,hi,experiment,metric,at_step,budget,runs,seeds,detail";
+pub const CLAIMS_HEADER: &str =
+    "id,figure,claim_verdict,check,task,verdict,statistic,point,lo,hi,experiment,metric,at_step,budget,runs,seeds,detail";
 
 /// A step count in millions: `4M`, `2.05M`, `153.6k`.
 pub fn steps_text(steps: u64) -> String {
@@ -62,7 +63,9 @@ pub fn claims_csv(verdicts: &[ClaimVerdict]) -> String {
     let mut s = format!("{CLAIMS_HEADER}\n");
     for v in verdicts {
         for f in &v.findings {
-            let (p, lo, hi) = f.estimate.map_or((String::new(), String::new(), String::new()), |e| (e.point.to_string(), e.lo.to_string(), e.hi.to_string()));
+            let (p, lo, hi) = f
+                .estimate
+                .map_or((String::new(), String::new(), String::new()), |e| (e.point.to_string(), e.lo.to_string(), e.hi.to_string()));
             let row = [
                 field(&v.claim.id),
                 field(&v.claim.figure),
@@ -148,7 +151,15 @@ pub fn status_table(verdicts: &[ClaimVerdict]) -> String {
     let mut s = String::from("| id | fig. | claim | verdict | seeds | budget |\n|---|---|---|---|---|---|\n");
     for v in verdicts {
         let (seeds, budget) = claim_runs(v);
-        s += &format!("| {} | {} | {} | **{}** | {} | {} |\n", cell(&v.claim.id), cell(&v.claim.figure), cell(&v.claim.text), v.verdict.as_str(), cell(&seeds), cell(&budget));
+        s += &format!(
+            "| {} | {} | {} | **{}** | {} | {} |\n",
+            cell(&v.claim.id),
+            cell(&v.claim.figure),
+            cell(&v.claim.text),
+            v.verdict.as_str(),
+            cell(&seeds),
+            cell(&budget)
+        );
     }
     s
 }
@@ -174,12 +185,24 @@ pub fn replace_status_block(text: &str, block: &str) -> Option<String> {
 /// `claims.md`: the counts, the status table with what each verdict rests on, and the commands
 /// for the claims not run.
 pub fn claims_md(verdicts: &[ClaimVerdict], source: &str) -> String {
-    let mut s = format!("# Claims\n\nJudged from {source}: {}. Each check's interval is a 95 % bootstrap CI over runs (`claims.csv` has every number).\n\n", verdict_counts(verdicts));
+    let mut s = format!(
+        "# Claims\n\nJudged from {source}: {}. Each check's interval is a 95 % bootstrap CI over runs (`claims.csv` has every number).\n\n",
+        verdict_counts(verdicts)
+    );
     s += "| id | fig. | claim | verdict | rests on | seeds | budget |\n|---|---|---|---|---|---|---|\n";
     for v in verdicts {
         let (seeds, budget) = claim_runs(v);
         let rests: Vec<String> = v.findings.iter().map(finding_line).collect();
-        s += &format!("| {} | {} | {} | **{}** | {} | {} | {} |\n", cell(&v.claim.id), cell(&v.claim.figure), cell(&v.claim.text), v.verdict.as_str(), cell(&rests.join("; ")), cell(&seeds), cell(&budget));
+        s += &format!(
+            "| {} | {} | {} | **{}** | {} | {} | {} |\n",
+            cell(&v.claim.id),
+            cell(&v.claim.figure),
+            cell(&v.claim.text),
+            v.verdict.as_str(),
+            cell(&rests.join("; ")),
+            cell(&seeds),
+            cell(&budget)
+        );
     }
     let missing = missing_experiments(verdicts);
     if !missing.is_empty() {

@@ -52,7 +52,9 @@ impl Metric {
     }
 
     fn parse(name: &str) -> Result<Metric, String> {
-        Metric::ALL.iter().find(|(n, _)| *n == name).map(|(_, m)| *m).ok_or_else(|| format!("unknown metric {name:?}; metrics: {}", Metric::ALL.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", ")))
+        Metric::ALL.iter().find(|(n, _)| *n == name).map(|(_, m)| *m).ok_or_else(|| {
+            format!("unknown metric {name:?}; metrics: {}", Metric::ALL.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", "))
+        })
     }
 }
 
@@ -71,14 +73,18 @@ impl GroupSel {
         let text = text.trim();
         let (algo, rest) = match text.split_once('[') {
             None => (text, None),
-            Some((a, r)) => (a, Some(r.strip_suffix(']').ok_or_else(|| format!("{text:?}: a group's settings end with ']', e.g. tdeoc[num_options=3]"))?)),
+            Some((a, r)) => (
+                a,
+                Some(r.strip_suffix(']').ok_or_else(|| format!("{text:?}: a group's settings end with ']', e.g. tdeoc[num_options=3]"))?),
+            ),
         };
         if algo.is_empty() || !algo.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_') {
             return Err(format!("{text:?}: a group is an algorithm name, optionally with settings, e.g. tdeoc[num_options=3]"));
         }
         let mut settings = BTreeMap::new();
         for pair in rest.into_iter().flat_map(|r| r.split(',')) {
-            let (k, v) = pair.split_once('=').ok_or_else(|| format!("{text:?}: settings are key=value pairs, e.g. tdeoc[num_options=3]"))?;
+            let (k, v) =
+                pair.split_once('=').ok_or_else(|| format!("{text:?}: settings are key=value pairs, e.g. tdeoc[num_options=3]"))?;
             settings.insert(k.trim().to_string(), v.trim().to_string());
         }
         Ok(GroupSel { algo: algo.to_string(), settings })
@@ -284,12 +290,17 @@ impl CheckSpec {
             }
             v.iter().map(|s| GroupSel::parse(s)).collect()
         };
-        let number = |v: Option<f64>, key: &str| v.filter(|v| v.is_finite()).ok_or_else(|| format!("a {} check needs a finite `{key}`", self.kind));
+        let number =
+            |v: Option<f64>, key: &str| v.filter(|v| v.is_finite()).ok_or_else(|| format!("a {} check needs a finite `{key}`", self.kind));
         let kind = match self.kind.as_str() {
             "greater" => CheckKind::Greater { x: group(self.x.clone(), "x")?, y: group(self.y.clone(), "y")? },
             "less" => CheckKind::Less { x: group(self.x.clone(), "x")?, y: group(self.y.clone(), "y")? },
             "ordering" => CheckKind::Ordering(list(self.order.clone(), "order", 2)?),
-            "gap" => CheckKind::Gap { x: group(self.x.clone(), "x")?, y: group(self.y.clone(), "y")?, at_least: number(self.at_least, "at_least")? },
+            "gap" => CheckKind::Gap {
+                x: group(self.x.clone(), "x")?,
+                y: group(self.y.clone(), "y")?,
+                at_least: number(self.at_least, "at_least")?,
+            },
             "at_least" => CheckKind::AtLeast { group: group(self.group.clone(), "group")?, value: number(self.value, "value")? },
             "at_most" => CheckKind::AtMost { group: group(self.group.clone(), "group")?, value: number(self.value, "value")? },
             "spread" => CheckKind::Spread {
@@ -337,17 +348,24 @@ impl ClaimSet {
 
     /// Parses a claims file's text (`path` is used in messages).
     pub fn parse(path: &Path, text: &str) -> Result<ClaimSet, ClaimsError> {
-        let file: FileSpec = toml_edit::de::from_str(text).map_err(|e| ClaimsError::Toml { path: path.to_path_buf(), message: e.to_string().trim_end().to_string() })?;
+        let file: FileSpec = toml_edit::de::from_str(text)
+            .map_err(|e| ClaimsError::Toml { path: path.to_path_buf(), message: e.to_string().trim_end().to_string() })?;
         let mut claims: Vec<Claim> = Vec::new();
         for spec in file.claim {
-            let invalid = |check: Option<usize>, reason: String| ClaimsError::Invalid { path: path.to_path_buf(), claim: spec.id.clone(), check, reason };
+            let invalid = |check: Option<usize>, reason: String| ClaimsError::Invalid {
+                path: path.to_path_buf(),
+                claim: spec.id.clone(),
+                check,
+                reason,
+            };
             if claims.iter().any(|c| c.id == spec.id) {
                 return Err(invalid(None, "the id is used twice".into()));
             }
             if spec.checks.is_empty() {
                 return Err(invalid(None, "a claim needs at least one check".into()));
             }
-            let defaults = ClaimDefaults { experiment: &spec.experiment, tasks: &spec.tasks, metric: spec.metric.as_deref(), at_step: spec.at_step };
+            let defaults =
+                ClaimDefaults { experiment: &spec.experiment, tasks: &spec.tasks, metric: spec.metric.as_deref(), at_step: spec.at_step };
             let mut checks = Vec::new();
             for (i, c) in spec.checks.into_iter().enumerate() {
                 checks.push(c.into_check(&defaults).map_err(|r| invalid(Some(i + 1), r))?);

@@ -120,9 +120,9 @@ pub enum BenchKind {
         #[arg(long, default_value_t = 3)]
         rounds: usize,
     },
-    /// The pixel CNN's update products alone: GFLOP/s with matrixmultiply and with the
-    /// `direct` kernel per product, beside this core's FMA peak.
-    CnnGemm {
+    /// The network's kernels alone: the pixel CNN's update products (GFLOP/s with
+    /// matrixmultiply and with the `direct` kernel, beside this core's FMA peak) and tanh.
+    Kernels {
         /// Frames per minibatch (PPO's 64; OC and TDEOC use 32).
         #[arg(long, default_value_t = 64, value_parser = clap::value_parser!(u64).range(1..=4096))]
         batch: u64,
@@ -205,7 +205,11 @@ pub fn run(args: BenchArgs) -> CliResult {
                 }
             }
             let p = precision.unwrap_or_default();
-            let mut note = format!("networks in {p}, GEMM: {gemm}, fastest of {} round(s), load average {}", rounds.max(1), std::fs::read_to_string("/proc/loadavg").unwrap_or_default().split_whitespace().take(3).collect::<Vec<_>>().join(" "));
+            let mut note = format!(
+                "networks in {p}, GEMM: {gemm}, fastest of {} round(s), load average {}",
+                rounds.max(1),
+                std::fs::read_to_string("/proc/loadavg").unwrap_or_default().split_whitespace().take(3).collect::<Vec<_>>().join(" ")
+            );
             if !no_sb3 {
                 match crate::bench::train::sb3(&sb3_python, &task, iterations)? {
                     Ok(m) => rows.push(m),
@@ -215,7 +219,8 @@ pub fn run(args: BenchArgs) -> CliResult {
             print!("{}", crate::bench::train::table(&task, &rows, &note));
         }
         BenchKind::Checkpoint { tasks, algo, iterations, saves, every } => {
-            let tasks = if tasks.is_empty() { ["halfcheetah", "hopper", "walker2d", "ant", "humanoid"].map(String::from).to_vec() } else { tasks };
+            let tasks =
+                if tasks.is_empty() { ["halfcheetah", "hopper", "walker2d", "ant", "humanoid"].map(String::from).to_vec() } else { tasks };
             let algo = algo.parse()?;
             let mut rows = Vec::new();
             for t in &tasks {
@@ -227,10 +232,11 @@ pub fn run(args: BenchArgs) -> CliResult {
             let rows = crate::bench::parallel::measure(&std::env::current_exe()?, &task, &algo, iterations, runs, rounds)?;
             print!("{}", crate::bench::parallel::table(&task, &algo, runs, &rows));
         }
-        BenchKind::CnnGemm { batch, rounds, reps } => {
+        BenchKind::Kernels { batch, rounds, reps } => {
             let batch = batch as usize;
-            let rows = crate::bench::gemm::run(batch, rounds, reps);
-            print!("{}", crate::bench::gemm::table(batch, &rows, crate::bench::gemm::fma_peak_gflops(3)));
+            let rows = crate::bench::kernels::run(batch, rounds, reps);
+            print!("{}", crate::bench::kernels::table(batch, &rows, crate::bench::kernels::fma_peak_gflops(3)));
+            print!("{}", crate::bench::kernels::tanh_line(crate::bench::kernels::tanh_ns(20)));
         }
         BenchKind::TrainOne { task, what, iterations, precision, gemm } => {
             gemm.parse::<crate::nn::gemm::Backend>().and_then(crate::nn::gemm::set_backend)?;

@@ -177,7 +177,8 @@ fn progress_printer(what: &'static str, every: usize) -> impl Fn(usize, usize) +
         if terminal {
             let w = 30;
             let f = done * w / total.max(1);
-            let _ = write!(err, "\r[{}{}] {done}/{total} {what}, {:.1} s", "#".repeat(f), "-".repeat(w - f), started.elapsed().as_secs_f64());
+            let _ =
+                write!(err, "\r[{}{}] {done}/{total} {what}, {:.1} s", "#".repeat(f), "-".repeat(w - f), started.elapsed().as_secs_f64());
             if done == total {
                 let _ = writeln!(err);
             }
@@ -195,7 +196,13 @@ pub fn run(args: FourRoomsArgs) -> CliResult {
     let started = Instant::now();
     let tuning = if args.tuning.tune {
         let t = TuneConfig { factors: args.tuning.tune_factors.clone(), runs: args.tuning.tune_runs, seed: args.tuning.tune_seed };
-        eprintln!("four-rooms tuning: {} × {} grid points × {} runs, tuning seed {}", args.algo.join(","), t.factors.len().pow(4), t.runs, t.seed);
+        eprintln!(
+            "four-rooms tuning: {} × {} grid points × {} runs, tuning seed {}",
+            args.algo.join(","),
+            t.factors.len().pow(4),
+            t.runs,
+            t.seed
+        );
         let result = tune(&config, &t, &progress_printer("grid points", 10))?;
         config = apply(&config, &result);
         Some(result)
@@ -203,7 +210,14 @@ pub fn run(args: FourRoomsArgs) -> CliResult {
         None
     };
     let total = config.runs * config.algorithms.len();
-    eprintln!("four-rooms: {} × {} runs × {} episodes, K = {}, seed {}", args.algo.join(","), config.runs, config.episodes, args.options, args.seed);
+    eprintln!(
+        "four-rooms: {} × {} runs × {} episodes, K = {}, seed {}",
+        args.algo.join(","),
+        config.runs,
+        config.episodes,
+        args.options,
+        args.seed
+    );
     let result = run_experiment(&config, &progress_printer("runs", 50))?;
     let recovery = recovery_stats(&result);
     let wall = started.elapsed().as_secs_f64();

@@ -2,12 +2,12 @@
 //! `fourrooms`, `plot`, `summarize`, `report`, `results`, `sweep`, `video` and `bench`.
 mod bench;
 mod fourrooms;
-pub mod render;
 mod plot;
+pub mod render;
 mod replay;
+mod report;
 mod results;
 mod sweep;
-mod report;
 pub mod train;
 pub mod video;
 
@@ -109,7 +109,9 @@ pub fn main() -> ExitCode {
         // stopped by a full disk has its own exit code.
         Err(e) => {
             let _ = writeln!(std::io::stderr(), "error: {e}");
-            e.downcast_ref::<crate::sweep::SweepError>().and_then(crate::sweep::SweepError::exit_code).map_or(ExitCode::FAILURE, ExitCode::from)
+            e.downcast_ref::<crate::sweep::SweepError>()
+                .and_then(crate::sweep::SweepError::exit_code)
+                .map_or(ExitCode::FAILURE, ExitCode::from)
         }
     }
 }
@@ -120,6 +122,11 @@ pub type CliResult = Result<(), Box<dyn std::error::Error>>;
 /// Parses `WIDTHxHEIGHT` with each side from `min` to 4096 pixels (`example` shows the form).
 fn parse_size(s: &str, min: usize, example: &str) -> Result<(usize, usize), String> {
     let (w, h) = s.split_once('x').ok_or_else(|| format!("{s:?} is not WIDTHxHEIGHT (e.g. {example})"))?;
-    let parse = |v: &str| v.parse::<usize>().ok().filter(|&n| (min..=4096).contains(&n)).ok_or_else(|| format!("{v:?} in {s:?} is not a size from {min} to 4096"));
+    let parse = |v: &str| {
+        v.parse::<usize>()
+            .ok()
+            .filter(|&n| (min..=4096).contains(&n))
+            .ok_or_else(|| format!("{v:?} in {s:?} is not a size from {min} to 4096"))
+    };
     Ok((parse(w)?, parse(h)?))
 }

@@ -80,7 +80,11 @@ fn status(a: StatusArgs) -> CliResult {
     print!("{block}");
     if let Some(path) = &a.readme {
         let text = std::fs::read_to_string(path).map_err(|source| ClaimsError::Read { path: path.clone(), source })?;
-        let new = replace_status_block(&text, &block).ok_or_else(|| ClaimsError::NoStatusBlock { path: path.clone(), begin: STATUS_BEGIN, end: STATUS_END })?;
+        let new = replace_status_block(&text, &block).ok_or_else(|| ClaimsError::NoStatusBlock {
+            path: path.clone(),
+            begin: STATUS_BEGIN,
+            end: STATUS_END,
+        })?;
         std::fs::write(path, new).map_err(|source| crate::sweep::SweepError::Io { path: path.clone(), source })?;
         eprintln!("rewrote the reproduction status in {}", path.display());
     }

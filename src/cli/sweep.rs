@@ -197,7 +197,10 @@ fn sweep_outcome(s: &crate::sweep::local::LocalSummary, stopped_by: Option<crate
         return Err(SweepError::RunsFailed { runs, resumable }.into());
     }
     if !s.skipped_running.is_empty() {
-        eprintln!("{} runs are running in another process (not failed); `mujoco-train sweep status` shows when they finish", s.skipped_running.len());
+        eprintln!(
+            "{} runs are running in another process (not failed); `mujoco-train sweep status` shows when they finish",
+            s.skipped_running.len()
+        );
     }
     if resumable == 0 {
         return Ok(());
@@ -225,7 +228,8 @@ fn exec(a: ExecArgs) -> CliResult {
         crate::sweep::parent::stop_when_stdin_closes(stop.clone())?;
     }
     let (e, runs) = load(&a.file)?;
-    let plan = runs.iter().find(|r| r.name == a.run).ok_or_else(|| SweepError::UnknownRun { experiment: e.name.clone(), run: a.run.clone() })?;
+    let plan =
+        runs.iter().find(|r| r.name == a.run).ok_or_else(|| SweepError::UnknownRun { experiment: e.name.clone(), run: a.run.clone() })?;
     let dir = sweep_dir(&a.out, &e);
     // Not eprintln!: stderr is the run's stderr.log, and a full disk must not make this panic.
     let _ = writeln!(std::io::stderr(), "run {} of {} in {}", plan.name, e.name, dir.join(&plan.name).display());
@@ -268,11 +272,21 @@ fn slurm(a: SlurmArgs) -> CliResult {
         .filter(|r| match r.state {
             crate::sweep::folder::RunState::Done | crate::sweep::folder::RunState::Running => false,
             crate::sweep::folder::RunState::Failed => a.retry_failed,
-            _ => r.slurm.as_ref().is_none_or(|t| !["PENDING", "RUNNING", "REQUEUED", "COMPLETING", "CONFIGURING"].contains(&t.state.as_str())),
+            _ => r
+                .slurm
+                .as_ref()
+                .is_none_or(|t| !["PENDING", "RUNNING", "REQUEUED", "COMPLETING", "CONFIGURING"].contains(&t.state.as_str())),
         })
         .map(|r| r.run.clone())
         .collect();
-    let o = ArrayOptions { partition: a.partition, time: a.time, cpus_per_task: a.cpus_per_task, mem: a.mem, max_parallel: a.max_parallel, signal_margin_s: a.signal_margin };
+    let o = ArrayOptions {
+        partition: a.partition,
+        time: a.time,
+        cpus_per_task: a.cpus_per_task,
+        mem: a.mem,
+        max_parallel: a.max_parallel,
+        signal_margin_s: a.signal_margin,
+    };
     let script = array_script(&e.name, &todo, &std::env::current_exe()?, &file, &out, &dir, &o)?;
     let (path, job) = submit(&dir, &script, &todo, a.dry_run)?;
     match job {
@@ -282,7 +296,12 @@ fn slurm(a: SlurmArgs) -> CliResult {
         }
         Some(job) => {
             println!("{job}");
-            eprintln!("submitted array job {job}: {} tasks ({}); map in {}", todo.len(), path.display(), dir.join("slurm").join(format!("{job}.map.tsv")).display());
+            eprintln!(
+                "submitted array job {job}: {} tasks ({}); map in {}",
+                todo.len(),
+                path.display(),
+                dir.join("slurm").join(format!("{job}.map.tsv")).display()
+            );
         }
     }
     Ok(())

@@ -239,8 +239,14 @@ pub fn run_task(task: &str, args: TrainArgs) -> CliResult {
 
 /// The task options the flags ask for.
 pub fn env_options(task: &str, cfg: &TrainConfig, args: &TrainArgs) -> Result<EnvOptions, Box<dyn std::error::Error>> {
-    let pixel_actions = crate::envs::miniworld::ActionSet::parse(&args.actions).ok_or_else(|| format!("--actions must be thesis4 or miniworld3, not {:?}", args.actions))?;
-    Ok(EnvOptions { contact_forces: args.contact_forces, model_path: args.model.clone(), transfer: transfer_switch(task, cfg, args)?, pixel_actions })
+    let pixel_actions = crate::envs::miniworld::ActionSet::parse(&args.actions)
+        .ok_or_else(|| format!("--actions must be thesis4 or miniworld3, not {:?}", args.actions))?;
+    Ok(EnvOptions {
+        contact_forces: args.contact_forces,
+        model_path: args.model.clone(),
+        transfer: transfer_switch(task, cfg, args)?,
+        pixel_actions,
+    })
 }
 
 /// Prints where the run's files are; an interrupted run is reported as [`Interrupted`] (exit
@@ -248,7 +254,8 @@ pub fn env_options(task: &str, cfg: &TrainConfig, args: &TrainArgs) -> Result<En
 pub fn report_summary(summary: &RunSummary, how: &str) -> CliResult {
     // Not eprintln!/println!: under a sweep they are the run's files, perhaps on a full disk.
     if summary.already_done {
-        let _ = writeln!(std::io::stderr(), "the run {} had already finished ({} steps); nothing to do", summary.run_stem, summary.global_step);
+        let _ =
+            writeln!(std::io::stderr(), "the run {} had already finished ({} steps); nothing to do", summary.run_stem, summary.global_step);
     }
     if let Some(i) = summary.resumed_from {
         let _ = writeln!(std::io::stderr(), "resumed {} at iteration {i}", summary.run_stem);
@@ -256,7 +263,11 @@ pub fn report_summary(summary: &RunSummary, how: &str) -> CliResult {
     let _ = writeln!(std::io::stdout(), "log: {}\ncheckpoint: {}", summary.log.display(), summary.checkpoint.display());
     match summary.stop_reason {
         Some(reason) => Err(Box::new(Interrupted {
-            message: format!("stopped by {} after {} steps; the checkpoint and the log are complete up to there (continue with {how})", reason.signal_name(), summary.global_step),
+            message: format!(
+                "stopped by {} after {} steps; the checkpoint and the log are complete up to there (continue with {how})",
+                reason.signal_name(),
+                summary.global_step
+            ),
         })),
         None => Ok(()),
     }

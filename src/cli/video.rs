@@ -149,7 +149,15 @@ pub fn run(args: VideoArgs) -> CliResult {
     let total: usize = s.frames.iter().sum();
     let speed = s.fps * s.every as f64 * s.dt;
     let pace = if s.simulated_time { format!("{speed:.2}x real time") } else { format!("{:.1} steps/s", s.fps * s.every as f64) };
-    println!("wrote {} ({} frames of {}x{}, every {} steps, {:.2} frames/s = {pace})", args.out.display(), total, s.frame_size.0, s.frame_size.1, s.every, s.fps);
+    println!(
+        "wrote {} ({} frames of {}x{}, every {} steps, {:.2} frames/s = {pace})",
+        args.out.display(),
+        total,
+        s.frame_size.0,
+        s.frame_size.1,
+        s.every,
+        s.fps
+    );
     if let Some((path, states)) = &s.filmstrip {
         println!("wrote {} (states {:?} of episode 1)", path.display(), states);
     }

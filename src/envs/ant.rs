@@ -36,7 +36,11 @@ impl TaskRules for Ant {
     }
     fn obs_dim(&self, model: &Model) -> usize {
         let base = model.nq() - 2 + model.nv();
-        if self.contact_forces { base + 6 * model.nbody() } else { base }
+        if self.contact_forces {
+            base + 6 * model.nbody()
+        } else {
+            base
+        }
     }
     fn bind(&mut self, model: &Model) -> Result<(), EnvError> {
         expect_sizes("ant", model, 15, 14, 8)?;

@@ -4,9 +4,9 @@ use super::error::EnvError;
 use super::noise::Noise;
 use super::{Env, EnvSpec, EnvState, RewardTerm, StepOutcome};
 use crate::mujoco::{Data, Model, PhysicsState};
-use serde::{Deserialize, Serialize};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
 use std::path::Path;
 use std::sync::Arc;
 
@@ -111,7 +111,17 @@ impl<R: TaskRules> LocomotionEnv<R> {
         };
         let obs = vec![0.0; spec.obs_dim];
         let data = Data::new(model)?;
-        Ok(LocomotionEnv { rules, data, spec, obs, position: 0.0, rng: ChaCha8Rng::seed_from_u64(0), elapsed: 0, total_steps: 0, needs_reset: true })
+        Ok(LocomotionEnv {
+            rules,
+            data,
+            spec,
+            obs,
+            position: 0.0,
+            rng: ChaCha8Rng::seed_from_u64(0),
+            elapsed: 0,
+            total_steps: 0,
+            needs_reset: true,
+        })
     }
 
     /// Moves the task onto another model of the same sizes (a transfer task's switch); the
@@ -119,7 +129,11 @@ impl<R: TaskRules> LocomotionEnv<R> {
     pub fn replace_model(&mut self, model: Arc<Model>) -> Result<(), EnvError> {
         self.rules.bind(&model)?;
         if self.rules.obs_dim(&model) != self.spec.obs_dim || model.nu() != self.spec.act_dim {
-            return Err(EnvError::ModelMismatch { task: self.rules.name(), origin: model.origin().to_string(), reason: "sizes differ from the current model".into() });
+            return Err(EnvError::ModelMismatch {
+                task: self.rules.name(),
+                origin: model.origin().to_string(),
+                reason: "sizes differ from the current model".into(),
+            });
         }
         self.data = Data::new(model)?;
         self.needs_reset = true;
@@ -262,7 +276,9 @@ impl<R: TaskRules> Env for LocomotionEnv<R> {
     fn restore_state(&mut self, state: &EnvState) -> Result<(), EnvError> {
         match state {
             EnvState::Locomotion(s) => self.restore(s),
-            other => Err(EnvError::StateMismatch { task: self.spec.name.clone(), reason: format!("it is a {} task's state", other.kind()) }),
+            other => {
+                Err(EnvError::StateMismatch { task: self.spec.name.clone(), reason: format!("it is a {} task's state", other.kind()) })
+            }
         }
     }
 }

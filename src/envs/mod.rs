@@ -8,27 +8,25 @@ mod hopper;
 mod humanoid;
 pub mod miniworld;
 mod noise;
-pub mod tmaze;
 pub mod task;
+pub mod tmaze;
 pub mod transfer;
 mod walker2d;
 
 pub use self::core::{LocomotionEnv, LocomotionState, TaskRules};
-pub use task::{is_pixel_task, make_task, pixel_task_config, ObsRef, ObsShape, Task};
-pub use tmaze::TMazeState;
 pub use error::EnvError;
 pub use noise::Noise;
+pub use task::{is_pixel_task, make_task, pixel_task_config, ObsRef, ObsShape, Task};
+pub use tmaze::TMazeState;
 pub use tmaze::{goal_reached, goal_to_remove, TMaze, GOALS, GOAL_HALF_WIDTH, GOAL_NAMES, GOAL_REWARD, TMAZE_MAX_EPISODE_STEPS};
 pub use transfer::{
-    proximity, BoxObstacle, ObstacleChange, ObstacleEnv, ObstacleSchedule, ObstacleTask, TransferSwitch, SENSOR_RANGE,
-    STEPS_PER_ITERATION,
+    proximity, BoxObstacle, ObstacleChange, ObstacleEnv, ObstacleSchedule, ObstacleTask, TransferSwitch, SENSOR_RANGE, STEPS_PER_ITERATION,
 };
 
 use std::path::PathBuf;
 
 /// Names of the tasks `make` knows, as typed on the command line.
-pub const TASK_NAMES: [&str; 8] =
-    ["halfcheetah", "hopper", "walker2d", "ant", "humanoid", "halfcheetah-hurdle", "hopper-icewall", "tmaze"];
+pub const TASK_NAMES: [&str; 8] = ["halfcheetah", "hopper", "walker2d", "ant", "humanoid", "halfcheetah-hurdle", "hopper-icewall", "tmaze"];
 
 /// Sizes and bounds of a task.
 #[derive(Debug, Clone, PartialEq)]
@@ -163,7 +161,11 @@ impl EnvState {
 /// Builds a task by name; an unknown name lists the valid ones.
 pub fn make(name: &str, options: &EnvOptions) -> Result<Box<dyn Env>, EnvError> {
     if options.contact_forces && name != "ant" {
-        return Err(EnvError::BadOption { task: name.to_string(), option: "contact_forces", reason: "only Ant has contact-force observations" });
+        return Err(EnvError::BadOption {
+            task: name.to_string(),
+            option: "contact_forces",
+            reason: "only Ant has contact-force observations",
+        });
     }
     if options.transfer.is_some() && TransferSwitch::default_for(name).is_none() && TASK_NAMES.contains(&name) {
         return Err(EnvError::BadOption {

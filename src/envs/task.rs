@@ -155,7 +155,11 @@ impl Task for MiniWorldEnv {
     fn act(&mut self, action: &[f64]) -> Result<StepOutcome, EnvError> {
         let n = PixelEnv::spec(self).n_actions;
         let value = action.first().copied().unwrap_or(f64::NAN);
-        let index = crate::nn::dist::action_index(value, n).ok_or_else(|| EnvError::BadDiscreteAction { task: self.task_name().to_string(), value, n_actions: n })?;
+        let index = crate::nn::dist::action_index(value, n).ok_or_else(|| EnvError::BadDiscreteAction {
+            task: self.task_name().to_string(),
+            value,
+            n_actions: n,
+        })?;
         Ok(PixelEnv::step(self, index)?)
     }
     fn current_obs(&self) -> ObsRef<'_> {
@@ -173,7 +177,10 @@ impl Task for MiniWorldEnv {
     fn restore_task_state(&mut self, state: &EnvState) -> Result<(), EnvError> {
         match state {
             EnvState::MiniWorld(s) => Ok(self.restore_state(s)?),
-            other => Err(EnvError::StateMismatch { task: self.task_name().to_string(), reason: format!("a {} state cannot be restored into a pixel task", other.kind()) }),
+            other => Err(EnvError::StateMismatch {
+                task: self.task_name().to_string(),
+                reason: format!("a {} state cannot be restored into a pixel task", other.kind()),
+            }),
         }
     }
 }
@@ -187,7 +194,11 @@ pub fn is_pixel_task(name: &str) -> bool {
 /// the locomotion options are refused).
 pub fn pixel_task_config(name: &str, options: &EnvOptions) -> Result<MiniWorldConfig, EnvError> {
     if options.contact_forces || options.model_path.is_some() || options.transfer.is_some() {
-        return Err(EnvError::BadOption { task: name.to_string(), option: "contact_forces / model / transfer", reason: "pixel tasks have none of these options" });
+        return Err(EnvError::BadOption {
+            task: name.to_string(),
+            option: "contact_forces / model / transfer",
+            reason: "pixel tasks have none of these options",
+        });
     }
     Ok(MiniWorldConfig { actions: options.pixel_actions, ..MiniWorldConfig::default() })
 }
@@ -198,7 +209,11 @@ pub fn make_task(name: &str, options: &EnvOptions) -> Result<Box<dyn Task>, EnvE
         return Ok(Box::new(make_pixel_env(name, pixel_task_config(name, options)?)?));
     }
     if options.pixel_actions != Default::default() {
-        return Err(EnvError::BadOption { task: name.to_string(), option: "pixel_actions", reason: "only the pixel tasks (oneroom, miniworld-tmaze, sidewalk) have discrete action sets" });
+        return Err(EnvError::BadOption {
+            task: name.to_string(),
+            option: "pixel_actions",
+            reason: "only the pixel tasks (oneroom, miniworld-tmaze, sidewalk) have discrete action sets",
+        });
     }
     Ok(Box::new(make(name, options)?))
 }

@@ -6,9 +6,9 @@ use super::noise::Noise;
 use super::transfer::{STEPS_PER_ITERATION, TMAZE_SWITCH_ITERATIONS};
 use super::{Env, EnvError, EnvOptions, EnvSpec, EnvState, StepOutcome, TaskSwitch};
 use crate::mujoco::{Data, Model, ObjKind, PhysicsState};
-use serde::{Deserialize, Serialize};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
 use serde_json::json;
 use std::sync::Arc;
 
@@ -75,7 +75,11 @@ pub fn goal_reached(position: [f64; 2], goal: [f64; 2]) -> bool {
 /// Index of the goal the switch removes: the most visited; on a tie the right goal (0.3, 0.3)
 /// is kept, so the left one (index 1) goes.
 pub fn goal_to_remove(visits: [u64; 2]) -> usize {
-    if visits[0] > visits[1] { 0 } else { 1 }
+    if visits[0] > visits[1] {
+        0
+    } else {
+        1
+    }
 }
 
 /// The TMaze's saved state: physics, observation, counters, the goals' visit counts and which
@@ -206,10 +210,7 @@ impl TMaze {
         let [gx, gy] = GOALS[removed];
         self.pending = Some(TaskSwitch {
             at_env_step: self.total_steps,
-            description: format!(
-                "goal ({gx}, {gy}) stops paying (visits: right {}, left {})",
-                self.visits[0], self.visits[1]
-            ),
+            description: format!("goal ({gx}, {gy}) stops paying (visits: right {}, left {})", self.visits[0], self.visits[1]),
             details: json!({
                 "task": TMAZE_NAME,
                 "switch_after_steps": self.switch_after_steps,

@@ -143,12 +143,21 @@ impl TransferSwitch {
     /// CLI's `--switch-after-iterations`, `--obstacle-before/--obstacle-after`; an experiment's
     /// `switch_after_iterations`, `obstacle_before`, `obstacle_after`); `None` if neither is
     /// given (the task's own switch). Refused for tasks that do not switch or have no obstacle.
-    pub fn requested(task: &str, steps_per_iteration: usize, after_iterations: Option<u64>, obstacle: Option<(f64, f64)>) -> Result<Option<TransferSwitch>, EnvError> {
+    pub fn requested(
+        task: &str,
+        steps_per_iteration: usize,
+        after_iterations: Option<u64>,
+        obstacle: Option<(f64, f64)>,
+    ) -> Result<Option<TransferSwitch>, EnvError> {
         if after_iterations.is_none() && obstacle.is_none() {
             return Ok(None);
         }
         let Some(mut switch) = TransferSwitch::default_for(task) else {
-            return Err(bad_option(task, "switch_after_iterations", "the switch settings apply to the transfer tasks only (halfcheetah-hurdle, hopper-icewall, tmaze)"));
+            return Err(bad_option(
+                task,
+                "switch_after_iterations",
+                "the switch settings apply to the transfer tasks only (halfcheetah-hurdle, hopper-icewall, tmaze)",
+            ));
         };
         if let Some(n) = after_iterations {
             switch.switch_after_steps = n * steps_per_iteration as u64;
@@ -439,7 +448,11 @@ impl ObstacleEnv {
     }
     /// The obstacle currently in the model.
     pub fn obstacle(&self) -> &BoxObstacle {
-        if self.switched { &self.schedule.after } else { &self.schedule.before }
+        if self.switched {
+            &self.schedule.after
+        } else {
+            &self.schedule.before
+        }
     }
     /// Whether the switch has been applied.
     pub fn switched(&self) -> bool {
@@ -456,7 +469,8 @@ impl ObstacleEnv {
 
     /// Puts the model (and the sensor's obstacle) before or after the switch.
     fn set_switched(&mut self, switched: bool) -> Result<(), EnvError> {
-        let (model, obstacle) = if switched { (&self.after_model, &self.schedule.after) } else { (&self.before_model, &self.schedule.before) };
+        let (model, obstacle) =
+            if switched { (&self.after_model, &self.schedule.after) } else { (&self.before_model, &self.schedule.before) };
         self.inner.replace_model(model.clone())?;
         self.inner.rules_mut().near_face_x = obstacle.near_face_x();
         self.switched = switched;
@@ -524,7 +538,10 @@ impl Env for ObstacleEnv {
     }
     fn restore_state(&mut self, state: &EnvState) -> Result<(), EnvError> {
         let EnvState::Obstacle { base, switched } = state else {
-            return Err(EnvError::StateMismatch { task: self.task.name().to_string(), reason: format!("it is a {} task's state", state.kind()) });
+            return Err(EnvError::StateMismatch {
+                task: self.task.name().to_string(),
+                reason: format!("it is a {} task's state", state.kind()),
+            });
         };
         if *switched != self.switched {
             self.set_switched(*switched)?;

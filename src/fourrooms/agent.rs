@@ -173,9 +173,7 @@ impl OptionCriticAgent {
 
     /// β(s,o) for every option and state: `result[o][s]` (the Fig. 4.1 maps).
     pub fn termination_map(&self) -> Vec<Vec<f64>> {
-        (0..self.config.num_options)
-            .map(|o| (0..self.num_states).map(|s| self.beta(s, o)).collect())
-            .collect()
+        (0..self.config.num_options).map(|o| (0..self.num_states).map(|s| self.beta(s, o)).collect()).collect()
     }
 
     /// π(·|s,o) = softmax(θ(s,o,·)/T_intra).
@@ -216,16 +214,8 @@ impl OptionCriticAgent {
 
     /// R_bonus(s): mean over option pairs of CE(π(·|s,o_i), π(·|s,o_j)) / |A| (see `bonus`).
     pub fn diversity_bonus(&self, s: usize, rng: &mut impl Rng) -> f64 {
-        let policies: Vec<[f64; NUM_ACTIONS]> =
-            (0..self.config.num_options).map(|o| self.intra_option_policy(s, o)).collect();
-        diversity_bonus(
-            &policies,
-            &self.pairs,
-            self.config.bonus_pairs,
-            self.config.bonus_pair_sampling,
-            self.config.bonus_prob_clip,
-            rng,
-        )
+        let policies: Vec<[f64; NUM_ACTIONS]> = (0..self.config.num_options).map(|o| self.intra_option_policy(s, o)).collect();
+        diversity_bonus(&policies, &self.pairs, self.config.bonus_pairs, self.config.bonus_pair_sampling, self.config.bonus_prob_clip, rng)
     }
 
     /// Adds a bonus sample to the run's running mean and returns the new mean.
@@ -251,8 +241,7 @@ impl OptionCriticAgent {
             return t.reward;
         }
         let beta = self.beta(t.next_state, t.option);
-        let continuation = (1.0 - beta) * self.option_value(t.next_state, t.option)
-            + beta * self.max_option_value(t.next_state);
+        let continuation = (1.0 - beta) * self.option_value(t.next_state, t.option) + beta * self.max_option_value(t.next_state);
         t.reward + self.config.discount * continuation
     }
 
@@ -267,7 +256,8 @@ impl OptionCriticAgent {
         self.option_value[i] += self.config.lr_critic * td_omega;
         if !t.done {
             // The original read Q_Ω(s',·) before this step's update and kept Q_Ω(s',o').
-            let read_before = if self.so(t.next_state, t.next_option) == i { before } else { self.option_value(t.next_state, t.next_option) };
+            let read_before =
+                if self.so(t.next_state, t.next_option) == i { before } else { self.option_value(t.next_state, t.next_option) };
             self.cached_option_value = read_before;
         }
 

@@ -161,10 +161,8 @@ impl AgentConfig {
         if self.num_options < 2 {
             return bad("num_options", self.num_options.to_string(), "option learners need K >= 2");
         }
-        for (field, v) in [
-            ("intra_option_temperature", self.intra_option_temperature),
-            ("pi_omega_temperature", self.pi_omega_temperature),
-        ] {
+        for (field, v) in [("intra_option_temperature", self.intra_option_temperature), ("pi_omega_temperature", self.pi_omega_temperature)]
+        {
             if !(v.is_finite() && v > 0.0) {
                 return bad(field, v.to_string(), "temperature must be finite and > 0");
             }
@@ -212,7 +210,12 @@ pub struct LearningRates {
 impl AgentConfig {
     /// The learning rates `algorithm` uses.
     pub fn learning_rates(&self, algorithm: Algorithm) -> LearningRates {
-        LearningRates { critic: self.lr_critic, action_critic: self.lr_action_critic, intra: self.lr_intra, termination: self.lr_term(algorithm) }
+        LearningRates {
+            critic: self.lr_critic,
+            action_critic: self.lr_action_critic,
+            intra: self.lr_intra,
+            termination: self.lr_term(algorithm),
+        }
     }
 
     /// A copy with `algorithm`'s learning rates replaced by `lr`.
@@ -244,12 +247,7 @@ pub struct EnvConfig {
 
 impl Default for EnvConfig {
     fn default() -> Self {
-        Self {
-            slip_probability: 1.0 / 3.0,
-            max_steps: 1000,
-            initial_goal: DEFAULT_GOAL,
-            goal_move_cells: BOTTOM_RIGHT_ROOM.to_vec(),
-        }
+        Self { slip_probability: 1.0 / 3.0, max_steps: 1000, initial_goal: DEFAULT_GOAL, goal_move_cells: BOTTOM_RIGHT_ROOM.to_vec() }
     }
 }
 

@@ -40,9 +40,7 @@ pub const NUM_ACTIONS: usize = 4;
 /// The thesis's initial goal: free cell 62 = row 7, column 9 (east hallway).
 pub const DEFAULT_GOAL: usize = 62;
 /// The 21 cells of the bottom-right room (hallway 88 included) the goal moves to (spec section 10).
-pub const BOTTOM_RIGHT_ROOM: [usize; 21] = [
-    68, 69, 70, 71, 72, 78, 79, 80, 81, 82, 88, 89, 90, 91, 92, 93, 99, 100, 101, 102, 103,
-];
+pub const BOTTOM_RIGHT_ROOM: [usize; 21] = [68, 69, 70, 71, 72, 78, 79, 80, 81, 82, 88, 89, 90, 91, 92, 93, 99, 100, 101, 102, 103];
 /// Row/column offsets of the actions 0=up, 1=down, 2=left, 3=right.
 const DIRECTIONS: [(isize, isize); NUM_ACTIONS] = [(-1, 0), (1, 0), (0, -1), (0, 1)];
 
@@ -88,11 +86,7 @@ impl FourRooms {
             });
         }
         if max_steps == 0 {
-            return Err(FourRoomsError::InvalidConfig {
-                field: "max_steps",
-                value: "0".into(),
-                reason: "must be at least 1",
-            });
+            return Err(FourRoomsError::InvalidConfig { field: "max_steps", value: "0".into(), reason: "must be at least 1" });
         }
         let mut state_at = [[None; GRID_SIZE]; GRID_SIZE];
         let mut cell_of = Vec::with_capacity(NUM_STATES);
@@ -106,33 +100,13 @@ impl FourRooms {
         }
         let free_neighbours = cell_of
             .iter()
-            .map(|&(r, c)| {
-                DIRECTIONS
-                    .iter()
-                    .filter_map(|&(dr, dc)| Self::offset(&state_at, r, c, dr, dc))
-                    .collect()
-            })
+            .map(|&(r, c)| DIRECTIONS.iter().filter_map(|&(dr, dc)| Self::offset(&state_at, r, c, dr, dc)).collect())
             .collect();
-        Ok(Self {
-            state_at,
-            cell_of,
-            free_neighbours,
-            goal: DEFAULT_GOAL,
-            current: 0,
-            steps: 0,
-            max_steps,
-            slip_probability,
-        })
+        Ok(Self { state_at, cell_of, free_neighbours, goal: DEFAULT_GOAL, current: 0, steps: 0, max_steps, slip_probability })
     }
 
     /// Free cell reached from (r, c) by offset (dr, dc), `None` if it is a wall.
-    fn offset(
-        state_at: &[[Option<usize>; GRID_SIZE]; GRID_SIZE],
-        r: usize,
-        c: usize,
-        dr: isize,
-        dc: isize,
-    ) -> Option<usize> {
+    fn offset(state_at: &[[Option<usize>; GRID_SIZE]; GRID_SIZE], r: usize, c: usize, dr: isize, dc: isize) -> Option<usize> {
         let nr = r.checked_add_signed(dr)?;
         let nc = c.checked_add_signed(dc)?;
         *state_at.get(nr)?.get(nc)?
@@ -160,10 +134,7 @@ impl FourRooms {
 
     /// (row, column) of a free cell.
     pub fn cell(&self, state: usize) -> Result<(usize, usize), FourRoomsError> {
-        self.cell_of.get(state).copied().ok_or(FourRoomsError::InvalidState {
-            state,
-            num_states: NUM_STATES,
-        })
+        self.cell_of.get(state).copied().ok_or(FourRoomsError::InvalidState { state, num_states: NUM_STATES })
     }
 
     /// Free-cell number at (row, column), `None` for a wall or outside the grid.
@@ -173,10 +144,7 @@ impl FourRooms {
 
     /// The free 4-neighbours of a cell (the slip's destinations).
     pub fn free_neighbours(&self, state: usize) -> Result<&[usize], FourRoomsError> {
-        self.free_neighbours
-            .get(state)
-            .map(Vec::as_slice)
-            .ok_or(FourRoomsError::InvalidState { state, num_states: NUM_STATES })
+        self.free_neighbours.get(state).map(Vec::as_slice).ok_or(FourRoomsError::InvalidState { state, num_states: NUM_STATES })
     }
 
     /// Moves the goal (takes effect immediately; used between episodes for the transfer task).

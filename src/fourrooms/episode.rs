@@ -22,11 +22,7 @@ pub struct EpisodeStats {
 }
 
 /// Runs one episode from `env.reset`, learning online at every step.
-pub fn run_episode(
-    agent: &mut OptionCriticAgent,
-    env: &mut FourRooms,
-    rng: &mut impl Rng,
-) -> Result<EpisodeStats, FourRoomsError> {
+pub fn run_episode(agent: &mut OptionCriticAgent, env: &mut FourRooms, rng: &mut impl Rng) -> Result<EpisodeStats, FourRoomsError> {
     let tdeoc = agent.algorithm() == Algorithm::Tdeoc;
     let mut state = env.reset(rng);
     let mut option = agent.sample_option(state, rng);
@@ -51,15 +47,7 @@ pub fn run_episode(
             (0.0, 0.0)
         };
         bonus_total += bonus;
-        agent.update_critics(&Transition {
-            state,
-            option,
-            action,
-            reward: outcome.reward,
-            next_state,
-            next_option,
-            done: outcome.done,
-        });
+        agent.update_critics(&Transition { state, option, action, reward: outcome.reward, next_state, next_option, done: outcome.done });
         agent.update_intra_option_policy(next_state, next_option, next_action);
         agent.update_termination(next_state, next_option, bonus, bonus_mean);
         if outcome.done || outcome.truncated {

@@ -111,7 +111,12 @@ pub fn run_single(config: &ExperimentConfig, algorithm: Algorithm, run_index: us
 }
 
 /// Runs one seeded run of one algorithm, starting with the goal at `initial_goal`.
-pub fn run_from_goal(config: &ExperimentConfig, algorithm: Algorithm, run_index: usize, initial_goal: usize) -> Result<RunResult, FourRoomsError> {
+pub fn run_from_goal(
+    config: &ExperimentConfig,
+    algorithm: Algorithm,
+    run_index: usize,
+    initial_goal: usize,
+) -> Result<RunResult, FourRoomsError> {
     let mut rng = run_rng(config.root_seed, algorithm, run_index);
     let mut env = FourRooms::new(config.env.slip_probability, config.env.max_steps)?;
     env.set_goal(initial_goal)?;
@@ -136,17 +141,10 @@ pub fn run_from_goal(config: &ExperimentConfig, algorithm: Algorithm, run_index:
 
 /// Runs every (algorithm, run) job on `config.threads` threads (0 = all cores), calling
 /// `progress(done, total)` after each finished run. Results are independent of the thread count.
-pub fn run_experiment(
-    config: &ExperimentConfig,
-    progress: &(dyn Fn(usize, usize) + Sync),
-) -> Result<ExperimentResult, FourRoomsError> {
+pub fn run_experiment(config: &ExperimentConfig, progress: &(dyn Fn(usize, usize) + Sync)) -> Result<ExperimentResult, FourRoomsError> {
     validate(config)?;
-    let jobs: Vec<(usize, Algorithm, usize)> = config
-        .algorithms
-        .iter()
-        .enumerate()
-        .flat_map(|(ai, &alg)| (0..config.runs).map(move |r| (ai, alg, r)))
-        .collect();
+    let jobs: Vec<(usize, Algorithm, usize)> =
+        config.algorithms.iter().enumerate().flat_map(|(ai, &alg)| (0..config.runs).map(move |r| (ai, alg, r))).collect();
     let total = jobs.len();
     // Work units: one run each, or (carry-over) one chain of all runs per algorithm.
     let chains: Vec<std::ops::Range<usize>> = if config.goal_carry_over {
@@ -184,11 +182,8 @@ pub fn run_experiment(
         }
     });
     let slots = slots.into_inner().map_err(|e| FourRoomsError::Worker(e.to_string()))?;
-    let mut algorithms: Vec<AlgorithmResult> = config
-        .algorithms
-        .iter()
-        .map(|&algorithm| AlgorithmResult { algorithm, runs: Vec::with_capacity(config.runs) })
-        .collect();
+    let mut algorithms: Vec<AlgorithmResult> =
+        config.algorithms.iter().map(|&algorithm| AlgorithmResult { algorithm, runs: Vec::with_capacity(config.runs) }).collect();
     for ((ai, _, _), slot) in jobs.iter().zip(slots) {
         let run = slot.ok_or_else(|| FourRoomsError::Worker("a run produced no result".into()))??;
         algorithms[*ai].runs.push(run);

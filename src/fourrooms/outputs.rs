@@ -4,13 +4,13 @@
 use super::config::{Algorithm, ExperimentConfig};
 use super::experiment::ExperimentResult;
 use super::recovery::RecoveryStats;
-use super::tune::TuneResult;
 use super::summary::{mean_termination_map, oc_minus_tdeoc, steps_mean_std, window_table};
+use super::tune::TuneResult;
 use crate::log::messages::{Event, EventKind};
 use crate::log::naming::unix_time_ns;
 use crate::log::{LogError, Provenance, RunLog, Topic};
-use crate::plot::fourrooms::{write_steps_figure, write_termination_figure, StepsCurve, StepsFigure, TerminationFigure};
 use crate::plot::error::PlotError;
+use crate::plot::fourrooms::{write_steps_figure, write_termination_figure, StepsCurve, StepsFigure, TerminationFigure};
 use crate::results::smooth::moving_average_segments;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -111,7 +111,13 @@ fn tune_topic() -> Topic {
 
 /// Writes the experiment's MCAP log into `dir` (with the recovery statistics and, after
 /// `--tune`, the search); returns its path.
-pub fn write_log(result: &ExperimentResult, dir: &Path, wall_time_s: f64, recovery: Option<&RecoveryStats>, tuning: Option<&TuneResult>) -> Result<PathBuf, LogError> {
+pub fn write_log(
+    result: &ExperimentResult,
+    dir: &Path,
+    wall_time_s: f64,
+    recovery: Option<&RecoveryStats>,
+    tuning: Option<&TuneResult>,
+) -> Result<PathBuf, LogError> {
     let cfg = &result.config;
     let algos: Vec<&str> = cfg.algorithms.iter().map(|a| a.name()).collect();
     let stem = format!("fourrooms-{}-s{}-{}", algos.join("+"), cfg.root_seed, crate::log::utc_compact(SystemTime::now()));
@@ -211,7 +217,12 @@ pub fn write_figures(result: &ExperimentResult, dir: &Path, smooth_half_width: u
     for a in &result.algorithms {
         let name = a.algorithm.name();
         let mean = TerminationFigure {
-            title: format!("{}: mean termination probability over {} runs after {} episodes", name.to_uppercase(), cfg.runs, cfg.snapshot_after_episodes),
+            title: format!(
+                "{}: mean termination probability over {} runs after {} episodes",
+                name.to_uppercase(),
+                cfg.runs,
+                cfg.snapshot_after_episodes
+            ),
             beta: mean_termination_map(&a.runs, true),
             normalise_per_panel: true,
             goal: Some(cfg.env.initial_goal),

@@ -122,7 +122,10 @@ struct Sample {
 
 impl RunTable {
     fn new(runs: &[RunResult], windows: &[(usize, usize)], m: usize, p: usize) -> Option<RunTable> {
-        let steps: Vec<Vec<f64>> = runs.iter().map(|r| r.steps_per_episode.get(m..m + p).map(|s| s.iter().map(|&x| f64::from(x)).collect())).collect::<Option<_>>()?;
+        let steps: Vec<Vec<f64>> = runs
+            .iter()
+            .map(|r| r.steps_per_episode.get(m..m + p).map(|s| s.iter().map(|&x| f64::from(x)).collect()))
+            .collect::<Option<_>>()?;
         let windows: Vec<Vec<f64>> = windows.iter().map(|&(s, e)| per_run_window_means(runs, s, e)).collect();
         (!steps.is_empty() && windows.iter().all(|w| w.len() == steps.len())).then_some(RunTable { steps, windows })
     }
@@ -146,7 +149,6 @@ impl RunTable {
 fn peak(curve: &[f64]) -> (usize, f64) {
     curve.iter().copied().enumerate().fold((0, f64::NEG_INFINITY), |best, (i, v)| if v > best.1 { (i, v) } else { best })
 }
-
 
 fn estimate(value: f64, mut resampled: Vec<f64>) -> Estimate {
     resampled.sort_by(f64::total_cmp);
@@ -174,7 +176,13 @@ impl Collected {
         let (at, value) = peak(full_curve);
         Recovery {
             peak: Peak { episode: m + at, steps: estimate(value, self.peak) },
-            windows: self.windows.into_iter().zip(full_windows).zip(bounds).map(|((acc, &v), &(start, end))| Window { start, end, mean: estimate(v, acc) }).collect(),
+            windows: self
+                .windows
+                .into_iter()
+                .zip(full_windows)
+                .zip(bounds)
+                .map(|((acc, &v), &(start, end))| Window { start, end, mean: estimate(v, acc) })
+                .collect(),
         }
     }
 }
@@ -194,7 +202,8 @@ pub fn recovery_stats(result: &ExperimentResult) -> Option<RecoveryStats> {
         return None;
     }
     let bounds: Vec<(usize, usize)> = WINDOW_LENGTHS.iter().map(|&l| (m, (m + l).min(episodes))).collect();
-    let tables: Vec<(Algorithm, RunTable)> = result.algorithms.iter().map(|a| Some((a.algorithm, RunTable::new(&a.runs, &bounds, m, p)?))).collect::<Option<_>>()?;
+    let tables: Vec<(Algorithm, RunTable)> =
+        result.algorithms.iter().map(|a| Some((a.algorithm, RunTable::new(&a.runs, &bounds, m, p)?))).collect::<Option<_>>()?;
     let pair = |alg| tables.iter().position(|(a, _)| *a == alg);
     let gap_pair = pair(Algorithm::Oc).zip(pair(Algorithm::Tdeoc));
 
@@ -222,12 +231,18 @@ pub fn recovery_stats(result: &ExperimentResult) -> Option<RecoveryStats> {
             gap.push(&difference(&samples[oc].curve, &samples[td].curve), &difference(&samples[oc].windows, &samples[td].windows));
         }
     }
-    let gap = gap_pair.map(|(oc, td)| gap.finish(&difference(&full[oc].curve, &full[td].curve), &difference(&full[oc].windows, &full[td].windows), m, &bounds));
+    let gap = gap_pair.map(|(oc, td)| {
+        gap.finish(&difference(&full[oc].curve, &full[td].curve), &difference(&full[oc].windows, &full[td].windows), m, &bounds)
+    });
     let algorithms = tables
         .iter()
         .zip(per_alg)
         .zip(&full)
-        .map(|(((algorithm, t), acc), f)| AlgorithmRecovery { algorithm: *algorithm, runs: t.steps.len(), recovery: acc.finish(&f.curve, &f.windows, m, &bounds) })
+        .map(|(((algorithm, t), acc), f)| AlgorithmRecovery {
+            algorithm: *algorithm,
+            runs: t.steps.len(),
+            recovery: acc.finish(&f.curve, &f.windows, m, &bounds),
+        })
         .collect();
     Some(RecoveryStats { move_episode: m, peak_episodes: p, resamples: b, confidence: CONFIDENCE, algorithms, gap })
 }

@@ -57,13 +57,7 @@ pub fn window_mean(runs: &[RunResult], start: usize, end: usize) -> Option<Windo
 pub fn window_table(result: &ExperimentResult, windows: &[(usize, usize)]) -> Vec<Vec<(Algorithm, WindowMean)>> {
     windows
         .iter()
-        .map(|&(s, e)| {
-            result
-                .algorithms
-                .iter()
-                .filter_map(|a| window_mean(&a.runs, s, e).map(|w| (a.algorithm, w)))
-                .collect()
-        })
+        .map(|&(s, e)| result.algorithms.iter().filter_map(|a| window_mean(&a.runs, s, e).map(|w| (a.algorithm, w))).collect())
         .collect()
 }
 
@@ -78,7 +72,11 @@ pub fn oc_minus_tdeoc(result: &ExperimentResult, start: usize, end: usize) -> Op
 /// so this mostly shows where *any* option terminates).
 pub fn mean_termination_map(runs: &[RunResult], at_snapshot: bool) -> Vec<Vec<f64>> {
     fn pick(r: &RunResult, at_snapshot: bool) -> &Vec<Vec<f64>> {
-        if at_snapshot { &r.termination_at_snapshot } else { &r.termination_final }
+        if at_snapshot {
+            &r.termination_at_snapshot
+        } else {
+            &r.termination_final
+        }
     }
     let Some(first) = runs.first() else { return Vec::new() };
     let mut out: Vec<Vec<f64>> = pick(first, at_snapshot).iter().map(|o| vec![0.0; o.len()]).collect();

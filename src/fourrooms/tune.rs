@@ -15,7 +15,7 @@
 
 use serde::Serialize;
 
-use super::config::{AlgorithmAgent, Algorithm, ExperimentConfig, LearningRates};
+use super::config::{Algorithm, AlgorithmAgent, ExperimentConfig, LearningRates};
 use super::error::FourRoomsError;
 use super::experiment::run_experiment;
 use super::summary::window_mean;
@@ -90,7 +90,12 @@ pub fn grid(base: LearningRates, factors: &[f64]) -> Vec<LearningRates> {
         for &a in factors {
             for &i in factors {
                 for &t in factors {
-                    out.push(LearningRates { critic: base.critic * c, action_critic: base.action_critic * a, intra: base.intra * i, termination: base.termination * t });
+                    out.push(LearningRates {
+                        critic: base.critic * c,
+                        action_critic: base.action_critic * a,
+                        intra: base.intra * i,
+                        termination: base.termination * t,
+                    });
                 }
             }
         }
@@ -111,16 +116,25 @@ fn check(config: &ExperimentConfig, tune: &TuneConfig) -> Result<(usize, usize),
     }
     match config.goal_move_episode {
         Some(m) if m < config.episodes => Ok((m, (m + SCORE_EPISODES).min(config.episodes))),
-        _ => bad("goal_move_episode", format!("{:?}", config.goal_move_episode), "tuning scores the episodes after the goal move, so the goal must move before the last episode"),
+        _ => bad(
+            "goal_move_episode",
+            format!("{:?}", config.goal_move_episode),
+            "tuning scores the episodes after the goal move, so the goal must move before the last episode",
+        ),
     }
 }
 
 /// Runs the search for every algorithm of `config`; `progress(done, total)` after each point.
 pub fn tune(config: &ExperimentConfig, tune: &TuneConfig, progress: &(dyn Fn(usize, usize) + Sync)) -> Result<TuneResult, FourRoomsError> {
     let window = check(config, tune)?;
-    let grids: Vec<(Algorithm, Vec<LearningRates>)> = config.algorithms.iter().map(|&a| (a, grid(config.agent_for(a).learning_rates(a), &tune.factors))).collect();
+    let grids: Vec<(Algorithm, Vec<LearningRates>)> =
+        config.algorithms.iter().map(|&a| (a, grid(config.agent_for(a).learning_rates(a), &tune.factors))).collect();
     let total: usize = grids.iter().map(|g| g.1.len()).sum();
-    let untuned = tune.factors.iter().position(|&f| f == 1.0).map(|i| i * (1 + tune.factors.len() + tune.factors.len().pow(2) + tune.factors.len().pow(3)));
+    let untuned = tune
+        .factors
+        .iter()
+        .position(|&f| f == 1.0)
+        .map(|i| i * (1 + tune.factors.len() + tune.factors.len().pow(2) + tune.factors.len().pow(3)));
     let mut done = 0;
     let mut algorithms = Vec::new();
     for (algorithm, rates) in grids {
@@ -135,7 +149,8 @@ pub fn tune(config: &ExperimentConfig, tune: &TuneConfig, progress: &(dyn Fn(usi
             };
             let result = run_experiment(&point, &|_, _| {})?;
             let runs = result.runs(algorithm).unwrap_or_default();
-            let w = window_mean(runs, window.0, window.1).ok_or_else(|| FourRoomsError::Worker("a tuning point produced no runs".into()))?;
+            let w =
+                window_mean(runs, window.0, window.1).ok_or_else(|| FourRoomsError::Worker("a tuning point produced no runs".into()))?;
             points.push(GridPoint { learning_rates: lr, score: w.mean, std_error: w.std_error });
             done += 1;
             progress(done, total);
@@ -183,7 +198,13 @@ pub fn tuning_table(t: &TuneResult, top: usize) -> String {
         }
         for (i, label) in shown {
             let p = &a.points[i];
-            s += &format!("| {} | {label} | {} | {:.1} ± {:.1} |\n", a.algorithm.name().to_uppercase(), rates(&p.learning_rates), p.score, p.std_error);
+            s += &format!(
+                "| {} | {label} | {} | {:.1} ± {:.1} |\n",
+                a.algorithm.name().to_uppercase(),
+                rates(&p.learning_rates),
+                p.score,
+                p.std_error
+            );
         }
     }
     s

@@ -36,11 +36,11 @@ use serde_json::{json, Value};
 
 use super::error::LogError;
 use super::messages::{
-    EpisodeRecord, EvalEpisodeRecord, Event, IterationMetrics, LogMessage, TrajectoryRecord,
-    EPISODE_TOPIC, EVAL_EPISODE_TOPIC, ITERATION_TOPIC, TRAJECTORY_TOPIC,
+    EpisodeRecord, EvalEpisodeRecord, Event, IterationMetrics, LogMessage, TrajectoryRecord, EPISODE_TOPIC, EVAL_EPISODE_TOPIC,
+    ITERATION_TOPIC, TRAJECTORY_TOPIC,
 };
-use super::schema::{FieldSpec, FieldType};
 use super::read::{RunRecord, StampedMessage};
+use super::schema::{FieldSpec, FieldType};
 use super::topic::Topic;
 use super::writer::RunLog;
 
@@ -157,11 +157,18 @@ fn iteration_topic() -> Topic {
         .iter()
         .map(|f| match DROPPED_ITERATION_FIELDS.contains(&f.name) {
             false => *f,
-            true if f.ty == FieldType::NumberArray => FieldSpec::req(f.name, FieldType::NumberArray, "Not kept in compact records (empty)."),
+            true if f.ty == FieldType::NumberArray => {
+                FieldSpec::req(f.name, FieldType::NumberArray, "Not kept in compact records (empty).")
+            }
             true => FieldSpec::req(f.name, FieldType::Null, "Not kept in compact records (null)."),
         })
         .collect();
-    Topic::from_fields(ITERATION_TOPIC, "deoc.CompactIterationMetrics", "Metrics of one training iteration, as a compact record keeps them.", &fields)
+    Topic::from_fields(
+        ITERATION_TOPIC,
+        "deoc.CompactIterationMetrics",
+        "Metrics of one training iteration, as a compact record keeps them.",
+        &fields,
+    )
 }
 
 /// The topic of a kept channel that is not decoded into a struct by the reader.
@@ -222,7 +229,13 @@ fn compact_metadata(run: &RunRecord, dropped: &BTreeMap<String, usize>) -> BTree
 }
 
 /// Logs `items` on `topic`, each at the log time `step(item)`; counts them in `kept`.
-fn log_all<T: Serialize>(log: &mut RunLog, topic: &Topic, items: &[T], step: impl Fn(&T) -> u64, kept: &mut BTreeMap<String, usize>) -> Result<(), LogError> {
+fn log_all<T: Serialize>(
+    log: &mut RunLog,
+    topic: &Topic,
+    items: &[T],
+    step: impl Fn(&T) -> u64,
+    kept: &mut BTreeMap<String, usize>,
+) -> Result<(), LogError> {
     for item in items {
         log.log(topic, step(item), item)?;
     }
@@ -263,10 +276,19 @@ pub fn write_compact(run: &RunRecord, path: &Path, options: CompactOptions) -> R
 
 /// Writes the compact record of `run` to the new file `tmp` (episodes if `keep_episodes`);
 /// returns the messages kept, by topic.
-fn write_compact_to(run: &RunRecord, tmp: &Path, dropped: &BTreeMap<String, usize>, keep_episodes: bool) -> Result<BTreeMap<String, usize>, LogError> {
+fn write_compact_to(
+    run: &RunRecord,
+    tmp: &Path,
+    dropped: &BTreeMap<String, usize>,
+    keep_episodes: bool,
+) -> Result<BTreeMap<String, usize>, LogError> {
     // No message indexes: 16 uncompressed bytes per message in the summary (a third of a record),
     // and optional in MCAP: readers scan the (one or few) chunks instead.
-    let writer = WriteOptions::new().compression(Some(Compression::Zstd)).compression_level(ZSTD_LEVEL).chunk_size(Some(CHUNK_BYTES)).emit_message_indexes(false);
+    let writer = WriteOptions::new()
+        .compression(Some(Compression::Zstd))
+        .compression_level(ZSTD_LEVEL)
+        .chunk_size(Some(CHUNK_BYTES))
+        .emit_message_indexes(false);
     let mut log = RunLog::create_with(tmp, writer)?;
     for (name, record) in &run.metadata {
         log.write_metadata(name, record.clone())?;
@@ -281,7 +303,8 @@ fn write_compact_to(run: &RunRecord, tmp: &Path, dropped: &BTreeMap<String, usiz
     }
     for (topic, messages) in &run.other_topics {
         if let Some(t) = known_topic(topic) {
-            let json: Vec<&Value> = if topic == TRAJECTORY_TOPIC { last_paths(messages) } else { messages.iter().map(|m| &m.json).collect() };
+            let json: Vec<&Value> =
+                if topic == TRAJECTORY_TOPIC { last_paths(messages) } else { messages.iter().map(|m| &m.json).collect() };
             log_all(&mut log, &t, &json, |v| step_of(v), &mut kept)?;
         }
     }

@@ -113,105 +113,41 @@ impl IterationMetrics {
     /// Field table of the `/train/iteration` schema (one row per struct field, same order).
     pub const FIELDS: &'static [FieldSpec] = &[
         FieldSpec::req("iteration", T::Integer, "Iteration index, from 0."),
-        FieldSpec::req(
-            "global_step",
-            T::Integer,
-            "Environment steps so far over the whole run.",
-        ),
+        FieldSpec::req("global_step", T::Integer, "Environment steps so far over the whole run."),
         FieldSpec::req("wall_time_s", T::Number, "Seconds since the run started."),
-        FieldSpec::req(
-            "episode_return_mean",
-            T::NullableNumber,
-            "Mean unscaled return of episodes finished this iteration; null if none.",
-        ),
-        FieldSpec::req(
-            "episode_length_mean",
-            T::NullableNumber,
-            "Mean length of episodes finished this iteration; null if none.",
-        ),
+        FieldSpec::req("episode_return_mean", T::NullableNumber, "Mean unscaled return of episodes finished this iteration; null if none."),
+        FieldSpec::req("episode_length_mean", T::NullableNumber, "Mean length of episodes finished this iteration; null if none."),
         FieldSpec::req("episodes", T::Integer, "Episodes finished this iteration."),
-        FieldSpec::req(
-            "option_steps",
-            T::IntegerArray,
-            "Steps each option was active this iteration (length K).",
-        ),
-        FieldSpec::req(
-            "termination_rate",
-            T::NullableNumber,
-            "Fraction of steps where the active option terminated.",
-        ),
-        FieldSpec::req(
-            "option_switches",
-            T::Integer,
-            "Steps at which the active option changed.",
-        ),
-        FieldSpec::req(
-            "mean_option_duration",
-            T::NullableNumber,
-            "Mean steps an option stayed active.",
-        ),
-        FieldSpec::req(
-            "diversity_bonus_mean",
-            T::NullableNumber,
-            "Mean diversity bonus R_bonus.",
-        ),
-        FieldSpec::req(
-            "d_mean",
-            T::NullableNumber,
-            "Mean of the diversity measure D.",
-        ),
+        FieldSpec::req("option_steps", T::IntegerArray, "Steps each option was active this iteration (length K)."),
+        FieldSpec::req("termination_rate", T::NullableNumber, "Fraction of steps where the active option terminated."),
+        FieldSpec::req("option_switches", T::Integer, "Steps at which the active option changed."),
+        FieldSpec::req("mean_option_duration", T::NullableNumber, "Mean steps an option stayed active."),
+        FieldSpec::req("diversity_bonus_mean", T::NullableNumber, "Mean diversity bonus R_bonus."),
+        FieldSpec::req("d_mean", T::NullableNumber, "Mean of the diversity measure D."),
         FieldSpec::req("d_std", T::NullableNumber, "Standard deviation of D."),
-        FieldSpec::req(
-            "beta_mean",
-            T::NullableNumber,
-            "Mean termination probability of the active option.",
-        ),
+        FieldSpec::req("beta_mean", T::NullableNumber, "Mean termination probability of the active option."),
         FieldSpec::opt(
             "beta_quantiles",
             T::NumberArray,
             "β of the active option at the 10, 50, 90 % quantiles over the termination decisions.",
         ),
-        FieldSpec::opt(
-            "beta_mean_by_option",
-            T::NumberArray,
-            "Per option, mean β(s', o) over its termination decisions (length K).",
-        ),
+        FieldSpec::opt("beta_mean_by_option", T::NumberArray, "Per option, mean β(s', o) over its termination decisions (length K)."),
         FieldSpec::opt(
             "beta_d_correlation",
             T::NullableNumber,
             "Pearson correlation of β(s', o) with D(s') over the termination decisions (TDEOC).",
         ),
-        FieldSpec::opt(
-            "d_mean_by_option",
-            T::NumberArray,
-            "Per option, mean D(s') over its termination decisions (TDEOC, length K).",
-        ),
+        FieldSpec::opt("d_mean_by_option", T::NumberArray, "Per option, mean D(s') over its termination decisions (TDEOC, length K)."),
         FieldSpec::req("policy_loss", T::Number, "Clipped-surrogate policy loss."),
         FieldSpec::req("value_loss", T::Number, "Value / option-value loss."),
         FieldSpec::req("omega_loss", T::NullableNumber, "Policy-over-options loss."),
         FieldSpec::req("termination_loss", T::NullableNumber, "Termination loss."),
         FieldSpec::req("entropy", T::Number, "Mean policy entropy."),
-        FieldSpec::req(
-            "approx_kl",
-            T::Number,
-            "Approximate KL between old and new policy.",
-        ),
+        FieldSpec::req("approx_kl", T::Number, "Approximate KL between old and new policy."),
         FieldSpec::req("clip_fraction", T::Number, "Fraction of clipped ratios."),
-        FieldSpec::req(
-            "explained_variance",
-            T::NullableNumber,
-            "Explained variance of the value prediction.",
-        ),
-        FieldSpec::req(
-            "log_std_mean",
-            T::NumberArray,
-            "Mean log-std per option (length K).",
-        ),
-        FieldSpec::req(
-            "env_steps_per_s",
-            T::Number,
-            "Environment steps per second in the rollout.",
-        ),
+        FieldSpec::req("explained_variance", T::NullableNumber, "Explained variance of the value prediction."),
+        FieldSpec::req("log_std_mean", T::NumberArray, "Mean log-std per option (length K)."),
+        FieldSpec::req("env_steps_per_s", T::Number, "Environment steps per second in the rollout."),
         FieldSpec::req("update_s", T::Number, "Seconds spent in the update."),
         FieldSpec::req("rollout_s", T::Number, "Seconds spent in the rollout."),
     ];
@@ -219,12 +155,7 @@ impl IterationMetrics {
 
 impl LogMessage for IterationMetrics {
     fn topic() -> Topic {
-        Topic::from_fields(
-            ITERATION_TOPIC,
-            "deoc.IterationMetrics",
-            "Metrics of one training iteration.",
-            Self::FIELDS,
-        )
+        Topic::from_fields(ITERATION_TOPIC, "deoc.IterationMetrics", "Metrics of one training iteration.", Self::FIELDS)
     }
 }
 
@@ -246,29 +177,16 @@ pub struct EpisodeRecord {
 impl EpisodeRecord {
     /// Field table of the `/train/episode` schema.
     pub const FIELDS: &'static [FieldSpec] = &[
-        FieldSpec::req(
-            "global_step",
-            T::Integer,
-            "Global step at which the episode ended.",
-        ),
+        FieldSpec::req("global_step", T::Integer, "Global step at which the episode ended."),
         FieldSpec::req("return", T::Number, "Unscaled task return."),
         FieldSpec::req("length", T::Integer, "Episode length in steps."),
-        FieldSpec::opt(
-            "option_steps",
-            T::IntegerArray,
-            "Steps each option was active in the episode.",
-        ),
+        FieldSpec::opt("option_steps", T::IntegerArray, "Steps each option was active in the episode."),
     ];
 }
 
 impl LogMessage for EpisodeRecord {
     fn topic() -> Topic {
-        Topic::from_fields(
-            EPISODE_TOPIC,
-            "deoc.EpisodeRecord",
-            "One finished episode.",
-            Self::FIELDS,
-        )
+        Topic::from_fields(EPISODE_TOPIC, "deoc.EpisodeRecord", "One finished episode.", Self::FIELDS)
     }
 }
 
@@ -395,7 +313,15 @@ pub enum EventKind {
 
 impl EventKind {
     /// Every kind.
-    pub const ALL: [EventKind; 7] = [EventKind::RunStart, EventKind::RunEnd, EventKind::TaskSwitch, EventKind::Interrupted, EventKind::Resumed, EventKind::PhysicsWarning, EventKind::Error];
+    pub const ALL: [EventKind; 7] = [
+        EventKind::RunStart,
+        EventKind::RunEnd,
+        EventKind::TaskSwitch,
+        EventKind::Interrupted,
+        EventKind::Resumed,
+        EventKind::PhysicsWarning,
+        EventKind::Error,
+    ];
 
     /// The kind's name in the log.
     pub fn as_str(self) -> &'static str {
@@ -415,7 +341,6 @@ impl EventKind {
         EventKind::ALL.into_iter().find(|k| k.as_str() == name)
     }
 }
-
 
 /// Something that happened once in a run (start, end, task switch, interruption, ...).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -451,11 +376,7 @@ impl Event {
 
     /// Field table of the `/event` schema.
     pub const FIELDS: &'static [FieldSpec] = &[
-        FieldSpec::req(
-            "kind",
-            T::String,
-            "Event kind: run_start, run_end, task_switch, interrupted, ...",
-        ),
+        FieldSpec::req("kind", T::String, "Event kind: run_start, run_end, task_switch, interrupted, ..."),
         FieldSpec::req("global_step", T::Integer, "Global step when it happened."),
         FieldSpec::req("iteration", T::Integer, "Iteration when it happened."),
         FieldSpec::req("message", T::String, "Human-readable message."),
@@ -465,11 +386,6 @@ impl Event {
 
 impl LogMessage for Event {
     fn topic() -> Topic {
-        Topic::from_fields(
-            EVENT_TOPIC,
-            "deoc.Event",
-            "A one-off event of the run.",
-            Self::FIELDS,
-        )
+        Topic::from_fields(EVENT_TOPIC, "deoc.Event", "A one-off event of the run.", Self::FIELDS)
     }
 }

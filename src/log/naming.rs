@@ -14,10 +14,7 @@ struct UtcParts {
 
 /// Splits a time into UTC calendar parts; times before 1970 clamp to the epoch.
 fn utc_parts(t: SystemTime) -> UtcParts {
-    let secs = t
-        .duration_since(UNIX_EPOCH)
-        .map(|d| d.as_secs())
-        .unwrap_or(0) as i64;
+    let secs = t.duration_since(UNIX_EPOCH).map(|d| d.as_secs()).unwrap_or(0) as i64;
     let days = secs.div_euclid(86_400);
     let rem = secs.rem_euclid(86_400);
     // Howard Hinnant's civil_from_days: days since 1970-01-01 -> (y, m, d), proleptic Gregorian.
@@ -30,39 +27,24 @@ fn utc_parts(t: SystemTime) -> UtcParts {
     let day = (doy - (153 * mp + 2) / 5 + 1) as u32;
     let month = if mp < 10 { mp + 3 } else { mp - 9 } as u32;
     let year = yoe + era * 400 + i64::from(month <= 2);
-    UtcParts {
-        year,
-        month,
-        day,
-        hour: (rem / 3600) as u32,
-        minute: (rem / 60 % 60) as u32,
-        second: (rem % 60) as u32,
-    }
+    UtcParts { year, month, day, hour: (rem / 3600) as u32, minute: (rem / 60 % 60) as u32, second: (rem % 60) as u32 }
 }
 
 /// Compact UTC stamp for file names, e.g. `20261213T154300Z`.
 pub fn utc_compact(t: SystemTime) -> String {
     let p = utc_parts(t);
-    format!(
-        "{:04}{:02}{:02}T{:02}{:02}{:02}Z",
-        p.year, p.month, p.day, p.hour, p.minute, p.second
-    )
+    format!("{:04}{:02}{:02}T{:02}{:02}{:02}Z", p.year, p.month, p.day, p.hour, p.minute, p.second)
 }
 
 /// ISO 8601 UTC time, e.g. `2026-12-13T15:43:00Z`.
 pub fn utc_iso8601(t: SystemTime) -> String {
     let p = utc_parts(t);
-    format!(
-        "{:04}-{:02}-{:02}T{:02}:{:02}:{:02}Z",
-        p.year, p.month, p.day, p.hour, p.minute, p.second
-    )
+    format!("{:04}-{:02}-{:02}T{:02}:{:02}:{:02}Z", p.year, p.month, p.day, p.hour, p.minute, p.second)
 }
 
 /// Nanoseconds since the Unix epoch (MCAP log times); 0 before 1970, saturating far ahead.
 pub fn unix_time_ns(t: SystemTime) -> u64 {
-    t.duration_since(UNIX_EPOCH)
-        .map(|d| u64::try_from(d.as_nanos()).unwrap_or(u64::MAX))
-        .unwrap_or(0)
+    t.duration_since(UNIX_EPOCH).map(|d| u64::try_from(d.as_nanos()).unwrap_or(u64::MAX)).unwrap_or(0)
 }
 
 /// Run file stem `<task>-<algo>-s<seed>-<UTC stamp>`, e.g. `hopper-deoc-s3-20261213T154300Z`.

@@ -76,7 +76,13 @@ pub fn join_parts(parts: Vec<(RunRecord, u32)>) -> RunRecord {
     let mut infos = Vec::new();
     for (record, number) in parts {
         let from = resumed_from(&record.events);
-        infos.push(RunPart { path: record.path.clone(), part: number, provenance: record.provenance.clone(), truncated: record.truncated, resumed_from: from });
+        infos.push(RunPart {
+            path: record.path.clone(),
+            part: number,
+            provenance: record.provenance.clone(),
+            truncated: record.truncated,
+            resumed_from: from,
+        });
         let Some(acc) = joined.as_mut() else {
             joined = Some(record);
             continue;

@@ -63,22 +63,13 @@ pub fn slurm_environment() -> BTreeMap<String, String> {
 /// The compiler version recorded at build time by `build_rustc_version.rs` (`DEOC_RUSTC_VERSION`),
 /// or "unknown" if the build script did not set it.
 pub fn rustc_version() -> String {
-    option_env!("DEOC_RUSTC_VERSION")
-        .unwrap_or("unknown")
-        .to_string()
+    option_env!("DEOC_RUSTC_VERSION").unwrap_or("unknown").to_string()
 }
 
 /// Runs `git -C dir args...`, returning trimmed stdout on success.
 fn git(dir: &Path, args: &[&str]) -> Option<String> {
-    let out = Command::new("git")
-        .arg("-C")
-        .arg(dir)
-        .args(args)
-        .output()
-        .ok()?;
-    out.status
-        .success()
-        .then(|| String::from_utf8_lossy(&out.stdout).trim().to_string())
+    let out = Command::new("git").arg("-C").arg(dir).args(args).output().ok()?;
+    out.status.success().then(|| String::from_utf8_lossy(&out.stdout).trim().to_string())
 }
 
 /// Host name from the kernel, then `$HOSTNAME`, else "unknown".

@@ -9,9 +9,7 @@ use serde::de::DeserializeOwned;
 use serde_json::{Map, Value};
 
 use super::error::LogError;
-use super::messages::{
-    EpisodeRecord, Event, IterationMetrics, EPISODE_TOPIC, EVENT_TOPIC, ITERATION_TOPIC,
-};
+use super::messages::{EpisodeRecord, Event, IterationMetrics, EPISODE_TOPIC, EVENT_TOPIC, ITERATION_TOPIC};
 use super::parts::{join_parts, part_files, RunPart};
 use super::provenance::{Provenance, PROVENANCE_METADATA};
 use super::scan::{Records, ScanError};
@@ -54,23 +52,12 @@ pub struct RunRecord {
 
 /// Decodes one message of a known topic.
 fn decode<T: DeserializeOwned>(path: &Path, topic: &str, data: &[u8]) -> Result<T, LogError> {
-    serde_json::from_slice(data).map_err(|source| LogError::Decode {
-        path: path.to_path_buf(),
-        topic: topic.to_string(),
-        source,
-    })
+    serde_json::from_slice(data).map_err(|source| LogError::Decode { path: path.to_path_buf(), topic: topic.to_string(), source })
 }
 
 /// Parses the `config` metadata values back into JSON.
 fn parse_config(m: &BTreeMap<String, String>) -> Map<String, Value> {
-    m.iter()
-        .map(|(k, v)| {
-            (
-                k.clone(),
-                serde_json::from_str(v).unwrap_or_else(|_| Value::String(v.clone())),
-            )
-        })
-        .collect()
+    m.iter().map(|(k, v)| (k.clone(), serde_json::from_str(v).unwrap_or_else(|_| Value::String(v.clone())))).collect()
 }
 
 /// Reads the run `path` belongs to: all of its parts, joined (see `log::parts`); a truncated
@@ -79,7 +66,13 @@ pub fn read_run(path: &Path) -> Result<RunRecord, LogError> {
     let files = part_files(path);
     if files.len() == 1 {
         let mut run = read_run_part(&files[0].0)?;
-        run.parts = vec![RunPart { path: run.path.clone(), part: files[0].1, provenance: run.provenance.clone(), truncated: run.truncated, resumed_from: None }];
+        run.parts = vec![RunPart {
+            path: run.path.clone(),
+            part: files[0].1,
+            provenance: run.provenance.clone(),
+            truncated: run.truncated,
+            resumed_from: None,
+        }];
         return Ok(run);
     }
     let mut records = Vec::with_capacity(files.len());
@@ -92,23 +85,15 @@ pub fn read_run(path: &Path) -> Result<RunRecord, LogError> {
 /// Reads one MCAP file only (one part of a run): metadata and messages; a truncated file yields
 /// its readable prefix.
 pub fn read_run_part(path: &Path) -> Result<RunRecord, LogError> {
-    let buf = std::fs::read(path).map_err(|source| LogError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    let mut run = RunRecord {
-        path: path.to_path_buf(),
-        ..RunRecord::default()
-    };
+    let buf = std::fs::read(path).map_err(|source| LogError::Io { path: path.to_path_buf(), source })?;
+    let mut run = RunRecord { path: path.to_path_buf(), ..RunRecord::default() };
     if !buf.starts_with(mcap::MAGIC) {
         // A run killed before its first flush leaves an empty file (or a piece of the magic).
         if mcap::MAGIC.starts_with(&buf) {
             run.truncated = true;
             return Ok(run);
         }
-        return Err(LogError::NotMcap {
-            path: path.to_path_buf(),
-        });
+        return Err(LogError::NotMcap { path: path.to_path_buf() });
     }
     // Every length the file claims is bounded (`scan::MAX_RECORD_BYTES`); a record that does not
     // scan ends the readable prefix, as a truncated file's does.
@@ -141,14 +126,8 @@ pub fn read_run_part(path: &Path) -> Result<RunRecord, LogError> {
                     EVENT_TOPIC => run.events.push(decode(path, topic, &data)?),
                     other => {
                         let json = decode(path, other, &data)?;
-                        let msg = StampedMessage {
-                            log_time_ns: header.log_time,
-                            json,
-                        };
-                        run.other_topics
-                            .entry(other.to_string())
-                            .or_default()
-                            .push(msg);
+                        let msg = StampedMessage { log_time_ns: header.log_time, json };
+                        run.other_topics.entry(other.to_string()).or_default().push(msg);
                     }
                 }
             }
@@ -163,9 +142,6 @@ pub fn read_run_part(path: &Path) -> Result<RunRecord, LogError> {
     if let Some(m) = run.metadata.get(CONFIG_METADATA) {
         run.config = parse_config(m);
     }
-    run.provenance = run
-        .metadata
-        .get(PROVENANCE_METADATA)
-        .map(Provenance::from_metadata);
+    run.provenance = run.metadata.get(PROVENANCE_METADATA).map(Provenance::from_metadata);
     Ok(run)
 }

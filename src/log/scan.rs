@@ -35,7 +35,9 @@ impl std::fmt::Display for ScanError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             ScanError::TooLarge(e) | ScanError::Mcap(e) => write!(f, "{e}"),
-            ScanError::FieldTooLong { opcode, claimed, available } => write!(f, "a field of record opcode 0x{opcode:02x} claims {claimed} bytes, the record has {available} left"),
+            ScanError::FieldTooLong { opcode, claimed, available } => {
+                write!(f, "a field of record opcode 0x{opcode:02x} claims {claimed} bytes, the record has {available} left")
+            }
         }
     }
 }
@@ -104,7 +106,9 @@ impl Iterator for Records<'_> {
                     }
                     return Some(mcap::parse_record(opcode, data).map(Record::into_owned).map_err(ScanError::Mcap));
                 }
-                Err(e @ (mcap::McapError::RecordTooLarge { .. } | mcap::McapError::ChunkTooLarge(_))) => return Some(Err(ScanError::TooLarge(e))),
+                Err(e @ (mcap::McapError::RecordTooLarge { .. } | mcap::McapError::ChunkTooLarge(_))) => {
+                    return Some(Err(ScanError::TooLarge(e)))
+                }
                 Err(e) => return Some(Err(ScanError::Mcap(e))),
             }
         }

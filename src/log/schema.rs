@@ -44,22 +44,12 @@ pub struct FieldSpec {
 impl FieldSpec {
     /// A field that is always present.
     pub const fn req(name: &'static str, ty: FieldType, description: &'static str) -> Self {
-        Self {
-            name,
-            ty,
-            required: true,
-            description,
-        }
+        Self { name, ty, required: true, description }
     }
 
     /// A field that may be omitted.
     pub const fn opt(name: &'static str, ty: FieldType, description: &'static str) -> Self {
-        Self {
-            name,
-            ty,
-            required: false,
-            description,
-        }
+        Self { name, ty, required: false, description }
     }
 }
 
@@ -93,11 +83,7 @@ pub fn object_schema(title: &str, description: &str, fields: &[FieldSpec]) -> Va
         }
         properties.insert(f.name.into(), p);
     }
-    let required: Vec<Value> = fields
-        .iter()
-        .filter(|f| f.required)
-        .map(|f| Value::String(f.name.into()))
-        .collect();
+    let required: Vec<Value> = fields.iter().filter(|f| f.required).map(|f| Value::String(f.name.into())).collect();
     json!({
         "$schema": "http://json-schema.org/draft-07/schema#",
         "title": title,

@@ -17,20 +17,11 @@ pub struct Topic {
 impl Topic {
     /// A topic with a hand-written schema.
     pub fn new(name: &str, schema_name: &str, schema_json: &str) -> Self {
-        Self {
-            name: name.into(),
-            schema_name: schema_name.into(),
-            schema_json: schema_json.into(),
-        }
+        Self { name: name.into(), schema_name: schema_name.into(), schema_json: schema_json.into() }
     }
 
     /// A topic whose object schema is generated from a field table.
-    pub fn from_fields(
-        name: &str,
-        schema_name: &str,
-        description: &str,
-        fields: &[FieldSpec],
-    ) -> Self {
+    pub fn from_fields(name: &str, schema_name: &str, description: &str, fields: &[FieldSpec]) -> Self {
         let schema = object_schema(schema_name, description, fields);
         Self::new(name, schema_name, &schema.to_string())
     }

@@ -43,10 +43,7 @@ pub struct RunLog {
 
 /// Creates `dir` if needed and checks that a file can be created in it (run before training).
 pub fn ensure_writable_dir(dir: &Path) -> Result<(), LogError> {
-    let not_writable = |source| LogError::DirNotWritable {
-        path: dir.to_path_buf(),
-        source,
-    };
+    let not_writable = |source| LogError::DirNotWritable { path: dir.to_path_buf(), source };
     std::fs::create_dir_all(dir).map_err(not_writable)?;
     let probe = dir.join(format!(".deoc-write-probe-{}", std::process::id()));
     File::create(&probe).map_err(not_writable)?;
@@ -65,32 +62,18 @@ impl RunLog {
     /// never overwrites an existing file.
     pub fn create_with(path: &Path, options: WriteOptions) -> Result<RunLog, LogError> {
         let path = path.to_path_buf();
-        let file = OpenOptions::new()
-            .write(true)
-            .create_new(true)
-            .open(&path)
-            .map_err(|e| {
-                if e.kind() == ErrorKind::AlreadyExists {
-                    LogError::AlreadyExists { path: path.clone() }
-                } else {
-                    LogError::Io {
-                        path: path.clone(),
-                        source: e,
-                    }
-                }
-            })?;
+        let file = OpenOptions::new().write(true).create_new(true).open(&path).map_err(|e| {
+            if e.kind() == ErrorKind::AlreadyExists {
+                LogError::AlreadyExists { path: path.clone() }
+            } else {
+                LogError::Io { path: path.clone(), source: e }
+            }
+        })?;
         let writer = options
             .library(concat!("deoc-harness/", env!("CARGO_PKG_VERSION")))
             .create(BufWriter::new(file))
-            .map_err(|source| LogError::Mcap {
-                path: path.clone(),
-                source,
-            })?;
-        Ok(RunLog {
-            path,
-            writer: Some(writer),
-            channels: HashMap::new(),
-        })
+            .map_err(|source| LogError::Mcap { path: path.clone(), source })?;
+        Ok(RunLog { path, writer: Some(writer), channels: HashMap::new() })
     }
 
     /// Path of the run file.
@@ -100,10 +83,7 @@ impl RunLog {
 
     /// Maps an MCAP error to a [`LogError`] naming this file.
     fn mcap_err(&self, source: mcap::McapError) -> LogError {
-        LogError::Mcap {
-            path: self.path.clone(),
-            source,
-        }
+        LogError::Mcap { path: self.path.clone(), source }
     }
 
     /// The live writer, or `Finished`.
@@ -114,19 +94,11 @@ impl RunLog {
 
     /// Writes the `config` metadata: one key per top-level setting, value = compact JSON text.
     pub fn write_config<C: Serialize>(&mut self, config: &C) -> Result<(), LogError> {
-        let value = serde_json::to_value(config).map_err(|source| LogError::Serialize {
-            topic: CONFIG_METADATA.into(),
-            source,
-        })?;
+        let value = serde_json::to_value(config).map_err(|source| LogError::Serialize { topic: CONFIG_METADATA.into(), source })?;
         let serde_json::Value::Object(settings) = value else {
-            return Err(LogError::ConfigNotObject {
-                got: value.to_string().chars().take(40).collect(),
-            });
+            return Err(LogError::ConfigNotObject { got: value.to_string().chars().take(40).collect() });
         };
-        let metadata: BTreeMap<String, String> = settings
-            .into_iter()
-            .map(|(k, v)| (k, v.to_string()))
-            .collect();
+        let metadata: BTreeMap<String, String> = settings.into_iter().map(|(k, v)| (k, v.to_string())).collect();
         self.write_metadata(CONFIG_METADATA, metadata)
     }
 
@@ -136,15 +108,8 @@ impl RunLog {
     }
 
     /// Writes any metadata record.
-    pub fn write_metadata(
-        &mut self,
-        name: &str,
-        metadata: BTreeMap<String, String>,
-    ) -> Result<(), LogError> {
-        let record = Metadata {
-            name: name.to_string(),
-            metadata,
-        };
+    pub fn write_metadata(&mut self, name: &str, metadata: BTreeMap<String, String>) -> Result<(), LogError> {
+        let record = Metadata { name: name.to_string(), metadata };
         let res = self.writer()?.write_metadata(&record);
         res.map_err(|e| self.mcap_err(e))
     }
@@ -164,66 +129,28 @@ impl RunLog {
                 Ok(e.into_mut())
             }
             Entry::Vacant(v) => {
-                let writer = self
-                    .writer
-                    .as_mut()
-                    .ok_or_else(|| LogError::Finished { path: path.clone() })?;
+                let writer = self.writer.as_mut().ok_or_else(|| LogError::Finished { path: path.clone() })?;
                 let id = writer
-                    .add_schema(
-                        &topic.schema_name,
-                        SCHEMA_ENCODING,
-                        topic.schema_json.as_bytes(),
-                    )
-                    .and_then(|schema_id| {
-                        writer.add_channel(
-                            schema_id,
-                            &topic.name,
-                            MESSAGE_ENCODING,
-                            &BTreeMap::new(),
-                        )
-                    })
-                    .map_err(|source| LogError::Mcap {
-                        path: path.clone(),
-                        source,
-                    })?;
-                Ok(v.insert(ChannelState {
-                    id,
-                    schema_name: topic.schema_name.clone(),
-                    sequence: 0,
-                }))
+                    .add_schema(&topic.schema_name, SCHEMA_ENCODING, topic.schema_json.as_bytes())
+                    .and_then(|schema_id| writer.add_channel(schema_id, &topic.name, MESSAGE_ENCODING, &BTreeMap::new()))
+                    .map_err(|source| LogError::Mcap { path: path.clone(), source })?;
+                Ok(v.insert(ChannelState { id, schema_name: topic.schema_name.clone(), sequence: 0 }))
             }
         }
     }
 
     /// Logs one message as JSON on `topic` at `log_time_ns` (ns since the Unix epoch).
-    pub fn log<T: Serialize>(
-        &mut self,
-        topic: &Topic,
-        log_time_ns: u64,
-        msg: &T,
-    ) -> Result<(), LogError> {
-        let data = serde_json::to_vec(msg).map_err(|source| LogError::Serialize {
-            topic: topic.name.clone(),
-            source,
-        })?;
+    pub fn log<T: Serialize>(&mut self, topic: &Topic, log_time_ns: u64, msg: &T) -> Result<(), LogError> {
+        let data = serde_json::to_vec(msg).map_err(|source| LogError::Serialize { topic: topic.name.clone(), source })?;
         let channel = self.channel_for(topic)?;
-        let header = MessageHeader {
-            channel_id: channel.id,
-            sequence: channel.sequence,
-            log_time: log_time_ns,
-            publish_time: log_time_ns,
-        };
+        let header = MessageHeader { channel_id: channel.id, sequence: channel.sequence, log_time: log_time_ns, publish_time: log_time_ns };
         channel.sequence = channel.sequence.wrapping_add(1);
         let res = self.writer()?.write_to_known_channel(&header, &data);
         res.map_err(|e| self.mcap_err(e))
     }
 
     /// Logs a message of a known type on its own topic.
-    pub fn log_message<M: LogMessage>(
-        &mut self,
-        log_time_ns: u64,
-        msg: &M,
-    ) -> Result<(), LogError> {
+    pub fn log_message<M: LogMessage>(&mut self, log_time_ns: u64, msg: &M) -> Result<(), LogError> {
         self.log(&M::topic(), log_time_ns, msg)
     }
 
@@ -240,23 +167,14 @@ impl RunLog {
             return Ok(());
         };
         writer.finish().map_err(|e| self.mcap_err(e))?;
-        let file = writer.into_inner().into_inner().map_err(|e| LogError::Io {
-            path: self.path.clone(),
-            source: e.into_error(),
-        })?;
-        file.sync_all().map_err(|source| LogError::Io {
-            path: self.path.clone(),
-            source,
-        })
+        let file = writer.into_inner().into_inner().map_err(|e| LogError::Io { path: self.path.clone(), source: e.into_error() })?;
+        file.sync_all().map_err(|source| LogError::Io { path: self.path.clone(), source })
     }
 }
 
 impl std::fmt::Debug for RunLog {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("RunLog")
-            .field("path", &self.path)
-            .field("finished", &self.writer.is_none())
-            .finish()
+        f.debug_struct("RunLog").field("path", &self.path).field("finished", &self.writer.is_none()).finish()
     }
 }
 

@@ -76,7 +76,11 @@ pub struct ModelArray<'a> {
 /// for `'a` (an array field of a live, immutable `mjModel` with its documented size).
 unsafe fn view<'a, T>(ptr: *const T, rows: i32, cols: i32) -> &'a [T] {
     let len = rows.max(0) as usize * cols.max(0) as usize;
-    if len == 0 { &[] } else { std::slice::from_raw_parts(ptr, len) }
+    if len == 0 {
+        &[]
+    } else {
+        std::slice::from_raw_parts(ptr, len)
+    }
 }
 
 macro_rules! pointer_arrays {

@@ -69,10 +69,18 @@ macro_rules! data_slice {
 }
 
 unsafe fn slice_or_empty<'a>(p: *const f64, len: usize) -> &'a [f64] {
-    if len == 0 { &[] } else { std::slice::from_raw_parts(p, len) }
+    if len == 0 {
+        &[]
+    } else {
+        std::slice::from_raw_parts(p, len)
+    }
 }
 unsafe fn slice_or_empty_mut<'a>(p: *mut f64, len: usize) -> &'a mut [f64] {
-    if len == 0 { &mut [] } else { std::slice::from_raw_parts_mut(p, len) }
+    if len == 0 {
+        &mut []
+    } else {
+        std::slice::from_raw_parts_mut(p, len)
+    }
 }
 
 impl Data {

@@ -89,15 +89,18 @@ fn error_text(buf: &[c_char]) -> String {
     // SAFETY: MuJoCo writes a NUL-terminated message into the zero-initialised buffer; the last
     // byte is never written, so a terminator exists.
     let s = unsafe { CStr::from_ptr(buf.as_ptr()) }.to_string_lossy().trim().to_string();
-    if s.is_empty() { String::from("(MuJoCo gave no message)") } else { s }
+    if s.is_empty() {
+        String::from("(MuJoCo gave no message)")
+    } else {
+        s
+    }
 }
 
 impl Model {
     /// Loads and compiles an MJCF file.
     pub fn from_xml_path(path: impl AsRef<Path>) -> Result<Model, MjError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path)
-            .map_err(|source| MjError::ModelFile { path: path.to_path_buf(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|source| MjError::ModelFile { path: path.to_path_buf(), source })?;
         // Loading through the file system would let MuJoCo resolve relative includes; our models
         // have none, and loading the text keeps the error path identical for both entry points.
         Self::from_xml_str_named(&text, &path.display().to_string())
@@ -275,6 +278,11 @@ impl Drop for Model {
 
 impl std::fmt::Debug for Model {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Model").field("origin", &self.origin).field("nq", &self.nq()).field("nv", &self.nv()).field("nu", &self.nu()).finish()
+        f.debug_struct("Model")
+            .field("origin", &self.origin)
+            .field("nq", &self.nq())
+            .field("nv", &self.nv())
+            .field("nu", &self.nu())
+            .finish()
     }
 }

@@ -37,12 +37,7 @@ pub struct AdamConfig {
 
 impl Default for AdamConfig {
     fn default() -> Self {
-        Self {
-            beta1: 0.9,
-            beta2: 0.999,
-            eps: 1e-5,
-            variant: AdamVariant::Baselines,
-        }
+        Self { beta1: 0.9, beta2: 0.999, eps: 1e-5, variant: AdamVariant::Baselines }
     }
 }
 
@@ -70,38 +65,22 @@ pub struct Adam<T = f64> {
 
 impl<T: Float> Adam<T> {
     /// Optimiser for `num_params` parameters; groups must be in bounds and disjoint.
-    pub fn new(
-        num_params: usize,
-        groups: Vec<ParamGroup>,
-        config: AdamConfig,
-    ) -> Result<Self, NnError> {
+    pub fn new(num_params: usize, groups: Vec<ParamGroup>, config: AdamConfig) -> Result<Self, NnError> {
         let mut owner = vec![usize::MAX; num_params];
         for (g, group) in groups.iter().enumerate() {
             for r in &group.ranges {
                 if r.start > r.end || r.end > num_params {
-                    return Err(NnError::InvalidParamGroup {
-                        group: g,
-                        reason: format!("range {r:?} outside 0..{num_params}"),
-                    });
+                    return Err(NnError::InvalidParamGroup { group: g, reason: format!("range {r:?} outside 0..{num_params}") });
                 }
                 for i in r.clone() {
                     if owner[i] != usize::MAX {
-                        return Err(NnError::InvalidParamGroup {
-                            group: g,
-                            reason: format!("index {i} already in group {}", owner[i]),
-                        });
+                        return Err(NnError::InvalidParamGroup { group: g, reason: format!("index {i} already in group {}", owner[i]) });
                     }
                     owner[i] = g;
                 }
             }
         }
-        Ok(Self {
-            config,
-            groups,
-            m: vec![T::ZERO; num_params],
-            v: vec![T::ZERO; num_params],
-            t: 0,
-        })
+        Ok(Self { config, groups, m: vec![T::ZERO; num_params], v: vec![T::ZERO; num_params], t: 0 })
     }
 
     /// Number of parameters it updates (the length of its moment vectors).
@@ -122,13 +101,7 @@ impl<T: Float> Adam<T> {
     /// Sets the learning rate of group `group` (for schedules); error if no such group.
     pub fn set_lr(&mut self, group: usize, lr: f64) -> Result<(), NnError> {
         let n = self.groups.len();
-        let g = self
-            .groups
-            .get_mut(group)
-            .ok_or(NnError::InvalidParamGroup {
-                group,
-                reason: format!("only {n} groups"),
-            })?;
+        let g = self.groups.get_mut(group).ok_or(NnError::InvalidParamGroup { group, reason: format!("only {n} groups") })?;
         g.lr = lr;
         Ok(())
     }
@@ -145,20 +118,11 @@ impl<T: Float> Adam<T> {
             return Err(NnError::ShapeMismatch {
                 what: "Adam params/grad length",
                 expected: n,
-                got: if params.len() != n {
-                    params.len()
-                } else {
-                    grad.len()
-                },
+                got: if params.len() != n { params.len() } else { grad.len() },
             });
         }
         self.t += 1;
-        let AdamConfig {
-            beta1,
-            beta2,
-            eps,
-            variant,
-        } = self.config;
+        let AdamConfig { beta1, beta2, eps, variant } = self.config;
         let t = self.t as i32;
         let bc1 = 1.0 - beta1.powi(t);
         let bc2 = 1.0 - beta2.powi(t);

@@ -86,11 +86,17 @@ impl Cnn {
     /// The trunk `spec` on frames of shape `input`, parameters from `offset`.
     pub fn new(input: ImageShape, spec: &CnnSpec, offset: usize) -> Result<Cnn, NnError> {
         if spec.convs.is_empty() || spec.dense == 0 {
-            return Err(NnError::InvalidSize { what: "CNN layers (at least one convolution and a dense width)", got: spec.dense.min(spec.convs.len()) });
+            return Err(NnError::InvalidSize {
+                what: "CNN layers (at least one convolution and a dense width)",
+                got: spec.dense.min(spec.convs.len()),
+            });
         }
         let (mut shape, mut off, mut convs) = (input, offset, Vec::new());
         for c in &spec.convs {
-            let conv = Conv2d::new(shape, c.filters, c.kernel, c.stride, off).ok_or(NnError::InvalidSize { what: "image side for the convolution kernel (frame too small)", got: shape.height.min(shape.width) })?;
+            let conv = Conv2d::new(shape, c.filters, c.kernel, c.stride, off).ok_or(NnError::InvalidSize {
+                what: "image side for the convolution kernel (frame too small)",
+                got: shape.height.min(shape.width),
+            })?;
             off = conv.range().end;
             shape = conv.output;
             convs.push(conv);
@@ -157,11 +163,22 @@ impl Cnn {
     /// `dense_t`: the same bits, the products from row-major weights. The dense layer's product
     /// runs as (W·xᵀ)ᵀ when the `direct` GEMM takes that (a batch of 16·n frames), again with
     /// the same bits.
-    pub fn forward_frames_with<T: Float, F: AsRef<[u8]>>(&self, params: &[T], weights_t: Option<&[T]>, dense_t: Option<&[T]>, frames: &[F], cache: &mut CnnCache<T>) -> Result<(), NnError> {
+    pub fn forward_frames_with<T: Float, F: AsRef<[u8]>>(
+        &self,
+        params: &[T],
+        weights_t: Option<&[T]>,
+        dense_t: Option<&[T]>,
+        frames: &[F],
+        cache: &mut CnnCache<T>,
+    ) -> Result<(), NnError> {
         let b = frames.len();
         for f in frames {
             if f.as_ref().len() != self.input.len() {
-                return Err(NnError::ShapeMismatch { what: "frame length (height × width × 3)", expected: self.input.len(), got: f.as_ref().len() });
+                return Err(NnError::ShapeMismatch {
+                    what: "frame length (height × width × 3)",
+                    expected: self.input.len(),
+                    got: f.as_ref().len(),
+                });
             }
         }
         cache.batch = b;

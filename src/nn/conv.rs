@@ -61,7 +61,8 @@ impl Conv2d {
         if kernel == 0 || stride == 0 || filters == 0 || input.channels == 0 || input.height < kernel || input.width < kernel {
             return None;
         }
-        let output = ImageShape { height: (input.height - kernel) / stride + 1, width: (input.width - kernel) / stride + 1, channels: filters };
+        let output =
+            ImageShape { height: (input.height - kernel) / stride + 1, width: (input.width - kernel) / stride + 1, channels: filters };
         let linear = Linear::new(kernel * kernel * input.channels, filters, offset);
         Some(Conv2d { input, output, kernel, stride, linear })
     }

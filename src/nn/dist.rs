@@ -19,13 +19,7 @@ pub fn gaussian_log_prob(action: &[f64], mean: &[f64], log_std: &[f64]) -> f64 {
 
 /// Gaussian log-prob and its gradients: d/dμ = (a−μ)/σ², d/dlogσ = ((a−μ)/σ)² − 1
 /// (written, not accumulated, into `d_mean` and `d_log_std`).
-pub fn gaussian_log_prob_grad(
-    action: &[f64],
-    mean: &[f64],
-    log_std: &[f64],
-    d_mean: &mut [f64],
-    d_log_std: &mut [f64],
-) -> f64 {
+pub fn gaussian_log_prob_grad(action: &[f64], mean: &[f64], log_std: &[f64], d_mean: &mut [f64], d_log_std: &mut [f64]) -> f64 {
     let mut logp = 0.0;
     for d in 0..action.len() {
         let inv_std = (-log_std[d]).exp();
@@ -66,11 +60,7 @@ pub fn log_softmax_grad(probs: &[f64], index: usize, out: &mut [f64]) {
 
 /// Entropy −Σ p log p of a categorical distribution (0·log 0 = 0).
 pub fn categorical_entropy(probs: &[f64]) -> f64 {
-    -probs
-        .iter()
-        .filter(|p| **p > 0.0)
-        .map(|p| p * p.ln())
-        .sum::<f64>()
+    -probs.iter().filter(|p| **p > 0.0).map(|p| p * p.ln()).sum::<f64>()
 }
 
 /// Gradient of the softmax entropy wrt the logits: −p_k(log p_k + H) (written into `out`).

@@ -52,7 +52,11 @@ pub fn normc_option_axis(weights: &mut [f64], num_options: usize, outputs_per_op
 pub fn original_head_init<T: super::Float>(net: &mut super::OptionCriticNet<T>, head_gain: f64, mean_gain: f64, rng: &mut impl Rng) {
     let k = net.num_options;
     let act_dim = net.act_dim;
-    let heads = [Some((net.q_head.clone(), 1, head_gain)), Some((net.mean_head.clone(), act_dim, mean_gain)), net.beta_head.clone().map(|b| (b, 1, head_gain))];
+    let heads = [
+        Some((net.q_head.clone(), 1, head_gain)),
+        Some((net.mean_head.clone(), act_dim, mean_gain)),
+        net.beta_head.clone().map(|b| (b, 1, head_gain)),
+    ];
     for (layer, per_option, gain) in heads.into_iter().flatten() {
         let mut w = vec![0.0; layer.weight_range().len()];
         normc_option_axis(&mut w, k, per_option, layer.in_dim, gain, rng);

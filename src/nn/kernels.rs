@@ -251,10 +251,7 @@ pub fn sum<T: Float>(a: &[T]) -> T {
 /// y = W·x + b for W out×in stored row-major in `w` (out·in values) and b in `b` (out values).
 /// Each output is b_j + [`dot`](W_j, x), with FMA where the CPU has it.
 pub fn matvec_bias<T: Float>(w: &[T], b: &[T], x: &[T], y: &mut [T]) {
-    assert!(
-        w.len() == x.len() * y.len() && b.len() == y.len(),
-        "matvec_bias shapes"
-    );
+    assert!(w.len() == x.len() * y.len() && b.len() == y.len(), "matvec_bias shapes");
     Arch::new().dispatch(MatVec { w, b, x, y });
 }
 
@@ -395,9 +392,7 @@ impl<T: Float> WithSimd for MatVec<'_, T> {
         let full = n / 4 * 4;
         for (y4, b4) in (&mut yb).zip(&mut bb) {
             let r = [rows.next(), rows.next(), rows.next(), rows.next()];
-            let [Some(r0), Some(r1), Some(r2), Some(r3)] = r else {
-                unreachable!()
-            };
+            let [Some(r0), Some(r1), Some(r2), Some(r3)] = r else { unreachable!() };
             let rs = [r0, r1, r2, r3];
             // Same partial sums as `dot_impl`, for four rows at once.
             let mut acc = [[T::ZERO; 4]; 4];

@@ -48,19 +48,9 @@ pub struct LossTerms {
 
 impl LossTerms {
     /// All four terms.
-    pub const ALL: Self = Self {
-        policy: true,
-        value: true,
-        omega: true,
-        termination: true,
-    };
+    pub const ALL: Self = Self { policy: true, value: true, omega: true, termination: true };
     /// No term.
-    pub const NONE: Self = Self {
-        policy: false,
-        value: false,
-        omega: false,
-        termination: false,
-    };
+    pub const NONE: Self = Self { policy: false, value: false, omega: false, termination: false };
 }
 
 impl Default for LossTerms {
@@ -86,13 +76,7 @@ pub struct LossCoefs {
 
 impl Default for LossCoefs {
     fn default() -> Self {
-        Self {
-            clip_eps: 0.2,
-            ent_coef: 0.0,
-            vf_coef: 1.0,
-            omega_ent_coef: 0.1,
-            terms: LossTerms::ALL,
-        }
+        Self { clip_eps: 0.2, ent_coef: 0.0, vf_coef: 1.0, omega_ent_coef: 0.1, terms: LossTerms::ALL }
     }
 }
 

@@ -92,7 +92,10 @@ pub(crate) fn sized<T: Float>(v: &mut Vec<T>, n: usize) -> &mut [T] {
 /// is no wider than the output (the copy back of a wide dWᵀ, Humanoid's 376×64, costs more than
 /// the kernel saves: `scripts/profile-update humanoid ppo`).
 fn weight_grad_takes_transposed<T: Float>(b: usize, l: &Linear) -> bool {
-    b.min(l.in_dim).min(l.out_dim) > SMALL_DIM && l.in_dim <= l.out_dim && !direct_takes::<T>(b, l.in_dim) && direct_takes::<T>(b, l.out_dim)
+    b.min(l.in_dim).min(l.out_dim) > SMALL_DIM
+        && l.in_dim <= l.out_dim
+        && !direct_takes::<T>(b, l.in_dim)
+        && direct_takes::<T>(b, l.out_dim)
 }
 
 impl Mlp {
@@ -208,7 +211,14 @@ impl Mlp {
 
     /// [`Mlp::backward`], and with `d_input = Some((dx, accumulate))` also dL/dx (B×in) written
     /// into (or, when `accumulate`, added to) `dx` — for a trunk under this one (the CNN).
-    pub fn backward_to_input<T: Float>(&self, params: &[T], x: MatRef<'_, T>, cache: &mut MlpCache<T>, grad: &mut [T], d_input: Option<(&mut [T], bool)>) {
+    pub fn backward_to_input<T: Float>(
+        &self,
+        params: &[T],
+        x: MatRef<'_, T>,
+        cache: &mut MlpCache<T>,
+        grad: &mut [T],
+        d_input: Option<(&mut [T], bool)>,
+    ) {
         let b = cache.batch;
         let MlpCache { acts, deltas, grad_t, .. } = cache;
         for i in (0..self.layers.len()).rev() {

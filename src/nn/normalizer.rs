@@ -20,11 +20,7 @@ pub struct ObsNormalizerConfig {
 
 impl Default for ObsNormalizerConfig {
     fn default() -> Self {
-        Self {
-            init_count: 1e-2,
-            var_floor: 1e-2,
-            clip: 5.0,
-        }
+        Self { init_count: 1e-2, var_floor: 1e-2, clip: 5.0 }
     }
 }
 
@@ -166,11 +162,7 @@ impl ObsNormalizer {
     pub fn update_matrix(&mut self, batch: &DMatrix<f64>) -> Result<(), NnError> {
         let d = self.obs_dim();
         if batch.ncols() != d {
-            return Err(NnError::ShapeMismatch {
-                what: "normaliser batch columns",
-                expected: d,
-                got: batch.ncols(),
-            });
+            return Err(NnError::ShapeMismatch { what: "normaliser batch columns", expected: d, got: batch.ncols() });
         }
         for (i, col) in batch.column_iter().enumerate() {
             self.sum[i] += col.sum();
@@ -185,11 +177,7 @@ impl ObsNormalizer {
     pub fn normalize_matrix_in_place(&self, batch: &mut DMatrix<f64>) -> Result<(), NnError> {
         let d = self.obs_dim();
         if batch.ncols() != d {
-            return Err(NnError::ShapeMismatch {
-                what: "normaliser batch columns",
-                expected: d,
-                got: batch.ncols(),
-            });
+            return Err(NnError::ShapeMismatch { what: "normaliser batch columns", expected: d, got: batch.ncols() });
         }
         let c = self.config.clip;
         for (i, mut col) in batch.column_iter_mut().enumerate() {

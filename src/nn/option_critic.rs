@@ -156,11 +156,7 @@ impl ActOutputs {
             action[0] = draw_index(self.log_pi_of(option).iter().map(|lp| lp.exp()), rng) as f64;
             return;
         }
-        for ((a, m), ls) in action
-            .iter_mut()
-            .zip(self.mean_of(option))
-            .zip(self.log_std_of(option))
-        {
+        for ((a, m), ls) in action.iter_mut().zip(self.mean_of(option)).zip(self.log_std_of(option)) {
             let n: f64 = rng.sample(StandardNormal);
             *a = m + ls.exp() * n;
         }
@@ -223,9 +219,7 @@ pub struct BatchOutputs {
 impl BatchOutputs {
     /// V(s_i) = Σ_o π_Ω(o|s_i)·Q(s_i,o) for every row.
     pub fn value(&self) -> Vec<f64> {
-        (0..self.q.nrows())
-            .map(|i| self.q.row(i).dot(&self.pi_omega.row(i)))
-            .collect()
+        (0..self.q.nrows()).map(|i| self.q.row(i).dot(&self.pi_omega.row(i))).collect()
     }
 }
 
@@ -285,45 +279,24 @@ pub struct OptionCriticNet<T = f64> {
 impl<T: Float> OptionCriticNet<T> {
     /// Builds and normc-initialises the network with Gaussian policies (spec §2). `hidden` are
     /// the sizes of each trunk.
-    pub fn new(
-        obs_dim: usize,
-        act_dim: usize,
-        num_options: usize,
-        hidden: &[usize],
-        rng: &mut impl Rng,
-    ) -> Result<Self, NnError> {
+    pub fn new(obs_dim: usize, act_dim: usize, num_options: usize, hidden: &[usize], rng: &mut impl Rng) -> Result<Self, NnError> {
         Self::with_dist(obs_dim, ActionDist::Gaussian { act_dim }, num_options, hidden, rng)
     }
 
     /// Builds and normc-initialises the network with intra-option policies of distribution
     /// `dist` (the categorical logits head takes the Gaussian mean head's place and init).
-    pub fn with_dist(
-        obs_dim: usize,
-        dist: ActionDist,
-        num_options: usize,
-        hidden: &[usize],
-        rng: &mut impl Rng,
-    ) -> Result<Self, NnError> {
-        for (what, got) in [
-            ("obs_dim", obs_dim),
-            ("action width (act_dim or n_actions)", dist.head_width()),
-            ("num_options", num_options),
-        ] {
+    pub fn with_dist(obs_dim: usize, dist: ActionDist, num_options: usize, hidden: &[usize], rng: &mut impl Rng) -> Result<Self, NnError> {
+        for (what, got) in [("obs_dim", obs_dim), ("action width (act_dim or n_actions)", dist.head_width()), ("num_options", num_options)]
+        {
             if got == 0 {
                 return Err(NnError::InvalidSize { what, got });
             }
         }
         if hidden.is_empty() {
-            return Err(NnError::InvalidSize {
-                what: "number of hidden layers",
-                got: 0,
-            });
+            return Err(NnError::InvalidSize { what: "number of hidden layers", got: 0 });
         }
         if let Some(&h) = hidden.iter().find(|&&h| h == 0) {
-            return Err(NnError::InvalidSize {
-                what: "hidden layer width",
-                got: h,
-            });
+            return Err(NnError::InvalidSize { what: "hidden layer width", got: h });
         }
         let k = num_options;
         let h = *hidden.last().unwrap_or(&1);
@@ -452,10 +425,7 @@ impl<T: Float> OptionCriticNet<T> {
             policy_trunk: self.policy_trunk.range(),
             mean_head: self.mean_head.range(),
             log_std: self.log_std.clone(),
-            pi_omega_head: self
-                .pi_omega_head
-                .as_ref()
-                .map_or(empty.clone(), Linear::range),
+            pi_omega_head: self.pi_omega_head.as_ref().map_or(empty.clone(), Linear::range),
             beta_head: self.beta_head.as_ref().map_or(empty, Linear::range),
         }
     }
@@ -479,58 +449,25 @@ impl<T: Float> OptionCriticNet<T> {
     pub fn param_groups(&self, main_lr: f64, termination_lr: f64) -> Vec<ParamGroup> {
         let beta = self.layout().beta_head;
         let below = beta.end..self.params.len();
-        let mut main = vec![0..beta.start];
+        let mut main: Vec<Range<usize>> = std::iter::once(0..beta.start).collect();
         if !below.is_empty() {
             main.push(below);
         }
-        vec![
-            ParamGroup {
-                ranges: main,
-                lr: main_lr,
-            },
-            ParamGroup {
-                ranges: vec![beta],
-                lr: termination_lr,
-            },
-        ]
+        vec![ParamGroup { ranges: main, lr: main_lr }, ParamGroup { ranges: vec![beta], lr: termination_lr }]
     }
 
     /// Outputs for one normalised observation; allocation-free after the first call.
     pub fn act_outputs(&mut self, obs: &[f64], out: &mut ActOutputs) -> Result<(), NnError> {
         if obs.len() != self.obs_dim {
-            return Err(NnError::ShapeMismatch {
-                what: "observation length",
-                expected: self.obs_dim,
-                got: obs.len(),
-            });
+            return Err(NnError::ShapeMismatch { what: "observation length", expected: self.obs_dim, got: obs.len() });
         }
         let (k, dist) = (self.num_options, self.dist);
         let hw = dist.head_width();
         if out.num_options != k || out.dist != dist {
             *out = ActOutputs::with_dist(k, dist);
         }
-        let Self {
-            params,
-            value_trunk,
-            q_head,
-            policy_trunk,
-            mean_head,
-            log_std,
-            pi_omega_head,
-            beta_head,
-            scratch,
-            ..
-        } = self;
-        let Scratch {
-            value_t,
-            policy_t,
-            value,
-            policy,
-            x,
-            head,
-            row,
-            ..
-        } = scratch;
+        let Self { params, value_trunk, q_head, policy_trunk, mean_head, log_std, pi_omega_head, beta_head, scratch, .. } = self;
+        let Scratch { value_t, policy_t, value, policy, x, head, row, .. } = scratch;
         let x = sized(x, obs.len());
         super::float::convert_into(obs, x);
         let widen = |src: &[T], dst: &mut [f64]| dst.iter_mut().zip(src).for_each(|(d, s)| *d = s.as_f64());
@@ -582,7 +519,11 @@ impl<T: Float> OptionCriticNet<T> {
     /// row of `table` (π_old of the update), in blocks of at most 256 rows.
     pub fn write_old_log_probs(&mut self, table: &mut SampleTable<T>, option: usize) -> Result<(), NnError> {
         if table.layout() != self.table_layout() {
-            return Err(NnError::ShapeMismatch { what: "training table observation width", expected: self.obs_dim, got: table.layout().obs_dim });
+            return Err(NnError::ShapeMismatch {
+                what: "training table observation width",
+                expected: self.obs_dim,
+                got: table.layout().obs_dim,
+            });
         }
         if option >= self.num_options {
             return Err(NnError::OptionOutOfRange { option, num_options: self.num_options });
@@ -629,25 +570,12 @@ impl<T: Float> OptionCriticNet<T> {
     /// Batched Q, β and π_Ω of normalised observations (B×obs_dim) with the current weights.
     pub fn evaluate(&mut self, obs: &DMatrix<f64>) -> Result<BatchOutputs, NnError> {
         if obs.ncols() != self.obs_dim {
-            return Err(NnError::ShapeMismatch {
-                what: "obs columns",
-                expected: self.obs_dim,
-                got: obs.ncols(),
-            });
+            return Err(NnError::ShapeMismatch { what: "obs columns", expected: self.obs_dim, got: obs.ncols() });
         }
         let (b, k, od) = (obs.nrows(), self.num_options, self.obs_dim);
         let x: Vec<T> = (0..b).flat_map(|i| (0..od).map(move |j| T::of_f64(obs[(i, j)]))).collect();
         let xv = MatRef::row_major(&x, b, od, od);
-        let Self {
-            params,
-            value_trunk,
-            q_head,
-            policy_trunk,
-            pi_omega_head,
-            beta_head,
-            scratch,
-            ..
-        } = self;
+        let Self { params, value_trunk, q_head, policy_trunk, pi_omega_head, beta_head, scratch, .. } = self;
         let h = value_trunk.out_dim();
         value_trunk.forward(params, xv, &mut scratch.value);
         let hv = MatRef::row_major(value_trunk.features(&scratch.value), b, h, h);

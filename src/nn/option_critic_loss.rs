@@ -30,20 +30,13 @@ impl<T: Float> OptionCriticNet<T> {
             return Err(NnError::EmptyMinibatch);
         }
         if mb.option >= self.num_options {
-            return Err(NnError::OptionOutOfRange {
-                option: mb.option,
-                num_options: self.num_options,
-            });
+            return Err(NnError::OptionOutOfRange { option: mb.option, num_options: self.num_options });
         }
         let shape = |what, expected, got| {
             if expected == got {
                 Ok(())
             } else {
-                Err(NnError::ShapeMismatch {
-                    what,
-                    expected,
-                    got,
-                })
+                Err(NnError::ShapeMismatch { what, expected, got })
             }
         };
         shape("obs columns", self.obs_dim, mb.obs.ncols())?;
@@ -72,12 +65,7 @@ impl<T: Float> OptionCriticNet<T> {
     /// (flat layout, length `num_params`). Stop-gradients: the policy term moves the policy trunk,
     /// the mean head and option o's log-std; the value term the value trunk and Q head; the
     /// omega term only the π_Ω head; the termination term only the β head.
-    pub fn loss_and_grad(
-        &mut self,
-        mb: &Minibatch,
-        coefs: &LossCoefs,
-        grad: &mut [T],
-    ) -> Result<LossStats, NnError> {
+    pub fn loss_and_grad(&mut self, mb: &Minibatch, coefs: &LossCoefs, grad: &mut [T]) -> Result<LossStats, NnError> {
         self.check_minibatch(mb, coefs)?;
         let table = mb.to_table::<T>(self.obs_dim, self.act_dim);
         let rows = MinibatchRows { option: mb.option, table: &table, rows: 0..table.rows(), termination: TerminationWeights::Column };
@@ -86,12 +74,7 @@ impl<T: Float> OptionCriticNet<T> {
 
     /// The loss of a block of rows of a training table (the update's path) and, with `grad`,
     /// its gradient overwritten into `grad` (see [`OptionCriticNet::loss_and_grad`]).
-    pub fn minibatch_loss(
-        &mut self,
-        mb: &MinibatchRows<'_, T>,
-        coefs: &LossCoefs,
-        grad: Option<&mut [T]>,
-    ) -> Result<LossStats, NnError> {
+    pub fn minibatch_loss(&mut self, mb: &MinibatchRows<'_, T>, coefs: &LossCoefs, grad: Option<&mut [T]>) -> Result<LossStats, NnError> {
         self.minibatch_loss_to_input(mb, coefs, grad, None)
     }
 
@@ -113,7 +96,11 @@ impl<T: Float> OptionCriticNet<T> {
             return Err(NnError::OptionOutOfRange { option: mb.option, num_options: self.num_options });
         }
         if mb.table.layout() != self.table_layout() {
-            return Err(NnError::ShapeMismatch { what: "training table observation width", expected: self.obs_dim, got: mb.table.layout().obs_dim });
+            return Err(NnError::ShapeMismatch {
+                what: "training table observation width",
+                expected: self.obs_dim,
+                got: mb.table.layout().obs_dim,
+            });
         }
         if mb.rows.end > mb.table.rows() {
             return Err(NnError::ShapeMismatch { what: "minibatch rows end (table rows)", expected: mb.table.rows(), got: mb.rows.end });
@@ -125,7 +112,11 @@ impl<T: Float> OptionCriticNet<T> {
         }
         if let Some(d) = d_obs.as_deref_mut() {
             if grad.is_none() || d.len() != b * self.obs_dim {
-                return Err(NnError::ShapeMismatch { what: "input-gradient length (B × obs_dim, with a parameter gradient)", expected: b * self.obs_dim, got: d.len() });
+                return Err(NnError::ShapeMismatch {
+                    what: "input-gradient length (B × obs_dim, with a parameter gradient)",
+                    expected: b * self.obs_dim,
+                    got: d.len(),
+                });
             }
             d.iter_mut().for_each(|v| *v = T::ZERO);
         }
@@ -139,16 +130,7 @@ impl<T: Float> OptionCriticNet<T> {
         let next_obs = table.block(rows.clone(), layout.next_obs(), layout.obs_dim);
         let log_std_o = self.log_std_range(o);
         let Self {
-            params,
-            value_trunk,
-            q_head,
-            policy_trunk,
-            mean_head,
-            log_std: log_std_all,
-            pi_omega_head,
-            beta_head,
-            scratch: s,
-            ..
+            params, value_trunk, q_head, policy_trunk, mean_head, log_std: log_std_all, pi_omega_head, beta_head, scratch: s, ..
         } = self;
         let params: &[T] = params;
         let h = value_trunk.out_dim();
@@ -270,7 +252,7 @@ impl<T: Float> OptionCriticNet<T> {
                 let (hp, top) = policy_trunk.features_and_top_delta(&mut s.policy);
                 block.backward_params(rows_of(h, b, hp), d_means, g);
                 block.input_grad(params, d_means, b, top);
-                policy_trunk.backward_to_input(params, obs, &mut s.policy, g, d_obs.as_deref_mut().map(|d| (d, true)));
+                policy_trunk.backward_to_input(params, obs, &mut s.policy, g, d_obs.map(|d| (d, true)));
             }
         } else if let Some(g) = grad.as_deref_mut() {
             zero(g, policy_trunk.range());
@@ -360,7 +342,7 @@ impl<T: Float> OptionCriticNet<T> {
                     zero(g, bh.range());
                     beta_o.backward_params(hv_next, d_beta, g);
                 }
-            } else if let Some(g) = grad.as_deref_mut() {
+            } else if let Some(g) = grad {
                 zero(g, bh.range());
             }
         }

@@ -28,8 +28,8 @@ use super::conv::ImageShape;
 use super::dist::ActionDist;
 use super::error::NnError;
 use super::float::Float;
-use super::loss::{LossCoefs, LossStats, MinibatchRows, SampleTable, TableLayout, TerminationWeights};
 use super::gemm::SMALL_DIM;
+use super::loss::{LossCoefs, LossStats, MinibatchRows, SampleTable, TableLayout, TerminationWeights};
 use super::mlp::{sized, WeightsT};
 use super::option_critic::{ActOutputs, OptionCriticNet, Policy};
 
@@ -57,7 +57,14 @@ pub struct PixelOptionCriticNet<T = f64> {
 impl<T: Float> PixelOptionCriticNet<T> {
     /// The network for frames of shape `frame` with K options over `n_actions` discrete actions;
     /// `hidden` are the option-critic trunks on the CNN features (the original: 64, 64).
-    pub fn new(frame: ImageShape, cnn: &CnnSpec, n_actions: usize, num_options: usize, hidden: &[usize], rng: &mut impl Rng) -> Result<Self, NnError> {
+    pub fn new(
+        frame: ImageShape,
+        cnn: &CnnSpec,
+        n_actions: usize,
+        num_options: usize,
+        hidden: &[usize],
+        rng: &mut impl Rng,
+    ) -> Result<Self, NnError> {
         let mut head = OptionCriticNet::<T>::with_dist(cnn.dense, ActionDist::Categorical { n_actions }, num_options, hidden, rng)?;
         let cnn = Cnn::new(frame, cnn, head.num_params())?;
         let mut init = vec![0.0; cnn.range().end];
@@ -65,7 +72,17 @@ impl<T: Float> PixelOptionCriticNet<T> {
         let extra: Vec<T> = init[cnn.range()].iter().map(|v| T::of_f64(*v)).collect();
         head.append_params(&extra);
         let layout = TableLayout { obs_dim: cnn.out_dim(), act_dim: 1 };
-        Ok(Self { head, cnn, cache: CnnCache::default(), cache_next: CnnCache::default(), weights_t: WeightsT::default(), dense_t: WeightsT::default(), feature_table: SampleTable::new(layout), d_features: Vec::new(), features_f64: Vec::new() })
+        Ok(Self {
+            head,
+            cnn,
+            cache: CnnCache::default(),
+            cache_next: CnnCache::default(),
+            weights_t: WeightsT::default(),
+            dense_t: WeightsT::default(),
+            feature_table: SampleTable::new(layout),
+            d_features: Vec::new(),
+            features_f64: Vec::new(),
+        })
     }
 
     /// The option-critic network on the CNN features (its layout, heads and settings).
@@ -180,7 +197,11 @@ impl<T: Float> PixelOptionCriticNet<T> {
 
     fn check_table(&self, table: &SampleTable<T>) -> Result<(), NnError> {
         if !table.is_pixels() || table.layout() != self.table_layout() {
-            return Err(NnError::ShapeMismatch { what: "pixel training table (observation columns)", expected: 0, got: table.layout().obs_dim });
+            return Err(NnError::ShapeMismatch {
+                what: "pixel training table (observation columns)",
+                expected: 0,
+                got: table.layout().obs_dim,
+            });
         }
         Ok(())
     }
@@ -207,7 +228,12 @@ impl<T: Float> PixelOptionCriticNet<T> {
     /// The loss of a block of rows of a pixel table and, with `grad`, its gradient overwritten
     /// into `grad`: the head's fused loss on the CNN features (spec §6), then the CNN's backward
     /// of the head's gradient at its input.
-    pub fn minibatch_loss(&mut self, mb: &MinibatchRows<'_, T>, coefs: &LossCoefs, mut grad: Option<&mut [T]>) -> Result<LossStats, NnError> {
+    pub fn minibatch_loss(
+        &mut self,
+        mb: &MinibatchRows<'_, T>,
+        coefs: &LossCoefs,
+        mut grad: Option<&mut [T]>,
+    ) -> Result<LossStats, NnError> {
         self.check_table(mb.table)?;
         if mb.rows.is_empty() {
             return Err(NnError::EmptyMinibatch);

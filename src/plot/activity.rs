@@ -21,13 +21,7 @@ impl Figure for ActivityFigure {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), PlotError> {
         let a = &self.activity;
         let x1 = a.iteration.iter().copied().fold(1.0, f64::max);
-        let y1 = a
-            .dominant_steps
-            .iter()
-            .chain(&a.other_steps)
-            .copied()
-            .fold(1.0, f64::max)
-            * 1.25; // head room for the legend
+        let y1 = a.dominant_steps.iter().chain(&a.other_steps).copied().fold(1.0, f64::max) * 1.25; // head room for the legend
         let mut chart = ChartBuilder::on(root)
             .caption(format!("{}: option activity", self.run), ("sans-serif", 24))
             .margin(16)
@@ -47,16 +41,8 @@ impl Figure for ActivityFigure {
             .draw()
             .map_err(draw_err)?;
         let series = [
-            (
-                format!("dominant option (o = {})", a.dominant),
-                &a.dominant_steps,
-                DOMINANT_OPTION,
-            ),
-            (
-                "other options".to_string(),
-                &a.other_steps,
-                OTHER_OPTIONS,
-            ),
+            (format!("dominant option (o = {})", a.dominant), &a.dominant_steps, DOMINANT_OPTION),
+            ("other options".to_string(), &a.other_steps, OTHER_OPTIONS),
         ];
         for (label, ys, col) in series {
             let points = a.iteration.iter().copied().zip(ys.iter().copied());
@@ -64,9 +50,7 @@ impl Figure for ActivityFigure {
                 .draw_series(LineSeries::new(points, col.stroke_width(2)))
                 .map_err(draw_err)?
                 .label(label)
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(3))
-                });
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(3)));
         }
         chart
             .configure_series_labels()

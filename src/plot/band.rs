@@ -83,10 +83,15 @@ impl Panel {
         let xs = self.curves.iter().flat_map(|c| c.x.iter()).chain(self.markers.iter().map(|m| &m.x));
         let (x0, x1) = finite_range(xs).unwrap_or((0.0, 1.0));
         let ys = self.curves.iter().flat_map(|c| c.lo.iter().chain(&c.hi).chain(&c.centre));
-        let (y0, y1) = self.y_range.or_else(|| finite_range(ys).map(|(a, b)| {
-            let pad = ((b - a) * 0.05).max(1e-9 + a.abs() * 0.05);
-            (a - pad, b + pad)
-        })).unwrap_or((0.0, 1.0));
+        let (y0, y1) = self
+            .y_range
+            .or_else(|| {
+                finite_range(ys).map(|(a, b)| {
+                    let pad = ((b - a) * 0.05).max(1e-9 + a.abs() * 0.05);
+                    (a - pad, b + pad)
+                })
+            })
+            .unwrap_or((0.0, 1.0));
         (x0, if x1 > x0 { x1 } else { x0 + 1.0 }, y0, if y1 > y0 { y1 } else { y0 + 1.0 })
     }
 
@@ -99,7 +104,15 @@ impl Panel {
             builder.caption(&self.title, ("sans-serif", 20));
         }
         let mut chart = builder.build_cartesian_2d(x0..x1, y0..y1).map_err(draw_err)?;
-        let x_fmt = |x: &f64| if self.x_is_step { step_label(*x) } else if self.x_integer { format!("{x:.0}") } else { short_number(*x, x1 - x0) };
+        let x_fmt = |x: &f64| {
+            if self.x_is_step {
+                step_label(*x)
+            } else if self.x_integer {
+                format!("{x:.0}")
+            } else {
+                short_number(*x, x1 - x0)
+            }
+        };
         let y_fmt = |y: &f64| short_number(*y, y1 - y0);
         chart
             .configure_mesh()
@@ -117,7 +130,8 @@ impl Panel {
             let keep = |i: &usize| c.lo[*i].is_finite() && c.hi[*i].is_finite();
             let idx: Vec<usize> = (0..c.x.len()).filter(keep).collect();
             if idx.len() > 1 {
-                let band: Vec<(f64, f64)> = idx.iter().map(|&i| (c.x[i], c.hi[i])).chain(idx.iter().rev().map(|&i| (c.x[i], c.lo[i]))).collect();
+                let band: Vec<(f64, f64)> =
+                    idx.iter().map(|&i| (c.x[i], c.hi[i])).chain(idx.iter().rev().map(|&i| (c.x[i], c.lo[i]))).collect();
                 chart.draw_series(std::iter::once(Polygon::new(band, c.colour.mix(0.18).filled()))).map_err(draw_err)?;
             }
             let col = c.colour;
@@ -132,11 +146,24 @@ impl Panel {
         for m in &self.markers {
             let grey = RGBColor(60, 60, 60);
             chart.draw_series(DashedLineSeries::new([(m.x, y0), (m.x, y1)], 6, 4, grey.stroke_width(2))).map_err(draw_err)?;
-            chart.draw_series(std::iter::once(Text::new(format!(" {}", m.label), (m.x, y1 - (y1 - y0) * 0.02), ("sans-serif", 14).into_font().color(&grey)))).map_err(draw_err)?;
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    format!(" {}", m.label),
+                    (m.x, y1 - (y1 - y0) * 0.02),
+                    ("sans-serif", 14).into_font().color(&grey),
+                )))
+                .map_err(draw_err)?;
         }
         if !self.curves.is_empty() {
             let pos = if self.legend_right { SeriesLabelPosition::UpperRight } else { SeriesLabelPosition::UpperLeft };
-            chart.configure_series_labels().position(pos).label_font(("sans-serif", 14)).background_style(WHITE.mix(0.85)).border_style(BLACK).draw().map_err(draw_err)?;
+            chart
+                .configure_series_labels()
+                .position(pos)
+                .label_font(("sans-serif", 14))
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .draw()
+                .map_err(draw_err)?;
         }
         Ok(())
     }
@@ -152,7 +179,11 @@ pub fn short_number(v: f64, span: f64) -> String {
         format!("{v:.2}")
     };
     // No "-0.00" for a value that rounds to zero.
-    if s.starts_with('-') && s[1..].chars().all(|c| c == '0' || c == '.') { s[1..].to_string() } else { s }
+    if s.starts_with('-') && s[1..].chars().all(|c| c == '0' || c == '.') {
+        s[1..].to_string()
+    } else {
+        s
+    }
 }
 
 impl BandFigure {

@@ -10,12 +10,8 @@ use crate::results::group::ALGORITHM_ORDER;
 
 /// Colours of the known algorithms, one per entry of [`ALGORITHM_ORDER`] (tab10: PPO blue, OC
 /// orange, DEOC green, TDEOC red).
-pub const ALGORITHM_COLOURS: [RGBColor; ALGORITHM_ORDER.len()] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-];
+pub const ALGORITHM_COLOURS: [RGBColor; ALGORITHM_ORDER.len()] =
+    [RGBColor(31, 119, 180), RGBColor(255, 127, 14), RGBColor(44, 160, 44), RGBColor(214, 39, 40)];
 
 /// The colour of a known algorithm ([`ALGORITHM_ORDER`]), `None` for any other label.
 pub fn algorithm_colour(label: &str) -> Option<RGBColor> {

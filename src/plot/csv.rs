@@ -45,22 +45,16 @@ pub fn metric_values(json: &Value) -> Vec<(String, String)> {
 
 /// Writes `metrics.csv` for all runs.
 pub fn write_metrics_csv(path: &Path, runs: &[RunSeries]) -> Result<(), PlotError> {
-    let io_err = |source| PlotError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
+    let io_err = |source| PlotError::Io { path: path.to_path_buf(), source };
     let file = std::fs::File::create(path).map_err(io_err)?;
     let mut w = std::io::BufWriter::new(file);
     writeln!(w, "{CSV_HEADER}").map_err(io_err)?;
     for run in runs {
-        let prefix = [&run.name, &run.task, &run.algo, &run.seed]
-            .map(|s| field(s))
-            .join(",");
+        let prefix = [&run.name, &run.task, &run.algo, &run.seed].map(|s| field(s)).join(",");
         for m in &run.iterations {
             let json = serde_json::to_value(m).unwrap_or(Value::Null);
             for (metric, value) in metric_values(&json) {
-                writeln!(w, "{prefix},{},{},{value}", m.global_step, field(&metric))
-                    .map_err(io_err)?;
+                writeln!(w, "{prefix},{},{},{value}", m.global_step, field(&metric)).map_err(io_err)?;
             }
         }
     }

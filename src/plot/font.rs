@@ -15,12 +15,8 @@ static REGISTERED: OnceLock<bool> = OnceLock::new();
 
 /// Loads DejaVu Sans once and registers it as "sans-serif"; later calls are free.
 pub fn ensure_font() -> Result<(), PlotError> {
-    let font_err = |source| PlotError::Font {
-        path: Path::new(FONT_PATH).to_path_buf(),
-        source,
-    };
-    let invalid =
-        || std::io::Error::new(std::io::ErrorKind::InvalidData, "not a valid TrueType font");
+    let font_err = |source| PlotError::Font { path: Path::new(FONT_PATH).to_path_buf(), source };
+    let invalid = || std::io::Error::new(std::io::ErrorKind::InvalidData, "not a valid TrueType font");
     match REGISTERED.get() {
         Some(true) => return Ok(()),
         Some(false) => return Err(font_err(invalid())),

@@ -6,8 +6,8 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::error::PlotError;
 use super::colours::ColourMap;
+use super::error::PlotError;
 use super::font::ensure_font;
 use super::render::draw_err;
 use crate::fourrooms::env::{GRID_SIZE, LAYOUT};
@@ -56,7 +56,6 @@ pub struct TerminationFigure {
 
 const WALL: RGBColor = RGBColor(120, 120, 120);
 const GOAL: RGBColor = RGBColor(240, 190, 40);
-
 
 fn ensure_parent(path: &Path) -> Result<(), PlotError> {
     match path.parent() {

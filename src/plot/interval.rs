@@ -46,7 +46,12 @@ impl Figure for IntervalFigure {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), PlotError> {
         let finite = self.rows.iter().flat_map(|r| [r.lo, r.hi, r.point]).chain(self.reference).filter(|v| v.is_finite());
         let (a, b) = finite.fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(v), b.max(v)));
-        let (x0, x1) = self.x_range.unwrap_or(if a <= b { let pad = ((b - a) * 0.08).max(1e-6); (a - pad, b + pad) } else { (0.0, 1.0) });
+        let (x0, x1) = self.x_range.unwrap_or(if a <= b {
+            let pad = ((b - a) * 0.08).max(1e-6);
+            (a - pad, b + pad)
+        } else {
+            (0.0, 1.0)
+        });
         let n = self.rows.len().max(1) as f64;
         let label_width = self.rows.iter().map(|r| r.label.chars().count()).max().unwrap_or(4) as u32 * 9 + 20;
         let mut chart = ChartBuilder::on(root)
@@ -59,7 +64,11 @@ impl Figure for IntervalFigure {
         let labels: Vec<String> = self.rows.iter().map(|r| r.label.clone()).collect();
         let y_fmt = |y: &f64| {
             let i = y.round();
-            if (y - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < labels.len() { labels[labels.len() - 1 - i as usize].clone() } else { String::new() }
+            if (y - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < labels.len() {
+                labels[labels.len() - 1 - i as usize].clone()
+            } else {
+                String::new()
+            }
         };
         let x_fmt = |x: &f64| short_number(*x, x1 - x0);
         chart
@@ -75,12 +84,16 @@ impl Figure for IntervalFigure {
             .draw()
             .map_err(draw_err)?;
         if let Some(r) = self.reference {
-            chart.draw_series(DashedLineSeries::new([(r, -0.5), (r, n - 0.5)], 6, 4, RGBColor(90, 90, 90).stroke_width(1))).map_err(draw_err)?;
+            chart
+                .draw_series(DashedLineSeries::new([(r, -0.5), (r, n - 0.5)], 6, 4, RGBColor(90, 90, 90).stroke_width(1)))
+                .map_err(draw_err)?;
         }
         for (i, row) in self.rows.iter().enumerate() {
             let y = n - 1.0 - i as f64;
             if row.lo.is_finite() && row.hi.is_finite() {
-                chart.draw_series(std::iter::once(Rectangle::new([(row.lo, y - 0.18), (row.hi, y + 0.18)], row.colour.mix(0.45).filled()))).map_err(draw_err)?;
+                chart
+                    .draw_series(std::iter::once(Rectangle::new([(row.lo, y - 0.18), (row.hi, y + 0.18)], row.colour.mix(0.45).filled())))
+                    .map_err(draw_err)?;
             }
             if row.point.is_finite() {
                 chart.draw_series(std::iter::once(Circle::new((row.point, y), 6, row.colour.filled()))).map_err(draw_err)?;

@@ -50,20 +50,14 @@ pub struct PlotReport {
 /// reported.
 pub fn plot_runs(inputs: &[PathBuf], out_dir: &Path) -> Result<PlotReport, PlotError> {
     ensure_font()?;
-    std::fs::create_dir_all(out_dir).map_err(|source| PlotError::Io {
-        path: out_dir.to_path_buf(),
-        source,
-    })?;
+    std::fs::create_dir_all(out_dir).map_err(|source| PlotError::Io { path: out_dir.to_path_buf(), source })?;
     let (runs, read) = load_runs(inputs)?;
     let mut report = PlotReport { csv: out_dir.join("metrics.csv"), read, ..PlotReport::default() };
     csv::write_metrics_csv(&report.csv, &runs)?;
     report.figures.extend(learning_curves(&runs, out_dir)?);
     for run in &runs {
         if let Some(activity) = option_activity(&run.iterations) {
-            let fig = ActivityFigure {
-                run: run.name.clone(),
-                activity,
-            };
+            let fig = ActivityFigure { run: run.name.clone(), activity };
             let stem = format!("option_activity_{}", safe_name(&run.name));
             report.figures.extend(render_png_svg(&fig, out_dir, &stem)?);
         }
@@ -81,28 +75,16 @@ fn learning_curves(runs: &[RunSeries], out_dir: &Path) -> Result<Vec<PathBuf>, P
     for run in runs {
         let points = return_points(&run.iterations);
         if !points.is_empty() {
-            groups
-                .entry(&run.task)
-                .or_default()
-                .entry(group_label(&run.algo, &run.overrides))
-                .or_default()
-                .push(points);
+            groups.entry(&run.task).or_default().entry(group_label(&run.algo, &run.overrides)).or_default().push(points);
         }
     }
     let mut figures = Vec::new();
     let labels: Vec<String> = runs.iter().map(|r| group_label(&r.algo, &r.overrides)).collect();
     let colours = ColourMap::new(labels.iter().map(String::as_str));
     for (task, algos) in groups {
-        let curves: Vec<(String, _)> = algos
-            .into_iter()
-            .map(|(label, seeds)| (label, mean_curve(&seeds, GRID_POINTS)))
-            .collect();
+        let curves: Vec<(String, _)> = algos.into_iter().map(|(label, seeds)| (label, mean_curve(&seeds, GRID_POINTS))).collect();
         let fig = learning_figure(task, &curves, &colours, Vec::new(), "");
-        figures.extend(render_png_svg(
-            &fig,
-            out_dir,
-            &format!("learning_curve_{}", safe_name(task)),
-        )?);
+        figures.extend(render_png_svg(&fig, out_dir, &format!("learning_curve_{}", safe_name(task)))?);
     }
     Ok(figures)
 }

@@ -60,13 +60,5 @@ pub fn render_png_svg(fig: &impl Figure, out_dir: &Path, stem: &str) -> Result<V
 
 /// A file-name-safe version of `s` (letters, digits, '-', '_', '.').
 pub fn safe_name(s: &str) -> String {
-    s.chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || "-_.".contains(c) {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect()
+    s.chars().map(|c| if c.is_ascii_alphanumeric() || "-_.".contains(c) { c } else { '_' }).collect()
 }

@@ -72,10 +72,23 @@ impl Figure for TrajectoryFigure {
                 .map_err(draw_err)?;
             let fx = |v: &f64| short_number(*v, x1 - x0);
             let fy = |v: &f64| short_number(*v, y1 - y0);
-            chart.configure_mesh().x_desc("x").y_desc("y").x_labels(6).y_labels(6).light_line_style(RGBColor(246, 246, 246)).x_label_formatter(&fx).y_label_formatter(&fy).label_style(("sans-serif", 14)).draw().map_err(draw_err)?;
+            chart
+                .configure_mesh()
+                .x_desc("x")
+                .y_desc("y")
+                .x_labels(6)
+                .y_labels(6)
+                .light_line_style(RGBColor(246, 246, 246))
+                .x_label_formatter(&fx)
+                .y_label_formatter(&fy)
+                .label_style(("sans-serif", 14))
+                .draw()
+                .map_err(draw_err)?;
             for (c, h) in &self.goals {
                 let goal = RGBColor(130, 130, 130); // grey: distinct from every option colour
-                chart.draw_series(std::iter::once(Rectangle::new([(c[0] - h, c[1] - h), (c[0] + h, c[1] + h)], goal.stroke_width(2)))).map_err(draw_err)?;
+                chart
+                    .draw_series(std::iter::once(Rectangle::new([(c[0] - h, c[1] - h), (c[0] + h, c[1] + h)], goal.stroke_width(2))))
+                    .map_err(draw_err)?;
             }
             for t in &panel.episodes {
                 // One polyline per stretch of steps with the same option (s_start..s_end).
@@ -84,7 +97,9 @@ impl Figure for TrajectoryFigure {
                     let o = t.option[start];
                     let end = (start..t.option.len()).find(|&i| t.option[i] != o).unwrap_or(t.option.len());
                     let path: Vec<(f64, f64)> = (start..=end).map(|i| (t.x[i], t.y[i])).collect();
-                    chart.draw_series(std::iter::once(PathElement::new(path, option_colour(o as usize).stroke_width(2)))).map_err(draw_err)?;
+                    chart
+                        .draw_series(std::iter::once(PathElement::new(path, option_colour(o as usize).stroke_width(2))))
+                        .map_err(draw_err)?;
                     start = end;
                 }
                 let ends = t.terminated.iter().enumerate().filter(|(_, &d)| d).map(|(i, _)| (t.x[i + 1], t.y[i + 1]));
@@ -95,10 +110,25 @@ impl Figure for TrajectoryFigure {
             }
             for o in 0..self.options() {
                 let col = option_colour(o);
-                chart.draw_series(std::iter::empty::<Circle<(f64, f64), i32>>()).map_err(draw_err)?.label(format!("option {o}")).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], col.stroke_width(3)));
+                chart
+                    .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
+                    .map_err(draw_err)?
+                    .label(format!("option {o}"))
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], col.stroke_width(3)));
             }
-            chart.draw_series(std::iter::empty::<Circle<(f64, f64), i32>>()).map_err(draw_err)?.label("termination").legend(|(x, y)| Cross::new((x + 9, y), 5, BLACK.stroke_width(2)));
-            chart.configure_series_labels().position(SeriesLabelPosition::LowerRight).label_font(("sans-serif", 13)).background_style(WHITE.mix(0.85)).border_style(BLACK).draw().map_err(draw_err)?;
+            chart
+                .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
+                .map_err(draw_err)?
+                .label("termination")
+                .legend(|(x, y)| Cross::new((x + 9, y), 5, BLACK.stroke_width(2)));
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::LowerRight)
+                .label_font(("sans-serif", 13))
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .draw()
+                .map_err(draw_err)?;
         }
         Ok(())
     }

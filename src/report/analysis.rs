@@ -5,7 +5,9 @@
 use super::tables::{decimals_for, fmt_num, Cell, Table};
 use crate::plot::colours::ColourMap;
 use crate::results::group::{ordered_pairs, Group, TaskRuns};
-use crate::results::scores::{Normalised, StatsOptions, FINAL_EVAL_RETURN, FINAL_EVAL_SUCCESS, FINAL_RETURN, FINAL_SUCCESS, POST_SWITCH, PRE_SWITCH, RECOVERY};
+use crate::results::scores::{
+    Normalised, StatsOptions, FINAL_EVAL_RETURN, FINAL_EVAL_SUCCESS, FINAL_RETURN, FINAL_SUCCESS, POST_SWITCH, PRE_SWITCH, RECOVERY,
+};
 use crate::results::stats::{aggregate_iqm, mean, median};
 use crate::results::success::is_goal_task;
 use crate::results::transfer::{run_adaptation, Adaptation};
@@ -30,17 +32,39 @@ fn group_attrs<'a>(g: &'a Group) -> [(&'static str, &'a str); 2] {
 
 /// Mean, median, IQM [CI] table of one score per run (`score`, shown with `d` decimals), `kind`
 /// e.g. `final`, `eval-final`, `success`.
-pub fn score_table(task: &TaskRuns, kind: &str, caption: String, score: impl Fn(&RunView) -> Option<f64>, d: usize, colours: &ColourMap, opt: &StatsOptions) -> Option<Table> {
+pub fn score_table(
+    task: &TaskRuns,
+    kind: &str,
+    caption: String,
+    score: impl Fn(&RunView) -> Option<f64>,
+    d: usize,
+    colours: &ColourMap,
+    opt: &StatsOptions,
+) -> Option<Table> {
     let pct = (opt.bootstrap.confidence * 100.0).round();
     let iqm_title = format!("IQM [{pct:.0} % CI]");
-    let mut t = Table::new(kind, Some(&task.task), caption, &[("algo", "algorithm"), ("runs", "runs"), ("mean", "mean"), ("median", "median"), ("iqm", &iqm_title)]);
+    let mut t = Table::new(
+        kind,
+        Some(&task.task),
+        caption,
+        &[("algo", "algorithm"), ("runs", "runs"), ("mean", "mean"), ("median", "median"), ("iqm", &iqm_title)],
+    );
     for g in &task.groups {
         let s: Vec<f64> = g.runs.iter().filter_map(&score).collect();
         if s.is_empty() {
             continue;
         }
         let e = opt.bootstrap.iqm(&format!("{kind}/{}/{}", task.task, g.label), &s);
-        t.push(&group_attrs(g), vec![label_cell(g, colours), Cell::num(Some(s.len() as f64), 0), Cell::num(Some(mean(&s)), d), Cell::num(Some(median(&s)), d), Cell::estimate(e.point, e.lo, e.hi, d)]);
+        t.push(
+            &group_attrs(g),
+            vec![
+                label_cell(g, colours),
+                Cell::num(Some(s.len() as f64), 0),
+                Cell::num(Some(mean(&s)), d),
+                Cell::num(Some(median(&s)), d),
+                Cell::estimate(e.point, e.lo, e.hi, d),
+            ],
+        );
     }
     (!t.rows.is_empty()).then_some(t)
 }
@@ -49,7 +73,14 @@ pub fn score_table(task: &TaskRuns, kind: &str, caption: String, score: impl Fn(
 pub fn per_run_table(task: &TaskRuns, colours: &ColourMap) -> Table {
     let d = return_decimals(task);
     let goal = is_goal_task(&task.task);
-    let mut columns = vec![("algo", "algorithm"), ("seed", "seed"), ("iterations", "iterations"), ("steps", "steps"), (FINAL_RETURN, "final return"), (FINAL_EVAL_RETURN, "final eval return")];
+    let mut columns = vec![
+        ("algo", "algorithm"),
+        ("seed", "seed"),
+        ("iterations", "iterations"),
+        ("steps", "steps"),
+        (FINAL_RETURN, "final return"),
+        (FINAL_EVAL_RETURN, "final eval return"),
+    ];
     if goal {
         columns.extend([(FINAL_SUCCESS, "final success"), (FINAL_EVAL_SUCCESS, "final eval success")]);
     }
@@ -60,7 +91,14 @@ pub fn per_run_table(task: &TaskRuns, colours: &ColourMap) -> Table {
             let steps = r.run.iterations.last().map_or(0, |m| m.global_step);
             let log = if r.run.truncated { "truncated (prefix used)" } else { "complete" };
             let [a, s] = group_attrs(g);
-            let mut cells = vec![label_cell(g, colours), Cell::text(r.run.seed.clone()), Cell::num(Some(r.returns.len() as f64), 0), Cell::num(Some(steps as f64), 0), Cell::num(r.final_return, d), Cell::num(r.final_eval_return, d)];
+            let mut cells = vec![
+                label_cell(g, colours),
+                Cell::text(r.run.seed.clone()),
+                Cell::num(Some(r.returns.len() as f64), 0),
+                Cell::num(Some(steps as f64), 0),
+                Cell::num(r.final_return, d),
+                Cell::num(r.final_eval_return, d),
+            ];
             if goal {
                 cells.extend([Cell::num(r.final_success, RATIO_DECIMALS), Cell::num(r.final_eval_success, RATIO_DECIMALS)]);
             }
@@ -75,15 +113,32 @@ pub fn per_run_table(task: &TaskRuns, colours: &ColourMap) -> Table {
 pub fn poi_table(task: &TaskRuns, colours: &ColourMap, opt: &StatsOptions) -> Option<Table> {
     let pct = (opt.bootstrap.confidence * 100.0).round();
     let title = format!("P(X > Y) [{pct:.0} % CI]");
-    let mut t = Table::new("poi", Some(&task.task), format!("{}: probability of improvement", task.task), &[("x", "X"), ("y", "Y"), ("poi", &title), ("runs", "runs X / Y")]);
+    let mut t = Table::new(
+        "poi",
+        Some(&task.task),
+        format!("{}: probability of improvement", task.task),
+        &[("x", "X"), ("y", "Y"), ("poi", &title), ("runs", "runs X / Y")],
+    );
     for (x, y) in ordered_pairs(task.groups.len()) {
         let (gx, gy) = (&task.groups[x], &task.groups[y]);
         let (sx, sy) = (gx.final_scores(), gy.final_scores());
         if sx.is_empty() || sy.is_empty() {
             continue;
         }
-        let e = opt.bootstrap.probability_of_improvement(&format!("poi/{}/{}/{}", task.task, gx.label, gy.label), &[sx.clone()], &[sy.clone()]);
-        t.push(&[("x", &gx.label), ("y", &gy.label)], vec![label_cell(gx, colours), label_cell(gy, colours), Cell::estimate(e.point, e.lo, e.hi, RATIO_DECIMALS), Cell::text(format!("{} / {}", sx.len(), sy.len()))]);
+        let e = opt.bootstrap.probability_of_improvement(
+            &format!("poi/{}/{}/{}", task.task, gx.label, gy.label),
+            std::slice::from_ref(&sx),
+            std::slice::from_ref(&sy),
+        );
+        t.push(
+            &[("x", &gx.label), ("y", &gy.label)],
+            vec![
+                label_cell(gx, colours),
+                label_cell(gy, colours),
+                Cell::estimate(e.point, e.lo, e.hi, RATIO_DECIMALS),
+                Cell::text(format!("{} / {}", sx.len(), sy.len())),
+            ],
+        );
     }
     t.note = "P(X > Y): the probability that a run of X has a higher final return than a run of Y (Mann–Whitney U / (n·m), ties ½); runs of X and Y resampled independently".into();
     (!t.rows.is_empty()).then_some(t)
@@ -94,7 +149,12 @@ pub fn poi_table(task: &TaskRuns, colours: &ColourMap, opt: &StatsOptions) -> Op
 pub fn aggregate_table(n: &Normalised, colours: &ColourMap, opt: &StatsOptions) -> Option<Table> {
     let pct = (opt.bootstrap.confidence * 100.0).round();
     let (iqm_t, mean_t) = (format!("IQM [{pct:.0} % CI]"), format!("mean [{pct:.0} % CI]"));
-    let mut t = Table::new("aggregate", None, format!("Across tasks: final return / {}'s IQM on the same task", opt.baseline), &[("algo", "algorithm"), ("tasks", "tasks"), ("runs", "runs"), ("iqm", &iqm_t), ("mean", &mean_t)]);
+    let mut t = Table::new(
+        "aggregate",
+        None,
+        format!("Across tasks: final return / {}'s IQM on the same task", opt.baseline),
+        &[("algo", "algorithm"), ("tasks", "tasks"), ("runs", "runs"), ("iqm", &iqm_t), ("mean", &mean_t)],
+    );
     for (label, tasks) in &n.labels {
         let used: Vec<Vec<f64>> = tasks.iter().filter(|s| !s.is_empty()).cloned().collect();
         if used.is_empty() {
@@ -103,7 +163,16 @@ pub fn aggregate_table(n: &Normalised, colours: &ColourMap, opt: &StatsOptions) 
         let iqm = opt.bootstrap.stratified(&format!("aggregate-iqm/{label}"), &used, aggregate_iqm);
         let mean_e = opt.bootstrap.stratified(&format!("aggregate-mean/{label}"), &used, |t| mean(&t.concat()));
         let runs: usize = used.iter().map(Vec::len).sum();
-        t.push(&[("label", label)], vec![Cell::label(label.clone(), colours.css(label)), Cell::num(Some(used.len() as f64), 0), Cell::num(Some(runs as f64), 0), Cell::estimate(iqm.point, iqm.lo, iqm.hi, RATIO_DECIMALS), Cell::estimate(mean_e.point, mean_e.lo, mean_e.hi, RATIO_DECIMALS)]);
+        t.push(
+            &[("label", label)],
+            vec![
+                Cell::label(label.clone(), colours.css(label)),
+                Cell::num(Some(used.len() as f64), 0),
+                Cell::num(Some(runs as f64), 0),
+                Cell::estimate(iqm.point, iqm.lo, iqm.hi, RATIO_DECIMALS),
+                Cell::estimate(mean_e.point, mean_e.lo, mean_e.hi, RATIO_DECIMALS),
+            ],
+        );
     }
     t.note = format!("Each run's final return divided by the IQM of {}'s final returns on the same task; IQM and mean over all runs of all tasks used ({}); stratified bootstrap, runs resampled within each task.", opt.baseline, n.tasks.join(", "));
     (!t.rows.is_empty()).then_some(t)
@@ -113,7 +182,12 @@ pub fn aggregate_table(n: &Normalised, colours: &ColourMap, opt: &StatsOptions) 
 pub fn aggregate_poi_table(tasks: &[TaskRuns], labels: &[String], colours: &ColourMap, opt: &StatsOptions) -> Option<Table> {
     let pct = (opt.bootstrap.confidence * 100.0).round();
     let title = format!("average P(X > Y) [{pct:.0} % CI]");
-    let mut t = Table::new("aggregate-poi", None, "Across tasks: probability of improvement (mean over tasks)".into(), &[("x", "X"), ("y", "Y"), ("poi", &title), ("tasks", "tasks")]);
+    let mut t = Table::new(
+        "aggregate-poi",
+        None,
+        "Across tasks: probability of improvement (mean over tasks)".into(),
+        &[("x", "X"), ("y", "Y"), ("poi", &title), ("tasks", "tasks")],
+    );
     for (x, y) in ordered_pairs(labels.len()) {
         let (lx, ly) = (&labels[x], &labels[y]);
         let (mut xs, mut ys) = (Vec::new(), Vec::new());
@@ -128,9 +202,19 @@ pub fn aggregate_poi_table(tasks: &[TaskRuns], labels: &[String], colours: &Colo
             continue;
         }
         let e = opt.bootstrap.probability_of_improvement(&format!("aggregate-poi/{lx}/{ly}"), &xs, &ys);
-        t.push(&[("x", lx), ("y", ly)], vec![Cell::label(lx.clone(), colours.css(lx)), Cell::label(ly.clone(), colours.css(ly)), Cell::estimate(e.point, e.lo, e.hi, RATIO_DECIMALS), Cell::num(Some(xs.len() as f64), 0)]);
+        t.push(
+            &[("x", lx), ("y", ly)],
+            vec![
+                Cell::label(lx.clone(), colours.css(lx)),
+                Cell::label(ly.clone(), colours.css(ly)),
+                Cell::estimate(e.point, e.lo, e.hi, RATIO_DECIMALS),
+                Cell::num(Some(xs.len() as f64), 0),
+            ],
+        );
     }
-    t.note = "Mean over the tasks both ran of P(X > Y) on the task's final returns; runs resampled within each task, X and Y independently.".into();
+    t.note =
+        "Mean over the tasks both ran of P(X > Y) on the task's final returns; runs resampled within each task, X and Y independently."
+            .into();
     (!t.rows.is_empty()).then_some(t)
 }
 
@@ -138,7 +222,20 @@ pub fn aggregate_poi_table(tasks: &[TaskRuns], labels: &[String], colours: &Colo
 pub fn adaptation_table(task: &TaskRuns, colours: &ColourMap, opt: &StatsOptions) -> Option<Table> {
     let d = return_decimals(task);
     let n = opt.adapt_window;
-    let mut t = Table::new("adaptation", Some(&task.task), format!("{}: adaptation to the task switch (N = {n} iterations)", task.task), &[("algo", "algorithm"), ("runs", "runs"), (PRE_SWITCH, "mean return, N before"), (POST_SWITCH, "mean return, N after"), (RECOVERY, "iterations to 90 % (median)"), ("recovered", "recovered"), ("per_seed", "per seed: before → after, recovery")]);
+    let mut t = Table::new(
+        "adaptation",
+        Some(&task.task),
+        format!("{}: adaptation to the task switch (N = {n} iterations)", task.task),
+        &[
+            ("algo", "algorithm"),
+            ("runs", "runs"),
+            (PRE_SWITCH, "mean return, N before"),
+            (POST_SWITCH, "mean return, N after"),
+            (RECOVERY, "iterations to 90 % (median)"),
+            ("recovered", "recovered"),
+            ("per_seed", "per seed: before → after, recovery"),
+        ],
+    );
     for g in &task.groups {
         let a: Vec<(&str, Adaptation)> = g.runs.iter().filter_map(|r| run_adaptation(r, n).map(|a| (r.run.seed.as_str(), a))).collect();
         if a.is_empty() {
@@ -148,7 +245,8 @@ pub fn adaptation_table(task: &TaskRuns, colours: &ColourMap, opt: &StatsOptions
         let post: Vec<f64> = a.iter().filter_map(|x| x.1.post).collect();
         // Unrecovered runs count as +∞ in the median (censored at the end of the run); runs with
         // nothing to recover (before-level 0) are left out of the median and the count.
-        let rec: Vec<f64> = a.iter().filter(|x| !x.1.nothing_to_recover()).map(|x| x.1.recovery.map_or(f64::INFINITY, |k| k as f64)).collect();
+        let rec: Vec<f64> =
+            a.iter().filter(|x| !x.1.nothing_to_recover()).map(|x| x.1.recovery.map_or(f64::INFINITY, |k| k as f64)).collect();
         let recovered = rec.iter().filter(|v| v.is_finite()).count();
         let vacuous = a.len() - rec.len();
         let med = median(&rec);
@@ -158,7 +256,8 @@ pub fn adaptation_table(task: &TaskRuns, colours: &ColourMap, opt: &StatsOptions
             None if x.nothing_to_recover() => "nothing to recover".to_string(),
             None => "—".to_string(),
         };
-        let per_seed = a.iter().map(|(s, x)| format!("s{s}: {} → {}, {}", fmt(x.pre), fmt(x.post), recovery_text(x))).collect::<Vec<_>>().join("; ");
+        let per_seed =
+            a.iter().map(|(s, x)| format!("s{s}: {} → {}, {}", fmt(x.pre), fmt(x.post), recovery_text(x))).collect::<Vec<_>>().join("; ");
         let med_cell = if rec.is_empty() {
             Cell::text("—".to_string())
         } else if med.is_finite() {
@@ -166,8 +265,23 @@ pub fn adaptation_table(task: &TaskRuns, colours: &ColourMap, opt: &StatsOptions
         } else {
             Cell::text(format!("not recovered (> {} logged)", a.iter().map(|x| x.1.after).min().unwrap_or(0)))
         };
-        let count = if vacuous > 0 { format!("{recovered} of {} ({vacuous} with nothing to recover)", rec.len()) } else { format!("{recovered} of {}", rec.len()) };
-        t.push(&group_attrs(g), vec![label_cell(g, colours), Cell::num(Some(a.len() as f64), 0), Cell::num((!pre.is_empty()).then(|| mean(&pre)), d), Cell::num((!post.is_empty()).then(|| mean(&post)), d), med_cell, Cell::text(count), Cell::text(per_seed)]);
+        let count = if vacuous > 0 {
+            format!("{recovered} of {} ({vacuous} with nothing to recover)", rec.len())
+        } else {
+            format!("{recovered} of {}", rec.len())
+        };
+        t.push(
+            &group_attrs(g),
+            vec![
+                label_cell(g, colours),
+                Cell::num(Some(a.len() as f64), 0),
+                Cell::num((!pre.is_empty()).then(|| mean(&pre)), d),
+                Cell::num((!post.is_empty()).then(|| mean(&post)), d),
+                med_cell,
+                Cell::text(count),
+                Cell::text(per_seed),
+            ],
+        );
     }
     t.note = format!("Before: mean return over the {n} iterations before the switch; after: over the {n} iterations from the switch on (episode-weighted, mean over seeds). Recovery: iterations from the switch until the mean over {n} iterations is back at 90 % of the run's before-level (before − 0.1·|before|); the median counts unrecovered runs as longer than any; a run whose before-level is 0 (nothing learned before the switch) has nothing to recover and is left out of both.");
     (!t.rows.is_empty()).then_some(t)
@@ -184,11 +298,31 @@ pub fn localisation_table(task: &TaskRuns, colours: &ColourMap, opt: &StatsOptio
     if task.task != TMAZE_NAME {
         return None;
     }
-    let mut t = Table::new("localisation", Some(&task.task), format!("{}: where the options terminate", task.task), &[("algo", "algorithm"), ("phase", "phase"), ("region", "region"), ("runs", "runs"), ("share", "share of decisions"), ("rate_in", "termination rate inside"), ("rate_out", "outside"), ("enrichment", "enrichment IQM [95 % CI]"), ("per_seed", "per seed")]);
+    let mut t = Table::new(
+        "localisation",
+        Some(&task.task),
+        format!("{}: where the options terminate", task.task),
+        &[
+            ("algo", "algorithm"),
+            ("phase", "phase"),
+            ("region", "region"),
+            ("runs", "runs"),
+            ("share", "share of decisions"),
+            ("rate_in", "termination rate inside"),
+            ("rate_out", "outside"),
+            ("enrichment", "enrichment IQM [95 % CI]"),
+            ("per_seed", "per seed"),
+        ],
+    );
     for g in task.groups.iter().filter(|g| g.uses_options()) {
         for (after, phase_name) in [(false, "before the switch"), (true, "after the switch")] {
             for region in TMazeRegion::ALL {
-                let counts: Vec<(&str, RegionCounts)> = g.runs.iter().map(|r| (r.run.seed.as_str(), RegionCounts::of(phase(&r.trajectories, after), |x, y| TMazeRegion::of(x, y) == region))).filter(|(_, c)| c.decisions_in + c.decisions_out > 0).collect();
+                let counts: Vec<(&str, RegionCounts)> = g
+                    .runs
+                    .iter()
+                    .map(|r| (r.run.seed.as_str(), RegionCounts::of(phase(&r.trajectories, after), |x, y| TMazeRegion::of(x, y) == region)))
+                    .filter(|(_, c)| c.decisions_in + c.decisions_out > 0)
+                    .collect();
                 if counts.is_empty() {
                     continue;
                 }
@@ -204,7 +338,20 @@ pub fn localisation_table(task: &TaskRuns, colours: &ColourMap, opt: &StatsOptio
                     Cell::estimate(e.point, e.lo, e.hi, 2)
                 };
                 let per_seed = counts.iter().map(|(s, c)| format!("s{s}: {}", fmt_num(c.enrichment(), 2))).collect::<Vec<_>>().join("; ");
-                t.push(&group_attrs(g), vec![label_cell(g, colours), Cell::text(phase_name), Cell::text(region.name()), Cell::num(Some(counts.len() as f64), 0), Cell::num(avg(RegionCounts::base_rate), 2), Cell::num(avg(RegionCounts::rate_in), 3), Cell::num(avg(RegionCounts::rate_out), 3), enrichment, Cell::text(per_seed)]);
+                t.push(
+                    &group_attrs(g),
+                    vec![
+                        label_cell(g, colours),
+                        Cell::text(phase_name),
+                        Cell::text(region.name()),
+                        Cell::num(Some(counts.len() as f64), 0),
+                        Cell::num(avg(RegionCounts::base_rate), 2),
+                        Cell::num(avg(RegionCounts::rate_in), 3),
+                        Cell::num(avg(RegionCounts::rate_out), 3),
+                        enrichment,
+                        Cell::text(per_seed),
+                    ],
+                );
             }
         }
     }

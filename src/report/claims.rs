@@ -20,7 +20,7 @@ fn class(v: Verdict) -> &'static str {
 /// A finding as a list item, its task linked to the task's section when the page has one.
 fn finding_item(f: &Finding, tasks_on_page: &[String]) -> String {
     let line = escape(&finding_line(f));
-    let link = tasks_on_page.iter().any(|t| *t == f.task).then(|| format!(" <a href=\"#task-{}\">figures</a>", escape(&safe_name(&f.task))));
+    let link = tasks_on_page.contains(&f.task).then(|| format!(" <a href=\"#task-{}\">figures</a>", escape(&safe_name(&f.task))));
     format!("<li class=\"{}\">{line}{}</li>", class(f.verdict), link.unwrap_or_default())
 }
 

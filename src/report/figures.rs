@@ -71,7 +71,11 @@ pub fn learning_iqm(task: &TaskRuns, colours: &ColourMap, options: CurveOptions,
         .filter_map(|g| {
             let runs: Vec<Vec<(f64, f64)>> = g.runs.iter().map(|r| return_curve(r, options.smooth)).filter(|p| !p.is_empty()).collect();
             let grid = grid_samples(&runs, IQM_GRID_POINTS);
-            let est: Vec<(f64, Estimate)> = grid.iter().enumerate().map(|(i, (x, ys))| (*x, bootstrap.iqm(&format!("iqm-curve/{}/{}/{i}", task.task, g.label), ys))).collect();
+            let est: Vec<(f64, Estimate)> = grid
+                .iter()
+                .enumerate()
+                .map(|(i, (x, ys))| (*x, bootstrap.iqm(&format!("iqm-curve/{}/{}/{i}", task.task, g.label), ys)))
+                .collect();
             (!est.is_empty()).then(|| BandCurve {
                 label: format!("{} ({} seed{})", g.label, runs.len(), if runs.len() == 1 { "" } else { "s" }),
                 colour: colours.get(&g.label),
@@ -86,7 +90,14 @@ pub fn learning_iqm(task: &TaskRuns, colours: &ColourMap, options: CurveOptions,
     BandFigure {
         title: format!("{}: episode return (IQM over seeds, {pct:.0} % stratified bootstrap CI)", task.task),
         note: format!("{}; {} resamples per point, seed {}", options.note(), bootstrap.resamples, bootstrap.seed),
-        panels: vec![Panel { x_desc: "global step".into(), y_desc: "episode return (IQM)".into(), curves, markers: switch_markers(task), x_is_step: true, ..Panel::default() }],
+        panels: vec![Panel {
+            x_desc: "global step".into(),
+            y_desc: "episode return (IQM)".into(),
+            curves,
+            markers: switch_markers(task),
+            x_is_step: true,
+            ..Panel::default()
+        }],
     }
 }
 
@@ -97,7 +108,13 @@ pub fn eval_curves(task: &TaskRuns, colours: &ColourMap) -> Option<BandFigure> {
     if curves.is_empty() {
         return None;
     }
-    let mut fig = learning_figure(&task.task, &curves, colours, switch_markers(task), "each point: the mean return of one evaluation round (deterministic policy, separate environment)");
+    let mut fig = learning_figure(
+        &task.task,
+        &curves,
+        colours,
+        switch_markers(task),
+        "each point: the mean return of one evaluation round (deterministic policy, separate environment)",
+    );
     fig.title = format!("{}: evaluation return (mean ± {BAND_STD} std over seeds)", task.task);
     fig.panels[0].y_desc = "evaluation return".into();
     Some(fig)
@@ -110,7 +127,13 @@ pub fn success_curves(task: &TaskRuns, colours: &ColourMap, options: CurveOption
     if curves.is_empty() {
         return None;
     }
-    let mut fig = learning_figure(&task.task, &curves, colours, Vec::new(), &format!("success: the episode's return is above 0 (the goal was reached); {}", options.note()));
+    let mut fig = learning_figure(
+        &task.task,
+        &curves,
+        colours,
+        Vec::new(),
+        &format!("success: the episode's return is above 0 (the goal was reached); {}", options.note()),
+    );
     fig.title = format!("{}: success rate of the training episodes (mean ± {BAND_STD} std over seeds)", task.task);
     fig.panels[0].y_desc = "success rate".into();
     Some(fig)
@@ -125,8 +148,17 @@ pub fn option_activity_figure(task: &TaskRuns) -> Option<BandFigure> {
         .filter(|g| g.uses_options())
         .map(|g| {
             let acts: Vec<_> = g.runs.iter().filter_map(|r| option_activity(&r.run.iterations)).collect();
-            let side = |dominant: bool| -> Vec<Vec<(f64, f64)>> { acts.iter().map(|a| a.iteration.iter().copied().zip(if dominant { &a.dominant_steps } else { &a.other_steps }.iter().copied()).collect()).collect() };
-            let band = |label: &str, dominant: bool, colour| BandCurve { colour, ..mean_std_band(label, &mean_curve(&side(dominant), GRID_POINTS), &ColourMap::default()) };
+            let side = |dominant: bool| -> Vec<Vec<(f64, f64)>> {
+                acts.iter()
+                    .map(|a| {
+                        a.iteration.iter().copied().zip(if dominant { &a.dominant_steps } else { &a.other_steps }.iter().copied()).collect()
+                    })
+                    .collect()
+            };
+            let band = |label: &str, dominant: bool, colour| BandCurve {
+                colour,
+                ..mean_std_band(label, &mean_curve(&side(dominant), GRID_POINTS), &ColourMap::default())
+            };
             Panel {
                 title: g.label.clone(),
                 x_desc: "iteration".into(),
@@ -152,7 +184,14 @@ pub fn termination_figure(task: &TaskRuns, colours: &ColourMap) -> Option<BandFi
         title: y_desc.to_string(),
         x_desc: "iteration".into(),
         y_desc: y_desc.into(),
-        curves: group_means(task, |r| r.run.iterations.iter().filter_map(|m| get(m).filter(|v| v.is_finite()).map(|v| (m.iteration as f64, v))).collect(), true).iter().map(|(l, c)| mean_std_band(l, c, colours)).collect(),
+        curves: group_means(
+            task,
+            |r| r.run.iterations.iter().filter_map(|m| get(m).filter(|v| v.is_finite()).map(|v| (m.iteration as f64, v))).collect(),
+            true,
+        )
+        .iter()
+        .map(|(l, c)| mean_std_band(l, c, colours))
+        .collect(),
         markers: Vec::new(),
         x_integer: true,
         ..Panel::default()
@@ -160,7 +199,8 @@ pub fn termination_figure(task: &TaskRuns, colours: &ColourMap) -> Option<BandFi
     let panels = vec![panel("termination rate", |m| m.termination_rate), panel("mean option duration (steps)", |m| m.mean_option_duration)];
     panels.iter().any(|p| !p.curves.is_empty()).then(|| BandFigure {
         title: format!("{}: option terminations (mean ± {BAND_STD} std over seeds)", task.task),
-        note: "termination rate: fraction of steps at which the active option terminated; duration: mean steps an option stayed active".into(),
+        note: "termination rate: fraction of steps at which the active option terminated; duration: mean steps an option stayed active"
+            .into(),
         panels,
     })
 }
@@ -189,11 +229,24 @@ pub fn beta_figure(task: &TaskRuns) -> Option<BandFigure> {
                         return None;
                     }
                     let block = its.len().div_ceil(GRID_POINTS);
-                    let mut c = BandCurve { label: format!("seed {}", r.run.seed), colour: EXTRA_COLOURS[i % EXTRA_COLOURS.len()], x: Vec::new(), centre: Vec::new(), lo: Vec::new(), hi: Vec::new() };
+                    let mut c = BandCurve {
+                        label: format!("seed {}", r.run.seed),
+                        colour: EXTRA_COLOURS[i % EXTRA_COLOURS.len()],
+                        x: Vec::new(),
+                        centre: Vec::new(),
+                        lo: Vec::new(),
+                        hi: Vec::new(),
+                    };
                     for b in its.chunks(block) {
                         let n = b.len() as f64;
                         let centre = b.iter().filter_map(|m| m.beta_mean).sum::<f64>() / n;
-                        let q = |j: usize| if bands && b.iter().all(|m| m.beta_quantiles.len() == 3) { b.iter().map(|m| m.beta_quantiles[j]).sum::<f64>() / n } else { centre };
+                        let q = |j: usize| {
+                            if bands && b.iter().all(|m| m.beta_quantiles.len() == 3) {
+                                b.iter().map(|m| m.beta_quantiles[j]).sum::<f64>() / n
+                            } else {
+                                centre
+                            }
+                        };
                         c.x.push(b.iter().map(|m| m.iteration as f64).sum::<f64>() / n);
                         c.centre.push(centre);
                         c.lo.push(q(0));
@@ -202,7 +255,16 @@ pub fn beta_figure(task: &TaskRuns) -> Option<BandFigure> {
                     Some(c)
                 })
                 .collect();
-            Panel { title: g.label.clone(), x_desc: "iteration".into(), y_desc: "β of the active option".into(), curves, y_range: Some((0.0, 1.0)), legend_right: true, x_integer: true, ..Panel::default() }
+            Panel {
+                title: g.label.clone(),
+                x_desc: "iteration".into(),
+                y_desc: "β of the active option".into(),
+                curves,
+                y_range: Some((0.0, 1.0)),
+                legend_right: true,
+                x_integer: true,
+                ..Panel::default()
+            }
         })
         .filter(|p| !p.curves.is_empty())
         .collect();
@@ -217,5 +279,9 @@ pub fn beta_figure(task: &TaskRuns) -> Option<BandFigure> {
 pub fn trajectory_figure(task: &TaskRuns, group: &Group, run: &RunView) -> Option<TrajectoryFigure> {
     let panels = trajectory_panels(&run.trajectories);
     let goals = if task.task == TMAZE_NAME { GOALS.iter().map(|g| (*g, GOAL_HALF_WIDTH)).collect() } else { Vec::new() };
-    (!panels.is_empty()).then(|| TrajectoryFigure { title: format!("{}: {} seed {}: paths coloured by the acting option, × = termination", task.task, group.label, run.run.seed), panels, goals })
+    (!panels.is_empty()).then(|| TrajectoryFigure {
+        title: format!("{}: {} seed {}: paths coloured by the acting option, × = termination", task.task, group.label, run.run.seed),
+        panels,
+        goals,
+    })
 }

@@ -115,7 +115,10 @@ pub fn write_report(dir: &Path, options: &ReportOptions, progress: &mut dyn FnMu
         warnings.push(format!("{} was skipped: {why}", path.display()));
     }
     for path in &read.truncated {
-        let (n, step) = runs.iter().find(|r| &r.path == path).map_or((0, 0), |r| (r.iterations.len(), r.iterations.last().map_or(0, |m| m.global_step)));
+        let (n, step) = runs
+            .iter()
+            .find(|r| &r.path == path)
+            .map_or((0, 0), |r| (r.iterations.len(), r.iterations.last().map_or(0, |m| m.global_step)));
         warnings.push(format!("{} is truncated (no MCAP footer: the run was killed or is still running); its readable part was used ({n} iterations, up to step {step}) and anything after its last complete chunk was skipped", path.display()));
     }
     let (tasks, aside) = group_runs(&runs, &mut warnings);

@@ -2,9 +2,13 @@
 
 use std::path::{Path, PathBuf};
 
-use super::analysis::{adaptation_table, aggregate_poi_table, aggregate_table, per_run_table, poi_table, return_decimals, score_table, RATIO_DECIMALS};
+use super::analysis::{
+    adaptation_table, aggregate_poi_table, aggregate_table, per_run_table, poi_table, return_decimals, score_table, RATIO_DECIMALS,
+};
 use super::error::ReportError;
-use super::figures::{beta_figure, eval_curves, learning_iqm, learning_mean, option_activity_figure, success_curves, termination_figure, trajectory_figure};
+use super::figures::{
+    beta_figure, eval_curves, learning_iqm, learning_mean, option_activity_figure, success_curves, termination_figure, trajectory_figure,
+};
 use super::html::{details, key_values, Page, RenderedFigure};
 use super::tables::{escape, Table};
 use super::ReportOptions;
@@ -71,26 +75,73 @@ fn task_section(b: &mut Builder, task: &TaskRuns, colours: &ColourMap, options: 
     let stats = &options.stats;
     b.section(&format!("task-{}", safe_name(t)), &format!("{t}{}", if task.transfer { " (transfer)" } else { "" }));
     let seeds: usize = task.groups.iter().map(|g| g.runs.len()).sum();
-    b.page.paragraph(&format!("{seeds} runs: {}.", task.groups.iter().map(|g| format!("{} × {}", g.label, g.runs.len())).collect::<Vec<_>>().join(", ")));
-    b.figure(&learning_mean(task, colours, options.curves), &format!("learning_{t}"), &format!("{t}: training return, mean ± 0.5 std over seeds"))?;
-    b.figure(&learning_iqm(task, colours, options.curves, &stats.bootstrap), &format!("learning_iqm_{t}"), &format!("{t}: training return, IQM with 95 % bootstrap band"))?;
+    b.page.paragraph(&format!(
+        "{seeds} runs: {}.",
+        task.groups.iter().map(|g| format!("{} × {}", g.label, g.runs.len())).collect::<Vec<_>>().join(", ")
+    ));
+    b.figure(
+        &learning_mean(task, colours, options.curves),
+        &format!("learning_{t}"),
+        &format!("{t}: training return, mean ± 0.5 std over seeds"),
+    )?;
+    b.figure(
+        &learning_iqm(task, colours, options.curves, &stats.bootstrap),
+        &format!("learning_iqm_{t}"),
+        &format!("{t}: training return, IQM with 95 % bootstrap band"),
+    )?;
     if let Some(f) = eval_curves(task, colours) {
         b.figure(&f, &format!("eval_{t}"), &format!("{t}: evaluation return (deterministic policy)"))?;
     }
     if let Some(f) = success_curves(task, colours, options.curves) {
-        b.figure(&f, &format!("success_{t}"), &format!("{t}: success rate of the training episodes (goal reached), mean ± 0.5 std over seeds"))?;
+        b.figure(
+            &f,
+            &format!("success_{t}"),
+            &format!("{t}: success rate of the training episodes (goal reached), mean ± 0.5 std over seeds"),
+        )?;
     }
     let d = return_decimals(task);
-    if let Some(tb) = score_table(task, "final", format!("{t}: final return (mean return of the episodes in the last 10 % of iterations)"), |r| r.final_return, d, colours, stats) {
+    if let Some(tb) = score_table(
+        task,
+        "final",
+        format!("{t}: final return (mean return of the episodes in the last 10 % of iterations)"),
+        |r| r.final_return,
+        d,
+        colours,
+        stats,
+    ) {
         b.table(&tb);
     }
-    if let Some(tb) = score_table(task, "eval-final", format!("{t}: final evaluation return (deterministic policy, rounds in the last 10 % of iterations)"), |r| r.final_eval_return, d, colours, stats) {
+    if let Some(tb) = score_table(
+        task,
+        "eval-final",
+        format!("{t}: final evaluation return (deterministic policy, rounds in the last 10 % of iterations)"),
+        |r| r.final_eval_return,
+        d,
+        colours,
+        stats,
+    ) {
         b.table(&tb);
     }
-    if let Some(tb) = score_table(task, "success", format!("{t}: final success rate (training episodes that reached the goal, last 10 % of iterations)"), |r| r.final_success, RATIO_DECIMALS, colours, stats) {
+    if let Some(tb) = score_table(
+        task,
+        "success",
+        format!("{t}: final success rate (training episodes that reached the goal, last 10 % of iterations)"),
+        |r| r.final_success,
+        RATIO_DECIMALS,
+        colours,
+        stats,
+    ) {
         b.table(&tb);
     }
-    if let Some(tb) = score_table(task, "eval-success", format!("{t}: final evaluation success rate (deterministic policy, rounds in the last 10 % of iterations)"), |r| r.final_eval_success, RATIO_DECIMALS, colours, stats) {
+    if let Some(tb) = score_table(
+        task,
+        "eval-success",
+        format!("{t}: final evaluation success rate (deterministic policy, rounds in the last 10 % of iterations)"),
+        |r| r.final_eval_success,
+        RATIO_DECIMALS,
+        colours,
+        stats,
+    ) {
         b.table(&tb);
     }
     if let Some(tb) = poi_table(task, colours, stats) {
@@ -118,7 +169,11 @@ fn task_section(b: &mut Builder, task: &TaskRuns, colours: &ColourMap, options: 
         let mut figs = Vec::new();
         for r in &g.runs {
             if let Some(f) = trajectory_figure(task, g, r) {
-                figs.push(b.render(&f, &format!("trajectories_{t}_{}_s{}", g.label, r.run.seed), &format!("{t}: {} seed {}: option trajectories (Fig. 4.13 style)", g.label, r.run.seed))?);
+                figs.push(b.render(
+                    &f,
+                    &format!("trajectories_{t}_{}_s{}", g.label, r.run.seed),
+                    &format!("{t}: {} seed {}: option trajectories (Fig. 4.13 style)", g.label, r.run.seed),
+                )?);
             }
         }
         if figs.is_empty() {
@@ -134,7 +189,14 @@ fn task_section(b: &mut Builder, task: &TaskRuns, colours: &ColourMap, options: 
         if figs.len() > 1 {
             let mut inner = Page::default();
             inner.figure_grid(&figs[1..]);
-            b.page.raw(&details(&if figs.len() == 2 { format!("{}: the other seed's trajectories", g.label) } else { format!("{}: the other {} seeds' trajectories", g.label, figs.len() - 1) }, &inner.body()));
+            b.page.raw(&details(
+                &if figs.len() == 2 {
+                    format!("{}: the other seed's trajectories", g.label)
+                } else {
+                    format!("{}: the other {} seeds' trajectories", g.label, figs.len() - 1)
+                },
+                &inner.body(),
+            ));
         }
     }
     let per_run = per_run_table(task, colours);
@@ -154,24 +216,62 @@ fn aggregate_section(b: &mut Builder, tasks: &[TaskRuns], colours: &ColourMap, o
     }
     if let Some(tb) = aggregate_table(&n, colours, stats) {
         b.table(&tb);
-        let rows = tb.rows.iter().map(|r| {
-            let label = r.cells[0].text.clone();
-            let c = &r.cells[3];
-            IntervalRow { colour: colours.get(&label), label, point: c.value.unwrap_or(f64::NAN), lo: c.lo.unwrap_or(f64::NAN), hi: c.hi.unwrap_or(f64::NAN) }
-        }).collect();
-        let fig = IntervalFigure { title: format!("Aggregate IQM of final return / {}'s IQM (95 % CI)", stats.baseline), x_desc: "normalised score".into(), rows, reference: Some(1.0), x_range: None };
+        let rows = tb
+            .rows
+            .iter()
+            .map(|r| {
+                let label = r.cells[0].text.clone();
+                let c = &r.cells[3];
+                IntervalRow {
+                    colour: colours.get(&label),
+                    label,
+                    point: c.value.unwrap_or(f64::NAN),
+                    lo: c.lo.unwrap_or(f64::NAN),
+                    hi: c.hi.unwrap_or(f64::NAN),
+                }
+            })
+            .collect();
+        let fig = IntervalFigure {
+            title: format!("Aggregate IQM of final return / {}'s IQM (95 % CI)", stats.baseline),
+            x_desc: "normalised score".into(),
+            rows,
+            reference: Some(1.0),
+            x_range: None,
+        };
         b.figure(&fig, "aggregate_iqm", "Aggregate IQM of normalised final returns with stratified bootstrap CIs")?;
         let max = n.labels.iter().flat_map(|(_, t)| t.iter().flatten()).copied().filter(|v| v.is_finite()).fold(1.0, f64::max);
         let taus: Vec<f64> = (0..=100).map(|i| max * 1.05 * i as f64 / 100.0).collect();
-        let curves = n.labels.iter().filter(|(_, t)| t.iter().any(|s| !s.is_empty())).map(|(label, t)| {
-            let used: Vec<Vec<f64>> = t.iter().filter(|s| !s.is_empty()).cloned().collect();
-            let e = stats.bootstrap.performance_profile(&format!("profile/{label}"), &used, &taus);
-            BandCurve { label: label.clone(), colour: colours.get(label), x: taus.clone(), centre: e.iter().map(|e| e.point).collect(), lo: e.iter().map(|e| e.lo).collect(), hi: e.iter().map(|e| e.hi).collect() }
-        }).collect();
+        let curves = n
+            .labels
+            .iter()
+            .filter(|(_, t)| t.iter().any(|s| !s.is_empty()))
+            .map(|(label, t)| {
+                let used: Vec<Vec<f64>> = t.iter().filter(|s| !s.is_empty()).cloned().collect();
+                let e = stats.bootstrap.performance_profile(&format!("profile/{label}"), &used, &taus);
+                BandCurve {
+                    label: label.clone(),
+                    colour: colours.get(label),
+                    x: taus.clone(),
+                    centre: e.iter().map(|e| e.point).collect(),
+                    lo: e.iter().map(|e| e.lo).collect(),
+                    hi: e.iter().map(|e| e.hi).collect(),
+                }
+            })
+            .collect();
         let profile = BandFigure {
             title: "Performance profile: fraction of runs with normalised final return > τ".into(),
-            note: format!("score = final return / {}'s IQM on the same task; runs pooled over tasks; band: 95 % stratified bootstrap CI", stats.baseline),
-            panels: vec![Panel { x_desc: "normalised score τ".into(), y_desc: "fraction of runs > τ".into(), curves, y_range: Some((0.0, 1.02)), legend_right: true, ..Panel::default() }],
+            note: format!(
+                "score = final return / {}'s IQM on the same task; runs pooled over tasks; band: 95 % stratified bootstrap CI",
+                stats.baseline
+            ),
+            panels: vec![Panel {
+                x_desc: "normalised score τ".into(),
+                y_desc: "fraction of runs > τ".into(),
+                curves,
+                y_range: Some((0.0, 1.02)),
+                legend_right: true,
+                ..Panel::default()
+            }],
         };
         b.figure(&profile, "performance_profile", "Performance profile (score distribution) with 95 % CI bands")?;
     } else {
@@ -180,11 +280,27 @@ fn aggregate_section(b: &mut Builder, tasks: &[TaskRuns], colours: &ColourMap, o
     let labels = label_order(tasks);
     if let Some(tb) = aggregate_poi_table(tasks, &labels, colours, stats) {
         b.table(&tb);
-        let rows = tb.rows.iter().map(|r| {
-            let c = &r.cells[2];
-            IntervalRow { label: format!("P({} > {})", r.cells[0].text, r.cells[1].text), colour: colours.get(&r.cells[0].text), point: c.value.unwrap_or(f64::NAN), lo: c.lo.unwrap_or(f64::NAN), hi: c.hi.unwrap_or(f64::NAN) }
-        }).collect();
-        let fig = IntervalFigure { title: "Average probability of improvement (95 % CI)".into(), x_desc: "P(X > Y)".into(), rows, reference: Some(0.5), x_range: Some((0.0, 1.0)) };
+        let rows = tb
+            .rows
+            .iter()
+            .map(|r| {
+                let c = &r.cells[2];
+                IntervalRow {
+                    label: format!("P({} > {})", r.cells[0].text, r.cells[1].text),
+                    colour: colours.get(&r.cells[0].text),
+                    point: c.value.unwrap_or(f64::NAN),
+                    lo: c.lo.unwrap_or(f64::NAN),
+                    hi: c.hi.unwrap_or(f64::NAN),
+                }
+            })
+            .collect();
+        let fig = IntervalFigure {
+            title: "Average probability of improvement (95 % CI)".into(),
+            x_desc: "P(X > Y)".into(),
+            rows,
+            reference: Some(0.5),
+            x_range: Some((0.0, 1.0)),
+        };
         b.figure(&fig, "probability_of_improvement", "Average probability of improvement over tasks")?;
     }
     Ok(())
@@ -238,7 +354,7 @@ fn run_details(t: &TaskRuns, g: &Group, r: &RunView) -> String {
     inner += &key_values(run.config.iter().map(|(k, v)| (k.as_str(), v.to_string())));
     if let Some(p) = &run.provenance {
         inner += "<h4>provenance</h4>\n";
-        inner += &key_values(p.to_metadata().into_iter().map(|(k, v)| (k, v)).collect::<Vec<_>>().iter().map(|(k, v)| (k.as_str(), v.clone())));
+        inner += &key_values(p.to_metadata().into_iter().collect::<Vec<_>>().iter().map(|(k, v)| (k.as_str(), v.clone())));
     }
     for (name, m) in run.metadata.iter().filter(|(n, _)| !["config", "provenance"].contains(&n.as_str())) {
         inner += &format!("<h4>{}</h4>\n", escape(name));
@@ -250,7 +366,16 @@ fn run_details(t: &TaskRuns, g: &Group, r: &RunView) -> String {
 
 /// Builds the page, the Markdown and the scores.
 #[allow(clippy::too_many_arguments)]
-pub fn build(dir: &Path, tasks: &[TaskRuns], aside: &SetAside, warnings: &[String], options: &ReportOptions, verdicts: Option<&[ClaimVerdict]>, fig_dir: &Path, progress: &mut dyn FnMut(&str)) -> Result<Built, ReportError> {
+pub fn build(
+    dir: &Path,
+    tasks: &[TaskRuns],
+    aside: &SetAside,
+    warnings: &[String],
+    options: &ReportOptions,
+    verdicts: Option<&[ClaimVerdict]>,
+    fig_dir: &Path,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Built, ReportError> {
     let colours = ColourMap::new(tasks.iter().flat_map(|t| t.groups.iter()).map(|g| g.label.as_str()));
     let mut b = Builder { page: Page::default(), md: String::new(), files: Vec::new(), fig_dir };
     let s = &options.stats;
@@ -259,7 +384,11 @@ pub fn build(dir: &Path, tasks: &[TaskRuns], aside: &SetAside, warnings: &[Strin
         "<p class=\"note\">Runs under <code>{}</code>. Final score of a run: the mean return of the episodes that finished in its last 10 % of iterations. IQM: mean of the middle 50 % of runs (scipy <code>trim_mean(0.25)</code>: ⌊n/4⌋ runs dropped at each end). Intervals: {:.0} % percentile intervals of a stratified bootstrap (runs resampled within each task), {} resamples, ChaCha8 seed {} (one stream per estimate). Curves: {}.</p>\n",
         escape(&dir.display().to_string()), boot.confidence * 100.0, boot.resamples, boot.seed, escape(&options.curves.note())
     );
-    let intro = crate::sweep::exec::descriptions(dir).iter().map(|(name, text)| format!("<p class=\"description\">{}: {}</p>\n", escape(name), escape(text))).collect::<String>() + &intro;
+    let intro = crate::sweep::exec::descriptions(dir)
+        .iter()
+        .map(|(name, text)| format!("<p class=\"description\">{}: {}</p>\n", escape(name), escape(text)))
+        .collect::<String>()
+        + &intro;
     b.md += &format!("# Report: {}\n\nFinal score: mean return of the episodes in the last 10 % of iterations. IQM: scipy trim_mean(0.25). Intervals: {:.0} % stratified bootstrap, {} resamples, seed {}.\n\n", dir.display(), boot.confidence * 100.0, boot.resamples, boot.seed);
     if !warnings.is_empty() {
         b.section("warnings", "Problems in the inputs");
@@ -291,11 +420,14 @@ pub fn build(dir: &Path, tasks: &[TaskRuns], aside: &SetAside, warnings: &[Strin
     if !fourrooms.is_empty() || !aside.fourrooms.is_empty() {
         b.section("fourrooms", "Four-rooms (tabular)");
         let out_dir = fig_dir.parent().unwrap_or(fig_dir);
-        let links: String = fourrooms.iter().map(|p| {
-            let rel = relative_path(p, out_dir);
-            let href: String = rel.components().map(|c| c.as_os_str().to_string_lossy().into_owned()).collect::<Vec<_>>().join("/");
-            format!("<li><a href=\"{}\">{}</a></li>\n", escape(&href), escape(&p.strip_prefix(dir).unwrap_or(p).display().to_string()))
-        }).collect();
+        let links: String = fourrooms
+            .iter()
+            .map(|p| {
+                let rel = relative_path(p, out_dir);
+                let href: String = rel.components().map(|c| c.as_os_str().to_string_lossy().into_owned()).collect::<Vec<_>>().join("/");
+                format!("<li><a href=\"{}\">{}</a></li>\n", escape(&href), escape(&p.strip_prefix(dir).unwrap_or(p).display().to_string()))
+            })
+            .collect();
         b.page.raw(&format!("<p class=\"note\">The four-rooms experiment (thesis Fig. 4.1, 4.2) writes its own figures; they are linked here.</p>\n<ul>\n{links}</ul>\n"));
         if !aside.fourrooms.is_empty() {
             b.page.list(&aside.fourrooms.iter().map(|p| format!("log: {}", p.display())).collect::<Vec<_>>(), false);

@@ -164,7 +164,12 @@ impl Table {
     /// The table as Markdown (caption in bold above it, note in italics below).
     pub fn markdown(&self) -> String {
         let cell = |t: &str| t.replace('|', "\\|");
-        let mut s = format!("**{}**\n\n| {} |\n|{}\n", cell(&self.caption), self.columns.iter().map(|c| cell(&c.title)).collect::<Vec<_>>().join(" | "), "---|".repeat(self.columns.len()));
+        let mut s = format!(
+            "**{}**\n\n| {} |\n|{}\n",
+            cell(&self.caption),
+            self.columns.iter().map(|c| cell(&c.title)).collect::<Vec<_>>().join(" | "),
+            "---|".repeat(self.columns.len())
+        );
         for r in &self.rows {
             s += &format!("| {} |\n", r.cells.iter().map(|c| cell(&c.text)).collect::<Vec<_>>().join(" | "));
         }

@@ -15,7 +15,11 @@ pub fn trajectory_panels(trajectories: &[Trajectory]) -> Vec<TrajectoryPanel> {
         let side: Vec<&Trajectory> = trajectories.iter().filter(|t| t.task_switched == switched).collect();
         let last: Vec<Trajectory> = side[side.len().saturating_sub(EPISODES_PER_PANEL)..].iter().map(|t| (*t).clone()).collect();
         if let (Some(a), Some(b)) = (last.first(), last.last()) {
-            let its = if a.iteration == b.iteration { format!("iteration {}", a.iteration) } else { format!("iterations {}–{}", a.iteration, b.iteration) };
+            let its = if a.iteration == b.iteration {
+                format!("iteration {}", a.iteration)
+            } else {
+                format!("iterations {}–{}", a.iteration, b.iteration)
+            };
             panels.push(TrajectoryPanel { title: format!("{name}: last {} episodes ({its})", last.len()), episodes: last });
         }
     }

@@ -16,20 +16,18 @@ pub const GRID_POINTS: usize = 200;
 
 /// (global_step, episode_return_mean) of the iterations where at least one episode finished.
 pub fn return_points(iterations: &[IterationMetrics]) -> Vec<(f64, f64)> {
-    iterations
-        .iter()
-        .filter_map(|m| {
-            m.episode_return_mean
-                .filter(|r| r.is_finite())
-                .map(|r| (m.global_step as f64, r))
-        })
-        .collect()
+    iterations.iter().filter_map(|m| m.episode_return_mean.filter(|r| r.is_finite()).map(|r| (m.global_step as f64, r))).collect()
 }
 
 /// (global_step, return) of a run's iterations with a finished episode, smoothed by a centred
 /// moving average of half-width `smooth` (0: none) in segments split at the task switch.
 pub fn return_curve(r: &RunView, smooth: usize) -> Vec<(f64, f64)> {
-    let pts: Vec<(f64, f64, u64)> = r.run.iterations.iter().filter_map(|m| m.episode_return_mean.filter(|v| v.is_finite()).map(|v| (m.global_step as f64, v, m.iteration))).collect();
+    let pts: Vec<(f64, f64, u64)> = r
+        .run
+        .iterations
+        .iter()
+        .filter_map(|m| m.episode_return_mean.filter(|v| v.is_finite()).map(|v| (m.global_step as f64, v, m.iteration)))
+        .collect();
     smoothed(r, &pts, smooth)
 }
 
@@ -37,7 +35,8 @@ pub fn return_curve(r: &RunView, smooth: usize) -> Vec<(f64, f64)> {
 /// smoothed as [`return_curve`]; empty for other tasks.
 pub fn success_curve(r: &RunView, smooth: usize) -> Vec<(f64, f64)> {
     let Some(success) = &r.success else { return Vec::new() };
-    let pts: Vec<(f64, f64, u64)> = r.run.iterations.iter().zip(success).filter_map(|(m, &(rate, _))| rate.map(|v| (m.global_step as f64, v, m.iteration))).collect();
+    let pts: Vec<(f64, f64, u64)> =
+        r.run.iterations.iter().zip(success).filter_map(|(m, &(rate, _))| rate.map(|v| (m.global_step as f64, v, m.iteration))).collect();
     smoothed(r, &pts, smooth)
 }
 
@@ -114,14 +113,7 @@ pub fn mean_curve(runs: &[Vec<(f64, f64)>], grid_points: usize) -> MeanCurve {
 /// The option with the most active steps over the whole run (ties: lowest index).
 pub fn dominant_option(iterations: &[IterationMetrics]) -> Option<usize> {
     let k = iterations.iter().map(|m| m.option_steps.len()).max()?;
-    let totals: Vec<u64> = (0..k)
-        .map(|o| {
-            iterations
-                .iter()
-                .map(|m| m.option_steps.get(o).copied().unwrap_or(0))
-                .sum()
-        })
-        .collect();
+    let totals: Vec<u64> = (0..k).map(|o| iterations.iter().map(|m| m.option_steps.get(o).copied().unwrap_or(0)).sum()).collect();
     (0..k).rev().max_by_key(|&o| totals[o])
 }
 
@@ -144,10 +136,7 @@ pub fn option_activity(iterations: &[IterationMetrics]) -> Option<OptionActivity
     if iterations.iter().map(|m| m.option_steps.len()).max()? < 2 {
         return None;
     }
-    let mut act = OptionActivity {
-        dominant,
-        ..Default::default()
-    };
+    let mut act = OptionActivity { dominant, ..Default::default() };
     for m in iterations {
         let dom = m.option_steps.get(dominant).copied().unwrap_or(0);
         let all: u64 = m.option_steps.iter().sum();

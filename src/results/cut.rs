@@ -7,8 +7,8 @@
 //! A run covers a cut when it ran past it (an iteration at or beyond N) or finished (its log has
 //! `run_end`) — a 2M-step run covers a 2M cut although its last iteration ends at 1,998,848.
 //! Without a cut, a run is complete when it finished.
-use crate::log::messages::EventKind;
 use super::runs::RunSeries;
+use crate::log::messages::EventKind;
 
 /// Whether the run's log has its `run_end` event (it finished its budget).
 pub fn finished(run: &RunSeries) -> bool {

@@ -36,7 +36,13 @@ pub fn eval_rounds(episodes: &[EvalEpisode]) -> Vec<EvalRound> {
     rounds
         .into_iter()
         .filter(|(_, (_, v))| !v.is_empty())
-        .map(|(iteration, (global_step, v))| EvalRound { iteration, global_step, mean_return: mean(&v), episodes: v.len(), successes: v.iter().filter(|&&r| goal_reached(r)).count() })
+        .map(|(iteration, (global_step, v))| EvalRound {
+            iteration,
+            global_step,
+            mean_return: mean(&v),
+            episodes: v.len(),
+            successes: v.iter().filter(|&&r| goal_reached(r)).count(),
+        })
         .collect()
 }
 

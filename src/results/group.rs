@@ -87,7 +87,8 @@ fn seed_rank(seed: &str) -> (u64, String) {
 
 /// Every group label over all tasks, in display order (algorithm order, then overrides).
 pub fn label_order(tasks: &[TaskRuns]) -> Vec<String> {
-    let mut keys: Vec<((usize, String), String, String)> = tasks.iter().flat_map(|t| t.groups.iter()).map(|g| (algo_rank(&g.algo), g.overrides.clone(), g.label.clone())).collect();
+    let mut keys: Vec<((usize, String), String, String)> =
+        tasks.iter().flat_map(|t| t.groups.iter()).map(|g| (algo_rank(&g.algo), g.overrides.clone(), g.label.clone())).collect();
     keys.sort();
     keys.dedup();
     keys.into_iter().map(|k| k.2).collect()
@@ -107,11 +108,14 @@ pub struct SetAside {
     pub empty: Vec<PathBuf>,
 }
 
+/// A group's key within a task: ((the algorithm's order, its name), the overrides' JSON).
+type GroupKey = ((usize, String), String);
+
 /// Groups runs by task, then (algo, overrides); four-rooms logs and runs without iterations are
 /// set aside.
 pub fn group_runs<'a>(runs: &'a [RunSeries], warnings: &mut Vec<String>) -> (Vec<TaskRuns<'a>>, SetAside) {
     let mut aside = SetAside::default();
-    let mut tasks: BTreeMap<&str, BTreeMap<((usize, String), String), Vec<&RunSeries>>> = BTreeMap::new();
+    let mut tasks: BTreeMap<&str, BTreeMap<GroupKey, Vec<&RunSeries>>> = BTreeMap::new();
     // Runs outside any sweep (no experiment) do not count: plain runs beside one sweep's stay as before.
     let experiments: std::collections::BTreeSet<&str> = runs.iter().filter_map(|r| r.experiment.as_deref()).collect();
     for run in runs {
@@ -120,7 +124,8 @@ pub fn group_runs<'a>(runs: &'a [RunSeries], warnings: &mut Vec<String>) -> (Vec
         } else if run.iterations.is_empty() {
             aside.empty.push(run.path.clone());
         } else {
-            let key = if experiments.len() > 1 { with_experiment(&run.overrides, run.experiment.as_deref()) } else { run.overrides.clone() };
+            let key =
+                if experiments.len() > 1 { with_experiment(&run.overrides, run.experiment.as_deref()) } else { run.overrides.clone() };
             tasks.entry(&run.task).or_default().entry((algo_rank(&run.algo), key)).or_default().push(run);
         }
     }
@@ -131,7 +136,12 @@ pub fn group_runs<'a>(runs: &'a [RunSeries], warnings: &mut Vec<String>) -> (Vec
                 .into_iter()
                 .map(|(((_, algo), overrides), mut members)| {
                     members.sort_by_key(|r| seed_rank(&r.seed));
-                    Group { label: group_label(&algo, &overrides), overrides, runs: members.into_iter().map(|r| RunView::new(r, warnings)).collect(), algo }
+                    Group {
+                        label: group_label(&algo, &overrides),
+                        overrides,
+                        runs: members.into_iter().map(|r| RunView::new(r, warnings)).collect(),
+                        algo,
+                    }
                 })
                 .collect();
             let transfer = groups.iter().any(|g| g.runs.iter().any(|r| r.switch.is_some()));

@@ -14,9 +14,7 @@ pub fn collect_run_files(inputs: &[PathBuf]) -> Result<Vec<PathBuf>, ResultsErro
         } else if input.exists() {
             files.push(input.clone());
         } else {
-            return Err(ResultsError::InputMissing {
-                path: input.clone(),
-            });
+            return Err(ResultsError::InputMissing { path: input.clone() });
         }
     }
     Ok(files)
@@ -24,20 +22,15 @@ pub fn collect_run_files(inputs: &[PathBuf]) -> Result<Vec<PathBuf>, ResultsErro
 
 /// Appends the `*.mcap` files under `dir` (recursively, sorted by path).
 fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> Result<(), ResultsError> {
-    let io_err = |source| ResultsError::Io {
-        path: dir.to_path_buf(),
-        source,
-    };
-    let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
-        .map_err(io_err)?
-        .map(|e| e.map(|e| e.path()))
-        .collect::<Result<_, _>>()
-        .map_err(io_err)?;
+    let io_err = |source| ResultsError::Io { path: dir.to_path_buf(), source };
+    let mut entries: Vec<PathBuf> =
+        std::fs::read_dir(dir).map_err(io_err)?.map(|e| e.map(|e| e.path())).collect::<Result<_, _>>().map_err(io_err)?;
     entries.sort();
     for path in entries {
         if path.is_dir() {
             walk(&path, out)?;
-        } else if path.extension().is_some_and(|e| e == "mcap") && !crate::log::parts::is_later_part(&path) && !is_record_beside_log(&path) {
+        } else if path.extension().is_some_and(|e| e == "mcap") && !crate::log::parts::is_later_part(&path) && !is_record_beside_log(&path)
+        {
             // A resumed run's later parts are read together with its first part; a compact
             // record beside its full log is the same run again.
             out.push(path);

@@ -65,7 +65,14 @@ pub fn read_runs(dir: &Path, progress: &mut dyn FnMut(&str)) -> Result<(Vec<RunS
     let total = by_folder.len();
     for (i, (folder, parts)) in by_folder.iter().enumerate() {
         let bytes: u64 = parts.iter().filter_map(|p| std::fs::metadata(p).ok()).map(|m| m.len()).sum();
-        progress(&format!("[{}/{total}] reading {} ({} file{}, {:.1} MB)", i + 1, folder.display(), parts.len(), if parts.len() == 1 { "" } else { "s" }, bytes as f64 / 1e6));
+        progress(&format!(
+            "[{}/{total}] reading {} ({} file{}, {:.1} MB)",
+            i + 1,
+            folder.display(),
+            parts.len(),
+            if parts.len() == 1 { "" } else { "s" },
+            bytes as f64 / 1e6
+        ));
         // A folder without nested run logs is read as a folder (so a run's part files stay
         // together); otherwise its own files are passed one by one.
         let nested = files.iter().any(|f| f.starts_with(folder) && f.parent() != Some(folder.as_path()));

@@ -73,37 +73,20 @@ impl RunSeries {
     /// Identity from the `config` metadata (keys `task`, `algorithm`, `seed`), falling back to the
     /// provenance seed and to the file-name convention of `run_file_stem`, else "unknown".
     pub fn from_record(path: &Path, record: RunRecord) -> RunSeries {
-        let name = path
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_default();
+        let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
         let from_stem = parse_stem(&name);
-        let pick = |key: &str, idx: usize| {
-            record
-                .config
-                .get(key)
-                .map(text)
-                .or_else(|| from_stem.as_ref().map(|(t, a, s)| [t, a, s][idx].clone()))
-        };
+        let pick =
+            |key: &str, idx: usize| record.config.get(key).map(text).or_else(|| from_stem.as_ref().map(|(t, a, s)| [t, a, s][idx].clone()));
         let unknown = || "unknown".to_string();
         let seed = record
             .config
             .get("seed")
             .map(text)
-            .or_else(|| {
-                record
-                    .provenance
-                    .as_ref()
-                    .map(|p| p.seed.clone())
-                    .filter(|s| s != "unknown")
-            })
+            .or_else(|| record.provenance.as_ref().map(|p| p.seed.clone()).filter(|s| s != "unknown"))
             .or_else(|| pick("seed", 2))
             .unwrap_or_else(unknown);
         let sweep = record.metadata.get(SWEEP_METADATA);
-        let overrides = sweep
-            .and_then(|m| m.get("overrides"))
-            .map(|o| canonical_overrides(o))
-            .unwrap_or_else(|| NO_OVERRIDES.to_string());
+        let overrides = sweep.and_then(|m| m.get("overrides")).map(|o| canonical_overrides(o)).unwrap_or_else(|| NO_OVERRIDES.to_string());
         RunSeries {
             task: pick("task", 0).unwrap_or_else(unknown),
             algo: pick("algorithm", 1).unwrap_or_else(unknown),

@@ -75,7 +75,9 @@ pub fn normalised_scores(task: &TaskRuns, baseline: &str) -> Result<Vec<(String,
     let b = base.final_scores();
     let mut out = Vec::new();
     for g in &task.groups {
-        let n = normalise(&g.final_scores(), &b).ok_or_else(|| format!("{}: {baseline}'s IQM final return is not positive ({:.3}), so scores cannot be normalised by it", task.task, iqm(&b)))?;
+        let n = normalise(&g.final_scores(), &b).ok_or_else(|| {
+            format!("{}: {baseline}'s IQM final return is not positive ({:.3}), so scores cannot be normalised by it", task.task, iqm(&b))
+        })?;
         out.push((g.label.clone(), n));
     }
     Ok(out)
@@ -108,10 +110,13 @@ pub fn normalised_all(tasks: &[TaskRuns], baseline: &str) -> Normalised {
         }
     }
     let used: Vec<TaskRuns> = tasks.iter().filter(|t| out.tasks.contains(&t.task)).cloned().collect();
-    out.labels = label_order(&used).into_iter().map(|l| {
-        let s = per_task.iter().map(|pt| pt.iter().find(|(gl, _)| *gl == l).map(|(_, v)| v.clone()).unwrap_or_default()).collect();
-        (l, s)
-    }).collect();
+    out.labels = label_order(&used)
+        .into_iter()
+        .map(|l| {
+            let s = per_task.iter().map(|pt| pt.iter().find(|(gl, _)| *gl == l).map(|(_, v)| v.clone()).unwrap_or_default()).collect();
+            (l, s)
+        })
+        .collect();
     out
 }
 
@@ -125,7 +130,14 @@ pub fn score_rows(tasks: &[TaskRuns], opt: &StatsOptions) -> Vec<ScoreRow> {
             for r in &g.runs {
                 let mut push = |metric, v: Option<f64>| {
                     if let Some(value) = v.filter(|v| v.is_finite()) {
-                        rows.push(ScoreRow { task: task.task.clone(), algo: g.algo.clone(), seed: r.run.seed.clone(), settings: g.overrides.clone(), metric, value });
+                        rows.push(ScoreRow {
+                            task: task.task.clone(),
+                            algo: g.algo.clone(),
+                            seed: r.run.seed.clone(),
+                            settings: g.overrides.clone(),
+                            metric,
+                            value,
+                        });
                     }
                 };
                 push(FINAL_RETURN, r.final_return);

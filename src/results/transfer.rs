@@ -48,7 +48,9 @@ pub fn adaptation(returns: &[(Option<f64>, u64)], switch: usize, n: usize) -> Ad
     let after = returns.len() - s;
     let recovery = pre.filter(|&p| p != 0.0).and_then(|p| {
         let level = recovery_level(p);
-        (0..=after.saturating_sub(n)).take_while(|_| after >= n).find(|&k| episode_weighted_mean(&returns[s + k..s + k + n]).is_some_and(|m| m >= level))
+        (0..=after.saturating_sub(n))
+            .take_while(|_| after >= n)
+            .find(|&k| episode_weighted_mean(&returns[s + k..s + k + n]).is_some_and(|m| m >= level))
     });
     Adaptation { pre, post, recovery, after }
 }

@@ -51,9 +51,17 @@ impl<'a> RunView<'a> {
         let n_all = all.len();
         let trajectories: Vec<Trajectory> = all.into_iter().filter(Trajectory::is_consistent).collect();
         if trajectories.len() < n_all {
-            warnings.push(format!("{}: {} {TRAJECTORY_TOPIC} messages have arrays of mismatched lengths and were skipped", run.path.display(), n_all - trajectories.len()));
+            warnings.push(format!(
+                "{}: {} {TRAJECTORY_TOPIC} messages have arrays of mismatched lengths and were skipped",
+                run.path.display(),
+                n_all - trajectories.len()
+            ));
         }
-        let switch = run.events.iter().find(|e| e.is(EventKind::TaskSwitch)).map(|e| SwitchPoint { iteration: e.iteration, global_step: e.global_step });
+        let switch = run
+            .events
+            .iter()
+            .find(|e| e.is(EventKind::TaskSwitch))
+            .map(|e| SwitchPoint { iteration: e.iteration, global_step: e.global_step });
         let goal = is_goal_task(&run.task);
         let success = goal.then(|| iteration_success(run));
         RunView {

@@ -51,8 +51,12 @@ pub fn snapshot(e: &Experiment, sweep_dir: &Path) -> Result<PathBuf, SweepError>
 /// do not parse and empty descriptions are left out. The text is as written: escape it.
 pub fn descriptions(dir: &Path) -> Vec<(String, String)> {
     let below = std::fs::read_dir(dir).into_iter().flatten().filter_map(|e| e.ok()).map(|e| e.path().join(SNAPSHOT_FILE));
-    let mut found: Vec<(String, String)> =
-        std::iter::once(dir.join(SNAPSHOT_FILE)).chain(below).filter_map(|f| Experiment::load(&f).ok()).filter(|e| !e.description.trim().is_empty()).map(|e| (e.name, e.description)).collect();
+    let mut found: Vec<(String, String)> = std::iter::once(dir.join(SNAPSHOT_FILE))
+        .chain(below)
+        .filter_map(|f| Experiment::load(&f).ok())
+        .filter(|e| !e.description.trim().is_empty())
+        .map(|e| (e.name, e.description))
+        .collect();
     found.sort();
     found.dedup();
     found
@@ -68,7 +72,13 @@ pub struct ExecOutcome {
 }
 
 /// Runs (or continues) `plan` in its folder under `sweep_dir`.
-pub fn exec_run(e: &Experiment, plan: &RunPlan, sweep_dir: &Path, display: Display, stop: &dyn StopSource) -> Result<ExecOutcome, SweepError> {
+pub fn exec_run(
+    e: &Experiment,
+    plan: &RunPlan,
+    sweep_dir: &Path,
+    display: Display,
+    stop: &dyn StopSource,
+) -> Result<ExecOutcome, SweepError> {
     let folder = RunFolder::new(sweep_dir, &plan.name);
     let _lock = folder.lock()?;
     let mut req = RunRequest::new(plan.cfg.clone(), plan.env_options.clone(), &folder.dir);
@@ -94,7 +104,12 @@ pub fn exec_run(e: &Experiment, plan: &RunPlan, sweep_dir: &Path, display: Displ
             let mut requeued = None;
             match summary.stop_reason {
                 None => {
-                    folder.write_status(&status("done", 0, if summary.already_done { "already finished".into() } else { "budget reached".into() }, Some(&summary)))?;
+                    folder.write_status(&status(
+                        "done",
+                        0,
+                        if summary.already_done { "already finished".into() } else { "budget reached".into() },
+                        Some(&summary),
+                    ))?;
                     if !summary.already_done || !super::record::record_path(&folder).exists() {
                         // The run is done whatever happens here; `results add` writes a missing record later.
                         // (Not eprintln!: stderr is the run's stderr.log, perhaps on a full disk.)
@@ -112,7 +127,12 @@ pub fn exec_run(e: &Experiment, plan: &RunPlan, sweep_dir: &Path, display: Displ
                     if reason == StopReason::Preempt {
                         requeued = super::slurm::requeue_self()?;
                         if let Some(id) = &requeued {
-                            folder.write_status(&status("interrupted", code, format!("stopped by {}; requeued Slurm task {id}", reason.signal_name()), Some(&summary)))?;
+                            folder.write_status(&status(
+                                "interrupted",
+                                code,
+                                format!("stopped by {}; requeued Slurm task {id}", reason.signal_name()),
+                                Some(&summary),
+                            ))?;
                         }
                     }
                 }

@@ -132,8 +132,22 @@ pub struct Experiment {
 }
 
 /// Top-level keys of an experiment file.
-pub const TOP_LEVEL_KEYS: [&str; 14] =
-    ["name", "description", "tasks", "algos", "seeds", "steps", "checkpoint_every", "eval_every", "eval_episodes", "trajectory_every", "settings", "grid", "task", "algo"];
+pub const TOP_LEVEL_KEYS: [&str; 14] = [
+    "name",
+    "description",
+    "tasks",
+    "algos",
+    "seeds",
+    "steps",
+    "checkpoint_every",
+    "eval_every",
+    "eval_episodes",
+    "trajectory_every",
+    "settings",
+    "grid",
+    "task",
+    "algo",
+];
 
 /// A node of the parsed file with its position.
 struct Node<'a> {
@@ -174,10 +188,10 @@ impl<'a> Parser<'a> {
         let at = self.pos(key_span.or_else(|| item.span()));
         let prefix = format!("{key}.");
         let item = match item {
-            Item::Table(t) => NodeItem::Table(self.table_nodes(&prefix, t.iter().map(|(k, i)| (k.to_string(), t.key(k).and_then(|k| k.span()), i)).collect())),
-            Item::Value(Value::InlineTable(t)) => {
-                NodeItem::Table(self.table_nodes(&prefix, t.get_key_value_items().collect()))
-            }
+            Item::Table(t) => NodeItem::Table(
+                self.table_nodes(&prefix, t.iter().map(|(k, i)| (k.to_string(), t.key(k).and_then(|k| k.span()), i)).collect()),
+            ),
+            Item::Value(Value::InlineTable(t)) => NodeItem::Table(self.table_nodes(&prefix, t.get_key_value_items().collect())),
             Item::Value(v) => NodeItem::Value(v),
             Item::ArrayOfTables(_) => NodeItem::Other("an array of tables"),
             Item::None => NodeItem::Other("nothing"),
@@ -186,13 +200,16 @@ impl<'a> Parser<'a> {
     }
 }
 
+/// A key, its span in the file and its item.
+type KeyValueSpan<'a> = (String, Option<std::ops::Range<usize>>, &'a Item);
+
 /// Inline tables' entries with their key spans (a helper trait for `toml_edit::InlineTable`).
 trait InlineEntries<'a> {
-    fn get_key_value_items(&'a self) -> Box<dyn Iterator<Item = (String, Option<std::ops::Range<usize>>, &'a Item)> + 'a>;
+    fn get_key_value_items(&'a self) -> Box<dyn Iterator<Item = KeyValueSpan<'a>> + 'a>;
 }
 
 impl<'a> InlineEntries<'a> for toml_edit::InlineTable {
-    fn get_key_value_items(&'a self) -> Box<dyn Iterator<Item = (String, Option<std::ops::Range<usize>>, &'a Item)> + 'a> {
+    fn get_key_value_items(&'a self) -> Box<dyn Iterator<Item = KeyValueSpan<'a>> + 'a> {
         Box::new(self.iter().filter_map(move |(k, _)| self.get_key_value(k).map(|(key, item)| (k.to_string(), key.span(), item))))
     }
 }
@@ -231,7 +248,8 @@ impl Experiment {
 
     /// Parses an experiment file's text (`path` is used in messages).
     pub fn parse(path: &Path, text: &str) -> Result<Experiment, SweepError> {
-        let doc = ImDocument::parse(text.to_string()).map_err(|e| SweepError::Toml { path: path.to_path_buf(), message: e.to_string().trim_end().to_string() })?;
+        let doc = ImDocument::parse(text.to_string())
+            .map_err(|e| SweepError::Toml { path: path.to_path_buf(), message: e.to_string().trim_end().to_string() })?;
         let p = Parser { file: path, text };
         let root = doc.as_table();
         let top = p.table_nodes("", root.iter().map(|(k, i)| (k.to_string(), root.key(k).and_then(|k| k.span()), i)).collect());
@@ -258,7 +276,10 @@ impl Experiment {
             match node.key.as_str() {
                 "name" => {
                     e.name = p.string(&node)?;
-                    if e.name.is_empty() || !e.name.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c)) || e.name.starts_with('.') {
+                    if e.name.is_empty()
+                        || !e.name.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
+                        || e.name.starts_with('.')
+                    {
                         return Err(p.invalid(&node.at, "name", "use letters, digits, '-', '_' and '.' only (it names the sweep folder)"));
                     }
                 }
@@ -267,7 +288,11 @@ impl Experiment {
                     for (v, at) in p.array(&node)? {
                         let name = p.string_value(v, &at, "tasks")?;
                         if !crate::algo::presets::TASK_NAMES.contains(&name.as_str()) {
-                            return Err(p.invalid(&at, "tasks", format!("unknown task {name:?}; valid tasks: {}", crate::algo::presets::TASK_NAMES.join(", "))));
+                            return Err(p.invalid(
+                                &at,
+                                "tasks",
+                                format!("unknown task {name:?}; valid tasks: {}", crate::algo::presets::TASK_NAMES.join(", ")),
+                            ));
                         }
                         if e.tasks.contains(&name) {
                             return Err(p.invalid(&at, "tasks", format!("{name} is listed twice")));
@@ -278,7 +303,8 @@ impl Experiment {
                 "algos" => {
                     for (v, at) in p.array(&node)? {
                         let name = p.string_value(v, &at, "algos")?;
-                        let algo: Algo = name.parse().map_err(|err: crate::algo::error::ConfigError| p.invalid(&at, "algos", err.to_string()))?;
+                        let algo: Algo =
+                            name.parse().map_err(|err: crate::algo::error::ConfigError| p.invalid(&at, "algos", err.to_string()))?;
                         if e.algos.contains(&algo) {
                             return Err(p.invalid(&at, "algos", format!("{name} is listed twice")));
                         }
@@ -296,7 +322,9 @@ impl Experiment {
                 }
                 "steps" => e.steps = p.count(p.value(&node)?, &node.at, "steps", 1)?,
                 "checkpoint_every" => e.checkpoint_every = Some(p.count(p.value(&node)?, &node.at, "checkpoint_every", 1)?),
-                key @ ("eval_every" | "eval_episodes" | "trajectory_every") => e.logging.set(key, p.count(p.value(&node)?, &node.at, key, 1)?),
+                key @ ("eval_every" | "eval_episodes" | "trajectory_every") => {
+                    e.logging.set(key, p.count(p.value(&node)?, &node.at, key, 1)?)
+                }
                 "settings" => e.global.settings = p.settings(&node)?,
                 "grid" => e.global.grid = p.grid(&node)?,
                 "task" => task_tables = p.children(node)?,
@@ -325,9 +353,14 @@ impl Experiment {
         }
         for node in algo_tables {
             let name = node.key.trim_start_matches("algo.").to_string();
-            let algo: Algo = name.parse().map_err(|err: crate::algo::error::ConfigError| p.invalid(&node.at, &node.key, err.to_string()))?;
+            let algo: Algo =
+                name.parse().map_err(|err: crate::algo::error::ConfigError| p.invalid(&node.at, &node.key, err.to_string()))?;
             if !e.algos.contains(&algo) {
-                return Err(p.invalid(&node.at, &node.key, format!("{name} is not in algos ({})", e.algos.iter().map(|a| a.as_str()).collect::<Vec<_>>().join(", "))));
+                return Err(p.invalid(
+                    &node.at,
+                    &node.key,
+                    format!("{name} is not in algos ({})", e.algos.iter().map(|a| a.as_str()).collect::<Vec<_>>().join(", ")),
+                ));
             }
             e.per_algo.insert(algo, p.scoped(&node)?);
         }
@@ -400,7 +433,11 @@ impl<'a> Parser<'a> {
                 for (v, at) in self.array(c)? {
                     let value = to_json(v);
                     if values.contains(&value) {
-                        return Err(self.invalid(&at, &c.key, format!("the value {value} is listed twice (each value makes its own runs)")));
+                        return Err(self.invalid(
+                            &at,
+                            &c.key,
+                            format!("the value {value} is listed twice (each value makes its own runs)"),
+                        ));
                     }
                     values.push(value);
                 }
@@ -440,7 +477,11 @@ trait OrPos {
 impl OrPos for FilePos {
     /// Positions without a span come out as line 1, column 1: use the fallback then.
     fn or(self, fallback: &FilePos) -> FilePos {
-        if self.line == 1 && self.column == 1 { fallback.clone() } else { self }
+        if self.line == 1 && self.column == 1 {
+            fallback.clone()
+        } else {
+            self
+        }
     }
 }
 

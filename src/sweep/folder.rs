@@ -140,7 +140,9 @@ fn pid_alive(pid: u32) -> bool {
         return false;
     }
     // A reused pid runs another program.
-    std::fs::read(format!("/proc/{pid}/cmdline")).map(|c| String::from_utf8_lossy(&c).contains("mujoco-train") || String::from_utf8_lossy(&c).contains("deoc")).unwrap_or(false)
+    std::fs::read(format!("/proc/{pid}/cmdline"))
+        .map(|c| String::from_utf8_lossy(&c).contains("mujoco-train") || String::from_utf8_lossy(&c).contains("deoc"))
+        .unwrap_or(false)
 }
 
 /// The holder named by a lock file's bytes if it is live; a lock of another host cannot be
@@ -215,9 +217,19 @@ impl RunFolder {
         };
         std::fs::create_dir_all(&self.dir).map_err(io(&self.dir))?;
         let path = self.lock_path();
-        let info = LockInfo { pid: std::process::id(), host: host_name(), started_utc: utc_iso8601(SystemTime::now()), slurm_job_id: std::env::var("SLURM_JOB_ID").ok() };
+        let info = LockInfo {
+            pid: std::process::id(),
+            host: host_name(),
+            started_utc: utc_iso8601(SystemTime::now()),
+            slurm_job_id: std::env::var("SLURM_JOB_ID").ok(),
+        };
         let mine = self.dir.join(format!("run.lock.{}.tmp", std::process::id()));
-        let written = OpenOptions::new().write(true).create(true).truncate(true).open(&mine).and_then(|mut f| f.write_all(serde_json::to_string(&info).expect("plain struct").as_bytes()).and_then(|_| f.sync_all()));
+        let written = OpenOptions::new()
+            .write(true)
+            .create(true)
+            .truncate(true)
+            .open(&mine)
+            .and_then(|mut f| f.write_all(serde_json::to_string(&info).expect("plain struct").as_bytes()).and_then(|_| f.sync_all()));
         let taken = written.map_err(io(&mine)).and_then(|_| self.link_lock(&mine, &path));
         let _ = std::fs::remove_file(&mine);
         taken
@@ -261,11 +273,13 @@ impl RunFolder {
     pub fn write_status(&self, status: &EndStatus) -> Result<(), SweepError> {
         let path = self.status_path();
         let tmp = self.dir.join("status.json.tmp");
-        std::fs::write(&tmp, serde_json::to_string_pretty(status).expect("plain struct")).and_then(|_| std::fs::rename(&tmp, &path)).map_err(|source| {
-            // A full disk: leave no stray temporary file behind.
-            let _ = std::fs::remove_file(&tmp);
-            SweepError::Io { path, source }
-        })
+        std::fs::write(&tmp, serde_json::to_string_pretty(status).expect("plain struct"))
+            .and_then(|_| std::fs::rename(&tmp, &path))
+            .map_err(|source| {
+                // A full disk: leave no stray temporary file behind.
+                let _ = std::fs::remove_file(&tmp);
+                SweepError::Io { path, source }
+            })
     }
 
     /// How the last process ended the run, if one did.
@@ -276,7 +290,9 @@ impl RunFolder {
     /// The latest checkpoint's header, if the folder has a readable one.
     pub fn checkpoint_header(&self) -> Option<checkpoint::CheckpointHeader> {
         let stem = checkpoint::find_run_stem(&self.dir).ok()?;
-        checkpoint::read_header_file(&checkpoint::checkpoint_path(&self.dir, &stem)).or_else(|_| checkpoint::read_header_file(&checkpoint::previous_path(&self.dir, &stem))).ok()
+        checkpoint::read_header_file(&checkpoint::checkpoint_path(&self.dir, &stem))
+            .or_else(|_| checkpoint::read_header_file(&checkpoint::previous_path(&self.dir, &stem)))
+            .ok()
     }
 
     /// The run's state and numbers for `sweep status`.

@@ -78,11 +78,15 @@ pub fn eta_text(left: u64, done: u64, elapsed_s: f64) -> String {
     if left == 0 {
         return format!("ETA {}", hms(0.0));
     }
-    if done == 0 || !(elapsed_s > 0.0) {
+    if done == 0 || elapsed_s.is_nan() || elapsed_s <= 0.0 {
         return "ETA —".to_string();
     }
     let s = left as f64 * elapsed_s / done as f64;
-    if s > ETA_MAX_S { "ETA > 99 days".to_string() } else { format!("ETA {}", hms(s)) }
+    if s > ETA_MAX_S {
+        "ETA > 99 days".to_string()
+    } else {
+        format!("ETA {}", hms(s))
+    }
 }
 
 struct Running {
@@ -168,7 +172,11 @@ pub fn run_local(plans: &[RunPlan], sweep_dir: &Path, opts: &LocalOptions, stop:
             let Some(plan) = queue.pop() else { break };
             let folder = RunFolder::new(sweep_dir, &plan.name);
             std::fs::create_dir_all(&folder.dir).map_err(|source| SweepError::Io { path: folder.dir.clone(), source })?;
-            let log = OpenOptions::new().create(true).append(true).open(folder.stderr_path()).map_err(|source| SweepError::Io { path: folder.stderr_path(), source })?;
+            let log = OpenOptions::new()
+                .create(true)
+                .append(true)
+                .open(folder.stderr_path())
+                .map_err(|source| SweepError::Io { path: folder.stderr_path(), source })?;
             let steps_at_start = steps_done(&folder);
             let child = Command::new(&opts.program)
                 .args(["sweep", "exec"])
@@ -189,7 +197,8 @@ pub fn run_local(plans: &[RunPlan], sweep_dir: &Path, opts: &LocalOptions, stop:
         std::thread::sleep(Duration::from_millis(200));
         let mut i = 0;
         while i < running.len() {
-            let exit = running[i].child.try_wait().map_err(|source| SweepError::Spawn { program: opts.program.display().to_string(), source })?;
+            let exit =
+                running[i].child.try_wait().map_err(|source| SweepError::Spawn { program: opts.program.display().to_string(), source })?;
             let Some(status) = exit else {
                 i += 1;
                 continue;
@@ -208,7 +217,15 @@ pub fn run_local(plans: &[RunPlan], sweep_dir: &Path, opts: &LocalOptions, stop:
                 // A run that stopped early leaves the rest of its budget to another sweep.
                 remaining_steps = remaining_steps.saturating_sub(r.plan.cfg.total_steps.saturating_sub(st.steps.max(r.steps_at_start)));
             }
-            let error_line = |state: &str| last_line(&folder.end_status().filter(|e| e.state == state).map(|e| e.message).unwrap_or_else(|| last_line_of(&folder.stderr_path())));
+            let error_line = |state: &str| {
+                last_line(
+                    &folder
+                        .end_status()
+                        .filter(|e| e.state == state)
+                        .map(|e| e.message)
+                        .unwrap_or_else(|| last_line_of(&folder.stderr_path())),
+                )
+            };
             let outcome = match code {
                 Some(0) => {
                     summary.finished.push(r.plan.name.clone());
@@ -232,12 +249,21 @@ pub fn run_local(plans: &[RunPlan], sweep_dir: &Path, opts: &LocalOptions, stop:
                 code => {
                     let line = error_line(END_FAILED);
                     summary.failed.push((r.plan.name.clone(), line.clone()));
-                    format!("FAILED (exit {}): {line} — see {}", code.map_or("by signal".into(), |c| c.to_string()), folder.stderr_path().display())
+                    format!(
+                        "FAILED (exit {}): {line} — see {}",
+                        code.map_or("by signal".into(), |c| c.to_string()),
+                        folder.stderr_path().display()
+                    )
                 }
             };
-            let running_steps: u64 = running.iter().map(|r| steps_done(&RunFolder::new(sweep_dir, &r.plan.name)).saturating_sub(r.steps_at_start)).sum();
+            let running_steps: u64 =
+                running.iter().map(|r| steps_done(&RunFolder::new(sweep_dir, &r.plan.name)).saturating_sub(r.steps_at_start)).sum();
             let done = done_steps_finished + running_steps;
-            let eta = if signalled { "stopping".to_string() } else { eta_text(remaining_steps.saturating_sub(done), done, started.elapsed().as_secs_f64()) };
+            let eta = if signalled {
+                "stopping".to_string()
+            } else {
+                eta_text(remaining_steps.saturating_sub(done), done, started.elapsed().as_secs_f64())
+            };
             eprintln!("[{finished_count:>w$}/{total}] {} {outcome} | {eta}", r.plan.name, w = total.to_string().len());
         }
     }

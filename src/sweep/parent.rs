@@ -22,7 +22,10 @@ pub fn stop_when_stdin_closes(stop: StopFlag) -> std::io::Result<()> {
         let mut stdin = std::io::stdin().lock();
         while matches!(stdin.read(&mut buf), Ok(n) if n > 0) {}
         // Not eprintln!: writing to a full disk must not panic.
-        let _ = writeln!(std::io::stderr(), "the sweep that started this run is gone: stopping after this iteration (checkpoint, exit 75; `sweep run` resumes it)");
+        let _ = writeln!(
+            std::io::stderr(),
+            "the sweep that started this run is gone: stopping after this iteration (checkpoint, exit 75; `sweep run` resumes it)"
+        );
         stop.request(StopReason::SweepGone);
     })?;
     Ok(())

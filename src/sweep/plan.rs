@@ -63,7 +63,10 @@ fn combinations(axes: &[&GridAxis]) -> Vec<Vec<GridPoint>> {
             .flat_map(|combo| {
                 axis.values.iter().zip(&texts).map(move |(v, text)| {
                     let mut c = combo.clone();
-                    c.push(GridPoint { setting: Setting { key: axis.key.clone(), value: v.clone(), at: axis.at.clone() }, text: text.clone() });
+                    c.push(GridPoint {
+                        setting: Setting { key: axis.key.clone(), value: v.clone(), at: axis.at.clone() },
+                        text: text.clone(),
+                    });
                     c
                 })
             })
@@ -114,10 +117,21 @@ pub fn plan(e: &Experiment) -> Result<Vec<RunPlan>, SweepError> {
             let axes: Vec<&GridAxis> = e.global.grid.iter().chain(&per_task.grid).chain(&per_algo.grid).collect();
             for (i, a) in axes.iter().enumerate() {
                 if let Some(first) = axes[..i].iter().find(|b| b.key == a.key) {
-                    return Err(SweepError::Invalid { at: a.at.clone(), key: a.key.clone(), reason: format!("already a grid axis at line {} for {task}/{algo}", first.at.line) });
+                    return Err(SweepError::Invalid {
+                        at: a.at.clone(),
+                        key: a.key.clone(),
+                        reason: format!("already a grid axis at line {} for {task}/{algo}", first.at.line),
+                    });
                 }
                 if let Some(s) = fixed.iter().find(|s| s.key == a.key) {
-                    return Err(SweepError::Invalid { at: a.at.clone(), key: a.key.clone(), reason: format!("also set to {} at line {} for {task}/{algo}: a setting is either fixed or a grid axis", s.value, s.at.line) });
+                    return Err(SweepError::Invalid {
+                        at: a.at.clone(),
+                        key: a.key.clone(),
+                        reason: format!(
+                            "also set to {} at line {} for {task}/{algo}: a setting is either fixed or a grid axis",
+                            s.value, s.at.line
+                        ),
+                    });
                 }
             }
             for combo in combinations(&axes) {
@@ -126,14 +140,29 @@ pub fn plan(e: &Experiment) -> Result<Vec<RunPlan>, SweepError> {
                 for &seed in &e.seeds {
                     let name = naming::run_name(task, algo.as_str(), &texts, seed);
                     check_name_length(&name, &combo)?;
-                    let mut cfg = TrainConfig::for_task(task, algo).map_err(|err| SweepError::BadRun { file: e.file.clone(), run: name.clone(), reason: err.to_string(), settings: Vec::new() })?;
+                    let mut cfg = TrainConfig::for_task(task, algo).map_err(|err| SweepError::BadRun {
+                        file: e.file.clone(),
+                        run: name.clone(),
+                        reason: err.to_string(),
+                        settings: Vec::new(),
+                    })?;
                     cfg.seed = seed;
                     cfg.total_steps = per_algo.steps.or(per_task.steps).unwrap_or(e.steps);
                     let described = || all.iter().map(|s| format!("{} = {} (line {})", s.key, s.value, s.at.line)).collect::<Vec<_>>();
                     let env_options = settings::apply(&mut cfg, &all)?;
-                    cfg.validate().map_err(|err| SweepError::BadRun { file: e.file.clone(), run: name.clone(), reason: err.to_string(), settings: described() })?;
+                    cfg.validate().map_err(|err| SweepError::BadRun {
+                        file: e.file.clone(),
+                        run: name.clone(),
+                        reason: err.to_string(),
+                        settings: described(),
+                    })?;
                     if !tasks_built.iter().any(|(t, o)| t == task && *o == env_options) {
-                        crate::envs::make_task(task, &env_options).map_err(|err| SweepError::BadRun { file: e.file.clone(), run: name.clone(), reason: err.to_string(), settings: described() })?;
+                        crate::envs::make_task(task, &env_options).map_err(|err| SweepError::BadRun {
+                            file: e.file.clone(),
+                            run: name.clone(),
+                            reason: err.to_string(),
+                            settings: described(),
+                        })?;
                         tasks_built.push((task.clone(), env_options.clone()));
                     }
                     runs.push(RunPlan {
@@ -145,7 +174,9 @@ pub fn plan(e: &Experiment) -> Result<Vec<RunPlan>, SweepError> {
                         settings: settings::to_json_map(&all),
                         cfg,
                         env_options,
-                        eval: logging.eval_every.map(|every| EvalSettings { every, episodes: logging.eval_episodes.unwrap_or(10) as usize }),
+                        eval: logging
+                            .eval_every
+                            .map(|every| EvalSettings { every, episodes: logging.eval_episodes.unwrap_or(10) as usize }),
                         trajectory_every: logging.trajectory_every,
                     });
                 }
@@ -156,7 +187,12 @@ pub fn plan(e: &Experiment) -> Result<Vec<RunPlan>, SweepError> {
     // that two runs can never share one folder.
     let mut seen = std::collections::HashSet::new();
     if let Some(twice) = runs.iter().find(|r| !seen.insert(r.name.as_str())) {
-        return Err(SweepError::BadRun { file: e.file.clone(), run: twice.name.clone(), reason: "two runs of the experiment have this name (and would share one folder)".into(), settings: Vec::new() });
+        return Err(SweepError::BadRun {
+            file: e.file.clone(),
+            run: twice.name.clone(),
+            reason: "two runs of the experiment have this name (and would share one folder)".into(),
+            settings: Vec::new(),
+        });
     }
     Ok(runs)
 }

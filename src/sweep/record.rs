@@ -28,7 +28,8 @@ pub fn record_options(task: &str) -> CompactOptions {
 
 /// The first part of the run's log in its folder (`<stem>.mcap`, the stem its checkpoint names).
 fn run_log(folder: &RunFolder) -> Result<PathBuf, SweepError> {
-    let stem = crate::checkpoint::find_run_stem(&folder.dir).map_err(|e| SweepError::Record { run: folder.name.clone(), reason: e.to_string() })?;
+    let stem = crate::checkpoint::find_run_stem(&folder.dir)
+        .map_err(|e| SweepError::Record { run: folder.name.clone(), reason: e.to_string() })?;
     Ok(folder.dir.join(format!("{stem}.mcap")))
 }
 
@@ -36,7 +37,8 @@ fn run_log(folder: &RunFolder) -> Result<PathBuf, SweepError> {
 pub fn write_record(folder: &RunFolder, task: &str) -> Result<CompactSummary, SweepError> {
     let log = run_log(folder)?;
     let run = read_run(&log).map_err(|e| SweepError::Record { run: folder.name.clone(), reason: e.to_string() })?;
-    write_compact(&run, &record_path(folder), record_options(task)).map_err(|e| SweepError::Record { run: folder.name.clone(), reason: e.to_string() })
+    write_compact(&run, &record_path(folder), record_options(task))
+        .map_err(|e| SweepError::Record { run: folder.name.clone(), reason: e.to_string() })
 }
 
 /// What `results add` did.
@@ -74,8 +76,11 @@ pub fn recorded_runs(plans: &[RunPlan], results_dir: &Path) -> Result<Vec<String
         // The record's settings as this binary reads them (a setting added since takes its
         // default, the behaviour of the binary that made the record).
         let recorded = serde_json::from_value::<crate::algo::config::TrainConfig>(serde_json::Value::Object(run.config.clone()))
-            .and_then(|c| serde_json::to_value(c))
-            .map_err(|e| SweepError::Record { run: plan.name.clone(), reason: format!("its config does not read as this binary's settings: {e}") })?;
+            .and_then(serde_json::to_value)
+            .map_err(|e| SweepError::Record {
+                run: plan.name.clone(),
+                reason: format!("its config does not read as this binary's settings: {e}"),
+            })?;
         let as_map = |v: serde_json::Value| match v {
             serde_json::Value::Object(m) => m,
             _ => serde_json::Map::new(),

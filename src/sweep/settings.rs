@@ -43,7 +43,11 @@ fn distance(a: &str, b: &str) -> usize {
 /// Checks that `key` is a setting an experiment may give (for error messages before planning).
 pub fn check_key(setting_key: &str, at: &super::FilePos) -> Result<(), SweepError> {
     if let Some((_, instead)) = RESERVED_KEYS.iter().find(|(k, _)| *k == setting_key) {
-        return Err(SweepError::Invalid { at: at.clone(), key: setting_key.to_string(), reason: format!("set by the experiment's top-level `{instead}`, not in a table") });
+        return Err(SweepError::Invalid {
+            at: at.clone(),
+            key: setting_key.to_string(),
+            reason: format!("set by the experiment's top-level `{instead}`, not in a table"),
+        });
     }
     let keys = config_keys();
     if keys.iter().any(|k| k == setting_key) || TASK_OPTION_KEYS.contains(&setting_key) {
@@ -83,8 +87,12 @@ pub fn apply(cfg: &mut TrainConfig, settings: &[&Setting]) -> Result<EnvOptions,
         check_key(&s.key, &s.at)?;
         match s.key.as_str() {
             "contact_forces" => env.contact_forces = s.value.as_bool().ok_or_else(|| bad(s, "expected true or false"))?,
-            "model" => env.model_path = Some(PathBuf::from(s.value.as_str().ok_or_else(|| bad(s, "expected a path (string) to an MJCF file"))?)),
-            "switch_after_iterations" => after_iterations = Some(s.value.as_u64().ok_or_else(|| bad(s, "expected a whole number of iterations"))?),
+            "model" => {
+                env.model_path = Some(PathBuf::from(s.value.as_str().ok_or_else(|| bad(s, "expected a path (string) to an MJCF file"))?))
+            }
+            "switch_after_iterations" => {
+                after_iterations = Some(s.value.as_u64().ok_or_else(|| bad(s, "expected a whole number of iterations"))?)
+            }
             "obstacle_before" => before = Some(number(s)?),
             "obstacle_after" => after = Some(number(s)?),
             key => {
@@ -92,7 +100,8 @@ pub fn apply(cfg: &mut TrainConfig, settings: &[&Setting]) -> Result<EnvOptions,
                 termination_lr_set |= key == "termination_lr";
                 fields.insert(key.to_string(), s.value.clone());
                 // Decode now, so that a bad value is blamed on its own line.
-                serde_json::from_value::<TrainConfig>(Json::Object(fields.clone())).map_err(|e| bad(s, format!("bad value {}: {e}", s.value)))?;
+                serde_json::from_value::<TrainConfig>(Json::Object(fields.clone()))
+                    .map_err(|e| bad(s, format!("bad value {}: {e}", s.value)))?;
             }
         }
     }
@@ -106,7 +115,11 @@ pub fn apply(cfg: &mut TrainConfig, settings: &[&Setting]) -> Result<EnvOptions,
     }
     let task = decoded.task.clone();
     env.transfer = TransferSwitch::requested(&task, decoded.steps_per_iteration, after_iterations, before.zip(after)).map_err(|e| {
-        let s = settings.iter().rev().find(|s| ["switch_after_iterations", "obstacle_before", "obstacle_after"].contains(&s.key.as_str())).expect("a switch setting is set");
+        let s = settings
+            .iter()
+            .rev()
+            .find(|s| ["switch_after_iterations", "obstacle_before", "obstacle_after"].contains(&s.key.as_str()))
+            .expect("a switch setting is set");
         bad(s, e.to_string())
     })?;
     *cfg = decoded;

@@ -17,8 +17,8 @@ use super::folder::RunFolder;
 use crate::log::naming::utc_iso8601;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
 use std::os::unix::process::ExitStatusExt;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::SystemTime;
 
@@ -80,7 +80,10 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> SweepError + '_ {
 /// Checks a value that goes into an `#SBATCH` line: no spaces, quotes or newlines.
 fn check_value(flag: &str, v: &str) -> Result<(), SweepError> {
     if v.is_empty() || !v.chars().all(|c| c.is_ascii_alphanumeric() || "-_:.,+%".contains(c)) {
-        return Err(SweepError::Slurm { command: format!("sweep slurm {flag}"), reason: format!("{v:?} is not a valid value (letters, digits and - _ : . , + only)") });
+        return Err(SweepError::Slurm {
+            command: format!("sweep slurm {flag}"),
+            reason: format!("{v:?} is not a valid value (letters, digits and - _ : . , + only)"),
+        });
     }
     Ok(())
 }
@@ -106,7 +109,15 @@ fn run_word(name: &str) -> String {
 }
 
 /// The array script for `runs` (absolute paths throughout).
-pub fn array_script(name: &str, runs: &[String], program: &Path, experiment_file: &Path, out: &Path, sweep_dir: &Path, o: &ArrayOptions) -> Result<String, SweepError> {
+pub fn array_script(
+    name: &str,
+    runs: &[String],
+    program: &Path,
+    experiment_file: &Path,
+    out: &Path,
+    sweep_dir: &Path,
+    o: &ArrayOptions,
+) -> Result<String, SweepError> {
     for (flag, v) in [("--partition", &o.partition), ("--time", &o.time), ("--mem", &o.mem)] {
         if let Some(v) = v {
             check_value(flag, v)?;
@@ -125,7 +136,12 @@ pub fn array_script(name: &str, runs: &[String], program: &Path, experiment_file
         });
     }
     let mut s = String::from("#!/bin/bash\n");
-    s += &format!("# deoc-harness sweep {name:?}: {} runs, written {} by mujoco-train {}.\n", runs.len(), utc_iso8601(SystemTime::now()), env!("CARGO_PKG_VERSION"));
+    s += &format!(
+        "# deoc-harness sweep {name:?}: {} runs, written {} by mujoco-train {}.\n",
+        runs.len(),
+        utc_iso8601(SystemTime::now()),
+        env!("CARGO_PKG_VERSION")
+    );
     s += "# Each array task runs one run; re-run one by hand with the exec line at the end and --run NAME.\n";
     s += &format!("#SBATCH --job-name=deoc-{name}\n");
     s += &format!("#SBATCH --array=0-{}{}\n", runs.len() - 1, o.max_parallel.map_or(String::new(), |n| format!("%{n}")));
@@ -175,7 +191,10 @@ pub fn submit(sweep_dir: &Path, script: &str, runs: &[String], dry_run: bool) ->
         reason: format!("{e}: Slurm's client is not installed here (Debian: slurm-client); run the sweep locally with `mujoco-train sweep run`, or use --dry-run to write the script only"),
     })?;
     if !out.status.success() {
-        return Err(SweepError::Slurm { command: format!("sbatch {}", path.display()), reason: String::from_utf8_lossy(&out.stderr).trim().to_string() });
+        return Err(SweepError::Slurm {
+            command: format!("sbatch {}", path.display()),
+            reason: String::from_utf8_lossy(&out.stderr).trim().to_string(),
+        });
     }
     let job = String::from_utf8_lossy(&out.stdout).trim().split(';').next().unwrap_or("").to_string();
     let kept = dir.join(format!("{job}.sbatch"));
@@ -214,14 +233,17 @@ pub fn task_states(sweep_dir: &Path) -> BTreeMap<String, SlurmTask> {
         .into_iter()
         .map(|(run, (job, index))| {
             let id = format!("{job}_{index}");
-            let task = queued.get(&(job.clone(), index)).map(|(state, restarts)| SlurmTask { job: id.clone(), state: state.clone(), restarts: *restarts }).unwrap_or_else(|| {
-                // Forgotten by squeue: the completion records of the raw id the run recorded.
-                let raw = RunFolder::new(sweep_dir, &run).end_status().and_then(|e| e.slurm_job_id);
-                match raw.and_then(|r| finished.get(&r).cloned()) {
-                    Some((state, records)) => SlurmTask { job: id.clone(), state, restarts: records.saturating_sub(1) },
-                    None => SlurmTask { job: id.clone(), state: "unknown".into(), restarts: 0 },
-                }
-            });
+            let task = queued
+                .get(&(job.clone(), index))
+                .map(|(state, restarts)| SlurmTask { job: id.clone(), state: state.clone(), restarts: *restarts })
+                .unwrap_or_else(|| {
+                    // Forgotten by squeue: the completion records of the raw id the run recorded.
+                    let raw = RunFolder::new(sweep_dir, &run).end_status().and_then(|e| e.slurm_job_id);
+                    match raw.and_then(|r| finished.get(&r).cloned()) {
+                        Some((state, records)) => SlurmTask { job: id.clone(), state, restarts: records.saturating_sub(1) },
+                        None => SlurmTask { job: id.clone(), state: "unknown".into(), restarts: 0 },
+                    }
+                });
             (run, task)
         })
         .collect()
@@ -230,7 +252,9 @@ pub fn task_states(sweep_dir: &Path) -> BTreeMap<String, SlurmTask> {
 /// `squeue -h -t all -r -j JOBS -O …`: (array job, index) → (state, restart count). Empty if
 /// squeue is missing or fails.
 fn squeue(jobs: &[&str]) -> BTreeMap<(String, usize), (String, u32)> {
-    let out = Command::new("squeue").args(["-h", "-t", "all", "-r", "-j", &jobs.join(","), "-O", "JobID:|,ArrayJobID:|,ArrayTaskID:|,State:|,RestartCnt:|"]).output();
+    let out = Command::new("squeue")
+        .args(["-h", "-t", "all", "-r", "-j", &jobs.join(","), "-O", "JobID:|,ArrayJobID:|,ArrayTaskID:|,State:|,RestartCnt:|"])
+        .output();
     let Some(out) = out.ok().filter(|o| o.status.success()) else { return BTreeMap::new() };
     String::from_utf8_lossy(&out.stdout)
         .lines()
@@ -269,12 +293,18 @@ pub fn requeue_self() -> Result<Option<String>, SweepError> {
         (_, _, Some(job)) => job,
         _ => return Ok(None),
     };
-    let out = Command::new("scontrol").args(["requeue", &id]).output().map_err(|e| SweepError::Slurm { command: format!("scontrol requeue {id}"), reason: format!("{e} (is slurm-client installed?)") })?;
+    let out = Command::new("scontrol").args(["requeue", &id]).output().map_err(|e| SweepError::Slurm {
+        command: format!("scontrol requeue {id}"),
+        reason: format!("{e} (is slurm-client installed?)"),
+    })?;
     // Slurm sends SIGTERM to every process of the job as soon as the requeue is applied, and it
     // can reach `scontrol` before `scontrol` has exited: that death is the requeue's own doing.
     let killed_by_its_requeue = ExitStatusExt::signal(&out.status) == Some(signal_hook::consts::SIGTERM);
     if !out.status.success() && !killed_by_its_requeue {
-        return Err(SweepError::Slurm { command: format!("scontrol requeue {id}"), reason: String::from_utf8_lossy(&out.stderr).trim().to_string() });
+        return Err(SweepError::Slurm {
+            command: format!("scontrol requeue {id}"),
+            reason: String::from_utf8_lossy(&out.stderr).trim().to_string(),
+        });
     }
     Ok(Some(id))
 }

@@ -85,7 +85,9 @@ pub fn to_table(rows: &[StatusRow]) -> String {
         let pct = 100.0 * r.steps as f64 / r.total_steps.max(1) as f64;
         s += &format!("| {} | {} | {}/{} ({pct:.0}%) | {ret} |", r.run, r.state.as_str(), r.steps, r.total_steps);
         if slurm {
-            s += &r.slurm.as_ref().map_or(" — |".to_string(), |t| format!(" {} {}{} |", t.job, t.state, if t.restarts > 0 { format!(" (requeued {}×)", t.restarts) } else { String::new() }));
+            s += &r.slurm.as_ref().map_or(" — |".to_string(), |t| {
+                format!(" {} {}{} |", t.job, t.state, if t.restarts > 0 { format!(" (requeued {}×)", t.restarts) } else { String::new() })
+            });
         }
         s += &format!(" {} |\n", r.error.as_deref().unwrap_or(""));
     }
@@ -94,6 +96,10 @@ pub fn to_table(rows: &[StatusRow]) -> String {
         *counts.entry(r.state.as_str()).or_default() += 1;
     }
     let order = ["done", "running", "resumable", "failed", "pending"];
-    s += &format!("\n{} runs: {}\n", rows.len(), order.iter().map(|k| format!("{} {k}", counts.get(k).unwrap_or(&0))).collect::<Vec<_>>().join(", "));
+    s += &format!(
+        "\n{} runs: {}\n",
+        rows.len(),
+        order.iter().map(|k| format!("{} {k}", counts.get(k).unwrap_or(&0))).collect::<Vec<_>>().join(", ")
+    );
     s
 }

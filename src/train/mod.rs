@@ -64,7 +64,9 @@ impl RunError {
     pub fn is_out_of_space(&self) -> bool {
         let mut next: Option<&(dyn std::error::Error + 'static)> = Some(self);
         while let Some(e) = next {
-            if e.downcast_ref::<std::io::Error>().is_some_and(|io| matches!(io.kind(), std::io::ErrorKind::StorageFull | std::io::ErrorKind::QuotaExceeded)) {
+            if e.downcast_ref::<std::io::Error>()
+                .is_some_and(|io| matches!(io.kind(), std::io::ErrorKind::StorageFull | std::io::ErrorKind::QuotaExceeded))
+            {
                 return true;
             }
             next = e.source();
@@ -167,7 +169,13 @@ fn now_ns() -> u64 {
 
 /// Trains `cfg` on its task, logging to `<out_dir>/<task>-<algo>-s<seed>-<UTC>.mcap` (a fresh
 /// run with the default checkpoint interval; see [`run_request`] for resuming and the rest).
-pub fn run(cfg: TrainConfig, env_options: &EnvOptions, out_dir: &Path, display: Display, stop: &AtomicBool) -> Result<RunSummary, RunError> {
+pub fn run(
+    cfg: TrainConfig,
+    env_options: &EnvOptions,
+    out_dir: &Path,
+    display: Display,
+    stop: &AtomicBool,
+) -> Result<RunSummary, RunError> {
     let mut req = RunRequest::new(cfg, env_options.clone(), out_dir);
     req.display = display;
     run_request(&req, stop)
@@ -252,7 +260,13 @@ pub fn run_request(req: &RunRequest, stop: &dyn StopSource) -> Result<RunSummary
         // takes its default, which is the behaviour of the binary that wrote it (so the header's
         // hash, of the older settings' JSON, may differ while the settings do not).
         if c.spec != spec {
-            return Err(CheckpointError::ConfigMismatch { path: l.path.clone(), expected: hash, found: c.spec.hash(), differences: c.spec.differences(&spec) }.into());
+            return Err(CheckpointError::ConfigMismatch {
+                path: l.path.clone(),
+                expected: hash,
+                found: c.spec.hash(),
+                differences: c.spec.differences(&spec),
+            }
+            .into());
         }
         if c.header.done {
             return Ok(RunSummary {
@@ -275,7 +289,9 @@ pub fn run_request(req: &RunRequest, stop: &dyn StopSource) -> Result<RunSummary
         Some(e) if e.every > 0 && e.episodes > 0 => Some((e, make_task(&cfg.task, &req.env_options)?)),
         _ => None,
     };
-    let stem = resume.as_ref().map_or_else(|| run_file_stem(&cfg.task, cfg.algorithm.as_str(), cfg.seed, started), |l| l.checkpoint.header.run_stem.clone());
+    let stem = resume
+        .as_ref()
+        .map_or_else(|| run_file_stem(&cfg.task, cfg.algorithm.as_str(), cfg.seed, started), |l| l.checkpoint.header.run_stem.clone());
     let mut ckpt = Checkpointer { dir: &req.out_dir, stem: stem.clone(), spec, hash, path: PathBuf::new(), count: 0, seconds: 0.0 };
     let mut last_return_mean = None;
     let mut learner = match &resume {
@@ -310,7 +326,12 @@ pub fn run_request(req: &RunRequest, stop: &dyn StopSource) -> Result<RunSummary
     let resumed_from = resume.as_ref().map(|l| l.checkpoint.header.iteration);
     if let Some(l) = &resume {
         let h = &l.checkpoint.header;
-        let mut e = Event::new(EventKind::Resumed, h.global_step, h.iteration, &format!("resumed at iteration {} (step {}) from {}", h.iteration, h.global_step, l.path.display()));
+        let mut e = Event::new(
+            EventKind::Resumed,
+            h.global_step,
+            h.iteration,
+            &format!("resumed at iteration {} (step {}) from {}", h.iteration, h.global_step, l.path.display()),
+        );
         e.details = serde_json::json!({ "checkpoint": l.path.display().to_string(), "part": part, "fell_back_to_previous": l.fell_back });
         log.log_message(now_ns(), &e)?;
     }
@@ -354,14 +375,24 @@ pub fn run_request(req: &RunRequest, stop: &dyn StopSource) -> Result<RunSummary
                 let episodes = match learner.evaluate(env.as_mut(), settings.episodes) {
                     Ok(e) => e,
                     Err(source) => {
-                        log.log_message(now_ns(), &Event::new(EventKind::Error, learner.global_step(), out.metrics.iteration, &format!("evaluation: {source}")))?;
+                        log.log_message(
+                            now_ns(),
+                            &Event::new(EventKind::Error, learner.global_step(), out.metrics.iteration, &format!("evaluation: {source}")),
+                        )?;
                         log.finish()?;
                         return Err(RunError::Train { source, log: log.path().to_path_buf() });
                     }
                 };
                 let t = now_ns();
                 for (i, e) in episodes.into_iter().enumerate() {
-                    let record = EvalEpisodeRecord { iteration: out.metrics.iteration, global_step: learner.global_step(), episode: i as u64, r#return: e.r#return, length: e.length, option_steps: e.option_steps };
+                    let record = EvalEpisodeRecord {
+                        iteration: out.metrics.iteration,
+                        global_step: learner.global_step(),
+                        episode: i as u64,
+                        r#return: e.r#return,
+                        length: e.length,
+                        option_steps: e.option_steps,
+                    };
                     log.log_message(t, &record)?;
                 }
             }
@@ -382,7 +413,9 @@ pub fn run_request(req: &RunRequest, stop: &dyn StopSource) -> Result<RunSummary
     // The final (or the interrupted) state: a finished run's checkpoint says `done`.
     ckpt.save(&learner, last_return_mean)?;
     let (kind, message) = match stop_reason {
-        Some(r) => (EventKind::Interrupted, format!("stopped by {} after iteration {}; checkpoint written", r.signal_name(), learner.iteration())),
+        Some(r) => {
+            (EventKind::Interrupted, format!("stopped by {} after iteration {}; checkpoint written", r.signal_name(), learner.iteration()))
+        }
         None => (EventKind::RunEnd, "budget reached".to_string()),
     };
     let mut end = Event::new(kind, learner.global_step(), learner.iteration(), &message);

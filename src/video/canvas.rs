@@ -22,7 +22,11 @@ pub fn option_rgb(o: usize) -> Rgb {
 /// Black or white, whichever reads better on `background`.
 pub fn ink_on(background: Rgb) -> Rgb {
     let [r, g, b] = background.map(f64::from);
-    if 0.299 * r + 0.587 * g + 0.114 * b > 150.0 { INK } else { PAPER }
+    if 0.299 * r + 0.587 * g + 0.114 * b > 150.0 {
+        INK
+    } else {
+        PAPER
+    }
 }
 
 /// A width × height RGB picture, rows top-down.

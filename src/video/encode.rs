@@ -59,10 +59,20 @@ fn gif_err(path: &Path) -> impl Fn(gif::EncodingError) -> VideoError + '_ {
 impl GifSink {
     /// A GIF of `width` × `height` frames in `file` (written at `path`); `reserved` colours keep
     /// their exact value in every frame's palette (at most 64).
-    pub fn new(file: std::fs::File, path: &Path, width: usize, height: usize, delay_cs: u16, reserved: Vec<Rgb>) -> Result<GifSink, VideoError> {
+    pub fn new(
+        file: std::fs::File,
+        path: &Path,
+        width: usize,
+        height: usize,
+        delay_cs: u16,
+        reserved: Vec<Rgb>,
+    ) -> Result<GifSink, VideoError> {
         let (w, h) = (u16::try_from(width), u16::try_from(height));
         let (Ok(w), Ok(h)) = (w, h) else {
-            return Err(VideoError::Encode { path: path.to_path_buf(), reason: format!("a GIF frame is at most 65535 pixels wide and high, not {width}x{height}") });
+            return Err(VideoError::Encode {
+                path: path.to_path_buf(),
+                reason: format!("a GIF frame is at most 65535 pixels wide and high, not {width}x{height}"),
+            });
         };
         let mut encoder = gif::Encoder::new(BufWriter::new(file), w, h, &[]).map_err(gif_err(path))?;
         encoder.set_repeat(gif::Repeat::Infinite).map_err(gif_err(path))?;
@@ -100,7 +110,14 @@ impl FrameSink for GifSink {
     fn push(&mut self, frame: &Canvas, hold: usize) -> Result<(), VideoError> {
         let (palette, indices) = quantize(&frame.rgb, &self.reserved);
         let delay = usize::from(self.delay_cs).saturating_mul(hold.max(1)).min(usize::from(u16::MAX)) as u16;
-        let f = gif::Frame { width: frame.width as u16, height: frame.height as u16, delay, palette: Some(palette), buffer: indices.into(), ..gif::Frame::default() };
+        let f = gif::Frame {
+            width: frame.width as u16,
+            height: frame.height as u16,
+            delay,
+            palette: Some(palette),
+            buffer: indices.into(),
+            ..gif::Frame::default()
+        };
         self.encoder.write_frame(&f).map_err(gif_err(&self.path))
     }
 
@@ -124,7 +141,7 @@ impl Mp4Sink {
     /// Starts `program` (ffmpeg) writing `path` at `fps` frames per second; width and height
     /// must be even (4:2:0 chroma).
     pub fn new(program: &Path, path: &Path, width: usize, height: usize, fps: f64) -> Result<Mp4Sink, VideoError> {
-        if width % 2 != 0 || height % 2 != 0 {
+        if !width.is_multiple_of(2) || !height.is_multiple_of(2) {
             return Err(VideoError::OddSize { width, height });
         }
         let mut child = Command::new(program)
@@ -132,7 +149,22 @@ impl Mp4Sink {
             .arg(format!("{width}x{height}"))
             .arg("-framerate")
             .arg(format!("{fps:.6}"))
-            .args(["-i", "pipe:0", "-c:v", "libx264", "-preset", "medium", "-crf", "20", "-pix_fmt", "yuv420p", "-movflags", "+faststart", "-f", "mp4"])
+            .args([
+                "-i",
+                "pipe:0",
+                "-c:v",
+                "libx264",
+                "-preset",
+                "medium",
+                "-crf",
+                "20",
+                "-pix_fmt",
+                "yuv420p",
+                "-movflags",
+                "+faststart",
+                "-f",
+                "mp4",
+            ])
             .arg(path)
             .stdin(Stdio::piped())
             .stdout(Stdio::null())

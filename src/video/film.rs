@@ -126,7 +126,11 @@ pub fn video_tasks() -> Vec<&'static str> {
 
 /// The kind of a task, as errors name it.
 fn kind(task: &str) -> &'static str {
-    if is_pixel_task(task) { "pixel" } else { "MuJoCo" }
+    if is_pixel_task(task) {
+        "pixel"
+    } else {
+        "MuJoCo"
+    }
 }
 
 fn check_task(task: &str) -> Result<(), VideoError> {
@@ -185,7 +189,13 @@ pub fn make_video(req: &VideoRequest) -> Result<VideoSummary, VideoError> {
     let c = &loaded.checkpoint;
     let found = &c.spec.config.task;
     if kind(found) != kind(&req.task) {
-        return Err(VideoError::KindMismatch { path: loaded.path.clone(), task: req.task.clone(), task_kind: kind(&req.task), found: found.clone(), found_kind: kind(found) });
+        return Err(VideoError::KindMismatch {
+            path: loaded.path.clone(),
+            task: req.task.clone(),
+            task_kind: kind(&req.task),
+            found: found.clone(),
+            found_kind: kind(found),
+        });
     }
     if c.spec.config.task != req.task {
         return Err(VideoError::TaskMismatch { path: loaded.path.clone(), task: req.task.clone(), found: c.spec.config.task.clone() });
@@ -199,7 +209,12 @@ pub fn make_video(req: &VideoRequest) -> Result<VideoSummary, VideoError> {
     result
 }
 
-fn film(req: &VideoRequest, format: VideoFormat, file: std::fs::File, loaded: &crate::checkpoint::Loaded) -> Result<VideoSummary, VideoError> {
+fn film(
+    req: &VideoRequest,
+    format: VideoFormat,
+    file: std::fs::File,
+    loaded: &crate::checkpoint::Loaded,
+) -> Result<VideoSummary, VideoError> {
     let c = &loaded.checkpoint;
     let (mut learner, env) = policy_and_env(loaded)?;
     let seed = req.seed.unwrap_or(c.spec.config.seed);
@@ -292,7 +307,13 @@ fn film(req: &VideoRequest, format: VideoFormat, file: std::fs::File, loaded: &c
 }
 
 /// Runs the request's episodes of the learner's policy (sampled or deterministic) on `env`.
-fn record<E: Recordable>(req: &VideoRequest, learner: &mut Learner, env: &mut E, seed: u64, reset_seed: u64) -> Result<Vec<EpisodeTrace>, VideoError> {
+fn record<E: Recordable>(
+    req: &VideoRequest,
+    learner: &mut Learner,
+    env: &mut E,
+    seed: u64,
+    reset_seed: u64,
+) -> Result<Vec<EpisodeTrace>, VideoError> {
     let norm = learner.normalizer().clone();
     let net = learner.net_mut();
     if req.stochastic {

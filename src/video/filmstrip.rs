@@ -87,7 +87,13 @@ pub struct FilmstripText {
 }
 
 /// Composes the filmstrip of `states` of `e` in a grid of `columns`.
-pub fn compose(view: &mut dyn StateView, e: &EpisodeTrace, states: &[usize], columns: usize, text: &FilmstripText) -> Result<Canvas, VideoError> {
+pub fn compose(
+    view: &mut dyn StateView,
+    e: &EpisodeTrace,
+    states: &[usize],
+    columns: usize,
+    text: &FilmstripText,
+) -> Result<Canvas, VideoError> {
     let (w, h) = view.size();
     let columns = columns.clamp(1, states.len().max(1));
     let rows = states.len().div_ceil(columns).max(1);

@@ -191,7 +191,13 @@ impl EpisodeTrace {
 /// Runs `episodes` episodes with `stepper` on `env` (the first reset seeded with `seed`, later
 /// ones continuing its stream, as the evaluation does), each stopped after `max_steps` steps if
 /// given, and records them.
-pub fn record_episodes<R: OptionRule, E: Recordable>(stepper: &mut EpisodeStepper<'_, R>, env: &mut E, episodes: usize, seed: u64, max_steps: Option<usize>) -> Result<Vec<EpisodeTrace>, VideoError> {
+pub fn record_episodes<R: OptionRule, E: Recordable>(
+    stepper: &mut EpisodeStepper<'_, R>,
+    env: &mut E,
+    episodes: usize,
+    seed: u64,
+    max_steps: Option<usize>,
+) -> Result<Vec<EpisodeTrace>, VideoError> {
     let mut out = Vec::with_capacity(episodes);
     for episode in 0..episodes {
         let reset_seed = (episode == 0).then_some(seed);

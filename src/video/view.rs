@@ -15,7 +15,11 @@ use std::sync::Arc;
 /// The picture size of a task's video when none is asked for: 480 × 360, or for a pixel task
 /// 640 × 240 (the 80 × 60 agent's view enlarged 4 times beside a 320 × 240 view from above).
 pub fn default_size(task: &str) -> (usize, usize) {
-    if is_pixel_task(task) { (640, 240) } else { (480, 360) }
+    if is_pixel_task(task) {
+        (640, 240)
+    } else {
+        (480, 360)
+    }
 }
 
 /// The view of `task` (made with `options`) at `width` × `height`.
@@ -68,7 +72,9 @@ impl MujocoView {
             // Drop the old renderer (and its GL context) before making the next.
             self.bound = None;
             let body = match self.shot.body() {
-                Some(name) => Some(model.id(ObjKind::Body, name).map_err(|_| VideoError::NoBody { body: name, model: model.origin().to_string() })?),
+                Some(name) => {
+                    Some(model.id(ObjKind::Body, name).map_err(|_| VideoError::NoBody { body: name, model: model.origin().to_string() })?)
+                }
                 None => None,
             };
             let renderer = Renderer::new(model.clone(), self.width, self.height)?;
@@ -193,7 +199,8 @@ impl PixelView {
         let tip = shown.pixel([pos[0] + HEADING_TICK_M * forward[0], pos[1] + HEADING_TICK_M * forward[1]], w, h);
         // Each step from s − 1 to s (the tick last), all white edges first so that none covers a
         // colour.
-        let segments: Vec<([f64; 2], [f64; 2], [u8; 3])> = (1..=t).map(|s| (at(s - 1), at(s), option_rgb(e.options[s - 1]))).chain([(at(t), tip, INK)]).collect();
+        let segments: Vec<([f64; 2], [f64; 2], [u8; 3])> =
+            (1..=t).map(|s| (at(s - 1), at(s), option_rgb(e.options[s - 1]))).chain([(at(t), tip, INK)]).collect();
         for &(a, b, _) in &segments {
             c.line(a, b, TRAIL_WIDTH + 2, PAPER);
         }

@@ -34,13 +34,7 @@ pub fn net(k: usize, seed: u64) -> OptionCriticNet {
 }
 
 /// A minibatch of option `option` with ratios `ratios` and advantage signs `signs`.
-pub fn minibatch(
-    net: &mut OptionCriticNet,
-    option: usize,
-    seed: u64,
-    ratios: &[f64],
-    signs: &[f64],
-) -> Minibatch {
+pub fn minibatch(net: &mut OptionCriticNet, option: usize, seed: u64, ratios: &[f64], signs: &[f64]) -> Minibatch {
     let b = ratios.len();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let obs = DMatrix::from_fn(b, OBS_DIM, |_, _| normal(&mut rng));
@@ -61,14 +55,5 @@ pub fn minibatch(
     let advantages = signs.iter().map(|s| s * (0.5 + rng.gen::<f64>())).collect();
     let returns = (0..b).map(|_| normal(&mut rng)).collect();
     let termination_weight = (0..b).map(|_| normal(&mut rng)).collect();
-    Minibatch {
-        option,
-        obs,
-        actions,
-        old_log_prob,
-        advantages,
-        returns,
-        next_obs,
-        termination_weight,
-    }
+    Minibatch { option, obs, actions, old_log_prob, advantages, returns, next_obs, termination_weight }
 }

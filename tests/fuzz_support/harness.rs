@@ -150,7 +150,11 @@ pub fn kind(debug: &str) -> String {
             break;
         }
     }
-    if out.is_empty() { "?".into() } else { out }
+    if out.is_empty() {
+        "?".into()
+    } else {
+        out
+    }
 }
 
 static STARTED_MS: AtomicU64 = AtomicU64::new(0);
@@ -181,7 +185,13 @@ pub fn failures_dir() -> PathBuf {
 
 /// Runs `n` inputs through `read`: input 0.. are the seeds unmutated, then `make(rng)` inputs.
 /// `read` returns the outcome; a panic is caught and counted.
-pub fn run(reader: &str, n: u64, seeds: &[Vec<u8>], mut make: impl FnMut(&mut ChaCha8Rng) -> Vec<u8>, mut read: impl FnMut(&[u8]) -> Outcome) -> Tally {
+pub fn run(
+    reader: &str,
+    n: u64,
+    seeds: &[Vec<u8>],
+    mut make: impl FnMut(&mut ChaCha8Rng) -> Vec<u8>,
+    mut read: impl FnMut(&[u8]) -> Outcome,
+) -> Tally {
     watchdog();
     let epoch = *EPOCH.get_or_init(Instant::now);
     let seed = seed();
@@ -213,7 +223,8 @@ pub fn run(reader: &str, n: u64, seeds: &[Vec<u8>], mut make: impl FnMut(&mut Ch
             Ok(Outcome::Err(k)) => *t.errors.entry(k).or_default() += 1,
             Err(p) => {
                 t.panics += 1;
-                let msg = p.downcast_ref::<String>().cloned().or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string())).unwrap_or_default();
+                let msg =
+                    p.downcast_ref::<String>().cloned().or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string())).unwrap_or_default();
                 if t.first_panic.is_none() {
                     t.first_panic = Some(format!("input {i}: {msg}"));
                 }

@@ -6,17 +6,50 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
 /// Integers a hostile or damaged length / count / offset field is likely to hold.
-pub const EXTREMES: [u64; 12] = [0, 1, 0x7f, 0xff, 0xffff, 0x7fff_ffff, 0x8000_0000, 0xffff_ffff, 1 << 32, 1 << 60, i64::MAX as u64, u64::MAX];
+pub const EXTREMES: [u64; 12] =
+    [0, 1, 0x7f, 0xff, 0xffff, 0x7fff_ffff, 0x8000_0000, 0xffff_ffff, 1 << 32, 1 << 60, i64::MAX as u64, u64::MAX];
 
 /// Tokens spliced into TOML text by [`mutate_text`].
 const TOML_TOKENS: [&str; 30] = [
-    "[", "]", "[[", "]]", "=", "\"", "'''", "\"\"\"", "{", "}", ",", ".", "#", "\n", "0", "-1", "1e308", "-0.0", "nan", "inf",
-    "18446744073709551616", "9223372036854775807", "true", "[]", "{}", "\"\"", "\"\\u0000\"", "a.b.c", "[[[[[[[[[[[[[[[[", "1979-05-27T07:32:00Z",
+    "[",
+    "]",
+    "[[",
+    "]]",
+    "=",
+    "\"",
+    "'''",
+    "\"\"\"",
+    "{",
+    "}",
+    ",",
+    ".",
+    "#",
+    "\n",
+    "0",
+    "-1",
+    "1e308",
+    "-0.0",
+    "nan",
+    "inf",
+    "18446744073709551616",
+    "9223372036854775807",
+    "true",
+    "[]",
+    "{}",
+    "\"\"",
+    "\"\\u0000\"",
+    "a.b.c",
+    "[[[[[[[[[[[[[[[[",
+    "1979-05-27T07:32:00Z",
 ];
 
 /// A position in `0..n` (0 when `n` is 0).
 fn pos(rng: &mut ChaCha8Rng, n: usize) -> usize {
-    if n == 0 { 0 } else { rng.gen_range(0..n) }
+    if n == 0 {
+        0
+    } else {
+        rng.gen_range(0..n)
+    }
 }
 
 /// One random byte-level mutation of `b` in place (`other` is a second seed for splices).
@@ -88,7 +121,7 @@ fn tokens(text: &str) -> Vec<String> {
     while let Some(c) = chars.next() {
         let mut t = String::from(c);
         if c == '"' {
-            while let Some(d) = chars.next() {
+            for d in chars.by_ref() {
                 t.push(d);
                 if d == '"' || d == '\n' {
                     break;

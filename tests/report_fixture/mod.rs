@@ -10,7 +10,7 @@ use std::sync::OnceLock;
 
 use deoc::algo::config::{Algo, TrainConfig};
 use deoc::envs::EnvOptions;
-use deoc::log::messages::{EventKind, Event};
+use deoc::log::messages::{Event, EventKind};
 use deoc::log::{IterationMetrics, RunLog, Topic};
 use deoc::plot::fourrooms::{write_steps_figure, StepsCurve, StepsFigure};
 use deoc::train::{run, Display};
@@ -51,9 +51,18 @@ pub fn write_tmaze_run(dir: &Path, algo: &str, k: u64, seed: u64, kill_after: Op
     let stem = format!("tmaze-{algo}-s{seed}-20270101T000000Z");
     let scratch = dir.join("scratch");
     let mut log = RunLog::create(if kill_after.is_some() { &scratch } else { dir }, &stem).unwrap();
-    log.write_config(&json!({"task": "tmaze", "algorithm": algo, "seed": seed, "num_options": k, "total_steps": TMAZE_ITERATIONS * STEPS})).unwrap();
+    log.write_config(&json!({"task": "tmaze", "algorithm": algo, "seed": seed, "num_options": k, "total_steps": TMAZE_ITERATIONS * STEPS}))
+        .unwrap();
     let overrides = if k == 3 { r#"{"num_options":3}"# } else { "{}" };
-    log.write_metadata("sweep", BTreeMap::from([("experiment".to_string(), "transfer".to_string()), ("run".to_string(), stem.clone()), ("overrides".to_string(), overrides.to_string())])).unwrap();
+    log.write_metadata(
+        "sweep",
+        BTreeMap::from([
+            ("experiment".to_string(), "transfer".to_string()),
+            ("run".to_string(), stem.clone()),
+            ("overrides".to_string(), overrides.to_string()),
+        ]),
+    )
+    .unwrap();
     let (eval, traj) = (topic("/eval/episode"), topic("/train/trajectory"));
     for i in 0..TMAZE_ITERATIONS {
         let t = i * 1_000_000;
@@ -62,22 +71,28 @@ pub fn write_tmaze_run(dir: &Path, algo: &str, k: u64, seed: u64, kill_after: Op
             e.details = json!({"removed": "goal_right"});
             log.log_message(t, &e).unwrap();
         }
-        let opts = if algo == "ppo" { vec![STEPS] } else { (0..k).map(|o| if o == 0 { 700 - 5 * i } else { (300 + 5 * i) / (k - 1) }).collect() };
+        let opts =
+            if algo == "ppo" { vec![STEPS] } else { (0..k).map(|o| if o == 0 { 700 - 5 * i } else { (300 + 5 * i) / (k - 1) }).collect() };
         let m = IterationMetrics {
             iteration: i,
             global_step: (i + 1) * STEPS,
             episode_return_mean: Some(tmaze_return(algo, k, seed, i)),
             episodes: 2,
             option_steps: opts,
-            termination_rate: (algo != "ppo").then(|| 0.05 + 0.002 * i as f64 + 0.01 * seed as f64 + 0.02 * (k as f64 - 2.0)),
-            mean_option_duration: (algo != "ppo").then(|| 20.0 - 0.2 * i as f64 + seed as f64),
+            termination_rate: (algo != "ppo").then_some(0.05 + 0.002 * i as f64 + 0.01 * seed as f64 + 0.02 * (k as f64 - 2.0)),
+            mean_option_duration: (algo != "ppo").then_some(20.0 - 0.2 * i as f64 + seed as f64),
             ..Default::default()
         };
         log.log_message(t, &m).unwrap();
         if (i + 1) % 5 == 0 {
             for e in 0..3 {
                 let r = tmaze_return(algo, k, seed, i) + 0.05 * e as f64;
-                log.log(&eval, t, &json!({"iteration": i + 1, "global_step": (i + 1) * STEPS, "episode": e, "return": r, "length": 120 + e})).unwrap();
+                log.log(
+                    &eval,
+                    t,
+                    &json!({"iteration": i + 1, "global_step": (i + 1) * STEPS, "episode": e, "return": r, "length": 120 + e}),
+                )
+                .unwrap();
             }
         }
         if algo != "ppo" && i % 6 == 0 {
@@ -109,7 +124,11 @@ pub fn write_tmaze_run(dir: &Path, algo: &str, k: u64, seed: u64, kill_after: Op
             return dst;
         }
     }
-    log.log_message(TMAZE_ITERATIONS * 1_000_000, &Event::new(EventKind::RunEnd, TMAZE_ITERATIONS * STEPS, TMAZE_ITERATIONS, "budget reached")).unwrap();
+    log.log_message(
+        TMAZE_ITERATIONS * 1_000_000,
+        &Event::new(EventKind::RunEnd, TMAZE_ITERATIONS * STEPS, TMAZE_ITERATIONS, "budget reached"),
+    )
+    .unwrap();
     log.finish().unwrap();
     log.path().to_path_buf()
 }
@@ -144,8 +163,19 @@ pub fn sweep() -> &'static Path {
         write_tmaze_run(&root.join("transfer").join("tmaze-oc-k2-s1"), "oc", 2, 1, Some(25));
         std::fs::write(root.join("transfer").join("tmaze-oc-k2-s1").join("broken.mcap"), b"this is not an MCAP file").unwrap();
         let fr = root.join("fourrooms");
-        let curve = |label: &str, m: f64| StepsCurve { label: label.into(), mean: (0..50).map(|e| m * 500.0 / (1.0 + e as f64)).collect(), std: vec![5.0; 50] };
-        let fig = StepsFigure { title: "four-rooms".into(), curves: vec![curve("OC", 1.0), curve("TDEOC", 0.8)], goal_move_episode: Some(25), y_max: 500.0, band_std: 0.5, x_caption: "episode".into() };
+        let curve = |label: &str, m: f64| StepsCurve {
+            label: label.into(),
+            mean: (0..50).map(|e| m * 500.0 / (1.0 + e as f64)).collect(),
+            std: vec![5.0; 50],
+        };
+        let fig = StepsFigure {
+            title: "four-rooms".into(),
+            curves: vec![curve("OC", 1.0), curve("TDEOC", 0.8)],
+            goal_move_episode: Some(25),
+            y_max: 500.0,
+            band_std: 0.5,
+            x_caption: "episode".into(),
+        };
         write_steps_figure(&fig, &fr.join("fig4_2_steps.png"), &fr.join("fig4_2_steps.svg")).unwrap();
         root
     })

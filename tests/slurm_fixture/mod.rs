@@ -56,7 +56,8 @@ pub struct JobRecord {
 }
 
 /// States after which a job does not run again (a requeued job goes back to `PENDING`).
-pub const FINAL_STATES: [&str; 9] = ["COMPLETED", "FAILED", "CANCELLED", "TIMEOUT", "NODE_FAIL", "PREEMPTED", "OUT_OF_MEMORY", "BOOT_FAIL", "DEADLINE"];
+pub const FINAL_STATES: [&str; 9] =
+    ["COMPLETED", "FAILED", "CANCELLED", "TIMEOUT", "NODE_FAIL", "PREEMPTED", "OUT_OF_MEMORY", "BOOT_FAIL", "DEADLINE"];
 
 const SCRIPT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/scripts/slurm-local");
 /// `scripts/slurm-local` exit codes that mean "cannot run here" rather than "broken".
@@ -86,18 +87,31 @@ pub fn output_text(out: &Output) -> String {
 
 /// Runs `scripts/slurm-local CMD --dir DIR EXTRA…` (the one implementation of starting and stopping).
 pub fn slurm_local(cmd: &str, dir: &Path, extra: &[&str]) -> Output {
-    Command::new("bash").arg(SCRIPT).arg(cmd).arg("--dir").arg(dir).args(extra).output().unwrap_or_else(|e| panic!("cannot run {SCRIPT}: {e}"))
+    Command::new("bash")
+        .arg(SCRIPT)
+        .arg(cmd)
+        .arg("--dir")
+        .arg(dir)
+        .args(extra)
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run {SCRIPT}: {e}"))
 }
 
 /// True if /proc/PID exists and is not a zombie.
 pub fn pid_alive(pid: u32) -> bool {
-    std::fs::read_to_string(format!("/proc/{pid}/stat")).map(|s| s.rsplit_once(") ").map(|(_, rest)| !rest.starts_with('Z')).unwrap_or(false)).unwrap_or(false)
+    std::fs::read_to_string(format!("/proc/{pid}/stat"))
+        .map(|s| s.rsplit_once(") ").map(|(_, rest)| !rest.starts_with('Z')).unwrap_or(false))
+        .unwrap_or(false)
 }
 
 /// Where the fixture's folders go: the temp dir, or /tmp if that path is long (unix socket
 /// paths under it are limited to 108 bytes).
 fn base_dir() -> PathBuf {
-    if std::env::temp_dir().as_os_str().len() > 40 { PathBuf::from("/tmp") } else { std::env::temp_dir() }
+    if std::env::temp_dir().as_os_str().len() > 40 {
+        PathBuf::from("/tmp")
+    } else {
+        std::env::temp_dir()
+    }
 }
 
 /// Stops the clusters of test processes that died without dropping their fixture (killed
@@ -106,7 +120,9 @@ fn stop_orphans() {
     let Ok(entries) = std::fs::read_dir(base_dir()) else { return };
     for entry in entries.flatten() {
         let name = entry.file_name().to_string_lossy().into_owned();
-        let Some(owner) = name.strip_prefix("deoc-slurm-").and_then(|r| r.split('-').next()).and_then(|p| p.parse::<u32>().ok()) else { continue };
+        let Some(owner) = name.strip_prefix("deoc-slurm-").and_then(|r| r.split('-').next()).and_then(|p| p.parse::<u32>().ok()) else {
+            continue;
+        };
         if owner != std::process::id() && !pid_alive(owner) && entry.path().join(".slurm-local").exists() {
             eprintln!("stopping the Slurm of dead test process {owner} in {}", entry.path().display());
             slurm_local("down", &entry.path(), &[]);
@@ -240,7 +256,16 @@ impl LocalSlurm {
     pub fn tasks(&self, job: u64) -> Vec<TaskState> {
         let out = self
             .command("squeue")
-            .args(["-h", "-t", "all", "-r", "-j", &job.to_string(), "-O", "JobID:|,ArrayJobID:|,ArrayTaskID:|,State:|,RestartCnt:|,Reason:|"])
+            .args([
+                "-h",
+                "-t",
+                "all",
+                "-r",
+                "-j",
+                &job.to_string(),
+                "-O",
+                "JobID:|,ArrayJobID:|,ArrayTaskID:|,State:|,RestartCnt:|,Reason:|",
+            ])
             .output()
             .expect("run squeue");
         if !out.status.success() {
@@ -250,7 +275,8 @@ impl LocalSlurm {
             }
             panic!("squeue failed: {text}\n{}", self.log_tails());
         }
-        let mut tasks: Vec<TaskState> = String::from_utf8_lossy(&out.stdout).lines().filter(|l| !l.trim().is_empty()).map(parse_squeue_line).collect();
+        let mut tasks: Vec<TaskState> =
+            String::from_utf8_lossy(&out.stdout).lines().filter(|l| !l.trim().is_empty()).map(parse_squeue_line).collect();
         tasks.sort_by_key(|t| (t.array_task_id, t.job_id));
         tasks
     }
@@ -304,7 +330,9 @@ impl LocalSlurm {
 fn parse_squeue_line(line: &str) -> TaskState {
     let f: Vec<&str> = line.split('|').collect();
     fn field<T: std::str::FromStr>(line: &str, f: &[&str], i: usize) -> T {
-        f.get(i).and_then(|v| v.parse().ok()).unwrap_or_else(|| panic!("unexpected squeue line {line:?} (want JobID|ArrayJobID|ArrayTaskID|State|RestartCnt|Reason|)"))
+        f.get(i)
+            .and_then(|v| v.parse().ok())
+            .unwrap_or_else(|| panic!("unexpected squeue line {line:?} (want JobID|ArrayJobID|ArrayTaskID|State|RestartCnt|Reason|)"))
     }
     TaskState {
         job_id: field(line, &f, 0),

@@ -53,13 +53,17 @@ pub fn status_json(file: &Path, out: &Path) -> Vec<Value> {
 
 /// The one run log (first part) in a run folder, read with all its parts.
 pub fn run_record(run_dir: &Path) -> RunRecord {
-    let first = std::fs::read_dir(run_dir).unwrap().map(|e| e.unwrap().path()).find(|p| p.to_string_lossy().ends_with("Z.mcap")).expect("a log");
+    let first =
+        std::fs::read_dir(run_dir).unwrap().map(|e| e.unwrap().path()).find(|p| p.to_string_lossy().ends_with("Z.mcap")).expect("a log");
     read_run(&first).unwrap()
 }
 
 /// The metrics without the wall-clock fields.
 pub fn deterministic(r: &RunRecord) -> Vec<IterationMetrics> {
-    r.iterations.iter().map(|m| IterationMetrics { wall_time_s: 0.0, env_steps_per_s: 0.0, update_s: 0.0, rollout_s: 0.0, ..m.clone() }).collect()
+    r.iterations
+        .iter()
+        .map(|m| IterationMetrics { wall_time_s: 0.0, env_steps_per_s: 0.0, update_s: 0.0, rollout_s: 0.0, ..m.clone() })
+        .collect()
 }
 
 /// Asserts that the run in `b` is the run in `a` bit for bit (metrics and episodes).
@@ -71,7 +75,11 @@ pub fn assert_same_run(a: &Path, b: &Path) {
 
 /// Iterations done by the run in `run_dir`, from its progress file (0 before the first).
 pub fn progress_iteration(run_dir: &Path) -> u64 {
-    std::fs::read(run_dir.join("progress.json")).ok().and_then(|b| serde_json::from_slice::<Value>(&b).ok()).and_then(|v| v["iteration"].as_u64()).unwrap_or(0)
+    std::fs::read(run_dir.join("progress.json"))
+        .ok()
+        .and_then(|b| serde_json::from_slice::<Value>(&b).ok())
+        .and_then(|v| v["iteration"].as_u64())
+        .unwrap_or(0)
 }
 
 /// The files under `dir` (recursively) whose names end with `suffix`.
@@ -92,7 +100,11 @@ pub fn files_ending(dir: &Path, suffix: &str) -> Vec<PathBuf> {
 pub fn write_stale_lock(run_dir: &Path) {
     std::fs::create_dir_all(run_dir).unwrap();
     let host = std::fs::read_to_string("/proc/sys/kernel/hostname").unwrap();
-    std::fs::write(run_dir.join("run.lock"), format!(r#"{{"pid": 4194000, "host": "{}", "started_utc": "x", "slurm_job_id": null}}"#, host.trim())).unwrap();
+    std::fs::write(
+        run_dir.join("run.lock"),
+        format!(r#"{{"pid": 4194000, "host": "{}", "started_utc": "x", "slurm_job_id": null}}"#, host.trim()),
+    )
+    .unwrap();
 }
 
 /// Polls `done` every 10 ms until it holds; fails with `what` after `limit`. Returns the wait.

@@ -46,7 +46,8 @@ pub fn train(c: TrainConfig, dir: &Path, eval: EvalSettings) -> (RunSummary, Run
 
 /// The `/eval/episode` records of the last evaluation round.
 pub fn last_evaluation(r: &RunRecord) -> Vec<EvalEpisodeRecord> {
-    let all: Vec<EvalEpisodeRecord> = r.other_topics["/eval/episode"].iter().map(|m| serde_json::from_value(m.json.clone()).unwrap()).collect();
+    let all: Vec<EvalEpisodeRecord> =
+        r.other_topics["/eval/episode"].iter().map(|m| serde_json::from_value(m.json.clone()).unwrap()).collect();
     let last = all.iter().map(|e| e.iteration).max().unwrap();
     all.into_iter().filter(|e| e.iteration == last).collect()
 }

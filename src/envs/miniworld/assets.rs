@@ -93,7 +93,8 @@ pub fn obj_extents(text: &str) -> Result<MeshExtents, String> {
         let mut tokens = line.split_whitespace();
         match tokens.next() {
             Some("v") => {
-                let v: Vec<f64> = tokens.take(3).map(str::parse).collect::<Result<_, _>>().map_err(|e| format!("line {}: bad vertex ({e})", n + 1))?;
+                let v: Vec<f64> =
+                    tokens.take(3).map(str::parse).collect::<Result<_, _>>().map_err(|e| format!("line {}: bad vertex ({e})", n + 1))?;
                 let v: [f64; 3] = v.try_into().map_err(|_| format!("line {}: a vertex needs 3 coordinates", n + 1))?;
                 vertices.push(v);
             }

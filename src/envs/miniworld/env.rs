@@ -75,7 +75,11 @@ impl MiniWorldEnv {
     /// Builds the task's world and model and makes the renderer (on this thread).
     pub fn new(task: Box<dyn MiniWorldTask>, config: MiniWorldConfig) -> Result<MiniWorldEnv, MiniWorldError> {
         if config.obs_width == 0 || config.obs_height == 0 {
-            return Err(MiniWorldError::BadSetting { setting: "obs_width x obs_height", value: format!("{}x{}", config.obs_width, config.obs_height), expected: "both at least 1" });
+            return Err(MiniWorldError::BadSetting {
+                setting: "obs_width x obs_height",
+                value: format!("{}x{}", config.obs_width, config.obs_height),
+                expected: "both at least 1",
+            });
         }
         let assets = Assets::locate(config.assets_dir.as_deref());
         let rooms = task.rooms()?;
@@ -90,7 +94,10 @@ impl MiniWorldEnv {
             mesh_radii.push(extents.radius(scale));
         }
         let offscreen = (config.obs_width.max(config.top_view_size.0), config.obs_height.max(config.top_view_size.1));
-        let xml = world_xml(&WorldModelSpec { name: task.name(), rooms: &rooms, meshes: &meshes, offscreen, samples: config.msaa_samples }, &assets)?;
+        let xml = world_xml(
+            &WorldModelSpec { name: task.name(), rooms: &rooms, meshes: &meshes, offscreen, samples: config.msaa_samples },
+            &assets,
+        )?;
         let model = Arc::new(Model::from_xml_str_named(&xml, &format!("generated MJCF of {}", task.name()))?);
         let data = Data::new(model.clone())?;
         let renderer = Renderer::new(model, config.obs_width, config.obs_height)?;
@@ -103,7 +110,12 @@ impl MiniWorldEnv {
         };
         let empty_world = World::new(rooms);
         let p = &config.params;
-        let camera = AgentCamera { height: p.cam_height.default, fwd_disp: p.cam_fwd_disp.default, pitch_deg: p.cam_pitch.default, fov_y_deg: p.cam_fov_y.default };
+        let camera = AgentCamera {
+            height: p.cam_height.default,
+            fwd_disp: p.cam_fwd_disp.default,
+            pitch_deg: p.cam_pitch.default,
+            fov_y_deg: p.cam_fov_y.default,
+        };
         Ok(MiniWorldEnv {
             obs: vec![0; renderer.frame_len()],
             world: empty_world.clone(),
@@ -150,12 +162,23 @@ impl MiniWorldEnv {
     /// MiniWorld's `near(box)`: distance to the box < box radius + agent radius + 1.1 · max_forward_step.
     pub fn near_goal(&self) -> bool {
         let threshold = |r: f64| r + AGENT_RADIUS + 1.1 * self.config.params.max_forward_step();
-        self.world.entities.iter().filter(|e| e.kind == EntityKind::GoalBox).any(|e| (e.pos[0] - self.agent.pos[0]).hypot(e.pos[1] - self.agent.pos[1]) < threshold(e.radius))
+        self.world
+            .entities
+            .iter()
+            .filter(|e| e.kind == EntityKind::GoalBox)
+            .any(|e| (e.pos[0] - self.agent.pos[0]).hypot(e.pos[1] - self.agent.pos[1]) < threshold(e.radius))
     }
 
     /// The state to save (see [`MiniWorldState`]).
     pub fn save_state(&self) -> MiniWorldState {
-        MiniWorldState { task: self.spec.name.to_string(), entities: self.world.entities.clone(), agent: self.agent, rng: self.rng.clone(), step_count: self.step_count, needs_reset: self.needs_reset }
+        MiniWorldState {
+            task: self.spec.name.to_string(),
+            entities: self.world.entities.clone(),
+            agent: self.agent,
+            rng: self.rng.clone(),
+            step_count: self.step_count,
+            needs_reset: self.needs_reset,
+        }
     }
 
     /// Continues from a state saved by the same task; renders its observation.
@@ -164,8 +187,14 @@ impl MiniWorldEnv {
             return Err(MiniWorldError::BadSetting { setting: "saved state's task", value: s.task.clone(), expected: self.spec.name });
         }
         let meshes = s.entities.iter().filter(|e| matches!(e.kind, EntityKind::Mesh(_))).count();
-        if s.entities.iter().any(|e| matches!(e.kind, EntityKind::Mesh(i) if i >= self.mesh_radii.len())) || (!s.entities.is_empty() && meshes != self.mesh_radii.len()) {
-            return Err(MiniWorldError::BadSetting { setting: "saved state's entities", value: s.entities.len().to_string(), expected: "the entities of this task's world" });
+        if s.entities.iter().any(|e| matches!(e.kind, EntityKind::Mesh(i) if i >= self.mesh_radii.len()))
+            || (!s.entities.is_empty() && meshes != self.mesh_radii.len())
+        {
+            return Err(MiniWorldError::BadSetting {
+                setting: "saved state's entities",
+                value: s.entities.len().to_string(),
+                expected: "the entities of this task's world",
+            });
         }
         self.world = self.empty_world.clone();
         self.world.entities = s.entities.clone();
@@ -188,7 +217,11 @@ impl MiniWorldEnv {
     /// (for reference comparisons and tests; the step count is kept).
     pub fn set_poses(&mut self, agent_pos: [f64; 2], agent_dir: f64, entity_poses: &[([f64; 2], f64)]) -> Result<&[u8], MiniWorldError> {
         if entity_poses.len() != self.world.entities.len() {
-            return Err(MiniWorldError::BadSetting { setting: "entity poses", value: entity_poses.len().to_string(), expected: "one pose per entity of the episode (call reset first)" });
+            return Err(MiniWorldError::BadSetting {
+                setting: "entity poses",
+                value: entity_poses.len().to_string(),
+                expected: "one pose per entity of the episode (call reset first)",
+            });
         }
         for (e, &(pos, dir)) in self.world.entities.iter_mut().zip(entity_poses) {
             e.pos = pos;
@@ -250,7 +283,11 @@ impl MiniWorldEnv {
     pub fn top_view_of(&mut self, region: TopRegion) -> Result<(Vec<u8>, TopRegion), MiniWorldError> {
         let (w, h) = self.config.top_view_size;
         if w == 0 || h == 0 {
-            return Err(MiniWorldError::BadSetting { setting: "top_view_size", value: format!("{w}x{h}"), expected: "a size of at least 1x1, set before the task is made (it sizes the offscreen buffer)" });
+            return Err(MiniWorldError::BadSetting {
+                setting: "top_view_size",
+                value: format!("{w}x{h}"),
+                expected: "a size of at least 1x1, set before the task is made (it sizes the offscreen buffer)",
+            });
         }
         if self.top_renderer.is_none() {
             let mut r = Renderer::new(self.data.model().clone(), w, h)?;
@@ -334,7 +371,8 @@ impl PixelEnv for MiniWorldEnv {
             self.rng = ChaCha8Rng::seed_from_u64(s);
         }
         self.world = self.empty_world.clone();
-        let mut placer = Placer { world: &mut self.world, rng: &mut self.rng, version: self.config.placement, mesh_radii: &self.mesh_radii };
+        let mut placer =
+            Placer { world: &mut self.world, rng: &mut self.rng, version: self.config.placement, mesh_radii: &self.mesh_radii };
         let (pos, dir) = self.task.place(&mut placer)?;
         let p = self.config.params;
         let mut rng = self.config.domain_rand.then_some(&mut self.rng);
@@ -358,7 +396,11 @@ impl PixelEnv for MiniWorldEnv {
         if self.needs_reset {
             return Err(MiniWorldError::NeedsReset { task: self.spec.name });
         }
-        let act = Action::from_index(action).filter(|_| action < self.spec.n_actions).ok_or(MiniWorldError::BadAction { task: self.spec.name, action, n: self.spec.n_actions })?;
+        let act = Action::from_index(action).filter(|_| action < self.spec.n_actions).ok_or(MiniWorldError::BadAction {
+            task: self.spec.name,
+            action,
+            n: self.spec.n_actions,
+        })?;
         self.step_count += 1;
         let p = self.config.params;
         let mut rng = self.config.domain_rand.then_some(&mut self.rng);

@@ -111,7 +111,10 @@ pub fn slab_mesh(poly: &Polygon) -> SlabMesh {
     let n = poly.vertices.len();
     let normal = to_mujoco(poly.normal);
     let front: Vec<Point3> = poly.vertices.iter().map(|&v| to_mujoco(v)).collect();
-    let back: Vec<Point3> = front.iter().map(|v| [v[0] - SLAB_THICKNESS * normal[0], v[1] - SLAB_THICKNESS * normal[1], v[2] - SLAB_THICKNESS * normal[2]]).collect();
+    let back: Vec<Point3> = front
+        .iter()
+        .map(|v| [v[0] - SLAB_THICKNESS * normal[0], v[1] - SLAB_THICKNESS * normal[1], v[2] - SLAB_THICKNESS * normal[2]])
+        .collect();
     let vertices = [front, back].concat();
     let normals = (0..2 * n).map(|i| if i < n { normal } else { [-normal[0], -normal[1], -normal[2]] }).collect();
     let uv: Vec<[f64; 2]> = poly.texcoords.iter().map(|t| [t[0], -t[1]]).collect();
@@ -199,7 +202,13 @@ pub fn world_xml(spec: &WorldModelSpec<'_>, assets: &Assets) -> Result<String, M
     let tri = vec![[r, 0.0, 0.0], [-0.75 * r, 0.0, -0.75 * r], [-0.75 * r, 0.0, 0.75 * r]];
     let marker = Polygon { texture: "", vertices: tri, texcoords: vec![[0.0, 0.0]; 3], normal: [0.0, 1.0, 0.0], ceiling: false };
     let m = slab_mesh(&marker);
-    let _ = writeln!(x, r#"    <mesh name="agent_marker" vertex="{}" normal="{}" face="{}"/>"#, join(&m.vertices, |p| fmt3(*p)), join(&m.normals, |p| fmt3(*p)), join(&m.faces, |p| format!("{} {} {}", p[0], p[1], p[2])));
+    let _ = writeln!(
+        x,
+        r#"    <mesh name="agent_marker" vertex="{}" normal="{}" face="{}"/>"#,
+        join(&m.vertices, |p| fmt3(*p)),
+        join(&m.normals, |p| fmt3(*p)),
+        join(&m.faces, |p| format!("{} {} {}", p[0], p[1], p[2]))
+    );
     let toward = to_mujoco(light_direction(LIGHT_POS));
     let shine = fmt3([-toward[0], -toward[1], -toward[2]]);
     let (a, d) = (LIGHT_AMBIENT, LIGHT_DIFFUSE);
@@ -215,7 +224,10 @@ pub fn world_xml(spec: &WorldModelSpec<'_>, assets: &Assets) -> Result<String, M
         let _ = writeln!(x, r#"    <geom name="poly{i}" type="mesh" mesh="poly{i}" material="{}" group="{group}"/>"#, poly.texture);
     }
     let h = BOX_SIZE / 2.0;
-    let _ = writeln!(x, r#"    <body name="goal_box"><freejoint/><geom type="box" size="{h} {h} {h}" pos="0 0 {h}" material="goal_box"/></body>"#);
+    let _ = writeln!(
+        x,
+        r#"    <body name="goal_box"><freejoint/><geom type="box" size="{h} {h} {h}" pos="0 0 {h}" material="goal_box"/></body>"#
+    );
     // Rx(+90°) turns the OBJ's y-up into MuJoCo's z-up; the shift is MiniWorld's re-centring.
     let q = std::f64::consts::FRAC_1_SQRT_2;
     for (i, mesh) in spec.meshes.iter().enumerate() {

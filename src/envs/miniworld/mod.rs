@@ -52,7 +52,8 @@ pub use tmaze::{TMaze, TMazeGoal};
 use crate::envs::StepOutcome;
 
 /// Names of the pixel tasks, as typed on the command line.
-pub const PIXEL_TASK_NAMES: [&str; 5] = [oneroom::ONEROOM_NAME, tmaze::TMAZE_NAME, sidewalk::SIDEWALK_NAME, tmaze::TMAZE_LEFT_NAME, tmaze::TMAZE_RIGHT_NAME];
+pub const PIXEL_TASK_NAMES: [&str; 5] =
+    [oneroom::ONEROOM_NAME, tmaze::TMAZE_NAME, sidewalk::SIDEWALK_NAME, tmaze::TMAZE_LEFT_NAME, tmaze::TMAZE_RIGHT_NAME];
 
 /// Sizes of a pixel task.
 #[derive(Debug, Clone, PartialEq, Eq)]

@@ -84,7 +84,12 @@ impl Room {
     pub fn bounds(&self) -> (f64, f64, f64, f64) {
         let xs = self.outline.iter().map(|p| p[0]);
         let zs = self.outline.iter().map(|p| p[1]);
-        (xs.clone().fold(f64::INFINITY, f64::min), xs.fold(f64::NEG_INFINITY, f64::max), zs.clone().fold(f64::INFINITY, f64::min), zs.fold(f64::NEG_INFINITY, f64::max))
+        (
+            xs.clone().fold(f64::INFINITY, f64::min),
+            xs.fold(f64::NEG_INFINITY, f64::max),
+            zs.clone().fold(f64::INFINITY, f64::min),
+            zs.fold(f64::NEG_INFINITY, f64::max),
+        )
     }
 
     /// Bounding-box area (MiniWorld's "approximate surface area", which weights room choice).
@@ -195,12 +200,13 @@ pub enum Span {
 pub fn connect_rooms(a: &mut Room, b: &mut Room, span: Span) -> Result<(), MiniWorldError> {
     let facing = (0..a.outline.len()).find_map(|ia| {
         let na = a.edge_normal(ia);
-        (0..b.outline.len()).find(|&ib| {
-            let nb = b.edge_normal(ib);
-            let d = [b.outline[ib][0] - a.outline[ia][0], b.outline[ib][1] - a.outline[ia][1]];
-            na[0] * nb[0] + na[1] * nb[1] <= -0.9 && na[0] * d[0] + na[1] * d[1] <= 0.05
-        })
-        .map(|ib| (ia, ib))
+        (0..b.outline.len())
+            .find(|&ib| {
+                let nb = b.edge_normal(ib);
+                let d = [b.outline[ib][0] - a.outline[ia][0], b.outline[ib][1] - a.outline[ia][1]];
+                na[0] * nb[0] + na[1] * nb[1] <= -0.9 && na[0] * d[0] + na[1] * d[1] <= 0.05
+            })
+            .map(|ib| (ia, ib))
     });
     let (ia, ib) = facing.ok_or(MiniWorldError::RoomsNotAdjacent)?;
     let range = |room: &Room, edge: usize| -> Result<(f64, f64), MiniWorldError> {

@@ -66,7 +66,8 @@ impl MiniWorldTask for TMaze {
     /// area and the box lands within its radius of the target (pixel-tasks.md §4).
     fn place(&self, placer: &mut Placer<'_>) -> Result<([f64; 2], f64), MiniWorldError> {
         let (_, _, z0, z1) = placer.world.rooms()[CROSSBAR].bounds();
-        let target = |t: [f64; 2]| PlaceRequest { min_x: Some(t[0]), max_x: Some(t[0]), min_z: Some(t[1]), max_z: Some(t[1]), ..Default::default() };
+        let target =
+            |t: [f64; 2]| PlaceRequest { min_x: Some(t[0]), max_x: Some(t[0]), min_z: Some(t[1]), max_z: Some(t[1]), ..Default::default() };
         let req = match self.goal {
             TMazeGoal::RandomArm => {
                 if placer.rng.gen_range(0..2) == 0 {

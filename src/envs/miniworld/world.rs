@@ -85,14 +85,20 @@ impl World {
 
     /// (min_x, max_x, min_z, max_z) over all rooms.
     pub fn bounds(&self) -> (f64, f64, f64, f64) {
-        self.rooms.iter().map(Room::bounds).fold((f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY), |a, b| (a.0.min(b.0), a.1.max(b.1), a.2.min(b.2), a.3.max(b.3)))
+        self.rooms.iter().map(Room::bounds).fold((f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY), |a, b| {
+            (a.0.min(b.0), a.1.max(b.1), a.2.min(b.2), a.3.max(b.3))
+        })
     }
 
     /// MiniWorld's `intersect`: a circle of `radius` at `pos` is closer than `radius` to a wall
     /// segment, or closer than `radius + r` to an entity of radius r (entity `skip` excepted).
     pub fn intersects(&self, pos: [f64; 2], radius: f64, skip: Option<usize>) -> bool {
         self.segments.iter().any(|s| distance_to_segment(pos, s) < radius)
-            || self.entities.iter().enumerate().any(|(i, e)| Some(i) != skip && (e.pos[0] - pos[0]).hypot(e.pos[1] - pos[1]) < radius + e.radius)
+            || self
+                .entities
+                .iter()
+                .enumerate()
+                .any(|(i, e)| Some(i) != skip && (e.pos[0] - pos[0]).hypot(e.pos[1] - pos[1]) < radius + e.radius)
     }
 
     /// Picks a room index with probability proportional to area, from one uniform draw
@@ -114,7 +120,13 @@ impl World {
     /// per try a room (if none is given: 1 draw) and a uniform 3-vector (3 draws, y = 0) over
     /// the bounds shrunk (2020) or grown (2.1.0) by the radius, until the point is strictly
     /// inside the room and collides with nothing; then the yaw (1 draw) unless given.
-    pub fn sample_placement(&self, rng: &mut impl Rng, req: &PlaceRequest, radius: f64, version: PlacementVersion) -> Result<([f64; 2], f64), MiniWorldError> {
+    pub fn sample_placement(
+        &self,
+        rng: &mut impl Rng,
+        req: &PlaceRequest,
+        radius: f64,
+        version: PlacementVersion,
+    ) -> Result<([f64; 2], f64), MiniWorldError> {
         let yaw = |rng: &mut dyn rand::RngCore| req.dir.unwrap_or_else(|| rng.gen_range(-PI..PI));
         if let Some(pos) = req.pos {
             return Ok((pos, yaw(rng)));
@@ -142,7 +154,14 @@ impl World {
     }
 
     /// Places an entity as [`World::sample_placement`] does and adds it; returns its index.
-    pub fn place(&mut self, rng: &mut impl Rng, kind: EntityKind, radius: f64, req: &PlaceRequest, version: PlacementVersion) -> Result<usize, MiniWorldError> {
+    pub fn place(
+        &mut self,
+        rng: &mut impl Rng,
+        kind: EntityKind,
+        radius: f64,
+        req: &PlaceRequest,
+        version: PlacementVersion,
+    ) -> Result<usize, MiniWorldError> {
         let (pos, dir) = self.sample_placement(rng, req, radius, version)?;
         self.entities.push(Entity { kind, pos, dir, radius });
         Ok(self.entities.len() - 1)

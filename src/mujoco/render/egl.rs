@@ -162,7 +162,8 @@ impl Egl {
             return Err(RenderError::NoDisplay { step: "eglInitialize", code: self.error() });
         }
         // SAFETY: initialised display; EGL_VENDOR/EGL_VERSION are valid queries.
-        let (vendor, version) = unsafe { (c_text((self.query_string)(display, EGL_VENDOR)), c_text((self.query_string)(display, EGL_VERSION))) };
+        let (vendor, version) =
+            unsafe { (c_text((self.query_string)(display, EGL_VENDOR)), c_text((self.query_string)(display, EGL_VERSION))) };
         self.display = display;
         self.description = format!("EGL {version} ({vendor}, surfaceless)");
         Ok(self)
@@ -236,7 +237,13 @@ impl EglContext {
         }
         let mut made = EglContext { egl, context, description: String::new() };
         made.make_current()?;
-        made.description = format!("{} {} (OpenGL {}), {}", made.gl_string(GL_VENDOR), made.gl_string(GL_RENDERER), made.gl_string(GL_VERSION), egl.description);
+        made.description = format!(
+            "{} {} (OpenGL {}), {}",
+            made.gl_string(GL_VENDOR),
+            made.gl_string(GL_RENDERER),
+            made.gl_string(GL_VERSION),
+            egl.description
+        );
         let renderer = made.gl_string(GL_RENDERER);
         if !renderer.contains("llvmpipe") {
             return Err(RenderError::NotSoftware { renderer });

@@ -46,7 +46,11 @@ pub struct CameraPose {
 
 fn normalised(v: [f64; 3]) -> [f64; 3] {
     let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-    if n > 0.0 { [v[0] / n, v[1] / n, v[2] / n] } else { v }
+    if n > 0.0 {
+        [v[0] / n, v[1] / n, v[2] / n]
+    } else {
+        v
+    }
 }
 
 fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
@@ -206,7 +210,10 @@ impl Renderer {
     /// width × height × 3 bytes, row 0 at the top.
     pub fn render(&mut self, data: &mut Data, camera: &CameraPose, rgb: &mut [u8]) -> Result<(), RenderError> {
         if !Arc::ptr_eq(data.model(), &self.model) {
-            return Err(RenderError::OtherModel { data_model: data.model().origin().to_string(), renderer_model: self.model.origin().to_string() });
+            return Err(RenderError::OtherModel {
+                data_model: data.model().origin().to_string(),
+                renderer_model: self.model.origin().to_string(),
+            });
         }
         let expected = self.frame_len();
         if rgb.len() != expected {

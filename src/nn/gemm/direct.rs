@@ -14,7 +14,7 @@
 //! matrixmultiply, which also packs A on every call (a 266·B-row im2col table for the first
 //! convolution), A is never copied when row-major. If A has at least as many rows as B
 //! columns, each row block passes over every strip, else each strip over every row block.
-//! `mujoco-train bench cnn-gemm` measures both kernels on the CNN's products beside the FMA
+//! `mujoco-train bench kernels` measures both kernels on the CNN's products beside the FMA
 //! peak of the core.
 //!
 //! Each element of C is Σ_l A[i][l]·B[l][j] over depth blocks of 256 (l = 0…255, 256…511, …):
@@ -210,7 +210,18 @@ fn pack_a(a: &MatRef<'_, f32>, k0: usize, kc: usize, blocks: &[(usize, usize)], 
 /// packed B), by the micro-kernel of its sizes.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn tile<S: Simd, const NV: usize, const MR: usize>(simd: S, c: &mut MatMut<'_, f32>, a: ABlock<'_>, b_pack: &[f32], kc: usize, i: usize, rows: usize, j: usize, width: usize, accumulate: bool) {
+fn tile<S: Simd, const NV: usize, const MR: usize>(
+    simd: S,
+    c: &mut MatMut<'_, f32>,
+    a: ABlock<'_>,
+    b_pack: &[f32],
+    kc: usize,
+    i: usize,
+    rows: usize,
+    j: usize,
+    width: usize,
+    accumulate: bool,
+) {
     let unit = c_width::<S, 1>();
     let strip = &b_pack[j * kc..(j + width) * kc];
     macro_rules! by_rows {
@@ -244,7 +255,16 @@ fn tile<S: Simd, const NV: usize, const MR: usize>(simd: S, c: &mut MatMut<'_, f
 /// depth block's l, from A's row block and B's packed strip (row l at l·width).
 #[inline(always)]
 #[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
-fn micro<S: Simd, const NV: usize, const R: usize>(simd: S, c: &mut MatMut<'_, f32>, a: ABlock<'_>, strip: &[f32], kc: usize, i: usize, j: usize, accumulate: bool) {
+fn micro<S: Simd, const NV: usize, const R: usize>(
+    simd: S,
+    c: &mut MatMut<'_, f32>,
+    a: ABlock<'_>,
+    strip: &[f32],
+    kc: usize,
+    i: usize,
+    j: usize,
+    accumulate: bool,
+) {
     let n = c_width::<S, NV>();
     let zero = simd.splat_f32s(0.0);
     let mut acc = [[zero; NV]; R];
@@ -297,13 +317,10 @@ fn c_width<S: Simd, const NV: usize>() -> usize {
 
 /// The `NV` vectors of B's row that starts at `at` of `b` (its first `n` values).
 #[inline(always)]
-#[allow(clippy::needless_range_loop)]
 fn b_row<S: Simd, const NV: usize>(b: &[f32], at: usize, n: usize) -> [S::f32s; NV] {
     let (v, _) = S::as_simd_f32s(&b[at..at + n]);
     let mut out = [v[0]; NV];
-    for q in 1..NV {
-        out[q] = v[q];
-    }
+    out.copy_from_slice(&v[..NV]);
     out
 }
 
@@ -332,7 +349,11 @@ fn transpose(simd: V4, src: &[f32], rows: usize, cols: usize, dst: &mut [f32]) {
             // 2×2 blocks of single floats, then of pairs, then of 4-float lanes (twice).
             let t: [__m512; LANES] = core::array::from_fn(|i| {
                 let (a, b) = (r[i / 2 * 2], r[i / 2 * 2 + 1]);
-                if i % 2 == 0 { x._mm512_unpacklo_ps(a, b) } else { x._mm512_unpackhi_ps(a, b) }
+                if i % 2 == 0 {
+                    x._mm512_unpacklo_ps(a, b)
+                } else {
+                    x._mm512_unpackhi_ps(a, b)
+                }
             });
             let pd = |v: __m512| x._mm512_castps_pd(v);
             let u: [__m512; LANES] = core::array::from_fn(|i| {
@@ -343,11 +364,19 @@ fn transpose(simd: V4, src: &[f32], rows: usize, cols: usize, dst: &mut [f32]) {
             let v: [__m512; LANES] = core::array::from_fn(|i| {
                 let base = i / 8 * 8;
                 let (a, b) = (u[base + i % 4], u[base + i % 4 + 4]);
-                if (i % 8) < 4 { x._mm512_shuffle_f32x4::<0x88>(a, b) } else { x._mm512_shuffle_f32x4::<0xdd>(a, b) }
+                if (i % 8) < 4 {
+                    x._mm512_shuffle_f32x4::<0x88>(a, b)
+                } else {
+                    x._mm512_shuffle_f32x4::<0xdd>(a, b)
+                }
             });
             let w: [__m512; LANES] = core::array::from_fn(|i| {
                 let (a, b) = (v[i % 8], v[i % 8 + 8]);
-                if i < 8 { x._mm512_shuffle_f32x4::<0x88>(a, b) } else { x._mm512_shuffle_f32x4::<0xdd>(a, b) }
+                if i < 8 {
+                    x._mm512_shuffle_f32x4::<0x88>(a, b)
+                } else {
+                    x._mm512_shuffle_f32x4::<0xdd>(a, b)
+                }
             });
             for (i, wi) in w.iter().enumerate() {
                 let out: [f32; LANES] = pulp::cast(*wi);

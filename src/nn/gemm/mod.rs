@@ -214,7 +214,16 @@ pub fn matmul<T: Float>(c: MatMut<'_, T>, a: MatRef<'_, T>, b: MatRef<'_, T>, ac
 /// [`matmul`] with the given backend instead of the process-wide one (tests and comparisons);
 /// a backend that is not compiled in panics.
 pub fn matmul_with<T: Float>(backend: Backend, c: MatMut<'_, T>, a: MatRef<'_, T>, b: MatRef<'_, T>, accumulate: bool) {
-    assert!(a.rows == c.rows && b.cols == c.cols && a.cols == b.rows, "matmul shapes: ({}×{})·({}×{}) into {}×{}", a.rows, a.cols, b.rows, b.cols, c.rows, c.cols);
+    assert!(
+        a.rows == c.rows && b.cols == c.cols && a.cols == b.rows,
+        "matmul shapes: ({}×{})·({}×{}) into {}×{}",
+        a.rows,
+        a.cols,
+        b.rows,
+        b.cols,
+        c.rows,
+        c.cols
+    );
     assert!(a.span() <= a.data.len() && b.span() <= b.data.len(), "matmul: view outside its slice");
     if c.rows == 0 || c.cols == 0 {
         return;
@@ -318,7 +327,8 @@ fn fill<T: Copy>(c: MatMut<'_, T>, v: T) {
 fn nalgebra_gemm<T: Float>(c: MatMut<'_, T>, a: MatRef<'_, T>, b: MatRef<'_, T>, accumulate: bool) {
     let av = MatrixView::<T, Dyn, Dyn, Dyn, Dyn>::from_slice_with_strides_generic(a.data, Dyn(a.rows), Dyn(a.cols), Dyn(a.rs), Dyn(a.cs));
     let bv = MatrixView::<T, Dyn, Dyn, Dyn, Dyn>::from_slice_with_strides_generic(b.data, Dyn(b.rows), Dyn(b.cols), Dyn(b.rs), Dyn(b.cs));
-    let mut cv = MatrixViewMut::<T, Dyn, Dyn, Dyn, Dyn>::from_slice_with_strides_generic(c.data, Dyn(c.rows), Dyn(c.cols), Dyn(c.rs), Dyn(c.cs));
+    let mut cv =
+        MatrixViewMut::<T, Dyn, Dyn, Dyn, Dyn>::from_slice_with_strides_generic(c.data, Dyn(c.rows), Dyn(c.cols), Dyn(c.rs), Dyn(c.cs));
     let beta = if accumulate { T::ONE } else { T::ZERO };
     cv.gemm(T::ONE, &av, &bv, beta);
 }

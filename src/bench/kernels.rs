@@ -1,14 +1,16 @@
-//! The products of the pixel CNN's update on their own (`mujoco-train bench cnn-gemm`): each
-//! one's shape at a minibatch of 64 frames, its GFLOP/s with matrixmultiply (packing) and with
-//! the `direct` kernel, in alternating rounds of one run on one thread, beside the FMA peak of
-//! this core (independent register-only FMA chains). Together with `bench pixels` it says how
-//! far the update is from the floor of its arithmetic.
+//! The network's kernels on their own (`mujoco-train bench kernels`): the products of the pixel
+//! CNN's update, each one's shape at a minibatch of 64 frames with its GFLOP/s with
+//! matrixmultiply (packing) and with the `direct` kernel, in alternating rounds of one run on
+//! one thread, beside the FMA peak of this core (independent register-only FMA chains); and the
+//! vectorised tanh of the MLP trunks against `f64::tanh`. Together with `bench pixels` it says
+//! how far the update is from the floor of its arithmetic.
 
 use std::time::Instant;
 
 use pulp::{Simd, WithSimd};
 
 use crate::nn::gemm::{matmul_with, Backend, MatMut, MatRef};
+use crate::nn::kernels::tanh_slice;
 use crate::nn::{CnnSpec, ImageShape};
 
 /// One product of the CNN's update: C (m×n) = A (m×k)·B (k×n).
@@ -73,7 +75,15 @@ pub fn run(batch: usize, rounds: usize, reps: usize) -> Vec<GemmRow> {
             }
         }
         let flop = 2.0 * (m * k * n) as f64;
-        rows.push(GemmRow { what, m, k, n, a_transposed, matrixmultiply_gflops: flop / best[0] / 1e9, direct_gflops: flop / best[1] / 1e9 });
+        rows.push(GemmRow {
+            what,
+            m,
+            k,
+            n,
+            a_transposed,
+            matrixmultiply_gflops: flop / best[0] / 1e9,
+            direct_gflops: flop / best[1] / 1e9,
+        });
     }
     rows
 }
@@ -135,4 +145,36 @@ pub fn table(batch: usize, rows: &[GemmRow], peak: f64) -> String {
         );
     }
     s
+}
+
+/// Nanoseconds per element of tanh over 4,096 values in [−3, 3] (each pass restores them
+/// first): the kernel's `tanh_slice`, `f64::tanh`, and the restoring copy alone; best of `rounds`.
+pub fn tanh_ns(rounds: usize) -> [f64; 3] {
+    let orig: Vec<f64> = (0..4096).map(|i| (i as f64 / 4095.0) * 6.0 - 3.0).collect();
+    let mut xs = orig.clone();
+    let mut time = |f: &dyn Fn(&mut [f64])| {
+        let mut best = f64::INFINITY;
+        for _ in 0..rounds.max(1) {
+            let t = Instant::now();
+            for _ in 0..50 {
+                xs.copy_from_slice(&orig);
+                f(&mut xs);
+            }
+            best = best.min(t.elapsed().as_secs_f64() / (50.0 * 4096.0));
+        }
+        std::hint::black_box(&xs);
+        best * 1e9
+    };
+    [time(&|x| tanh_slice(x)), time(&|x| x.iter_mut().for_each(|v| *v = v.tanh())), time(&|_| {})]
+}
+
+/// The tanh timings as one line.
+pub fn tanh_line(ns: [f64; 3]) -> String {
+    format!(
+        "\ntanh of f64, ns per element: kernel {:.2}, f64::tanh {:.2} ({:.1}× the kernel), the copy alone {:.2}\n",
+        ns[0],
+        ns[1],
+        ns[1] / ns[0],
+        ns[2]
+    )
 }
