@@ -165,8 +165,8 @@ fn set_scripted(net: &mut OptionCriticNet, q: [f64; 2], omega_sign: f64) {
     p[l.q_head.start + 5] = q[1];
     // Mean head (4 units: option-major, 2 actions): option 0 = (3·h1, 0), option 1 = (0, 3·h1);
     // log-std −30 (std 1e-13): the bonus's fresh draws are the means up to 1e-13.
-    p[l.mean_head.start + 1] = 3.0;
-    p[l.mean_head.start + 3 * 2 + 1] = 3.0;
+    p[l.action_head.start + 1] = 3.0;
+    p[l.action_head.start + 3 * 2 + 1] = 3.0;
     p[l.log_std].iter_mut().for_each(|v| *v = -30.0);
 }
 

@@ -9,7 +9,7 @@ mod common;
 
 /// β(s'_i, o) for every next observation of the minibatch.
 fn betas(net: &mut deoc::nn::OptionCriticNet, mb: &deoc::nn::Minibatch) -> Vec<f64> {
-    let out = net.evaluate(&mb.next_obs).unwrap();
+    let out = net.batch_outputs(&mb.next_obs).unwrap();
     (0..mb.next_obs.nrows()).map(|i| out.beta[(i, mb.option)]).collect()
 }
 
@@ -18,7 +18,7 @@ fn betas(net: &mut deoc::nn::OptionCriticNet, mb: &deoc::nn::Minibatch) -> Vec<f
 fn step(option: usize, weight: &dyn Fn(f64, f64, usize) -> f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     let mut net = common::net(2, 11);
     let mut mb = common::minibatch(&mut net, option, 12, &common::RATIOS, &common::ADV_SIGN);
-    let next = net.evaluate(&mb.next_obs).unwrap();
+    let next = net.batch_outputs(&mb.next_obs).unwrap();
     let v = next.value();
     mb.termination_weight = (0..mb.next_obs.nrows()).map(|i| weight(next.q[(i, option)], v[i], i)).collect();
     let before = betas(&mut net, &mb);

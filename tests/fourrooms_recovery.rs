@@ -45,20 +45,20 @@ fn identical_runs_give_hand_computed_values_and_degenerate_intervals() {
     let s = stats(&result(&[oc, oc, oc], &[td, td, td], Some(2), 0));
     assert_eq!((s.move_episode, s.peak_episodes, s.resamples), (2, 4, 10_000));
     let (o, t, g) = (&s.algorithms[0].recovery, &s.algorithms[1].recovery, s.gap.as_ref().unwrap());
-    assert_eq!((o.peak.episode, o.peak.steps.value), (3, 90.0));
-    assert_eq!((t.peak.episode, t.peak.steps.value), (2, 40.0));
+    assert_eq!((o.peak.episode, o.peak.steps.point), (3, 90.0));
+    assert_eq!((t.peak.episode, t.peak.steps.point), (2, 40.0));
     // Gap curve 10, 70, 20, 10: peak 70 at episode 3.
-    assert_eq!((g.peak.episode, g.peak.steps.value), (3, 70.0));
+    assert_eq!((g.peak.episode, g.peak.steps.point), (3, 70.0));
     for w in &o.windows {
-        assert_eq!((w.start, w.end, w.mean.value), (2, 6, 47.5));
+        assert_eq!((w.start, w.end, w.mean.point), (2, 6, 47.5));
     }
-    assert_eq!(t.windows[0].mean.value, 20.0);
-    assert_eq!(g.windows[2].mean.value, 27.5);
+    assert_eq!(t.windows[0].mean.point, 20.0);
+    assert_eq!(g.windows[2].mean.point, 27.5);
     // Every resample of identical runs is the same: the intervals collapse onto the value.
     for r in [o, t, g] {
-        assert_eq!((r.peak.steps.ci_low, r.peak.steps.ci_high), (r.peak.steps.value, r.peak.steps.value));
+        assert_eq!((r.peak.steps.lo, r.peak.steps.hi), (r.peak.steps.point, r.peak.steps.point));
         for w in &r.windows {
-            assert_eq!((w.mean.ci_low, w.mean.ci_high), (w.mean.value, w.mean.value));
+            assert_eq!((w.mean.lo, w.mean.hi), (w.mean.point, w.mean.point));
         }
     }
 }
@@ -71,12 +71,12 @@ fn two_runs_give_the_two_extremes_as_the_95_percent_interval() {
     let b: &[u32] = &[5, 300, 300, 300];
     let s = stats(&result(&[a, b], &[a, a], Some(1), 7));
     let o = &s.algorithms[0].recovery;
-    assert_eq!(o.windows[0].mean.value, 200.0);
-    assert_eq!((o.windows[0].mean.ci_low, o.windows[0].mean.ci_high), (100.0, 300.0));
-    assert_eq!((o.peak.steps.value, o.peak.steps.ci_low, o.peak.steps.ci_high), (200.0, 100.0, 300.0));
+    assert_eq!(o.windows[0].mean.point, 200.0);
+    assert_eq!((o.windows[0].mean.lo, o.windows[0].mean.hi), (100.0, 300.0));
+    assert_eq!((o.peak.steps.point, o.peak.steps.lo, o.peak.steps.hi), (200.0, 100.0, 300.0));
     // The gap: TDEOC is constant 100, so the gap interval is OC's shifted by −100.
     let g = s.gap.as_ref().unwrap();
-    assert_eq!((g.windows[1].mean.value, g.windows[1].mean.ci_low, g.windows[1].mean.ci_high), (100.0, 0.0, 200.0));
+    assert_eq!((g.windows[1].mean.point, g.windows[1].mean.lo, g.windows[1].mean.hi), (100.0, 0.0, 200.0));
 }
 
 #[test]
@@ -86,12 +86,12 @@ fn intervals_are_reproducible_and_follow_the_root_seed() {
     let a = stats(&result(&refs[..6], &refs[6..], Some(5), 3));
     assert_eq!(a, stats(&result(&refs[..6], &refs[6..], Some(5), 3)));
     let b = stats(&result(&refs[..6], &refs[6..], Some(5), 4));
-    assert_eq!(a.algorithms[0].recovery.windows[0].mean.value, b.algorithms[0].recovery.windows[0].mean.value);
-    assert_ne!(a.algorithms[0].recovery.windows[0].mean.ci_low, b.algorithms[0].recovery.windows[0].mean.ci_low);
+    assert_eq!(a.algorithms[0].recovery.windows[0].mean.point, b.algorithms[0].recovery.windows[0].mean.point);
+    assert_ne!(a.algorithms[0].recovery.windows[0].mean.lo, b.algorithms[0].recovery.windows[0].mean.lo);
     for r in a.algorithms.iter().map(|x| &x.recovery).chain(a.gap.as_ref()) {
-        assert!(r.peak.steps.ci_low <= r.peak.steps.ci_high);
+        assert!(r.peak.steps.lo <= r.peak.steps.hi);
         for w in &r.windows {
-            assert!(w.mean.ci_low <= w.mean.value && w.mean.value <= w.mean.ci_high, "{w:?}");
+            assert!(w.mean.lo <= w.mean.point && w.mean.point <= w.mean.hi, "{w:?}");
         }
     }
     // Windows: [5, 15), [5, 35), [5, 40) (cut at 40 episodes); the peak over 30 episodes.

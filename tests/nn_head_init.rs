@@ -50,7 +50,7 @@ fn original_head_init_touches_only_the_q_mean_and_beta_heads() {
         assert_eq!(p[r.clone()], before[r], "untouched");
     }
     let h = 64;
-    for (range, per_option, gain) in [(l.q_head.clone(), 1, 1.0), (l.mean_head.clone(), act_dim, 0.01), (l.beta_head.clone(), 1, 1.0)] {
+    for (range, per_option, gain) in [(l.q_head.clone(), 1, 1.0), (l.action_head.clone(), act_dim, 0.01), (l.beta_head.clone(), 1, 1.0)] {
         assert_ne!(p[range.clone()], before[range.clone()]);
         let (w, b) = p[range].split_at(k * per_option * h);
         assert!(b.iter().all(|&x| x == 0.0), "biases 0");
@@ -86,7 +86,7 @@ fn learner_applies_the_setting_to_the_heads_only() {
     for r in [l.value_trunk.clone(), l.policy_trunk.clone(), l.pi_omega_head.clone(), l.log_std.clone()] {
         assert_eq!(a[r.clone()], b[r], "same trunks, π_Ω head and log-std from the same seed");
     }
-    for r in [l.q_head.clone(), l.mean_head.clone(), l.beta_head.clone()] {
+    for r in [l.q_head.clone(), l.action_head.clone(), l.beta_head.clone()] {
         assert_ne!(a[r.clone()], b[r]);
     }
     // The spec's heads are per-unit normc: every Q and β unit has norm exactly 1.

@@ -41,7 +41,7 @@ fn network_init_follows_spec_gains() {
     let p = net.params();
     assert!(p[l.log_std.clone()].iter().all(|v| *v == 0.0));
     // mean head: norm 0.01 per output unit; K·act_dim = 6 rows of width 6
-    let mean = Linear::new(6, 6, l.mean_head.start);
+    let mean = Linear::new(6, 6, l.action_head.start);
     assert!(row_norms(&mean, p).iter().all(|n| (n - 0.01).abs() < 1e-15));
     for (range, width) in [(l.q_head.clone(), 6), (l.beta_head.clone(), 6), (l.pi_omega_head.clone(), 6)] {
         let head = Linear::new(width, 2, range.start);
@@ -52,7 +52,7 @@ fn network_init_follows_spec_gains() {
     let first = Linear::new(OBS_DIM, 7, l.policy_trunk.start);
     assert!(row_norms(&first, p).iter().all(|n| (n - 1.0).abs() < 1e-14));
     // layout is contiguous and covers every parameter once
-    let order = [&l.value_trunk, &l.q_head, &l.policy_trunk, &l.mean_head, &l.log_std, &l.pi_omega_head, &l.beta_head];
+    let order = [&l.value_trunk, &l.q_head, &l.policy_trunk, &l.action_head, &l.log_std, &l.pi_omega_head, &l.beta_head];
     assert_eq!(order[0].start, 0);
     for w in order.windows(2) {
         assert_eq!(w[0].end, w[1].start);
@@ -75,7 +75,7 @@ fn invalid_sizes_are_typed_errors() {
     let mut net = OptionCriticNet::<f64>::new(3, 2, 2, &[4], &mut rng).unwrap();
     let mut out = ActOutputs::new(2, 2);
     assert!(matches!(net.act_outputs(&[0.0; 4], &mut out), Err(NnError::ShapeMismatch { .. })));
-    assert!(net.evaluate(&DMatrix::zeros(2, 4)).is_err());
+    assert!(net.batch_outputs(&DMatrix::zeros(2, 4)).is_err());
 }
 
 /// Two Adam steps by hand (computed with the formulas in a separate script): params
@@ -233,7 +233,7 @@ fn act_outputs_agree_with_evaluate() {
     for k in 1..=3 {
         let mut n = net(k, 80 + k as u64);
         let mb = minibatch(&mut n, 0, 800, &RATIOS, &ADV_SIGN);
-        let batch = n.evaluate(&mb.obs).unwrap();
+        let batch = n.batch_outputs(&mb.obs).unwrap();
         let v = batch.value();
         let mut out = ActOutputs::new(k, ACT_DIM);
         for i in 0..B {

@@ -4,7 +4,7 @@ use deoc::algo::config::{Algo, TrainConfig};
 use deoc::algo::learner::Learner;
 use deoc::envs::{make, EnvOptions};
 use deoc::log::{read_run, IterationMetrics};
-use deoc::train::{run, Display, RunError};
+use deoc::train::{run, ProgressMode, RunError};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
@@ -27,7 +27,7 @@ fn small(task: &str, algo: Algo, seed: u64, steps: u64) -> TrainConfig {
 }
 
 fn train(cfg: TrainConfig, dir: &Path) -> PathBuf {
-    run(cfg, &EnvOptions::default(), dir, Display::Quiet, &AtomicBool::new(false)).unwrap().log
+    run(cfg, &EnvOptions::default(), dir, ProgressMode::Quiet, &AtomicBool::new(false)).unwrap().log
 }
 
 /// The metrics without the wall-clock fields.
@@ -124,8 +124,9 @@ fn unwritable_log_directory_fails_before_training() {
     std::fs::create_dir_all(&dir).unwrap();
     let file = dir.join("a-file");
     std::fs::write(&file, b"x").unwrap();
-    let err = run(small("hopper", Algo::Ppo, 1, 512), &EnvOptions::default(), &file.join("runs"), Display::Quiet, &AtomicBool::new(false))
-        .unwrap_err();
+    let err =
+        run(small("hopper", Algo::Ppo, 1, 512), &EnvOptions::default(), &file.join("runs"), ProgressMode::Quiet, &AtomicBool::new(false))
+            .unwrap_err();
     assert!(matches!(err, RunError::Log(_)), "{err}");
     assert!(err.to_string().contains("a-file"), "{err}");
 }
@@ -134,7 +135,7 @@ fn unwritable_log_directory_fails_before_training() {
 fn a_stop_request_ends_the_file_cleanly() {
     let dir = tmp("stop");
     let stop = AtomicBool::new(true);
-    let summary = run(small("hopper", Algo::Ppo, 1, 4096), &EnvOptions::default(), &dir, Display::Quiet, &stop).unwrap();
+    let summary = run(small("hopper", Algo::Ppo, 1, 4096), &EnvOptions::default(), &dir, ProgressMode::Quiet, &stop).unwrap();
     assert!(summary.interrupted);
     let r = read_run(&summary.log).unwrap();
     assert!(!r.truncated, "the file was finished");
@@ -167,7 +168,7 @@ fn transfer_switch_is_logged_as_an_event() {
     let mut cfg = small("hopper-icewall", Algo::Oc, 2, 2048);
     cfg.total_steps = 2048;
     let options = EnvOptions { transfer: Some(TransferSwitch { switch_after_steps: 700, obstacle: None }), ..Default::default() };
-    let log = run(cfg, &options, &tmp("transfer"), Display::Quiet, &AtomicBool::new(false)).unwrap().log;
+    let log = run(cfg, &options, &tmp("transfer"), ProgressMode::Quiet, &AtomicBool::new(false)).unwrap().log;
     let r = read_run(&log).unwrap();
     let switches: Vec<_> = r.events.iter().filter(|e| e.kind == "task_switch").collect();
     assert_eq!(switches.len(), 1, "{:?}", r.events);

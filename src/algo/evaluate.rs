@@ -114,7 +114,7 @@ impl<'a, R: OptionRule> EpisodeStepper<'a, R> {
     }
 
     fn observe(&mut self, env: &dyn Task) -> Result<(), RolloutError> {
-        Collector::evaluate(self.net, self.norm, env.current_obs(), &mut self.buf, &mut self.out)?;
+        Collector::policy_outputs(self.net, self.norm, env.current_obs(), &mut self.buf, &mut self.out)?;
         Ok(())
     }
 

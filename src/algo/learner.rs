@@ -5,7 +5,7 @@ use super::config::TrainConfig;
 use super::error::ConfigError;
 use super::evaluate::{evaluate, EvalEpisode};
 use super::reuse::OptionStore;
-use super::rollout::{Collector, CollectorState, Rollout, RolloutError};
+use super::rollout::{Collector, CollectorState, Rollout, RolloutError, TrajectoryRecording};
 use super::sample::Sample;
 use super::seeding::{eval_seed, stream_rng, RngStream};
 use super::update::{mean_by_option, update, UpdateBuffers, UpdateError, UpdateStats};
@@ -384,7 +384,7 @@ impl Learner {
     pub fn set_trajectory_every(&mut self, every: Option<u64>) {
         self.trajectory_every = every.filter(|&k| k > 0);
         if self.trajectory_every.is_none() {
-            self.collector.set_trajectory_recording(None);
+            self.collector.set_trajectory_recording(TrajectoryRecording::Off);
         }
     }
 
@@ -401,7 +401,8 @@ impl Learner {
     /// One rollout of T steps and one update.
     pub fn iterate(&mut self) -> Result<IterationOutput, TrainError> {
         if let Some(k) = self.trajectory_every {
-            self.collector.set_trajectory_recording(Some(self.iteration.is_multiple_of(k)));
+            let keep = self.iteration.is_multiple_of(k);
+            self.collector.set_trajectory_recording(if keep { TrajectoryRecording::Keep } else { TrajectoryRecording::Record });
         }
         let t0 = Instant::now();
         let steps = self.cfg.steps_per_iteration;
@@ -534,7 +535,7 @@ fn apply_init_settings<T: Float>(cfg: &TrainConfig, net: &mut OptionCriticNet<T>
         (l.q_head.clone(), cfg.head_init_gain / GAIN_HIDDEN),
         (l.beta_head.clone(), cfg.head_init_gain / GAIN_HIDDEN),
         (l.pi_omega_head.clone(), cfg.head_init_gain / GAIN_HIDDEN),
-        (l.mean_head.clone(), cfg.mean_head_init_gain / GAIN_MEAN),
+        (l.action_head.clone(), cfg.mean_head_init_gain / GAIN_MEAN),
     ];
     let p = net.params_mut();
     for (range, s) in scale {

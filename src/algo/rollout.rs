@@ -153,6 +153,19 @@ pub struct CollectorState {
     pub task_switched: bool,
 }
 
+/// Whether a [`Collector`] records the paths of episodes (`--trajectory-every`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TrajectoryRecording {
+    /// No paths.
+    Off,
+    /// Every episode's path is recorded (so that an episode ending in a later, kept rollout is
+    /// whole), none is returned.
+    Record,
+    /// As `Record`, and the episodes that end during this collect are returned in
+    /// `Rollout::trajectories`.
+    Keep,
+}
+
 /// Rollout state that persists across iterations (the current episode).
 pub struct Collector {
     env: Box<dyn Task>,
@@ -171,8 +184,8 @@ pub struct Collector {
     needs_reset: bool,
     first_reset_seed: Option<u64>,
     buffer: Rollout,
-    /// Record episode paths (always, while on) and keep those ending in this rollout.
-    recording: Option<bool>,
+    /// Whether episode paths are recorded, and kept when they end in this rollout.
+    recording: TrajectoryRecording,
     trajectory: Option<TrajectoryRecord>,
     task_switched: bool,
 }
@@ -201,16 +214,15 @@ impl Collector {
             needs_reset: true,
             first_reset_seed: Some(env_seed(root_seed)),
             buffer: Rollout::default(),
-            recording: None,
+            recording: TrajectoryRecording::Off,
             trajectory: None,
             task_switched: false,
         }
     }
 
-    /// Trajectory recording: `None` off; `Some(keep)` records every episode's path and, when
-    /// `keep`, returns the episodes that end during the next collect in `Rollout::trajectories`.
-    pub fn set_trajectory_recording(&mut self, recording: Option<bool>) {
-        if recording.is_none() {
+    /// Trajectory recording from the next collect on (see [`TrajectoryRecording`]).
+    pub fn set_trajectory_recording(&mut self, recording: TrajectoryRecording) {
+        if recording == TrajectoryRecording::Off {
             self.trajectory = None;
         }
         self.recording = recording;
@@ -261,7 +273,7 @@ impl Collector {
 
     /// The network's outputs at `obs`: a normalised vector observation, or a frame as it is
     /// (the pixel network scales it itself).
-    pub(crate) fn evaluate(
+    pub(crate) fn policy_outputs(
         net: &mut dyn Policy,
         norm: &ObsNormalizer,
         obs: ObsRef<'_>,
@@ -286,10 +298,10 @@ impl Collector {
             self.buffer.task_switches.push((step, switch));
             self.task_switched = true;
         }
-        if self.recording.is_some() {
+        if self.recording != TrajectoryRecording::Off {
             self.trajectory = Some(TrajectoryRecord::start(self.env.agent_position(), self.task_switched));
         }
-        Self::evaluate(net, norm, self.env.current_obs(), &mut self.obs_norm_buf, &mut self.out)?;
+        Self::policy_outputs(net, norm, self.env.current_obs(), &mut self.obs_norm_buf, &mut self.out)?;
         self.option = draw(&self.out.pi_omega, &mut self.rng_options);
         self.episode_return = 0.0;
         self.episode_length = 0;
@@ -315,7 +327,7 @@ impl Collector {
             self.reset_episode(net, norm, step)?;
         } else {
             // The weights and the normaliser changed in the last update.
-            Self::evaluate(net, norm, self.env.current_obs(), &mut self.obs_norm_buf, &mut self.out)?;
+            Self::policy_outputs(net, norm, self.env.current_obs(), &mut self.obs_norm_buf, &mut self.out)?;
         }
         self.buffer.option_segments = 1;
         let mut state = Obs::copy_of(self.env.current_obs());
@@ -350,7 +362,7 @@ impl Collector {
             b.rewards.push(reward);
             self.episode_return += reward;
             self.episode_length += 1;
-            Self::evaluate(net, norm, self.env.current_obs(), &mut self.obs_norm_buf, &mut self.next_out)?;
+            Self::policy_outputs(net, norm, self.env.current_obs(), &mut self.obs_norm_buf, &mut self.next_out)?;
             let bonus = if needs_bonus {
                 policy_diversity_bonus(&self.next_out, cfg.diversity, &bonus_params, &mut self.rng_bonus, &mut self.probs)?
             } else {
@@ -378,7 +390,7 @@ impl Collector {
                 t.push(o, self.env.agent_position(), switched);
                 if episode_end {
                     let mut done = self.trajectory.take().expect("recording");
-                    if self.recording == Some(true) {
+                    if self.recording == TrajectoryRecording::Keep {
                         // The iteration is filled in by the training loop, which knows it.
                         done.global_step = step;
                         b.trajectories.push(done);

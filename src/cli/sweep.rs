@@ -6,7 +6,7 @@ use crate::sweep::local::{run_local, LocalOptions};
 use crate::sweep::slurm::{array_script, submit, ArrayOptions};
 use crate::sweep::status::{status_rows, to_json, to_table};
 use crate::sweep::{plan, Experiment, RunPlan, SweepError};
-use crate::train::Display;
+use crate::train::ProgressMode;
 use clap::{Args, Subcommand};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -64,9 +64,9 @@ pub struct ExecArgs {
     /// Folder of the sweep folders.
     #[arg(long, default_value = "runs")]
     pub out: PathBuf,
-    /// Progress output: auto, lines or quiet.
-    #[arg(long, default_value = "auto", value_parser = ["auto", "lines", "quiet"])]
-    pub progress: String,
+    /// Progress output: auto (a bar on a terminal), lines, or quiet.
+    #[arg(long, value_enum, default_value_t = ProgressMode::Auto)]
+    pub progress: ProgressMode,
     /// Stop (checkpoint, exit 75) when standard input closes: a local sweep gives each run a pipe
     /// it holds open, so that its runs stop with it even when it is killed with SIGKILL.
     #[arg(long)]
@@ -137,14 +137,6 @@ fn unrecorded(runs: Vec<RunPlan>, results: Option<&Path>) -> Result<Vec<RunPlan>
     let done = crate::sweep::record::recorded_runs(&runs, results)?;
     eprintln!("{} of {} runs already recorded in {} (skipped)", done.len(), runs.len(), results.display());
     Ok(runs.into_iter().filter(|r| !done.contains(&r.name)).collect())
-}
-
-fn display(progress: &str) -> Display {
-    match progress {
-        "lines" => Display::Lines,
-        "quiet" => Display::Quiet,
-        _ => Display::Auto,
-    }
 }
 
 /// An absolute path (the children and Slurm tasks run elsewhere).
@@ -233,7 +225,7 @@ fn exec(a: ExecArgs) -> CliResult {
     let dir = sweep_dir(&a.out, &e);
     // Not eprintln!: stderr is the run's stderr.log, and a full disk must not make this panic.
     let _ = writeln!(std::io::stderr(), "run {} of {} in {}", plan.name, e.name, dir.join(&plan.name).display());
-    let outcome = exec_run(&e, plan, &dir, display(&a.progress), &stop)?;
+    let outcome = exec_run(&e, plan, &dir, a.progress, &stop)?;
     if let Some(id) = &outcome.requeued {
         let _ = writeln!(std::io::stderr(), "requeued Slurm task {id}");
     }

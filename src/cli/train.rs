@@ -5,7 +5,7 @@ use super::CliResult;
 use crate::algo::config::{Algo, SpecOrOriginal, TrainConfig};
 use crate::algo::diversity::DiversityEstimator;
 use crate::envs::{EnvOptions, TransferSwitch};
-use crate::train::{run_request, Display, EvalSettings, Resume, RunRequest, RunSummary};
+use crate::train::{run_request, EvalSettings, ProgressMode, Resume, RunRequest, RunSummary};
 use clap::Args;
 use std::io::Write;
 use std::path::PathBuf;
@@ -56,9 +56,9 @@ pub struct TrainArgs {
     /// iteration to /train/trajectory.
     #[arg(long)]
     pub trajectory_every: Option<u64>,
-    /// Progress output: auto (bar on a terminal), lines, or quiet.
-    #[arg(long, default_value = "auto", value_parser = ["auto", "lines", "quiet"])]
-    pub progress: String,
+    /// Progress output: auto (a bar on a terminal), lines, or quiet.
+    #[arg(long, value_enum, default_value_t = ProgressMode::Auto)]
+    pub progress: ProgressMode,
     /// Ant only: contact forces in the observation (obs 111) and the contact cost.
     #[arg(long)]
     pub contact_forces: bool,
@@ -67,8 +67,8 @@ pub struct TrainArgs {
     pub model: Option<PathBuf>,
     /// Pixel tasks: thesis4 (turn left, turn right, forward, back; thesis 4.1.3) or miniworld3
     /// (MiniWorld's own set, no move back).
-    #[arg(long, default_value = "thesis4", value_parser = ["thesis4", "miniworld3"])]
-    pub actions: String,
+    #[arg(long, value_enum, default_value_t = crate::envs::miniworld::ActionSet::Thesis4)]
+    pub actions: crate::envs::miniworld::ActionSet,
     /// Hyper-parameter overrides.
     #[command(flatten)]
     pub hp: Overrides,
@@ -209,11 +209,6 @@ fn transfer_switch(task: &str, cfg: &TrainConfig, args: &TrainArgs) -> Result<Op
 /// Runs training for `task`.
 pub fn run_task(task: &str, args: TrainArgs) -> CliResult {
     let cfg = build_config(task, &args)?;
-    let display = match args.progress.as_str() {
-        "lines" => Display::Lines,
-        "quiet" => Display::Quiet,
-        _ => Display::Auto,
-    };
     let stop = crate::log::install_stop_handler()?;
     let env_options = env_options(task, &cfg, &args)?;
     eprintln!(
@@ -228,7 +223,7 @@ pub fn run_task(task: &str, args: TrainArgs) -> CliResult {
         args.out.display()
     );
     let mut req = RunRequest::new(cfg, env_options, &args.out);
-    req.display = display;
+    req.display = args.progress;
     req.checkpoint_every = args.checkpoint_every;
     req.resume = if args.resume { Resume::Required } else { Resume::Never };
     req.eval = args.eval_every.map(|every| EvalSettings { every, episodes: args.eval_episodes });
@@ -239,8 +234,7 @@ pub fn run_task(task: &str, args: TrainArgs) -> CliResult {
 
 /// The task options the flags ask for.
 pub fn env_options(task: &str, cfg: &TrainConfig, args: &TrainArgs) -> Result<EnvOptions, Box<dyn std::error::Error>> {
-    let pixel_actions = crate::envs::miniworld::ActionSet::parse(&args.actions)
-        .ok_or_else(|| format!("--actions must be thesis4 or miniworld3, not {:?}", args.actions))?;
+    let pixel_actions = args.actions;
     Ok(EnvOptions {
         contact_forces: args.contact_forces,
         model_path: args.model.clone(),

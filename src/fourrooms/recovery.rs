@@ -27,7 +27,7 @@ use serde::Serialize;
 use super::config::Algorithm;
 use super::experiment::{ExperimentResult, RunResult};
 use super::summary::per_run_window_means;
-use crate::results::stats::quantile_sorted;
+use crate::results::stats::{quantile_sorted, Estimate};
 
 /// Episodes after the move searched for the peak (spec: 30).
 pub const PEAK_EPISODES: usize = 30;
@@ -37,17 +37,6 @@ pub const WINDOW_LENGTHS: [usize; 3] = [10, 30, 100];
 pub const CONFIDENCE: f64 = 0.95;
 /// ChaCha8 stream of the bootstrap (runs use `(algorithm id << 32) | run`, ids 1 and 2).
 pub const BOOTSTRAP_STREAM: u64 = 3 << 32;
-
-/// A statistic with its bootstrap confidence interval.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Estimate {
-    /// The value on all runs.
-    pub value: f64,
-    /// Lower end of the 95 % interval.
-    pub ci_low: f64,
-    /// Upper end of the 95 % interval.
-    pub ci_high: f64,
-}
 
 /// The peak of a per-episode curve in the episodes after the move.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -153,7 +142,7 @@ fn peak(curve: &[f64]) -> (usize, f64) {
 fn estimate(value: f64, mut resampled: Vec<f64>) -> Estimate {
     resampled.sort_by(f64::total_cmp);
     let tail = (1.0 - CONFIDENCE) / 2.0;
-    Estimate { value, ci_low: quantile_sorted(&resampled, tail), ci_high: quantile_sorted(&resampled, 1.0 - tail) }
+    Estimate { point: value, lo: quantile_sorted(&resampled, tail), hi: quantile_sorted(&resampled, 1.0 - tail) }
 }
 
 /// Accumulates one curve's statistic over the resamples.
@@ -248,7 +237,7 @@ pub fn recovery_stats(result: &ExperimentResult) -> Option<RecoveryStats> {
 }
 
 fn cell(e: &Estimate) -> String {
-    format!("{:.1} [{:.1}, {:.1}]", e.value, e.ci_low, e.ci_high)
+    format!("{:.1} [{:.1}, {:.1}]", e.point, e.lo, e.hi)
 }
 
 /// The recovery table (Markdown): one row per statistic, one column per algorithm and the gap.

@@ -54,7 +54,7 @@ pub fn original_head_init<T: super::Float>(net: &mut super::OptionCriticNet<T>, 
     let act_dim = net.act_dim;
     let heads = [
         Some((net.q_head.clone(), 1, head_gain)),
-        Some((net.mean_head.clone(), act_dim, mean_gain)),
+        Some((net.action_head.clone(), act_dim, mean_gain)),
         net.beta_head.clone().map(|b| (b, 1, head_gain)),
     ];
     for (layer, per_option, gain) in heads.into_iter().flatten() {

@@ -38,7 +38,7 @@ pub struct ParamLayout {
     pub policy_trunk: Range<usize>,
     /// Intra-option policy head: Gaussian means (K·act_dim outputs) or categorical logits
     /// (K·n_actions outputs), option-major.
-    pub mean_head: Range<usize>,
+    pub action_head: Range<usize>,
     /// State-independent log-std parameters (K·act_dim; empty for categorical policies).
     pub log_std: Range<usize>,
     /// π_Ω head (K outputs; empty for K = 1).
@@ -269,7 +269,7 @@ pub struct OptionCriticNet<T = f64> {
     pub(super) value_trunk: Mlp,
     pub(super) q_head: Linear,
     pub(super) policy_trunk: Mlp,
-    pub(super) mean_head: Linear,
+    pub(super) action_head: Linear,
     pub(super) log_std: Range<usize>,
     pub(super) pi_omega_head: Option<Linear>,
     pub(super) beta_head: Option<Linear>,
@@ -303,8 +303,8 @@ impl<T: Float> OptionCriticNet<T> {
         let value_trunk = Mlp::new(obs_dim, hidden, 0);
         let q_head = Linear::new(h, k, value_trunk.range().end);
         let policy_trunk = Mlp::new(obs_dim, hidden, q_head.range().end);
-        let mean_head = Linear::new(h, k * dist.head_width(), policy_trunk.range().end);
-        let log_std = mean_head.range().end..mean_head.range().end + k * dist.log_std_len();
+        let action_head = Linear::new(h, k * dist.head_width(), policy_trunk.range().end);
+        let log_std = action_head.range().end..action_head.range().end + k * dist.log_std_len();
         let (pi_omega_head, beta_head, end) = if k >= 2 {
             let pi = Linear::new(h, k, log_std.end);
             let beta = Linear::new(h, k, pi.range().end);
@@ -317,7 +317,7 @@ impl<T: Float> OptionCriticNet<T> {
         value_trunk.init_normc(&mut init, GAIN_HIDDEN, rng);
         q_head.init_normc(&mut init, GAIN_HIDDEN, rng);
         policy_trunk.init_normc(&mut init, GAIN_HIDDEN, rng);
-        mean_head.init_normc(&mut init, GAIN_MEAN, rng);
+        action_head.init_normc(&mut init, GAIN_MEAN, rng);
         // log-std starts at 0 (already zero).
         if let Some(pi) = &pi_omega_head {
             pi.init_normc(&mut init, GAIN_HIDDEN, rng);
@@ -334,7 +334,7 @@ impl<T: Float> OptionCriticNet<T> {
             value_trunk,
             q_head,
             policy_trunk,
-            mean_head,
+            action_head,
             log_std,
             pi_omega_head,
             beta_head,
@@ -423,7 +423,7 @@ impl<T: Float> OptionCriticNet<T> {
             value_trunk: self.value_trunk.range(),
             q_head: self.q_head.range(),
             policy_trunk: self.policy_trunk.range(),
-            mean_head: self.mean_head.range(),
+            action_head: self.action_head.range(),
             log_std: self.log_std.clone(),
             pi_omega_head: self.pi_omega_head.as_ref().map_or(empty.clone(), Linear::range),
             beta_head: self.beta_head.as_ref().map_or(empty, Linear::range),
@@ -440,7 +440,7 @@ impl<T: Float> OptionCriticNet<T> {
     /// Range of option o's rows of the mean (or logits) head (its weights, then its biases).
     pub fn mean_head_option_ranges(&self, option: usize) -> [Range<usize>; 2] {
         let n = self.dist.head_width();
-        let a = self.mean_head.units(option * n, n);
+        let a = self.action_head.units(option * n, n);
         [a.weights, a.biases]
     }
 
@@ -466,7 +466,7 @@ impl<T: Float> OptionCriticNet<T> {
         if out.num_options != k || out.dist != dist {
             *out = ActOutputs::with_dist(k, dist);
         }
-        let Self { params, value_trunk, q_head, policy_trunk, mean_head, log_std, pi_omega_head, beta_head, scratch, .. } = self;
+        let Self { params, value_trunk, q_head, policy_trunk, action_head, log_std, pi_omega_head, beta_head, scratch, .. } = self;
         let Scratch { value_t, policy_t, value, policy, x, head, row, .. } = scratch;
         let x = sized(x, obs.len());
         super::float::convert_into(obs, x);
@@ -484,7 +484,7 @@ impl<T: Float> OptionCriticNet<T> {
             None => out.beta.iter_mut().for_each(|b| *b = 0.0),
         }
         let hp = policy_trunk.forward_single(params, policy_t, x, policy);
-        mean_head.forward_single(params, hp, sized(head, k * hw));
+        action_head.forward_single(params, hp, sized(head, k * hw));
         match dist {
             ActionDist::Gaussian { .. } => {
                 widen(&head[..k * hw], &mut out.mean);
@@ -530,7 +530,7 @@ impl<T: Float> OptionCriticNet<T> {
         }
         let (ad, hw, layout, dist) = (self.act_dim, self.dist.head_width(), table.layout(), self.dist);
         let log_std: Vec<f64> = self.params[self.log_std_range(option)].iter().map(|v| v.as_f64()).collect();
-        let block = self.mean_head.units(option * hw, hw);
+        let block = self.action_head.units(option * hw, hw);
         let mut start = 0;
         while start < table.rows() {
             let rows = start..(start + 256).min(table.rows());
@@ -568,7 +568,7 @@ impl<T: Float> OptionCriticNet<T> {
     }
 
     /// Batched Q, β and π_Ω of normalised observations (B×obs_dim) with the current weights.
-    pub fn evaluate(&mut self, obs: &DMatrix<f64>) -> Result<BatchOutputs, NnError> {
+    pub fn batch_outputs(&mut self, obs: &DMatrix<f64>) -> Result<BatchOutputs, NnError> {
         if obs.ncols() != self.obs_dim {
             return Err(NnError::ShapeMismatch { what: "obs columns", expected: self.obs_dim, got: obs.ncols() });
         }

@@ -130,7 +130,7 @@ impl<T: Float> OptionCriticNet<T> {
         let next_obs = table.block(rows.clone(), layout.next_obs(), layout.obs_dim);
         let log_std_o = self.log_std_range(o);
         let Self {
-            params, value_trunk, q_head, policy_trunk, mean_head, log_std: log_std_all, pi_omega_head, beta_head, scratch: s, ..
+            params, value_trunk, q_head, policy_trunk, action_head, log_std: log_std_all, pi_omega_head, beta_head, scratch: s, ..
         } = self;
         let params: &[T] = params;
         let h = value_trunk.out_dim();
@@ -174,7 +174,7 @@ impl<T: Float> OptionCriticNet<T> {
         // Intra-option policy: clipped surrogate (spec §6) — policy trunk, the policy head's
         // block of option o, and o's log-std (Gaussian).
         if coefs.terms.policy {
-            let block = mean_head.units(o * hw, hw);
+            let block = action_head.units(o * hw, hw);
             let means = sized(&mut s.means, b * hw);
             block.forward(params, rows_of(h, b, policy_trunk.features(&s.policy)), means);
             let d_means = sized(&mut s.d_means, b * hw);
@@ -244,7 +244,7 @@ impl<T: Float> OptionCriticNet<T> {
             stats.approx_kl = kl / bf;
             stats.clip_fraction = clipped as f64 / bf;
             if let Some(g) = grad.as_deref_mut() {
-                zero(g, mean_head.range());
+                zero(g, action_head.range());
                 zero(g, log_std_all.clone());
                 for (gi, d) in g[log_std_o.clone()].iter_mut().zip(&s.d_log_std_row) {
                     *gi = T::of_f64(d - coefs.ent_coef);
@@ -256,7 +256,7 @@ impl<T: Float> OptionCriticNet<T> {
             }
         } else if let Some(g) = grad.as_deref_mut() {
             zero(g, policy_trunk.range());
-            zero(g, mean_head.range());
+            zero(g, action_head.range());
             zero(g, log_std_all.clone());
         }
 

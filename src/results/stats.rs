@@ -205,14 +205,18 @@ pub fn pearson(x: &[f64], y: &[f64]) -> Option<f64> {
     (sxx > 0.0 && syy > 0.0).then(|| (sxy / (sxx * syy).sqrt()).clamp(-1.0, 1.0))
 }
 
-/// A point estimate with its confidence interval.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// A point estimate with its confidence interval (the report's stratified bootstraps and the
+/// four-rooms recovery's percentile bootstrap). Serialised as `value`, `ci_low`, `ci_high`.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Estimate {
     /// The statistic on the data itself.
+    #[serde(rename = "value")]
     pub point: f64,
     /// Lower end of the interval.
+    #[serde(rename = "ci_low")]
     pub lo: f64,
     /// Upper end of the interval.
+    #[serde(rename = "ci_high")]
     pub hi: f64,
 }
 

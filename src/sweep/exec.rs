@@ -10,7 +10,7 @@ use super::folder::{EndStatus, RunFolder, END_FAILED, END_NO_SPACE};
 use super::plan::RunPlan;
 use crate::log::naming::utc_iso8601;
 use crate::log::{StopReason, StopSource};
-use crate::train::{run_request, Display, Resume, RunRequest, RunSummary, DEFAULT_CHECKPOINT_EVERY};
+use crate::train::{run_request, ProgressMode, Resume, RunRequest, RunSummary, DEFAULT_CHECKPOINT_EVERY};
 use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -76,7 +76,7 @@ pub fn exec_run(
     e: &Experiment,
     plan: &RunPlan,
     sweep_dir: &Path,
-    display: Display,
+    display: ProgressMode,
     stop: &dyn StopSource,
 ) -> Result<ExecOutcome, SweepError> {
     let folder = RunFolder::new(sweep_dir, &plan.name);

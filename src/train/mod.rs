@@ -8,7 +8,7 @@
 //! periodic checkpoint resumes from iteration 0 instead of leaving an orphaned log behind).
 mod progress;
 
-pub use progress::Display;
+pub use progress::ProgressMode;
 
 use crate::algo::config::TrainConfig;
 use crate::algo::learner::{Learner, TrainError};
@@ -100,7 +100,7 @@ pub struct RunRequest {
     /// Iterations between checkpoints (≥ 1).
     pub checkpoint_every: u64,
     /// Progress output.
-    pub display: Display,
+    pub display: ProgressMode,
     /// Extra MCAP metadata records (e.g. `sweep`), by record name.
     pub metadata: BTreeMap<String, BTreeMap<String, String>>,
     /// If set, a small JSON file rewritten after every iteration (steps done, last return).
@@ -129,7 +129,7 @@ impl RunRequest {
             out_dir: out_dir.to_path_buf(),
             resume: Resume::Never,
             checkpoint_every: DEFAULT_CHECKPOINT_EVERY,
-            display: Display::Quiet,
+            display: ProgressMode::Quiet,
             metadata: BTreeMap::new(),
             progress_file: None,
             eval: None,
@@ -173,7 +173,7 @@ pub fn run(
     cfg: TrainConfig,
     env_options: &EnvOptions,
     out_dir: &Path,
-    display: Display,
+    display: ProgressMode,
     stop: &AtomicBool,
 ) -> Result<RunSummary, RunError> {
     let mut req = RunRequest::new(cfg, env_options.clone(), out_dir);

@@ -3,9 +3,9 @@ use crate::log::messages::IterationMetrics;
 use std::io::{IsTerminal, Write};
 use std::time::Instant;
 
-/// How progress is shown.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Display {
+/// How progress is shown (`--progress`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ProgressMode {
     /// A bar if stderr is a terminal, plain lines otherwise.
     Auto,
     /// One plain line per iteration on stderr.
@@ -16,19 +16,19 @@ pub enum Display {
 
 /// A running progress display.
 pub struct Progress {
-    mode: Display,
+    mode: ProgressMode,
     total: u64,
     start_step: u64,
     started: Instant,
     last_return: Option<f64>,
 }
 
-impl Display {
+impl ProgressMode {
     /// Starts showing progress towards `total` steps from `start_step` (a resumed run's).
     pub fn start(self, total: u64, start_step: u64) -> Progress {
         let mode = match self {
-            Display::Auto if std::io::stderr().is_terminal() => Display::Auto,
-            Display::Auto => Display::Lines,
+            ProgressMode::Auto if std::io::stderr().is_terminal() => ProgressMode::Auto,
+            ProgressMode::Auto => ProgressMode::Lines,
             m => m,
         };
         Progress { mode, total, start_step, started: Instant::now(), last_return: None }
@@ -52,7 +52,7 @@ impl Progress {
         let ret = self.last_return.map_or_else(|| "—".to_string(), |r| format!("{r:.1}"));
         let mut err = std::io::stderr().lock();
         match self.mode {
-            Display::Auto => {
+            ProgressMode::Auto => {
                 let frac = (m.global_step as f64 / self.total.max(1) as f64).min(1.0);
                 let width = 30;
                 let filled = (frac * width as f64) as usize;
@@ -70,7 +70,7 @@ impl Progress {
                 );
                 let _ = err.flush();
             }
-            Display::Lines => {
+            ProgressMode::Lines => {
                 let _ = writeln!(
                     err,
                     "iter {} step {}/{} return {} len {} steps/s {:.0} (env {:.0}) update {:.2}s ETA {}",
@@ -85,13 +85,13 @@ impl Progress {
                     fmt_duration(eta)
                 );
             }
-            Display::Quiet => {}
+            ProgressMode::Quiet => {}
         }
     }
 
     /// Ends the display (newline after a bar).
     pub fn finish(&mut self) {
-        if self.mode == Display::Auto {
+        if self.mode == ProgressMode::Auto {
             eprintln!();
         }
     }

@@ -13,7 +13,7 @@ use deoc::envs::EnvOptions;
 use deoc::log::messages::{Event, EventKind};
 use deoc::log::{IterationMetrics, RunLog, Topic};
 use deoc::plot::fourrooms::{write_steps_figure, StepsCurve, StepsFigure};
-use deoc::train::{run, Display};
+use deoc::train::{run, ProgressMode};
 use serde_json::json;
 use std::collections::BTreeMap;
 
@@ -140,7 +140,7 @@ fn train_hopper(dir: &Path, algo: Algo, seed: u64) -> PathBuf {
     c.total_steps = 6 * 512;
     c.steps_per_iteration = 512;
     c.epochs = 1;
-    run(c, &EnvOptions::default(), dir, Display::Quiet, &AtomicBool::new(false)).unwrap().log
+    run(c, &EnvOptions::default(), dir, ProgressMode::Quiet, &AtomicBool::new(false)).unwrap().log
 }
 
 /// The sweep folder (built once per test binary).

@@ -3,7 +3,7 @@ use super::params::Params;
 use std::path::PathBuf;
 
 /// Which actions the agent has.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum ActionSet {
     /// Turn left, turn right, move forward, move back (thesis 4.1.3): 4 actions.
