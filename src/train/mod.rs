@@ -252,37 +252,11 @@ pub fn run_request(req: &RunRequest, stop: &dyn StopSource) -> Result<RunSummary
     }
     crate::log::writer::ensure_writable_dir(&req.out_dir)?;
     let spec = RunSpec { config: cfg.clone(), env_options: req.env_options.clone() };
-    let hash = spec.hash();
-    let resume = find_resume(req)?;
-    if let Some(l) = &resume {
-        let c = &l.checkpoint;
-        // The settings as this binary reads them: a setting added since the checkpoint was written
-        // takes its default, which is the behaviour of the binary that wrote it (so the header's
-        // hash, of the older settings' JSON, may differ while the settings do not).
-        if c.spec != spec {
-            return Err(CheckpointError::ConfigMismatch {
-                path: l.path.clone(),
-                expected: hash,
-                found: c.spec.hash(),
-                differences: c.spec.differences(&spec),
-            }
-            .into());
-        }
-        if c.header.done {
-            return Ok(RunSummary {
-                log: req.out_dir.join(format!("{}.mcap", c.header.run_stem)),
-                run_stem: c.header.run_stem.clone(),
-                iterations: c.header.iteration,
-                global_step: c.header.global_step,
-                interrupted: false,
-                stop_reason: None,
-                last_return_mean: c.header.last_return_mean,
-                checkpoint: l.path.clone(),
-                resumed_from: None,
-                already_done: true,
-            });
-        }
-    }
+    let resume = match checkpoint_to_continue(req, &spec)? {
+        Continue::AlreadyDone(summary) => return Ok(summary),
+        Continue::From(loaded) => Some(*loaded),
+        Continue::Fresh => None,
+    };
     let env = make_task(&cfg.task, &req.env_options)?;
     let metadata = task_metadata(env.as_ref(), &req.env_options);
     let mut eval_env = match req.eval {
@@ -292,50 +266,12 @@ pub fn run_request(req: &RunRequest, stop: &dyn StopSource) -> Result<RunSummary
     let stem = resume
         .as_ref()
         .map_or_else(|| run_file_stem(&cfg.task, cfg.algorithm.as_str(), cfg.seed, started), |l| l.checkpoint.header.run_stem.clone());
+    let hash = spec.hash();
     let mut ckpt = Checkpointer { dir: &req.out_dir, stem: stem.clone(), spec, hash, path: PathBuf::new(), count: 0, seconds: 0.0 };
-    let mut last_return_mean = None;
-    let mut learner = match &resume {
-        None => {
-            let learner = Learner::new(cfg.clone(), env).map_err(RunError::Setup)?;
-            ckpt.save(&learner, None)?;
-            learner
-        }
-        Some(l) => {
-            last_return_mean = l.checkpoint.header.last_return_mean;
-            ckpt.path = l.path.clone();
-            Learner::from_state(cfg.clone(), env, &l.checkpoint.learner).map_err(RunError::Setup)?
-        }
-    };
+    let (mut learner, mut last_return_mean) = start_learner(cfg, env, resume.as_ref(), &mut ckpt)?;
     learner.set_trajectory_every(req.trajectory_every);
-
-    let part = next_part(&req.out_dir, &stem);
-    let mut log = RunLog::create(&req.out_dir, &part_file_stem(&stem, part))?;
-    log.write_config(cfg)?;
-    log.write_provenance(&Provenance::collect(cfg.seed, &crate::mujoco::version_string()))?;
-    log.write_metadata("rng", rng_metadata(cfg.seed))?;
-    log.write_metadata("task", metadata)?;
-    log.write_metadata("run", BTreeMap::from([("run_stem".to_string(), stem.clone()), ("part".to_string(), part.to_string())]))?;
-    for (name, record) in &req.metadata {
-        log.write_metadata(name, record.clone())?;
-    }
-    if part == 1 {
-        let mut start = Event::new(EventKind::RunStart, 0, 0, &format!("{} on {}, seed {}", cfg.algorithm, cfg.task, cfg.seed));
-        start.details = serde_json::json!({ "total_steps": cfg.total_steps, "num_options": cfg.num_options });
-        log.log_message(now_ns(), &start)?;
-    }
+    let mut log = open_log(req, &stem, metadata, resume.as_ref())?;
     let resumed_from = resume.as_ref().map(|l| l.checkpoint.header.iteration);
-    if let Some(l) = &resume {
-        let h = &l.checkpoint.header;
-        let mut e = Event::new(
-            EventKind::Resumed,
-            h.global_step,
-            h.iteration,
-            &format!("resumed at iteration {} (step {}) from {}", h.iteration, h.global_step, l.path.display()),
-        );
-        e.details = serde_json::json!({ "checkpoint": l.path.display().to_string(), "part": part, "fell_back_to_previous": l.fell_back });
-        log.log_message(now_ns(), &e)?;
-    }
-    log.flush()?;
 
     let mut progress = req.display.start(cfg.total_steps, learner.global_step());
     let mut stop_reason = None;
@@ -347,53 +283,16 @@ pub fn run_request(req: &RunRequest, stop: &dyn StopSource) -> Result<RunSummary
         let out = match learner.iterate() {
             Ok(o) => o,
             Err(source) => {
-                let e = Event::new(EventKind::Error, learner.global_step(), learner.iteration(), &source.to_string());
-                log.log_message(now_ns(), &e)?;
-                log.finish()?;
                 progress.finish();
-                return Err(RunError::Train { source, log: log.path().to_path_buf() });
+                return Err(log_failure(log, &learner, learner.iteration(), source, ""));
             }
         };
-        let t = now_ns();
-        for (step, message) in &out.physics_warnings {
-            log.log_message(t, &Event::new(EventKind::PhysicsWarning, *step, out.metrics.iteration, message))?;
-        }
-        for (step, switch) in &out.task_switches {
-            let mut e = Event::new(EventKind::TaskSwitch, *step, out.metrics.iteration, &switch.description);
-            e.details = switch.details.clone();
-            log.log_message(t, &e)?;
-        }
-        for e in &out.episodes {
-            log.log_message(t, e)?;
-        }
-        for path in &out.trajectories {
-            log.log_message(t, &TrajectoryRecord { iteration: out.metrics.iteration, ..path.clone() })?;
-        }
-        log.log_message(t, &out.metrics)?;
+        log_iteration(&mut log, &out)?;
         if let Some((settings, env)) = eval_env.as_mut() {
             if learner.iteration() % settings.every == 0 || learner.done() {
-                let episodes = match learner.evaluate(env.as_mut(), settings.episodes) {
-                    Ok(e) => e,
-                    Err(source) => {
-                        log.log_message(
-                            now_ns(),
-                            &Event::new(EventKind::Error, learner.global_step(), out.metrics.iteration, &format!("evaluation: {source}")),
-                        )?;
-                        log.finish()?;
-                        return Err(RunError::Train { source, log: log.path().to_path_buf() });
-                    }
-                };
-                let t = now_ns();
-                for (i, e) in episodes.into_iter().enumerate() {
-                    let record = EvalEpisodeRecord {
-                        iteration: out.metrics.iteration,
-                        global_step: learner.global_step(),
-                        episode: i as u64,
-                        r#return: e.r#return,
-                        length: e.length,
-                        option_steps: e.option_steps,
-                    };
-                    log.log_message(t, &record)?;
+                match learner.evaluate(env.as_mut(), settings.episodes) {
+                    Ok(episodes) => log_evaluation(&mut log, &learner, out.metrics.iteration, episodes)?,
+                    Err(source) => return Err(log_failure(log, &learner, out.metrics.iteration, source, "evaluation: ")),
                 }
             }
         }
@@ -412,6 +311,175 @@ pub fn run_request(req: &RunRequest, stop: &dyn StopSource) -> Result<RunSummary
     progress.finish();
     // The final (or the interrupted) state: a finished run's checkpoint says `done`.
     ckpt.save(&learner, last_return_mean)?;
+    close_log(log, &learner, &ckpt, stop_reason).map(|log| RunSummary {
+        log,
+        run_stem: stem,
+        iterations: learner.iteration(),
+        global_step: learner.global_step(),
+        interrupted: stop_reason.is_some(),
+        stop_reason,
+        last_return_mean,
+        checkpoint: ckpt.path,
+        resumed_from,
+        already_done: false,
+    })
+}
+
+/// Where a run starts: from nothing, from the checkpoint in its folder, or nowhere (that
+/// checkpoint says the run is done).
+enum Continue {
+    Fresh,
+    From(Box<checkpoint::Loaded>),
+    AlreadyDone(RunSummary),
+}
+
+/// The checkpoint the run continues from, if `req` asks for one and the folder has one; a
+/// checkpoint of other settings is an error naming them.
+fn checkpoint_to_continue(req: &RunRequest, spec: &RunSpec) -> Result<Continue, RunError> {
+    let Some(l) = find_resume(req)? else { return Ok(Continue::Fresh) };
+    let c = &l.checkpoint;
+    // The settings as this binary reads them: a setting added since the checkpoint was written
+    // takes its default, which is the behaviour of the binary that wrote it (so the header's
+    // hash, of the older settings' JSON, may differ while the settings do not).
+    if c.spec != *spec {
+        return Err(CheckpointError::ConfigMismatch {
+            path: l.path.clone(),
+            expected: spec.hash(),
+            found: c.spec.hash(),
+            differences: c.spec.differences(spec),
+        }
+        .into());
+    }
+    if !c.header.done {
+        return Ok(Continue::From(Box::new(l)));
+    }
+    Ok(Continue::AlreadyDone(RunSummary {
+        log: req.out_dir.join(format!("{}.mcap", c.header.run_stem)),
+        run_stem: c.header.run_stem.clone(),
+        iterations: c.header.iteration,
+        global_step: c.header.global_step,
+        interrupted: false,
+        stop_reason: None,
+        last_return_mean: c.header.last_return_mean,
+        checkpoint: l.path.clone(),
+        resumed_from: None,
+        already_done: true,
+    }))
+}
+
+/// The learner: a new one, whose iteration-0 checkpoint is written before any log exists (see
+/// the module docs), or the one of the checkpoint `resume`; with the last mean return known.
+fn start_learner(
+    cfg: &TrainConfig,
+    env: Box<dyn Task>,
+    resume: Option<&checkpoint::Loaded>,
+    ckpt: &mut Checkpointer<'_>,
+) -> Result<(Learner, Option<f64>), RunError> {
+    match resume {
+        None => {
+            let learner = Learner::new(cfg.clone(), env).map_err(RunError::Setup)?;
+            ckpt.save(&learner, None)?;
+            Ok((learner, None))
+        }
+        Some(l) => {
+            ckpt.path = l.path.clone();
+            let learner = Learner::from_state(cfg.clone(), env, &l.checkpoint.learner).map_err(RunError::Setup)?;
+            Ok((learner, l.checkpoint.header.last_return_mean))
+        }
+    }
+}
+
+/// The run's log (its next part file when resuming): configuration, provenance, metadata, and
+/// the `run_start` or `resumed` event, flushed.
+fn open_log(req: &RunRequest, stem: &str, task: BTreeMap<String, String>, resume: Option<&checkpoint::Loaded>) -> Result<RunLog, RunError> {
+    let cfg = &req.cfg;
+    let part = next_part(&req.out_dir, stem);
+    let mut log = RunLog::create(&req.out_dir, &part_file_stem(stem, part))?;
+    log.write_config(cfg)?;
+    log.write_provenance(&Provenance::collect(cfg.seed, &crate::mujoco::version_string()))?;
+    log.write_metadata("rng", rng_metadata(cfg.seed))?;
+    log.write_metadata("task", task)?;
+    log.write_metadata("run", BTreeMap::from([("run_stem".to_string(), stem.to_string()), ("part".to_string(), part.to_string())]))?;
+    for (name, record) in &req.metadata {
+        log.write_metadata(name, record.clone())?;
+    }
+    if part == 1 {
+        let mut start = Event::new(EventKind::RunStart, 0, 0, &format!("{} on {}, seed {}", cfg.algorithm, cfg.task, cfg.seed));
+        start.details = serde_json::json!({ "total_steps": cfg.total_steps, "num_options": cfg.num_options });
+        log.log_message(now_ns(), &start)?;
+    }
+    if let Some(l) = resume {
+        let h = &l.checkpoint.header;
+        let mut e = Event::new(
+            EventKind::Resumed,
+            h.global_step,
+            h.iteration,
+            &format!("resumed at iteration {} (step {}) from {}", h.iteration, h.global_step, l.path.display()),
+        );
+        e.details = serde_json::json!({ "checkpoint": l.path.display().to_string(), "part": part, "fell_back_to_previous": l.fell_back });
+        log.log_message(now_ns(), &e)?;
+    }
+    log.flush()?;
+    Ok(log)
+}
+
+/// One iteration's messages: physics warnings and task switches as events, the episodes that
+/// ended, the sampled paths, then the iteration's metrics.
+fn log_iteration(log: &mut RunLog, out: &crate::algo::learner::IterationOutput) -> Result<(), RunError> {
+    let t = now_ns();
+    for (step, message) in &out.physics_warnings {
+        log.log_message(t, &Event::new(EventKind::PhysicsWarning, *step, out.metrics.iteration, message))?;
+    }
+    for (step, switch) in &out.task_switches {
+        let mut e = Event::new(EventKind::TaskSwitch, *step, out.metrics.iteration, &switch.description);
+        e.details = switch.details.clone();
+        log.log_message(t, &e)?;
+    }
+    for e in &out.episodes {
+        log.log_message(t, e)?;
+    }
+    for path in &out.trajectories {
+        log.log_message(t, &TrajectoryRecord { iteration: out.metrics.iteration, ..path.clone() })?;
+    }
+    log.log_message(t, &out.metrics)?;
+    Ok(())
+}
+
+/// The evaluation episodes after iteration `iteration`.
+fn log_evaluation(
+    log: &mut RunLog,
+    learner: &Learner,
+    iteration: u64,
+    episodes: Vec<crate::algo::evaluate::EvalEpisode>,
+) -> Result<(), RunError> {
+    let t = now_ns();
+    for (i, e) in episodes.into_iter().enumerate() {
+        let record = EvalEpisodeRecord {
+            iteration,
+            global_step: learner.global_step(),
+            episode: i as u64,
+            r#return: e.r#return,
+            length: e.length,
+            option_steps: e.option_steps,
+        };
+        log.log_message(t, &record)?;
+    }
+    Ok(())
+}
+
+/// A training or evaluation failure: an `error` event (its message after `what`), the log
+/// closed, and the error that says where the log is.
+fn log_failure(mut log: RunLog, learner: &Learner, iteration: u64, source: TrainError, what: &str) -> RunError {
+    let e = Event::new(EventKind::Error, learner.global_step(), iteration, &format!("{what}{source}"));
+    if let Err(e) = log.log_message(now_ns(), &e).and_then(|()| log.finish()) {
+        return e.into();
+    }
+    RunError::Train { source, log: log.path().to_path_buf() }
+}
+
+/// The `run_end` (or `interrupted`) event with the checkpoints' count and time, and the log
+/// closed; returns its path.
+fn close_log(mut log: RunLog, learner: &Learner, ckpt: &Checkpointer<'_>, stop_reason: Option<StopReason>) -> Result<PathBuf, RunError> {
     let (kind, message) = match stop_reason {
         Some(r) => {
             (EventKind::Interrupted, format!("stopped by {} after iteration {}; checkpoint written", r.signal_name(), learner.iteration()))
@@ -427,18 +495,7 @@ pub fn run_request(req: &RunRequest, stop: &dyn StopSource) -> Result<RunSummary
     });
     log.log_message(now_ns(), &end)?;
     log.finish()?;
-    Ok(RunSummary {
-        log: log.path().to_path_buf(),
-        run_stem: stem,
-        iterations: learner.iteration(),
-        global_step: learner.global_step(),
-        interrupted: stop_reason.is_some(),
-        stop_reason,
-        last_return_mean,
-        checkpoint: ckpt.path,
-        resumed_from,
-        already_done: false,
-    })
+    Ok(log.path().to_path_buf())
 }
 
 /// Rewrites the progress file (temp file + rename; not synced: it is a hint for `sweep status`).
