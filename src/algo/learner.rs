@@ -305,8 +305,8 @@ impl Learner {
         if state.stores.len() != k {
             return Err(mismatch("reuse stores (one per option)", k, state.stores.len()));
         }
-        if state.collector.option >= k {
-            return Err(mismatch("active option below K", k, state.collector.option));
+        if state.collector.episode.option >= k {
+            return Err(mismatch("active option below K", k, state.collector.episode.option));
         }
         l.norm = state.normalizer.clone();
         l.stores = state.stores.clone();

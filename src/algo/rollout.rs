@@ -123,12 +123,21 @@ pub(crate) fn draw(probs: &[f64], rng: &mut impl Rng) -> usize {
     crate::nn::dist::draw_index(probs.iter().copied(), rng)
 }
 
-/// What of a [`Collector`] persists across iterations, for checkpoints: the RNG streams, the
-/// current option and episode counters, and the task's own state (mid-episode).
+/// What of a [`Collector`] persists across iterations, for checkpoints: the task's own state
+/// (mid-episode) and the collector's [`EpisodeState`]. (Saved with postcard, whose encoding of
+/// a nested struct is its fields in order: the bytes are those of the flat struct this was.)
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CollectorState {
     /// The task's state.
     pub env: EnvState,
+    /// The collector's own state.
+    pub episode: EpisodeState,
+}
+
+/// The collector's state that outlives an iteration: the RNG streams, the active option, the
+/// current episode's counters and path.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct EpisodeState {
     /// The active option.
     pub option: usize,
     /// Return of the current episode so far.
@@ -175,19 +184,11 @@ pub struct Collector {
     /// π(·|s',o) of every option (categorical policies' diversity bonus).
     probs: Vec<f64>,
     action: Vec<f64>,
-    option: usize,
-    episode_return: f64,
-    episode_length: u64,
-    rng_actions: ChaCha8Rng,
-    rng_options: ChaCha8Rng,
-    rng_bonus: ChaCha8Rng,
-    needs_reset: bool,
-    first_reset_seed: Option<u64>,
+    /// What persists across iterations (saved in checkpoints).
+    episode: EpisodeState,
     buffer: Rollout,
     /// Whether episode paths are recorded, and kept when they end in this rollout.
     recording: TrajectoryRecording,
-    trajectory: Option<TrajectoryRecord>,
-    task_switched: bool,
 }
 
 impl Collector {
@@ -200,30 +201,32 @@ impl Collector {
         };
         Collector {
             env,
+            episode: EpisodeState {
+                option: 0,
+                episode_return: 0.0,
+                episode_length: 0,
+                rng_actions: stream_rng(root_seed, RngStream::Actions),
+                rng_options: stream_rng(root_seed, RngStream::Options),
+                rng_bonus: stream_rng(root_seed, RngStream::Bonus),
+                needs_reset: true,
+                first_reset_seed: Some(env_seed(root_seed)),
+                trajectory: None,
+                task_switched: false,
+            },
             obs_norm_buf: vec![0.0; obs_dim],
             out: ActOutputs::with_dist(num_options, dist),
             next_out: ActOutputs::with_dist(num_options, dist),
             probs: Vec::new(),
             action: vec![0.0; dist.action_width()],
-            option: 0,
-            episode_return: 0.0,
-            episode_length: 0,
-            rng_actions: stream_rng(root_seed, RngStream::Actions),
-            rng_options: stream_rng(root_seed, RngStream::Options),
-            rng_bonus: stream_rng(root_seed, RngStream::Bonus),
-            needs_reset: true,
-            first_reset_seed: Some(env_seed(root_seed)),
             buffer: Rollout::default(),
             recording: TrajectoryRecording::Off,
-            trajectory: None,
-            task_switched: false,
         }
     }
 
     /// Trajectory recording from the next collect on (see [`TrajectoryRecording`]).
     pub fn set_trajectory_recording(&mut self, recording: TrajectoryRecording) {
         if recording == TrajectoryRecording::Off {
-            self.trajectory = None;
+            self.episode.trajectory = None;
         }
         self.recording = recording;
     }
@@ -240,34 +243,13 @@ impl Collector {
 
     /// The state to save between iterations (see [`CollectorState`]).
     pub fn save_state(&self) -> Result<CollectorState, EnvError> {
-        Ok(CollectorState {
-            env: self.env.save_task_state()?,
-            option: self.option,
-            episode_return: self.episode_return,
-            episode_length: self.episode_length,
-            rng_actions: self.rng_actions.clone(),
-            rng_options: self.rng_options.clone(),
-            rng_bonus: self.rng_bonus.clone(),
-            needs_reset: self.needs_reset,
-            first_reset_seed: self.first_reset_seed,
-            trajectory: self.trajectory.clone(),
-            task_switched: self.task_switched,
-        })
+        Ok(CollectorState { env: self.env.save_task_state()?, episode: self.episode.clone() })
     }
 
     /// Continues from a saved state (the network outputs are recomputed at the next collect).
     pub fn restore_state(&mut self, s: &CollectorState) -> Result<(), EnvError> {
         self.env.restore_task_state(&s.env)?;
-        self.option = s.option;
-        self.episode_return = s.episode_return;
-        self.episode_length = s.episode_length;
-        self.rng_actions = s.rng_actions.clone();
-        self.rng_options = s.rng_options.clone();
-        self.rng_bonus = s.rng_bonus.clone();
-        self.needs_reset = s.needs_reset;
-        self.first_reset_seed = s.first_reset_seed;
-        self.trajectory = s.trajectory.clone();
-        self.task_switched = s.task_switched;
+        self.episode = s.episode.clone();
         Ok(())
     }
 
@@ -290,22 +272,22 @@ impl Collector {
     }
 
     fn reset_episode(&mut self, net: &mut dyn Policy, norm: &ObsNormalizer, step: u64) -> Result<(), RolloutError> {
-        let seed = self.first_reset_seed.take();
+        let seed = self.episode.first_reset_seed.take();
         let t = std::time::Instant::now();
         self.env.begin(seed).map_err(|source| RolloutError::Env { step, source })?;
         self.buffer.env_s += t.elapsed().as_secs_f64();
         if let Some(switch) = self.env.task_switch() {
             self.buffer.task_switches.push((step, switch));
-            self.task_switched = true;
+            self.episode.task_switched = true;
         }
         if self.recording != TrajectoryRecording::Off {
-            self.trajectory = Some(TrajectoryRecord::start(self.env.agent_position(), self.task_switched));
+            self.episode.trajectory = Some(TrajectoryRecord::start(self.env.agent_position(), self.episode.task_switched));
         }
         Self::policy_outputs(net, norm, self.env.current_obs(), &mut self.obs_norm_buf, &mut self.out)?;
-        self.option = draw(&self.out.pi_omega, &mut self.rng_options);
-        self.episode_return = 0.0;
-        self.episode_length = 0;
-        self.needs_reset = false;
+        self.episode.option = draw(&self.out.pi_omega, &mut self.episode.rng_options);
+        self.episode.episode_return = 0.0;
+        self.episode.episode_length = 0;
+        self.episode.needs_reset = false;
         Ok(())
     }
 
@@ -323,7 +305,7 @@ impl Collector {
         let needs_bonus = cfg.algorithm.needs_diversity_bonus() && k > 1;
         self.buffer.clear();
         let mut step = global_step;
-        if self.needs_reset {
+        if self.episode.needs_reset {
             self.reset_episode(net, norm, step)?;
         } else {
             // The weights and the normaliser changed in the last update.
@@ -332,8 +314,8 @@ impl Collector {
         self.buffer.option_segments = 1;
         let mut state = Obs::copy_of(self.env.current_obs());
         for _ in 0..steps {
-            let o = self.option;
-            self.out.sample_action(o, &mut self.rng_actions, &mut self.action);
+            let o = self.episode.option;
+            self.out.sample_action(o, &mut self.episode.rng_actions, &mut self.action);
             if self.action.iter().any(|a| !a.is_finite()) {
                 return Err(RolloutError::Diverged { step });
             }
@@ -360,11 +342,11 @@ impl Collector {
             let next = Obs::copy_of(self.env.current_obs());
             b.next_obs.push(next.clone());
             b.rewards.push(reward);
-            self.episode_return += reward;
-            self.episode_length += 1;
+            self.episode.episode_return += reward;
+            self.episode.episode_length += 1;
             Self::policy_outputs(net, norm, self.env.current_obs(), &mut self.obs_norm_buf, &mut self.next_out)?;
             let bonus = if needs_bonus {
-                policy_diversity_bonus(&self.next_out, cfg.diversity, &bonus_params, &mut self.rng_bonus, &mut self.probs)?
+                policy_diversity_bonus(&self.next_out, cfg.diversity, &bonus_params, &mut self.episode.rng_bonus, &mut self.probs)?
             } else {
                 0.0
             };
@@ -374,8 +356,8 @@ impl Collector {
             let (switched, next_option) = if k > 1 && !episode_end {
                 let beta = self.next_out.beta[o];
                 b.beta_next.push(beta);
-                if self.rng_options.gen::<f64>() < beta {
-                    (true, draw(&self.next_out.pi_omega, &mut self.rng_options))
+                if self.episode.rng_options.gen::<f64>() < beta {
+                    (true, draw(&self.next_out.pi_omega, &mut self.episode.rng_options))
                 } else {
                     (false, o)
                 }
@@ -386,10 +368,10 @@ impl Collector {
             b.switched.push(switched);
             b.terminated.push(terminated);
             b.truncated.push(truncated);
-            if let Some(t) = self.trajectory.as_mut() {
+            if let Some(t) = self.episode.trajectory.as_mut() {
                 t.push(o, self.env.agent_position(), switched);
                 if episode_end {
-                    let mut done = self.trajectory.take().expect("recording");
+                    let mut done = self.episode.trajectory.take().expect("recording");
                     if self.recording == TrajectoryRecording::Keep {
                         // The iteration is filled in by the training loop, which knows it.
                         done.global_step = step;
@@ -416,11 +398,11 @@ impl Collector {
             if episode_end {
                 b.episodes.push(EpisodeRecord {
                     global_step: step,
-                    r#return: self.episode_return,
-                    length: self.episode_length,
+                    r#return: self.episode.episode_return,
+                    length: self.episode.episode_length,
                     option_steps: None,
                 });
-                self.needs_reset = true;
+                self.episode.needs_reset = true;
                 self.reset_episode(net, norm, step)?;
                 state = Obs::copy_of(self.env.current_obs());
                 // A new option segment starts at the reset, unless the rollout ends here.
@@ -428,7 +410,7 @@ impl Collector {
                     self.buffer.option_segments += 1;
                 }
             } else {
-                self.option = next_option;
+                self.episode.option = next_option;
                 std::mem::swap(&mut self.out, &mut self.next_out);
                 state = next;
             }
