@@ -4,7 +4,7 @@
 use deoc::envs::miniworld::assets::Assets;
 use deoc::envs::miniworld::task::{MiniWorldTask, Placer};
 use deoc::envs::miniworld::world::{EntityKind, World, BOX_RADIUS};
-use deoc::envs::miniworld::{OneRoom, PlacementVersion, Sidewalk, TMaze, TMazeGoal};
+use deoc::envs::miniworld::{MiniWorldTMaze, OneRoom, PlacementVersion, Sidewalk, TMazeGoal};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::f64::consts::{FRAC_PI_4, PI};
@@ -74,7 +74,7 @@ fn tmaze_placement() {
     for (version, z_lo, x_hi, x_open) in
         [(PlacementVersion::Miniworld2020, 6.565685, 7.6, false), (PlacementVersion::Miniworld2_1, 5.434315, 8.0, true)]
     {
-        let s = sample(&TMaze { goal: TMazeGoal::RandomArm }, version, 2);
+        let s = sample(&MiniWorldTMaze { goal: TMazeGoal::RandomArm }, version, 2);
         fills("box x", s.iter().map(|x| x.0[0]), 8.565685, 11.434315, false);
         fills("box |z|", s.iter().map(|x| x.0[1].abs()), z_lo, 7.434315, false);
         let minus = s.iter().filter(|x| x.0[1] < 0.0).count() as f64 / EPISODES as f64;
@@ -90,7 +90,7 @@ fn tmaze_placement() {
 fn tmaze_left_and_right_land_within_the_box_radius_of_the_target() {
     for (goal, z) in [(TMazeGoal::Left, -6.0), (TMazeGoal::Right, 6.0)] {
         for version in [PlacementVersion::Miniworld2020, PlacementVersion::Miniworld2_1] {
-            let s = sample(&TMaze { goal }, version, 3);
+            let s = sample(&MiniWorldTMaze { goal }, version, 3);
             fills("box x", s.iter().map(|x| x.0[0]), 10.0 - BOX_RADIUS, 10.0 + BOX_RADIUS, false);
             fills("box z", s.iter().map(|x| x.0[1]), z - BOX_RADIUS, z + BOX_RADIUS, false);
         }
@@ -146,7 +146,7 @@ fn wall_segments_are_the_specs() {
     );
     // TMaze: z = ±2 (x −1..8), x = −1, x = 12 (z −8..8), z = ±8 (x 8..12), x = 8 over z −8..−2 and 2..8.
     assert_eq!(
-        round(&World::new(TMaze::default().rooms().unwrap())),
+        round(&World::new(MiniWorldTMaze::default().rooms().unwrap())),
         expect(vec![
             [-1.0, -2.0, 8.0, -2.0],
             [-1.0, 2.0, 8.0, 2.0],

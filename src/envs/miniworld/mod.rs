@@ -47,7 +47,7 @@ pub use env::{success_reward, MiniWorldEnv, MiniWorldState, TopRegion};
 pub use error::MiniWorldError;
 pub use oneroom::OneRoom;
 pub use sidewalk::Sidewalk;
-pub use tmaze::{TMaze, TMazeGoal};
+pub use tmaze::{MiniWorldTMaze, TMazeGoal};
 
 use crate::envs::StepOutcome;
 
@@ -111,9 +111,9 @@ pub trait PixelEnv {
 pub fn make_pixel_env(name: &str, config: MiniWorldConfig) -> Result<MiniWorldEnv, MiniWorldError> {
     let task: Box<dyn task::MiniWorldTask> = match name {
         oneroom::ONEROOM_NAME => Box::new(OneRoom),
-        tmaze::TMAZE_NAME => Box::new(TMaze { goal: TMazeGoal::RandomArm }),
-        tmaze::TMAZE_LEFT_NAME => Box::new(TMaze { goal: TMazeGoal::Left }),
-        tmaze::TMAZE_RIGHT_NAME => Box::new(TMaze { goal: TMazeGoal::Right }),
+        tmaze::TMAZE_NAME => Box::new(MiniWorldTMaze { goal: TMazeGoal::RandomArm }),
+        tmaze::TMAZE_LEFT_NAME => Box::new(MiniWorldTMaze { goal: TMazeGoal::Left }),
+        tmaze::TMAZE_RIGHT_NAME => Box::new(MiniWorldTMaze { goal: TMazeGoal::Right }),
         sidewalk::SIDEWALK_NAME => Box::new(Sidewalk),
         _ => return Err(MiniWorldError::UnknownTask { name: name.to_string(), valid: PIXEL_TASK_NAMES.join(", ") }),
     };

@@ -8,7 +8,7 @@ use super::world::PlaceRequest;
 use rand::Rng;
 use std::f64::consts::FRAC_PI_4;
 
-/// Task name of TMaze-v0.
+/// Task name of MiniWorld-TMaze-v0.
 pub const TMAZE_NAME: &str = "miniworld-tmaze";
 /// Task name of TMazeLeft-v0.
 pub const TMAZE_LEFT_NAME: &str = "miniworld-tmaze-left";
@@ -37,14 +37,14 @@ pub enum TMazeGoal {
     Right,
 }
 
-/// MiniWorld's TMaze.
+/// MiniWorld's TMaze (distinct from the continuous transfer task `envs::TMaze`).
 #[derive(Debug, Clone, Copy, Default)]
-pub struct TMaze {
+pub struct MiniWorldTMaze {
     /// Where the box goes.
     pub goal: TMazeGoal,
 }
 
-impl MiniWorldTask for TMaze {
+impl MiniWorldTask for MiniWorldTMaze {
     fn name(&self) -> &'static str {
         match self.goal {
             TMazeGoal::RandomArm => TMAZE_NAME,
