@@ -325,23 +325,10 @@ impl Collector {
             b.options.push(o);
             b.q.push(self.out.q[o]);
             step += 1;
-            let t = std::time::Instant::now();
-            let acted = self.env.act(&self.action);
-            b.env_s += t.elapsed().as_secs_f64();
-            let (reward, terminated, truncated) = match acted {
-                Ok(s) => (s.reward, s.terminated, s.truncated && !s.terminated),
-                // A physics warning (after which MuJoCo has reset the state itself) ends the
-                // episode; it is recorded as an event and treated as terminal: there is no
-                // meaningful state to bootstrap from.
-                Err(EnvError::Mujoco(e @ MjError::PhysicsWarning { .. })) => {
-                    b.physics_warnings.push((step, e.to_string()));
-                    (0.0, true, false)
-                }
-                Err(source) => return Err(RolloutError::Env { step, source }),
-            };
+            let (reward, terminated, truncated) = self.act(step)?;
             let next = Obs::copy_of(self.env.current_obs());
-            b.next_obs.push(next.clone());
-            b.rewards.push(reward);
+            self.buffer.next_obs.push(next.clone());
+            self.buffer.rewards.push(reward);
             self.episode.episode_return += reward;
             self.episode.episode_length += 1;
             Self::policy_outputs(net, norm, self.env.current_obs(), &mut self.obs_norm_buf, &mut self.next_out)?;
@@ -350,44 +337,16 @@ impl Collector {
             } else {
                 0.0
             };
-            b.bonus.push(bonus);
+            self.buffer.bonus.push(bonus);
             let episode_end = terminated || truncated;
-            // Termination at s_{t+1} (spec §3 / §9 item 2); not drawn at an episode end.
-            let (switched, next_option) = if k > 1 && !episode_end {
-                let beta = self.next_out.beta[o];
-                b.beta_next.push(beta);
-                if self.episode.rng_options.gen::<f64>() < beta {
-                    (true, draw(&self.next_out.pi_omega, &mut self.episode.rng_options))
-                } else {
-                    (false, o)
-                }
-            } else {
-                b.beta_next.push(0.0);
-                (false, o)
-            };
+            let (switched, next_option) = self.draw_termination(k, o, episode_end);
+            let b = &mut self.buffer;
             b.switched.push(switched);
             b.terminated.push(terminated);
             b.truncated.push(truncated);
-            if let Some(t) = self.episode.trajectory.as_mut() {
-                t.push(o, self.env.agent_position(), switched);
-                if episode_end {
-                    let mut done = self.episode.trajectory.take().expect("recording");
-                    if self.recording == TrajectoryRecording::Keep {
-                        // The iteration is filled in by the training loop, which knows it.
-                        done.global_step = step;
-                        b.trajectories.push(done);
-                    }
-                }
-            }
-            // Bootstrap value Q(s_{t+1}, o_{t+1}) (SARSA over options, §5). At a truncation no
-            // termination is drawn: the expected continuation (1 − β)·Q(s',o) + β·V(s') at the
-            // final observation (for K = 1, β = 0: Q(s')).
-            let next_q = if truncated && k > 1 {
-                let beta = self.next_out.beta[o];
-                (1.0 - beta) * self.next_out.q[o] + beta * self.next_out.value()
-            } else {
-                self.next_out.q[next_option]
-            };
+            self.record_path(o, switched, episode_end, step);
+            let next_q = self.bootstrap_value(k, o, next_option, truncated);
+            let b = &mut self.buffer;
             b.next_q.push(next_q);
             if switched {
                 b.option_segments += 1;
@@ -396,19 +355,8 @@ impl Collector {
                 }
             }
             if episode_end {
-                b.episodes.push(EpisodeRecord {
-                    global_step: step,
-                    r#return: self.episode.episode_return,
-                    length: self.episode.episode_length,
-                    option_steps: None,
-                });
-                self.episode.needs_reset = true;
-                self.reset_episode(net, norm, step)?;
+                self.end_episode(net, norm, step, steps)?;
                 state = Obs::copy_of(self.env.current_obs());
-                // A new option segment starts at the reset, unless the rollout ends here.
-                if self.buffer.len() < steps {
-                    self.buffer.option_segments += 1;
-                }
             } else {
                 self.episode.option = next_option;
                 std::mem::swap(&mut self.out, &mut self.next_out);
@@ -416,5 +364,84 @@ impl Collector {
             }
         }
         Ok(&self.buffer)
+    }
+
+    /// The task's step with the sampled action, timed: (reward, terminated, truncated). A
+    /// physics warning (after which MuJoCo has reset the state itself) ends the episode; it is
+    /// recorded as an event and treated as terminal: there is no meaningful state to bootstrap
+    /// from.
+    fn act(&mut self, step: u64) -> Result<(f64, bool, bool), RolloutError> {
+        let t = std::time::Instant::now();
+        let acted = self.env.act(&self.action);
+        self.buffer.env_s += t.elapsed().as_secs_f64();
+        match acted {
+            Ok(s) => Ok((s.reward, s.terminated, s.truncated && !s.terminated)),
+            Err(EnvError::Mujoco(e @ MjError::PhysicsWarning { .. })) => {
+                self.buffer.physics_warnings.push((step, e.to_string()));
+                Ok((0.0, true, false))
+            }
+            Err(source) => Err(RolloutError::Env { step, source }),
+        }
+    }
+
+    /// Termination of option `o` at s_{t+1} (spec §3 / §9 item 2), and the next option drawn
+    /// from π_Ω if it terminates: (switched, next option). Not drawn at an episode end.
+    fn draw_termination(&mut self, k: usize, o: usize, episode_end: bool) -> (bool, usize) {
+        if k > 1 && !episode_end {
+            let beta = self.next_out.beta[o];
+            self.buffer.beta_next.push(beta);
+            if self.episode.rng_options.gen::<f64>() < beta {
+                (true, draw(&self.next_out.pi_omega, &mut self.episode.rng_options))
+            } else {
+                (false, o)
+            }
+        } else {
+            self.buffer.beta_next.push(0.0);
+            (false, o)
+        }
+    }
+
+    /// The step on the current episode's path, if recorded; a path that ends here is kept in
+    /// the rollout when the rollout keeps paths.
+    fn record_path(&mut self, o: usize, switched: bool, episode_end: bool, step: u64) {
+        let Some(t) = self.episode.trajectory.as_mut() else { return };
+        t.push(o, self.env.agent_position(), switched);
+        if episode_end {
+            let mut done = self.episode.trajectory.take().expect("recording");
+            if self.recording == TrajectoryRecording::Keep {
+                // The iteration is filled in by the training loop, which knows it.
+                done.global_step = step;
+                self.buffer.trajectories.push(done);
+            }
+        }
+    }
+
+    /// Bootstrap value Q(s_{t+1}, o_{t+1}) (SARSA over options, §5). At a truncation no
+    /// termination is drawn: the expected continuation (1 − β)·Q(s',o) + β·V(s') at the final
+    /// observation (for K = 1, β = 0: Q(s')).
+    fn bootstrap_value(&self, k: usize, o: usize, next_option: usize, truncated: bool) -> f64 {
+        if truncated && k > 1 {
+            let beta = self.next_out.beta[o];
+            (1.0 - beta) * self.next_out.q[o] + beta * self.next_out.value()
+        } else {
+            self.next_out.q[next_option]
+        }
+    }
+
+    /// The episode that ended at `step`: its record, then a reset (and a new option segment,
+    /// unless the rollout of `steps` ends here).
+    fn end_episode(&mut self, net: &mut dyn Policy, norm: &ObsNormalizer, step: u64, steps: usize) -> Result<(), RolloutError> {
+        self.buffer.episodes.push(EpisodeRecord {
+            global_step: step,
+            r#return: self.episode.episode_return,
+            length: self.episode.episode_length,
+            option_steps: None,
+        });
+        self.episode.needs_reset = true;
+        self.reset_episode(net, norm, step)?;
+        if self.buffer.len() < steps {
+            self.buffer.option_segments += 1;
+        }
+        Ok(())
     }
 }
