@@ -120,44 +120,10 @@ fn steps_done(folder: &RunFolder) -> u64 {
 /// Runs every unfinished run of `plans` under `sweep_dir` (see the module docs).
 pub fn run_local(plans: &[RunPlan], sweep_dir: &Path, opts: &LocalOptions, stop: &dyn StopSource) -> Result<LocalSummary, SweepError> {
     let mut summary = LocalSummary::default();
-    let mut queue = Vec::new();
-    let mut remaining_steps: u64 = 0;
-    for plan in plans {
-        let folder = RunFolder::new(sweep_dir, &plan.name);
-        let st = folder.state();
-        match st.state {
-            RunState::Done => summary.skipped_done.push(plan.name.clone()),
-            RunState::Running => summary.skipped_running.push(plan.name.clone()),
-            RunState::Failed if !opts.retry_failed => summary.skipped_failed.push(plan.name.clone()),
-            _ => {
-                remaining_steps += plan.cfg.total_steps.saturating_sub(st.steps);
-                queue.push(plan.clone());
-            }
-        }
-    }
-    let total = queue.len();
-    eprintln!(
-        "sweep {}: {} runs — {} done, {} running elsewhere, {} failed (skipped{}), {} to run with {} at a time",
-        sweep_dir.display(),
-        plans.len(),
-        summary.skipped_done.len(),
-        summary.skipped_running.len(),
-        summary.skipped_failed.len(),
-        if opts.retry_failed { "; --retry-failed retries them" } else { "; --retry-failed to retry" },
-        total,
-        opts.jobs
-    );
-    for name in &summary.skipped_running {
-        if let Some(h) = RunFolder::new(sweep_dir, name).lock_holder() {
-            eprintln!("  {name}: held by pid {} on {}", h.pid, h.host);
-        }
-    }
-    seed_major(&mut queue, plans);
+    let (mut queue, remaining_steps) = runs_to_do(plans, sweep_dir, opts, &mut summary);
+    let mut progress = SweepProgress { total: queue.len(), finished: 0, remaining_steps, done_steps: 0, started: Instant::now() };
     queue.reverse();
-    let started = Instant::now();
-    let mut done_steps_finished: u64 = 0;
     let mut running: Vec<Running> = Vec::new();
-    let mut finished_count = 0usize;
     let mut signalled = false;
     let mut disk_full = false;
     loop {
@@ -170,26 +136,7 @@ pub fn run_local(plans: &[RunPlan], sweep_dir: &Path, opts: &LocalOptions, stop:
         }
         while !signalled && !disk_full && running.len() < opts.jobs.max(1) {
             let Some(plan) = queue.pop() else { break };
-            let folder = RunFolder::new(sweep_dir, &plan.name);
-            std::fs::create_dir_all(&folder.dir).map_err(|source| SweepError::Io { path: folder.dir.clone(), source })?;
-            let log = OpenOptions::new()
-                .create(true)
-                .append(true)
-                .open(folder.stderr_path())
-                .map_err(|source| SweepError::Io { path: folder.stderr_path(), source })?;
-            let steps_at_start = steps_done(&folder);
-            let child = Command::new(&opts.program)
-                .args(["sweep", "exec"])
-                .arg(&opts.experiment_file)
-                .args(["--run", &plan.name, "--progress", "lines", "--stop-when-stdin-closes", "--out"])
-                .arg(&opts.out)
-                .stdin(Stdio::piped())
-                .stdout(Stdio::null())
-                .stderr(log)
-                .process_group(0)
-                .spawn()
-                .map_err(|source| SweepError::Spawn { program: opts.program.display().to_string(), source })?;
-            running.push(Running { plan, child, started: Instant::now(), steps_at_start });
+            running.push(spawn_run(plan, sweep_dir, opts)?);
         }
         if running.is_empty() {
             break;
@@ -204,71 +151,164 @@ pub fn run_local(plans: &[RunPlan], sweep_dir: &Path, opts: &LocalOptions, stop:
                 continue;
             };
             let r = running.swap_remove(i);
-            finished_count += 1;
             let folder = RunFolder::new(sweep_dir, &r.plan.name);
             let st = folder.state();
-            let took = hms(r.started.elapsed().as_secs_f64());
-            let code = status.code();
-            if code == Some(i32::from(EXIT_HELD_ELSEWHERE)) {
-                // Another sweep runs it: its steps are neither done here nor left to do here.
-                remaining_steps = remaining_steps.saturating_sub(r.plan.cfg.total_steps.saturating_sub(r.steps_at_start));
-            } else {
-                done_steps_finished += st.steps.saturating_sub(r.steps_at_start);
-                // A run that stopped early leaves the rest of its budget to another sweep.
-                remaining_steps = remaining_steps.saturating_sub(r.plan.cfg.total_steps.saturating_sub(st.steps.max(r.steps_at_start)));
-            }
-            let error_line = |state: &str| {
-                last_line(
-                    &folder
-                        .end_status()
-                        .filter(|e| e.state == state)
-                        .map(|e| e.message)
-                        .unwrap_or_else(|| last_line_of(&folder.stderr_path())),
-                )
-            };
-            let outcome = match code {
-                Some(0) => {
-                    summary.finished.push(r.plan.name.clone());
-                    format!("done in {took}, last return {}", st.last_return_mean.map_or("—".into(), |v| format!("{v:.1}")))
-                }
-                Some(75) => {
-                    summary.interrupted.push(r.plan.name.clone());
-                    format!("stopped after {took} at step {} (resumable)", st.steps)
-                }
-                Some(c) if c == i32::from(EXIT_HELD_ELSEWHERE) => {
-                    summary.skipped_running.push(r.plan.name.clone());
-                    let holder = folder.lock_holder().map_or_else(String::new, |h| format!(" (pid {} on {})", h.pid, h.host));
-                    format!("running elsewhere{holder}: another process took it first")
-                }
-                Some(c) if c == i32::from(EXIT_NO_SPACE) => {
-                    disk_full = true;
-                    let line = error_line(END_NO_SPACE);
-                    summary.no_space.push((r.plan.name.clone(), line.clone()));
-                    format!("stopped at step {}: the disk is full (resumable once space is free): {line}", st.steps)
-                }
-                code => {
-                    let line = error_line(END_FAILED);
-                    summary.failed.push((r.plan.name.clone(), line.clone()));
-                    format!(
-                        "FAILED (exit {}): {line} — see {}",
-                        code.map_or("by signal".into(), |c| c.to_string()),
-                        folder.stderr_path().display()
-                    )
-                }
-            };
-            let running_steps: u64 =
-                running.iter().map(|r| steps_done(&RunFolder::new(sweep_dir, &r.plan.name)).saturating_sub(r.steps_at_start)).sum();
-            let done = done_steps_finished + running_steps;
-            let eta = if signalled {
-                "stopping".to_string()
-            } else {
-                eta_text(remaining_steps.saturating_sub(done), done, started.elapsed().as_secs_f64())
-            };
-            eprintln!("[{finished_count:>w$}/{total}] {} {outcome} | {eta}", r.plan.name, w = total.to_string().len());
+            progress.count_finished(&r, status.code(), st.steps);
+            let outcome = record_outcome(&r, status.code(), &folder, &st, &mut summary, &mut disk_full);
+            let eta = if signalled { "stopping".to_string() } else { progress.eta(&running, sweep_dir) };
+            eprintln!(
+                "[{:>w$}/{}] {} {outcome} | {eta}",
+                progress.finished,
+                progress.total,
+                r.plan.name,
+                w = progress.total.to_string().len()
+            );
         }
     }
     summary.not_started = queue.into_iter().rev().map(|p| p.name).collect();
     Ok(summary)
+}
+
+/// The runs of `plans` this sweep runs, seed by seed (done, running and — unless retried —
+/// failed runs are set aside in `summary`), and the steps left to run; the sweep's first lines.
+fn runs_to_do(plans: &[RunPlan], sweep_dir: &Path, opts: &LocalOptions, summary: &mut LocalSummary) -> (Vec<RunPlan>, u64) {
+    let mut queue = Vec::new();
+    let mut remaining_steps: u64 = 0;
+    for plan in plans {
+        let st = RunFolder::new(sweep_dir, &plan.name).state();
+        match st.state {
+            RunState::Done => summary.skipped_done.push(plan.name.clone()),
+            RunState::Running => summary.skipped_running.push(plan.name.clone()),
+            RunState::Failed if !opts.retry_failed => summary.skipped_failed.push(plan.name.clone()),
+            _ => {
+                remaining_steps += plan.cfg.total_steps.saturating_sub(st.steps);
+                queue.push(plan.clone());
+            }
+        }
+    }
+    eprintln!(
+        "sweep {}: {} runs — {} done, {} running elsewhere, {} failed (skipped{}), {} to run with {} at a time",
+        sweep_dir.display(),
+        plans.len(),
+        summary.skipped_done.len(),
+        summary.skipped_running.len(),
+        summary.skipped_failed.len(),
+        if opts.retry_failed { "; --retry-failed retries them" } else { "; --retry-failed to retry" },
+        queue.len(),
+        opts.jobs
+    );
+    for name in &summary.skipped_running {
+        if let Some(h) = RunFolder::new(sweep_dir, name).lock_holder() {
+            eprintln!("  {name}: held by pid {} on {}", h.pid, h.host);
+        }
+    }
+    seed_major(&mut queue, plans);
+    (queue, remaining_steps)
+}
+
+/// Starts `sweep exec` of `plan` in its folder, its stderr appended to the folder's log, its
+/// stdin a pipe it watches (see [`super::parent`]).
+fn spawn_run(plan: RunPlan, sweep_dir: &Path, opts: &LocalOptions) -> Result<Running, SweepError> {
+    let folder = RunFolder::new(sweep_dir, &plan.name);
+    std::fs::create_dir_all(&folder.dir).map_err(|source| SweepError::Io { path: folder.dir.clone(), source })?;
+    let log = OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(folder.stderr_path())
+        .map_err(|source| SweepError::Io { path: folder.stderr_path(), source })?;
+    let steps_at_start = steps_done(&folder);
+    let child = Command::new(&opts.program)
+        .args(["sweep", "exec"])
+        .arg(&opts.experiment_file)
+        .args(["--run", &plan.name, "--progress", "lines", "--stop-when-stdin-closes", "--out"])
+        .arg(&opts.out)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::null())
+        .stderr(log)
+        .process_group(0)
+        .spawn()
+        .map_err(|source| SweepError::Spawn { program: opts.program.display().to_string(), source })?;
+    Ok(Running { plan, child, started: Instant::now(), steps_at_start })
+}
+
+/// A finished run's exit in `summary` (a full disk also in `disk_full`: no more runs start),
+/// and the words of its progress line.
+fn record_outcome(
+    r: &Running,
+    code: Option<i32>,
+    folder: &RunFolder,
+    st: &super::folder::FolderState,
+    summary: &mut LocalSummary,
+    disk_full: &mut bool,
+) -> String {
+    let took = hms(r.started.elapsed().as_secs_f64());
+    let error_line = |state: &str| {
+        last_line(
+            &folder.end_status().filter(|e| e.state == state).map(|e| e.message).unwrap_or_else(|| last_line_of(&folder.stderr_path())),
+        )
+    };
+    match code {
+        Some(0) => {
+            summary.finished.push(r.plan.name.clone());
+            format!("done in {took}, last return {}", st.last_return_mean.map_or("—".into(), |v| format!("{v:.1}")))
+        }
+        Some(75) => {
+            summary.interrupted.push(r.plan.name.clone());
+            format!("stopped after {took} at step {} (resumable)", st.steps)
+        }
+        Some(c) if c == i32::from(EXIT_HELD_ELSEWHERE) => {
+            summary.skipped_running.push(r.plan.name.clone());
+            let holder = folder.lock_holder().map_or_else(String::new, |h| format!(" (pid {} on {})", h.pid, h.host));
+            format!("running elsewhere{holder}: another process took it first")
+        }
+        Some(c) if c == i32::from(EXIT_NO_SPACE) => {
+            *disk_full = true;
+            let line = error_line(END_NO_SPACE);
+            summary.no_space.push((r.plan.name.clone(), line.clone()));
+            format!("stopped at step {}: the disk is full (resumable once space is free): {line}", st.steps)
+        }
+        code => {
+            let line = error_line(END_FAILED);
+            summary.failed.push((r.plan.name.clone(), line.clone()));
+            format!("FAILED (exit {}): {line} — see {}", code.map_or("by signal".into(), |c| c.to_string()), folder.stderr_path().display())
+        }
+    }
+}
+
+/// The sweep's count of finished runs and its steps, for the ETA of its progress lines.
+struct SweepProgress {
+    /// Runs this sweep runs, and those that have ended.
+    total: usize,
+    finished: usize,
+    /// Steps this sweep has left to run (shrinks when a run stops early or runs elsewhere).
+    remaining_steps: u64,
+    /// Steps the ended runs made here.
+    done_steps: u64,
+    started: Instant,
+}
+
+impl SweepProgress {
+    /// Counts run `r`, ended with `code` at `steps`.
+    fn count_finished(&mut self, r: &Running, code: Option<i32>, steps: u64) {
+        self.finished += 1;
+        let budget = r.plan.cfg.total_steps;
+        if code == Some(i32::from(EXIT_HELD_ELSEWHERE)) {
+            // Another sweep runs it: its steps are neither done here nor left to do here.
+            self.remaining_steps = self.remaining_steps.saturating_sub(budget.saturating_sub(r.steps_at_start));
+        } else {
+            self.done_steps += steps.saturating_sub(r.steps_at_start);
+            // A run that stopped early leaves the rest of its budget to another sweep.
+            self.remaining_steps = self.remaining_steps.saturating_sub(budget.saturating_sub(steps.max(r.steps_at_start)));
+        }
+    }
+
+    /// The ETA from the steps made so far, the running runs' included.
+    fn eta(&self, running: &[Running], sweep_dir: &Path) -> String {
+        let running_steps: u64 =
+            running.iter().map(|r| steps_done(&RunFolder::new(sweep_dir, &r.plan.name)).saturating_sub(r.steps_at_start)).sum();
+        let done = self.done_steps + running_steps;
+        eta_text(self.remaining_steps.saturating_sub(done), done, self.started.elapsed().as_secs_f64())
+    }
 }
 
 /// The last non-empty line of a file (a child's stderr), or "".
