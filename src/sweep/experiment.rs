@@ -274,52 +274,11 @@ impl Experiment {
         for node in top {
             seen.push(node.key.clone());
             match node.key.as_str() {
-                "name" => {
-                    e.name = p.string(&node)?;
-                    if e.name.is_empty()
-                        || !e.name.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
-                        || e.name.starts_with('.')
-                    {
-                        return Err(p.invalid(&node.at, "name", "use letters, digits, '-', '_' and '.' only (it names the sweep folder)"));
-                    }
-                }
+                "name" => e.name = p.sweep_name(&node)?,
                 "description" => e.description = p.string(&node)?,
-                "tasks" => {
-                    for (v, at) in p.array(&node)? {
-                        let name = p.string_value(v, &at, "tasks")?;
-                        if !crate::algo::presets::TASK_NAMES.contains(&name.as_str()) {
-                            return Err(p.invalid(
-                                &at,
-                                "tasks",
-                                format!("unknown task {name:?}; valid tasks: {}", crate::algo::presets::TASK_NAMES.join(", ")),
-                            ));
-                        }
-                        if e.tasks.contains(&name) {
-                            return Err(p.invalid(&at, "tasks", format!("{name} is listed twice")));
-                        }
-                        e.tasks.push(name);
-                    }
-                }
-                "algos" => {
-                    for (v, at) in p.array(&node)? {
-                        let name = p.string_value(v, &at, "algos")?;
-                        let algo: Algo =
-                            name.parse().map_err(|err: crate::algo::error::ConfigError| p.invalid(&at, "algos", err.to_string()))?;
-                        if e.algos.contains(&algo) {
-                            return Err(p.invalid(&at, "algos", format!("{name} is listed twice")));
-                        }
-                        e.algos.push(algo);
-                    }
-                }
-                "seeds" => {
-                    for (v, at) in p.array(&node)? {
-                        let seed = p.count(v, &at, "seeds", 0)?;
-                        if e.seeds.contains(&seed) {
-                            return Err(p.invalid(&at, "seeds", format!("seed {seed} is listed twice")));
-                        }
-                        e.seeds.push(seed);
-                    }
-                }
+                "tasks" => e.tasks = p.task_list(&node)?,
+                "algos" => e.algos = p.algo_list(&node)?,
+                "seeds" => e.seeds = p.seed_list(&node)?,
                 "steps" => e.steps = p.count(p.value(&node)?, &node.at, "steps", 1)?,
                 "checkpoint_every" => e.checkpoint_every = Some(p.count(p.value(&node)?, &node.at, "checkpoint_every", 1)?),
                 key @ ("eval_every" | "eval_episodes" | "trajectory_every") => {
@@ -334,16 +293,89 @@ impl Experiment {
                 }
             }
         }
+        p.check_required(&seen, &e, &start)?;
+        p.scoped_tables(&mut e, task_tables, algo_tables)?;
+        Ok(e)
+    }
+}
+
+impl<'a> Parser<'a> {
+    /// The experiment's `name`: letters, digits, '-', '_' and '.', not starting with '.'.
+    fn sweep_name(&self, node: &Node<'a>) -> Result<String, SweepError> {
+        let name = self.string(node)?;
+        if name.is_empty() || !name.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c)) || name.starts_with('.') {
+            return Err(self.invalid(&node.at, "name", "use letters, digits, '-', '_' and '.' only (it names the sweep folder)"));
+        }
+        Ok(name)
+    }
+
+    /// `tasks`: known task names, each once.
+    fn task_list(&self, node: &Node<'a>) -> Result<Vec<String>, SweepError> {
+        let mut tasks: Vec<String> = Vec::new();
+        for (v, at) in self.array(node)? {
+            let name = self.string_value(v, &at, "tasks")?;
+            if !crate::algo::presets::TASK_NAMES.contains(&name.as_str()) {
+                return Err(self.invalid(
+                    &at,
+                    "tasks",
+                    format!("unknown task {name:?}; valid tasks: {}", crate::algo::presets::TASK_NAMES.join(", ")),
+                ));
+            }
+            if tasks.contains(&name) {
+                return Err(self.invalid(&at, "tasks", format!("{name} is listed twice")));
+            }
+            tasks.push(name);
+        }
+        Ok(tasks)
+    }
+
+    /// `algos`: algorithm names, each once.
+    fn algo_list(&self, node: &Node<'a>) -> Result<Vec<Algo>, SweepError> {
+        let mut algos = Vec::new();
+        for (v, at) in self.array(node)? {
+            let name = self.string_value(v, &at, "algos")?;
+            let algo: Algo = name.parse().map_err(|err: crate::algo::error::ConfigError| self.invalid(&at, "algos", err.to_string()))?;
+            if algos.contains(&algo) {
+                return Err(self.invalid(&at, "algos", format!("{name} is listed twice")));
+            }
+            algos.push(algo);
+        }
+        Ok(algos)
+    }
+
+    /// `seeds`: whole numbers, each once, in the file's order.
+    fn seed_list(&self, node: &Node<'a>) -> Result<Vec<u64>, SweepError> {
+        let mut seeds = Vec::new();
+        for (v, at) in self.array(node)? {
+            let seed = self.count(v, &at, "seeds", 0)?;
+            if seeds.contains(&seed) {
+                return Err(self.invalid(&at, "seeds", format!("seed {seed} is listed twice")));
+            }
+            seeds.push(seed);
+        }
+        Ok(seeds)
+    }
+
+    /// The keys every experiment has (`seen` are the file's top-level keys), and lists that
+    /// are not empty.
+    fn check_required(&self, seen: &[String], e: &Experiment, start: &FilePos) -> Result<(), SweepError> {
         for required in ["name", "tasks", "algos", "seeds", "steps"] {
             if !seen.iter().any(|k| k == required) {
-                return Err(p.invalid(&start, required, "missing (an experiment needs name, tasks, algos, seeds and steps)"));
+                return Err(self.invalid(start, required, "missing (an experiment needs name, tasks, algos, seeds and steps)"));
             }
         }
         for (what, list_empty) in [("tasks", e.tasks.is_empty()), ("algos", e.algos.is_empty()), ("seeds", e.seeds.is_empty())] {
             if list_empty {
-                return Err(p.invalid(&start, what, "must list at least one"));
+                return Err(self.invalid(start, what, "must list at least one"));
             }
         }
+        Ok(())
+    }
+
+    /// The `[task.NAME]` and `[algo.NAME]` tables into `e`: each for a task or algorithm the
+    /// experiment lists.
+    fn scoped_tables(&self, e: &mut Experiment, task_tables: Vec<Node<'a>>, algo_tables: Vec<Node<'a>>) -> Result<(), SweepError> {
+        let p = self;
         for node in task_tables {
             let task = node.key.trim_start_matches("task.").to_string();
             if !e.tasks.contains(&task) {
@@ -364,7 +396,7 @@ impl Experiment {
             }
             e.per_algo.insert(algo, p.scoped(&node)?);
         }
-        Ok(e)
+        Ok(())
     }
 }
 
