@@ -225,7 +225,7 @@ fn tile<S: Simd, const NV: usize, const MR: usize>(
     let unit = c_width::<S, 1>();
     let strip = &b_pack[j * kc..(j + width) * kc];
     macro_rules! by_rows {
-        ($nv:literal) => {
+        ($nv:tt) => {
             match rows {
                 r if r == MR => micro::<S, $nv, MR>(simd, c, a, strip, kc, i, j, accumulate),
                 4 => micro::<S, $nv, 4>(simd, c, a, strip, kc, i, j, accumulate),
@@ -235,12 +235,7 @@ fn tile<S: Simd, const NV: usize, const MR: usize>(
         };
     }
     if width == c_width::<S, NV>() {
-        match rows {
-            r if r == MR => micro::<S, NV, MR>(simd, c, a, strip, kc, i, j, accumulate),
-            4 => micro::<S, NV, 4>(simd, c, a, strip, kc, i, j, accumulate),
-            2 => micro::<S, NV, 2>(simd, c, a, strip, kc, i, j, accumulate),
-            _ => micro::<S, NV, 1>(simd, c, a, strip, kc, i, j, accumulate),
-        }
+        by_rows!(NV)
     } else {
         // The last strip of an AVX-512 product whose width is not a multiple of 64.
         match width / unit {
