@@ -16,6 +16,7 @@ pub mod plot;
 pub mod replay;
 pub mod report;
 pub mod results;
+pub mod settings;
 pub mod sweep;
 pub mod train;
 pub mod video;

@@ -3,13 +3,14 @@
 use clap::Parser;
 use deoc::algo::config::SpecOrOriginal;
 use deoc::cli::train::build_config;
-use deoc::cli::{Cli, Command};
+use deoc::cli::Cli;
 use std::path::Path;
 use std::process::Command as Process;
 
 fn parse(args: &[&str]) -> deoc::cli::train::TrainArgs {
-    match Cli::try_parse_from(std::iter::once("mujoco-train").chain(args.iter().copied())).unwrap().command {
-        Command::Hopper(a) => a,
+    let cli = Cli::try_parse_from(std::iter::once("mujoco-train").chain(args.iter().copied())).unwrap();
+    match cli.command.training() {
+        Some(("hopper", a)) => a.clone(),
         other => panic!("parsed as {other:?}"),
     }
 }
@@ -21,7 +22,7 @@ fn flags_set_the_fields_and_default_to_spec() {
     let c = build_config("hopper", &parse(&["hopper", "--algo", "oc", "--head-init", "original", "--reuse-rule", "original"])).unwrap();
     assert_eq!((c.head_init, c.reuse_rule), (SpecOrOriginal::Original, SpecOrOriginal::Original));
     let err = Cli::try_parse_from(["mujoco-train", "hopper", "--reuse-rule", "orig"]).unwrap_err().to_string();
-    assert!(err.contains("unknown value `orig` for reuse_rule; valid values: spec, original"), "{err}");
+    assert!(err.contains("--reuse-rule") && err.contains("unknown variant `orig`, expected `spec` or `original`"), "{err}");
     let err = build_config("hopper", &parse(&["hopper", "--algo", "ppo", "--head-init", "original"])).unwrap_err().to_string();
     assert!(err.contains("head_init = spec"), "{err}");
 }

@@ -44,7 +44,7 @@ fn fails_with(args: &[&str], needle: &str) {
 #[test]
 fn bad_flags_give_clear_errors() {
     fails_with(&["hoper"], "unrecognized subcommand 'hoper'");
-    fails_with(&["hopper", "--algo", "sac"], "unknown algorithm");
+    fails_with(&["hopper", "--algo", "sac"], "unknown variant `sac`, expected one of `ppo`, `oc`, `deoc`, `tdeoc`");
     fails_with(&["hopper", "--algo", "ppo", "--options", "2"], "1");
     fails_with(&["hopper", "--algo", "tdeoc", "--options", "1"], "2");
     fails_with(&["hopper", "--lr=-1"], "lr");

@@ -264,7 +264,7 @@ fn invalid_options_give_typed_errors() {
     bad_option("halfcheetah-hurdle", &switch(Some(ObstacleChange::IceWallCentreX { before: 3.0, after: 3.5 })), "transfer.obstacle");
     bad_option("hopper-icewall", &switch(Some(ObstacleChange::HurdleHeight { before: 0.2, after: 0.3 })), "transfer.obstacle");
     bad_option("tmaze", &switch(Some(ObstacleChange::HurdleHeight { before: 0.2, after: 0.3 })), "transfer.obstacle");
-    bad_option("halfcheetah-hurdle", &EnvOptions { model_path: Some("mjcf/half_cheetah.xml".into()), ..Default::default() }, "model_path");
+    bad_option("halfcheetah-hurdle", &EnvOptions { model_path: Some("mjcf/half_cheetah.xml".into()), ..Default::default() }, "model");
     bad_option("hopper-icewall", &EnvOptions { contact_forces: true, ..Default::default() }, "contact_forces");
     for (task, change) in [
         ("halfcheetah-hurdle", ObstacleChange::HurdleHeight { before: f64::NAN, after: 0.3 }),

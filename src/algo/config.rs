@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use super::diversity::{DiversityEstimator, DiversityParams};
 use super::error::ConfigError;
+use crate::nn::Precision;
 
 /// The four learners of spec §1 (one learner, different settings).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
@@ -205,25 +206,31 @@ impl fmt::Display for DScope {
     }
 }
 
-/// All hyper-parameters of one training run (spec §2–§9, thesis Appendix A).
+crate::settings::declare_settings! {
+/// All hyper-parameters of one training run (spec §2–§9, thesis Appendix A). Each field is a
+/// setting: the experiment files' key, the CLI's `--flag` in kebab case (`crate::settings`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct TrainConfig {
+pub struct TrainConfig, table SETTINGS {
     /// Task name as accepted by `for_task` (e.g. `hopper`, `tmaze`).
     pub task: String,
-    /// Which learner (spec §1).
+    /// Which learner (spec §1): ppo, oc, deoc or tdeoc (the CLI's default: tdeoc).
+    @alias("algo")
     pub algorithm: Algo,
     /// Number of options K (PPO: 1; option learners: ≥ 2, default 2).
+    @alias("options")
     pub num_options: usize,
     /// Root seed of the run (thesis: 20 sequential seeds starting at 10).
     pub seed: u64,
     /// Environment-step budget of the run.
+    @alias("steps")
     pub total_steps: u64,
     /// Environment steps T per iteration, across all parallel envs (spec §3).
     pub steps_per_iteration: usize,
     /// Epochs over each option's samples per iteration (spec §7).
     pub epochs: usize,
     /// Minibatch size; only full minibatches are used (32 with options, 64 PPO).
+    @alias("minibatch")
     pub minibatch_size: usize,
     /// PPO clip ε of the intra-option surrogate (0.2; Humanoid 0.1).
     pub clip_eps: f64,
@@ -279,6 +286,7 @@ pub struct TrainConfig {
     /// Standardise advantages over the whole batch (spec §5).
     pub standardize_advantages: bool,
     /// Hidden layer widths of each trunk (tanh; spec §2).
+    @alias("hidden")
     pub hidden_sizes: Vec<usize>,
     /// Normc gain of the hidden layers (1.0; spec §2).
     pub hidden_init_gain: f64,
@@ -304,7 +312,8 @@ pub struct TrainConfig {
     pub obs_norm_init_count: f64,
     /// Float type of the networks and the optimiser: `f32` (default, as the original TensorFlow
     /// code) or `f64` (`src/nn/float.rs`).
-    pub precision: crate::nn::Precision,
+    pub precision: Precision,
+}
 }
 
 impl TrainConfig {

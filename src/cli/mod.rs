@@ -27,28 +27,9 @@ pub struct Cli {
 /// Subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Train on HalfCheetah-v4.
-    Halfcheetah(train::TrainArgs),
-    /// Train on Hopper-v4.
-    Hopper(train::TrainArgs),
-    /// Train on Walker2d-v4.
-    Walker2d(train::TrainArgs),
-    /// Train on Ant-v4 (27-dim observation; --contact-forces for 111).
-    Ant(train::TrainArgs),
-    /// Train on Humanoid-v4.
-    Humanoid(train::TrainArgs),
-    /// Train on HalfCheetah with a hurdle that is raised mid-run (transfer task).
-    HalfcheetahHurdle(train::TrainArgs),
-    /// Train on Hopper with an ice wall that moves mid-run (transfer task).
-    HopperIcewall(train::TrainArgs),
-    /// Train on the sparse TMaze whose most-visited goal is removed mid-run (transfer task).
-    Tmaze(train::TrainArgs),
-    /// Train on MiniWorld-OneRoom from 80×60 pixels (CNN option-critic, discrete actions).
-    Oneroom(train::TrainArgs),
-    /// Train on MiniWorld-TMaze from 80×60 pixels (the continuous `tmaze` is the other TMaze).
-    MiniworldTmaze(train::TrainArgs),
-    /// Train on MiniWorld-Sidewalk from 80×60 pixels.
-    Sidewalk(train::TrainArgs),
+    /// Training: one subcommand per task.
+    #[command(flatten)]
+    Train(TrainCommand),
     /// Run a pixel task (oneroom, miniworld-tmaze, sidewalk) and write what the agent sees as PNG.
     Render(render::RenderArgs),
     /// Render episodes of a trained policy to .gif or .mp4 (ffmpeg) with the active option as a colour bar, and a filmstrip PNG.
@@ -71,21 +52,70 @@ pub enum Command {
     Results(results::ResultsArgs),
 }
 
+/// The training subcommands, one per task.
+#[derive(Debug, Subcommand)]
+pub enum TrainCommand {
+    /// Train on HalfCheetah-v4.
+    Halfcheetah(train::TrainArgs),
+    /// Train on Hopper-v4.
+    Hopper(train::TrainArgs),
+    /// Train on Walker2d-v4.
+    Walker2d(train::TrainArgs),
+    /// Train on Ant-v4 (27-dim observation; --contact-forces for 111).
+    Ant(train::TrainArgs),
+    /// Train on Humanoid-v4.
+    Humanoid(train::TrainArgs),
+    /// Train on HalfCheetah with a hurdle that is raised mid-run (transfer task).
+    HalfcheetahHurdle(train::TrainArgs),
+    /// Train on Hopper with an ice wall that moves mid-run (transfer task).
+    HopperIcewall(train::TrainArgs),
+    /// Train on the sparse TMaze whose most-visited goal is removed mid-run (transfer task).
+    Tmaze(train::TrainArgs),
+    /// Train on MiniWorld-OneRoom from 80×60 pixels (CNN option-critic, discrete actions).
+    Oneroom(train::TrainArgs),
+    /// Train on MiniWorld-TMaze from 80×60 pixels (the continuous `tmaze` is the other TMaze).
+    MiniworldTmaze(train::TrainArgs),
+    /// Train on MiniWorld-Sidewalk from 80×60 pixels.
+    Sidewalk(train::TrainArgs),
+}
+
+impl TrainCommand {
+    /// The task's name and the training arguments.
+    pub fn task(&self) -> (&'static str, &train::TrainArgs) {
+        match self {
+            TrainCommand::Halfcheetah(a) => ("halfcheetah", a),
+            TrainCommand::Hopper(a) => ("hopper", a),
+            TrainCommand::Walker2d(a) => ("walker2d", a),
+            TrainCommand::Ant(a) => ("ant", a),
+            TrainCommand::Humanoid(a) => ("humanoid", a),
+            TrainCommand::HalfcheetahHurdle(a) => ("halfcheetah-hurdle", a),
+            TrainCommand::HopperIcewall(a) => ("hopper-icewall", a),
+            TrainCommand::Tmaze(a) => ("tmaze", a),
+            TrainCommand::Oneroom(a) => ("oneroom", a),
+            TrainCommand::MiniworldTmaze(a) => ("miniworld-tmaze", a),
+            TrainCommand::Sidewalk(a) => ("sidewalk", a),
+        }
+    }
+}
+
+impl Command {
+    /// The task and arguments of a training subcommand (`None` for the others).
+    pub fn training(&self) -> Option<(&'static str, &train::TrainArgs)> {
+        match self {
+            Command::Train(t) => Some(t.task()),
+            _ => None,
+        }
+    }
+}
+
 /// Runs the command line; errors are printed as one clear message.
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Halfcheetah(args) => train::run_task("halfcheetah", args),
-        Command::Hopper(args) => train::run_task("hopper", args),
-        Command::Walker2d(args) => train::run_task("walker2d", args),
-        Command::Ant(args) => train::run_task("ant", args),
-        Command::Humanoid(args) => train::run_task("humanoid", args),
-        Command::HalfcheetahHurdle(args) => train::run_task("halfcheetah-hurdle", args),
-        Command::HopperIcewall(args) => train::run_task("hopper-icewall", args),
-        Command::Tmaze(args) => train::run_task("tmaze", args),
-        Command::Oneroom(args) => train::run_task("oneroom", args),
-        Command::MiniworldTmaze(args) => train::run_task("miniworld-tmaze", args),
-        Command::Sidewalk(args) => train::run_task("sidewalk", args),
+        Command::Train(t) => {
+            let (task, args) = t.task();
+            train::run_task(task, args.clone())
+        }
         Command::Render(args) => render::run(args),
         Command::Video(args) => video::run(args),
         Command::Replay(args) => replay::run(args),
@@ -97,6 +127,11 @@ pub fn main() -> ExitCode {
         Command::Report(args) => report::run(args),
         Command::Results(args) => results::run(args),
     };
+    finish(result)
+}
+
+/// The exit code of a command's result, with its error printed as one clear message.
+fn finish(result: CliResult) -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         // A run stopped by a signal has written its checkpoint: resumable, not a failure.

@@ -1,39 +1,20 @@
 //! `mujoco-train <task> [--algo ppo|oc|deoc|tdeoc] [--options K] [--seed S] [--steps N]
-//! [--out DIR]` plus an override for each hyper-parameter. Defaults come from the spec's
-//! tables for the task and algorithm (`TrainConfig::for_task`).
+//! [--out DIR]` plus a flag for every setting (`TrainConfig`'s fields and the task's, declared
+//! once in `crate::settings`). Defaults come from the spec's tables for the task and algorithm
+//! (`TrainConfig::for_task`).
 use super::CliResult;
-use crate::algo::config::{Algo, SpecOrOriginal, TrainConfig};
-use crate::algo::diversity::DiversityEstimator;
-use crate::envs::{EnvOptions, TransferSwitch};
+use crate::algo::config::{Algo, TrainConfig, SETTINGS};
+use crate::envs::{EnvOptions, TASK_SETTINGS};
+use crate::settings::SettingDecl;
 use crate::train::{run_request, EvalSettings, ProgressMode, Resume, RunRequest, RunSummary};
 use clap::Args;
+use serde_json::Value as Json;
 use std::io::Write;
 use std::path::PathBuf;
 
-/// Arguments of training (the task is the subcommand).
+/// Arguments of training (the task is the subcommand): run control, then every setting.
 #[derive(Debug, Clone, Args)]
 pub struct TrainArgs {
-    /// Algorithm: ppo, oc, deoc or tdeoc.
-    #[arg(long, default_value = "tdeoc", value_parser = parse_algo)]
-    pub algo: Algo,
-    /// Number of options K (ppo: 1; option learners: ≥ 2, default 2).
-    #[arg(long)]
-    pub options: Option<usize>,
-    /// Root seed; every RNG of the run derives from it (the thesis used seeds 10..29).
-    #[arg(long, default_value_t = 10)]
-    pub seed: u64,
-    /// Environment-step budget (default: 1M; transfer tasks: twice their switch point).
-    #[arg(long)]
-    pub steps: Option<u64>,
-    /// Transfer tasks: switch after this many iterations (spec: hurdle 1000, ice wall 500, TMaze 100).
-    #[arg(long)]
-    pub switch_after_iterations: Option<u64>,
-    /// Transfer tasks: obstacle before the switch (hurdle top height, m; ice-wall centre x, m).
-    #[arg(long, requires = "obstacle_after")]
-    pub obstacle_before: Option<f64>,
-    /// Transfer tasks: obstacle after the switch (hurdle top height, m; ice-wall centre x, m).
-    #[arg(long, requires = "obstacle_before")]
-    pub obstacle_after: Option<f64>,
     /// Directory for the MCAP log and the checkpoints (created if missing).
     #[arg(long, default_value = "runs")]
     pub out: PathBuf,
@@ -59,158 +40,87 @@ pub struct TrainArgs {
     /// Progress output: auto (a bar on a terminal), lines, or quiet.
     #[arg(long, value_enum, default_value_t = ProgressMode::Auto)]
     pub progress: ProgressMode,
-    /// Ant only: contact forces in the observation (obs 111) and the contact cost.
-    #[arg(long)]
-    pub contact_forces: bool,
-    /// Load the task's model from this MJCF file instead of the built-in one.
-    #[arg(long)]
-    pub model: Option<PathBuf>,
-    /// Pixel tasks: thesis4 (turn left, turn right, forward, back; thesis 4.1.3) or miniworld3
-    /// (MiniWorld's own set, no move back).
-    #[arg(long, value_enum, default_value_t = crate::envs::miniworld::ActionSet::Thesis4)]
-    pub actions: crate::envs::miniworld::ActionSet,
-    /// Hyper-parameter overrides.
+    /// The settings given (each defaults to the spec's table value for the task and algorithm).
     #[command(flatten)]
-    pub hp: Overrides,
+    pub settings: SettingArgs,
 }
 
-/// Overrides of single hyper-parameters (each defaults to the spec's table value).
-#[derive(Debug, Clone, Default, Args)]
-pub struct Overrides {
-    /// Main Adam learning rate.
-    #[arg(long)]
-    pub lr: Option<f64>,
-    /// Learning rate of the termination (β) parameters (default 2/3 × lr).
-    #[arg(long)]
-    pub termination_lr: Option<f64>,
-    /// Reward trade-off τ of DEOC/TDEOC: r' = (1−τ)·r + τ·R_bonus.
-    #[arg(long)]
-    pub tau: Option<f64>,
-    /// PPO clip ε.
-    #[arg(long)]
-    pub clip_eps: Option<f64>,
-    /// Discount γ.
-    #[arg(long)]
-    pub gamma: Option<f64>,
-    /// GAE λ.
-    #[arg(long)]
-    pub gae_lambda: Option<f64>,
-    /// Epochs per iteration.
-    #[arg(long)]
-    pub epochs: Option<usize>,
-    /// Minibatch size.
-    #[arg(long)]
-    pub minibatch: Option<usize>,
-    /// Environment steps per iteration.
-    #[arg(long)]
-    pub steps_per_iteration: Option<usize>,
-    /// Intra-option policy entropy coefficient.
-    #[arg(long)]
-    pub ent_coef: Option<f64>,
-    /// Critic loss weight.
-    #[arg(long)]
-    pub vf_coef: Option<f64>,
-    /// Entropy coefficient c_Ω of the policy over options.
-    #[arg(long)]
-    pub omega_ent_coef: Option<f64>,
-    /// Scale of the task reward entering learning.
-    #[arg(long)]
-    pub reward_scale: Option<f64>,
-    /// Scale of the diversity bonus R_bonus.
-    #[arg(long)]
-    pub bonus_scale: Option<f64>,
-    /// Scale of the standardised diversity signal D.
-    #[arg(long)]
-    pub d_scale: Option<f64>,
-    /// Steps D is standardised over: batch (the thesis) or option (each option's own steps).
-    #[arg(long, value_parser = |s: &str| s.parse::<crate::algo::config::DScope>().map_err(|e| e.to_string()))]
-    pub d_scope: Option<crate::algo::config::DScope>,
-    /// Deliberation cost subtracted at each option termination.
-    #[arg(long)]
-    pub deliberation_cost: Option<f64>,
-    /// Diversity estimator: softmax-ce or gaussian-kl.
-    #[arg(long)]
-    pub diversity: Option<String>,
-    /// Treat time-limit truncations as terminal (the original code's behaviour).
-    #[arg(long)]
-    pub no_bootstrap_truncation: bool,
-    /// Clip the gradient's global norm (default: no clipping).
-    #[arg(long)]
-    pub max_grad_norm: Option<f64>,
-    /// Hidden layer widths of each trunk, comma-separated (default 64,64).
-    #[arg(long, value_delimiter = ',')]
-    pub hidden: Option<Vec<usize>>,
-    /// Init of the Q, β and mean heads: spec (per-unit normc) or original (normc over the option axis; §9 row 9).
-    #[arg(long, value_parser = |s: &str| parse_spec_or_original("head_init", s))]
-    pub head_init: Option<SpecOrOriginal>,
-    /// Sample reuse when the store is short but the new batch reaches the minimum: spec (store + new) or original (new only; §9 row 10).
-    #[arg(long, value_parser = |s: &str| parse_spec_or_original("reuse_rule", s))]
-    pub reuse_rule: Option<SpecOrOriginal>,
-    /// Float type of the networks and the optimiser: f32 (default) or f64.
-    #[arg(long, value_parser = parse_precision)]
-    pub precision: Option<crate::nn::Precision>,
+/// The settings given on the command line: one flag per `TrainConfig` field but the task (the
+/// subcommand) and per task setting, named and checked by their declaration
+/// (`crate::settings`), in declaration order.
+#[derive(Debug, Clone, Default)]
+pub struct SettingArgs {
+    /// (key, value in the field's JSON form) of each flag given.
+    pub given: Vec<(&'static str, Json)>,
 }
 
-fn parse_spec_or_original(setting: &'static str, s: &str) -> Result<SpecOrOriginal, String> {
-    SpecOrOriginal::parse_for(setting, s).map_err(|e| e.to_string())
+/// The settings that are flags.
+fn flag_settings() -> impl Iterator<Item = &'static SettingDecl> {
+    SETTINGS.iter().filter(|s| s.key != "task").chain(TASK_SETTINGS)
 }
 
-fn parse_precision(s: &str) -> Result<crate::nn::Precision, String> {
-    s.parse().map_err(|e: crate::nn::float::UnknownPrecision| e.to_string())
+impl clap::FromArgMatches for SettingArgs {
+    fn from_arg_matches(matches: &clap::ArgMatches) -> Result<Self, clap::Error> {
+        let mut args = SettingArgs::default();
+        args.update_from_arg_matches(matches)?;
+        Ok(args)
+    }
+
+    fn update_from_arg_matches(&mut self, matches: &clap::ArgMatches) -> Result<(), clap::Error> {
+        for s in flag_settings() {
+            if let Some(value) = matches.get_one::<Json>(s.key) {
+                self.given.retain(|(k, _)| *k != s.key);
+                self.given.push((s.key, value.clone()));
+            }
+        }
+        Ok(())
+    }
 }
 
-fn parse_algo(s: &str) -> Result<Algo, String> {
-    s.parse().map_err(|e: crate::algo::error::ConfigError| e.to_string())
+impl clap::Args for SettingArgs {
+    fn augment_args(cmd: clap::Command) -> clap::Command {
+        flag_settings().fold(cmd, |cmd, s| {
+            let read = s.read;
+            let arg = clap::Arg::new(s.key)
+                .long(s.flag())
+                .visible_aliases(s.aliases)
+                .help(s.help())
+                .value_name(s.value_name())
+                .value_parser(move |text: &str| read(text))
+                .help_heading("Settings (experiment-file keys in snake_case)");
+            cmd.arg(if s.is_bool() { arg.num_args(0..=1).default_missing_value("true") } else { arg.allow_negative_numbers(true) })
+        })
+    }
+
+    fn augment_args_for_update(cmd: clap::Command) -> clap::Command {
+        Self::augment_args(cmd)
+    }
 }
 
-/// Builds the configuration from the task, the algorithm and the overrides.
+/// The run's configuration and task options: the spec's table for the task and the algorithm
+/// (`--algorithm`, default tdeoc), with the settings given applied and checked.
+pub fn configure(task: &str, args: &TrainArgs) -> Result<(TrainConfig, EnvOptions), Box<dyn std::error::Error>> {
+    let values: Vec<(&str, &Json)> = args.settings.given.iter().map(|(k, v)| (*k, v)).collect();
+    let algo = match values.iter().find(|(k, _)| *k == "algorithm") {
+        Some((_, v)) => serde_json::from_value::<Algo>((*v).clone())?,
+        None => Algo::Tdeoc,
+    };
+    let mut cfg = TrainConfig::for_task(task, algo)?;
+    let task_settings = crate::train::settings::apply(&mut cfg, &values)?;
+    cfg.validate()?;
+    let env_options = task_settings.env_options(task, cfg.steps_per_iteration)?;
+    Ok((cfg, env_options))
+}
+
+/// The run's configuration alone (see [`configure`]).
 pub fn build_config(task: &str, args: &TrainArgs) -> Result<TrainConfig, Box<dyn std::error::Error>> {
-    let mut c = TrainConfig::for_task(task, args.algo)?;
-    c.seed = args.seed;
-    if let Some(steps) = args.steps {
-        c.total_steps = steps;
-    }
-    if let Some(k) = args.options {
-        c.num_options = k;
-    }
-    let h = &args.hp;
-    if let Some(v) = h.lr {
-        c.lr = v;
-        // Keep the documented 2/3 ratio unless the termination lr is given too.
-        c.termination_lr = crate::algo::presets::default_termination_lr(v);
-    }
-    macro_rules! set {
-        ($($field:ident <- $arg:ident),*) => { $(if let Some(v) = h.$arg.clone() { c.$field = v; })* };
-    }
-    set!(termination_lr <- termination_lr, tau <- tau, clip_eps <- clip_eps, gamma <- gamma, gae_lambda <- gae_lambda,
-         epochs <- epochs, minibatch_size <- minibatch, steps_per_iteration <- steps_per_iteration, ent_coef <- ent_coef,
-         vf_coef <- vf_coef, omega_ent_coef <- omega_ent_coef, reward_scale <- reward_scale, bonus_scale <- bonus_scale,
-         d_scale <- d_scale, d_scope <- d_scope, deliberation_cost <- deliberation_cost, hidden_sizes <- hidden, head_init <- head_init,
-         reuse_rule <- reuse_rule, precision <- precision);
-    if let Some(d) = &h.diversity {
-        c.diversity = d.parse::<DiversityEstimator>()?;
-    }
-    if h.no_bootstrap_truncation {
-        c.bootstrap_truncation = false;
-    }
-    if h.max_grad_norm.is_some() {
-        c.max_grad_norm = h.max_grad_norm;
-    }
-    c.validate()?;
-    Ok(c)
-}
-
-/// The transfer switch the flags ask for (`None`: the task's own default, or not a transfer task).
-fn transfer_switch(task: &str, cfg: &TrainConfig, args: &TrainArgs) -> Result<Option<TransferSwitch>, Box<dyn std::error::Error>> {
-    let obstacle = args.obstacle_before.zip(args.obstacle_after);
-    Ok(TransferSwitch::requested(task, cfg.steps_per_iteration, args.switch_after_iterations, obstacle)?)
+    Ok(configure(task, args)?.0)
 }
 
 /// Runs training for `task`.
 pub fn run_task(task: &str, args: TrainArgs) -> CliResult {
-    let cfg = build_config(task, &args)?;
+    let (cfg, env_options) = configure(task, &args)?;
     let stop = crate::log::install_stop_handler()?;
-    let env_options = env_options(task, &cfg, &args)?;
     eprintln!(
         "training {} on {} with K = {}, seed {}, {} steps (lr {:e}, tau {}); log directory {}",
         cfg.algorithm,
@@ -230,17 +140,6 @@ pub fn run_task(task: &str, args: TrainArgs) -> CliResult {
     req.trajectory_every = args.trajectory_every;
     let summary = run_request(&req, &stop)?;
     report_summary(&summary, "--resume")
-}
-
-/// The task options the flags ask for.
-pub fn env_options(task: &str, cfg: &TrainConfig, args: &TrainArgs) -> Result<EnvOptions, Box<dyn std::error::Error>> {
-    let pixel_actions = args.actions;
-    Ok(EnvOptions {
-        contact_forces: args.contact_forces,
-        model_path: args.model.clone(),
-        transfer: transfer_switch(task, cfg, args)?,
-        pixel_actions,
-    })
 }
 
 /// Prints where the run's files are; an interrupted run is reported as [`Interrupted`] (exit

@@ -346,7 +346,7 @@ fn bad_option(task: &str, option: &'static str, reason: &'static str) -> EnvErro
 /// Builds `halfcheetah-hurdle` or `hopper-icewall` from `make`'s options.
 pub(crate) fn make_obstacle_env(task: ObstacleTask, options: &EnvOptions) -> Result<ObstacleEnv, EnvError> {
     if options.model_path.is_some() {
-        return Err(bad_option(task.name(), "model_path", "the obstacle tasks compile their two models from the built-in MJCF"));
+        return Err(bad_option(task.name(), "model", "the obstacle tasks compile their two models from the built-in MJCF"));
     }
     ObstacleEnv::new(task, task.schedule(options.transfer.as_ref())?)
 }

@@ -2,7 +2,7 @@
 use std::path::PathBuf;
 
 /// Where in an experiment file something is.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct FilePos {
     /// The file.
     pub file: PathBuf,

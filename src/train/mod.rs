@@ -7,6 +7,7 @@
 //! a run folder with a log always has a checkpoint to resume from (a run killed before its first
 //! periodic checkpoint resumes from iteration 0 instead of leaving an orphaned log behind).
 mod progress;
+pub mod settings;
 
 pub use progress::ProgressMode;
 
