@@ -39,7 +39,7 @@ fn sizes_and_limits() {
     }
     assert!((make("halfcheetah-hurdle", &EnvOptions::default()).unwrap().spec().dt - 0.05).abs() < 1e-15);
     assert!((make("hopper-icewall", &EnvOptions::default()).unwrap().spec().dt - 0.008).abs() < 1e-15);
-    let all: Vec<&str> = TASK_NAMES.iter().chain(&deoc::envs::miniworld::PIXEL_TASK_NAMES).copied().collect();
+    let all: Vec<&str> = TASK_NAMES.iter().chain(&deoc::envs::PIXEL_TASK_NAMES).copied().collect();
     assert_eq!(deoc::algo::presets::TASK_NAMES.to_vec(), all, "the env and preset task lists agree (vector tasks, then pixel tasks)");
 }
 

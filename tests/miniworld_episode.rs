@@ -1,7 +1,8 @@
 //! Whole episodes: determinism of seeded episodes (frames and rewards), a goal reached by a
 //! scripted policy, and the `render` command writing valid PNGs of exactly what the agent saw.
 use deoc::algo::seeding::{env_seed, stream_rng, RngStream};
-use deoc::envs::miniworld::{make_pixel_env, success_reward, MiniWorldConfig, PixelEnv};
+use deoc::envs::make_pixel_env;
+use deoc::envs::miniworld::{success_reward, MiniWorldConfig, PixelEnv};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::process::Command;

@@ -1,7 +1,8 @@
 //! MiniWorld's movement, collision, goal, reward and episode rules, checked against the numbers
 //! of pixel-tasks.md §2–§5 through the pixel-task interface.
+use deoc::envs::make_pixel_env;
 use deoc::envs::miniworld::world::{AGENT_RADIUS, BOX_RADIUS};
-use deoc::envs::miniworld::{make_pixel_env, success_reward, ActionSet, MiniWorldConfig, MiniWorldEnv, MiniWorldError, PixelEnv};
+use deoc::envs::miniworld::{success_reward, ActionSet, MiniWorldConfig, MiniWorldEnv, MiniWorldError, PixelEnv};
 use std::f64::consts::PI;
 
 const LEFT: usize = 0;

@@ -31,22 +31,9 @@ pub fn default_termination_lr(lr: f64) -> f64 {
     lr * 2.0 / 3.0
 }
 
-/// Task names accepted by [`TrainConfig::for_task`].
-pub const TASK_NAMES: [&str; 13] = [
-    "halfcheetah",
-    "hopper",
-    "walker2d",
-    "ant",
-    "humanoid",
-    "halfcheetah-hurdle",
-    "hopper-icewall",
-    "tmaze",
-    "oneroom",
-    "miniworld-tmaze",
-    "sidewalk",
-    "miniworld-tmaze-left",
-    "miniworld-tmaze-right",
-];
+/// Task names accepted by [`TrainConfig::for_task`]: every task of the registry
+/// (`envs::registry`), each with its row below.
+pub const TASK_NAMES: [&str; crate::envs::ALL_TASK_NAMES.len()] = crate::envs::ALL_TASK_NAMES;
 
 /// Per-task table row: τ, lr per algorithm, clip ε, task kind, bonus scale and budget.
 struct TaskRow {

@@ -1,7 +1,8 @@
 //! Pixel-task benchmark: frames/s of rendering alone and env steps/s (random actions, resets
 //! included) per task, with MiniWorld's 4 MSAA samples and without MSAA, in alternating rounds
 //! of one run on one thread. Training columns come with the pixel learner.
-use crate::envs::miniworld::{make_pixel_env, MiniWorldConfig, MiniWorldError, PixelEnv};
+use crate::envs::make_pixel_env;
+use crate::envs::miniworld::{MiniWorldConfig, MiniWorldError, PixelEnv};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::time::Instant;

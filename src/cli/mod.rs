@@ -52,49 +52,59 @@ pub enum Command {
     Results(results::ResultsArgs),
 }
 
-/// The training subcommands, one per task.
-#[derive(Debug, Subcommand)]
-pub enum TrainCommand {
-    /// Train on HalfCheetah-v4.
-    Halfcheetah(train::TrainArgs),
-    /// Train on Hopper-v4.
-    Hopper(train::TrainArgs),
-    /// Train on Walker2d-v4.
-    Walker2d(train::TrainArgs),
-    /// Train on Ant-v4 (27-dim observation; --contact-forces for 111).
-    Ant(train::TrainArgs),
-    /// Train on Humanoid-v4.
-    Humanoid(train::TrainArgs),
-    /// Train on HalfCheetah with a hurdle that is raised mid-run (transfer task).
-    HalfcheetahHurdle(train::TrainArgs),
-    /// Train on Hopper with an ice wall that moves mid-run (transfer task).
-    HopperIcewall(train::TrainArgs),
-    /// Train on the sparse TMaze whose most-visited goal is removed mid-run (transfer task).
-    Tmaze(train::TrainArgs),
-    /// Train on MiniWorld-OneRoom from 80×60 pixels (CNN option-critic, discrete actions).
-    Oneroom(train::TrainArgs),
-    /// Train on MiniWorld-TMaze from 80×60 pixels (the continuous `tmaze` is the other TMaze).
-    MiniworldTmaze(train::TrainArgs),
-    /// Train on MiniWorld-Sidewalk from 80×60 pixels.
-    Sidewalk(train::TrainArgs),
+/// A training subcommand: one per task of the registry (`envs::registry::TASKS`), named and
+/// described there, each with the same [`train::TrainArgs`].
+#[derive(Debug, Clone)]
+pub struct TrainCommand {
+    /// The task (the subcommand's name).
+    pub task: &'static str,
+    /// Its arguments.
+    pub args: train::TrainArgs,
 }
 
 impl TrainCommand {
     /// The task's name and the training arguments.
     pub fn task(&self) -> (&'static str, &train::TrainArgs) {
-        match self {
-            TrainCommand::Halfcheetah(a) => ("halfcheetah", a),
-            TrainCommand::Hopper(a) => ("hopper", a),
-            TrainCommand::Walker2d(a) => ("walker2d", a),
-            TrainCommand::Ant(a) => ("ant", a),
-            TrainCommand::Humanoid(a) => ("humanoid", a),
-            TrainCommand::HalfcheetahHurdle(a) => ("halfcheetah-hurdle", a),
-            TrainCommand::HopperIcewall(a) => ("hopper-icewall", a),
-            TrainCommand::Tmaze(a) => ("tmaze", a),
-            TrainCommand::Oneroom(a) => ("oneroom", a),
-            TrainCommand::MiniworldTmaze(a) => ("miniworld-tmaze", a),
-            TrainCommand::Sidewalk(a) => ("sidewalk", a),
-        }
+        (self.task, &self.args)
+    }
+}
+
+/// The registry's tasks that have a training subcommand.
+fn training_tasks() -> impl Iterator<Item = &'static crate::envs::TaskEntry> {
+    crate::envs::TASKS.iter().filter(|t| t.subcommand)
+}
+
+impl clap::FromArgMatches for TrainCommand {
+    fn from_arg_matches(matches: &clap::ArgMatches) -> Result<Self, clap::Error> {
+        let Some((name, sub)) = matches.subcommand() else {
+            return Err(clap::Error::new(clap::error::ErrorKind::MissingSubcommand));
+        };
+        let Some(task) = training_tasks().find(|t| t.name == name) else {
+            return Err(clap::Error::raw(clap::error::ErrorKind::InvalidSubcommand, format!("{name} is not a task\n")));
+        };
+        Ok(TrainCommand { task: task.name, args: <train::TrainArgs as clap::FromArgMatches>::from_arg_matches(sub)? })
+    }
+
+    fn update_from_arg_matches(&mut self, matches: &clap::ArgMatches) -> Result<(), clap::Error> {
+        *self = Self::from_arg_matches(matches)?;
+        Ok(())
+    }
+}
+
+impl clap::Subcommand for TrainCommand {
+    fn augment_subcommands(cmd: clap::Command) -> clap::Command {
+        training_tasks().fold(cmd, |cmd, t| {
+            let sub = <train::TrainArgs as clap::Args>::augment_args(clap::Command::new(t.name));
+            cmd.subcommand(sub.about(t.about).long_about(None))
+        })
+    }
+
+    fn augment_subcommands_for_update(cmd: clap::Command) -> clap::Command {
+        Self::augment_subcommands(cmd)
+    }
+
+    fn has_subcommand(name: &str) -> bool {
+        training_tasks().any(|t| t.name == name)
     }
 }
 

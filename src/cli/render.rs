@@ -3,7 +3,8 @@
 //! PNG, for a person to look at.
 use super::CliResult;
 use crate::algo::seeding::{env_seed, stream_rng, RngStream};
-use crate::envs::miniworld::{make_pixel_env, Action, ActionSet, MiniWorldConfig, PixelEnv, PlacementVersion, PIXEL_TASK_NAMES};
+use crate::envs::miniworld::{Action, ActionSet, MiniWorldConfig, PixelEnv, PlacementVersion};
+use crate::envs::{make_pixel_env, PIXEL_TASK_NAMES};
 use crate::video::canvas::Canvas;
 use clap::Args;
 use rand::Rng;

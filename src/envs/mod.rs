@@ -8,6 +8,7 @@ mod hopper;
 mod humanoid;
 pub mod miniworld;
 mod noise;
+pub mod registry;
 pub mod settings;
 pub mod task;
 pub mod tmaze;
@@ -27,8 +28,7 @@ pub use transfer::{
 
 use std::path::PathBuf;
 
-/// Names of the tasks `make` knows, as typed on the command line.
-pub const TASK_NAMES: [&str; 8] = ["halfcheetah", "hopper", "walker2d", "ant", "humanoid", "halfcheetah-hurdle", "hopper-icewall", "tmaze"];
+pub use registry::{kind_of, make_pixel_env, TaskEntry, TaskKind, ALL_TASK_NAMES, PIXEL_TASK_NAMES, TASKS, TASK_NAMES};
 
 /// Sizes and bounds of a task.
 #[derive(Debug, Clone, PartialEq)]
@@ -176,16 +176,8 @@ pub fn make(name: &str, options: &EnvOptions) -> Result<Box<dyn Env>, EnvError> 
             reason: "only the transfer tasks (halfcheetah-hurdle, hopper-icewall, tmaze) switch mid-run",
         });
     }
-    let path = options.model_path.as_deref();
-    Ok(match name {
-        "halfcheetah" => Box::new(LocomotionEnv::new(halfcheetah::HalfCheetah, path)?),
-        "hopper" => Box::new(LocomotionEnv::new(hopper::Hopper, path)?),
-        "walker2d" => Box::new(LocomotionEnv::new(walker2d::Walker2d, path)?),
-        "ant" => Box::new(LocomotionEnv::new(ant::Ant::new(options.contact_forces), path)?),
-        "humanoid" => Box::new(LocomotionEnv::new(humanoid::Humanoid, path)?),
-        "halfcheetah-hurdle" => Box::new(transfer::make_obstacle_env(ObstacleTask::HalfCheetahHurdle, options)?),
-        "hopper-icewall" => Box::new(transfer::make_obstacle_env(ObstacleTask::HopperIceWall, options)?),
-        "tmaze" => Box::new(TMaze::from_options(options)?),
-        _ => return Err(EnvError::UnknownTask { name: name.to_string(), valid: TASK_NAMES.join(", ") }),
-    })
+    match registry::find(name).map(|t| t.build) {
+        Some(registry::Build::Vector(build)) => build(options),
+        _ => Err(EnvError::UnknownTask { name: name.to_string(), valid: TASK_NAMES.join(", ") }),
+    }
 }

@@ -2,7 +2,8 @@
 //! and TMaze tasks ([`Env`]: f64 observations, continuous actions) and the MiniWorld pixel
 //! tasks ([`PixelEnv`]: u8 frames, discrete actions) — so that one rollout, evaluation and
 //! checkpoint path serves both. A discrete action arrives as one f64 value, its index.
-use super::miniworld::{make_pixel_env, MiniWorldConfig, MiniWorldEnv, PixelEnv, PIXEL_TASK_NAMES};
+use super::miniworld::{MiniWorldConfig, MiniWorldEnv, PixelEnv};
+use super::registry::{kind_of, make_pixel_env};
 use super::{make, Env, EnvError, EnvOptions, EnvState, StepOutcome, TaskSwitch};
 use crate::nn::{ActionDist, ImageShape};
 
@@ -185,9 +186,9 @@ impl Task for MiniWorldEnv {
     }
 }
 
-/// True if `name` is a pixel task (MiniWorld).
+/// True if `name` is a pixel task (MiniWorld), as its registry entry says.
 pub fn is_pixel_task(name: &str) -> bool {
-    PIXEL_TASK_NAMES.contains(&name)
+    kind_of(name).is_some_and(super::TaskKind::observes_pixels)
 }
 
 /// The MiniWorld settings a pixel task `name` is made with from `options` (its action set;

@@ -9,9 +9,10 @@ pub fn goal_reached(episode_return: f64) -> bool {
     episode_return > 0.0
 }
 
-/// Whether a task's success rate is reported: the pixel tasks, whose return is 0 or a success.
+/// Whether a task's success rate is reported, as its registry entry says (the pixel tasks,
+/// whose return is 0 or a success).
 pub fn is_goal_task(task: &str) -> bool {
-    crate::envs::is_pixel_task(task)
+    crate::envs::kind_of(task).is_some_and(crate::envs::TaskKind::reports_success)
 }
 
 /// Per iteration, (success rate, episodes finished) of the training episodes that ended in it

@@ -12,8 +12,7 @@ use super::view::{default_size, view_for};
 use crate::algo::evaluate::{Deterministic, EpisodeStepper};
 use crate::algo::learner::Learner;
 use crate::algo::seeding::eval_seed;
-use crate::envs::miniworld::PIXEL_TASK_NAMES;
-use crate::envs::{is_pixel_task, TASK_NAMES};
+use crate::envs::{is_pixel_task, ALL_TASK_NAMES};
 use std::path::{Path, PathBuf};
 
 /// Playback rate the default frame stride aims at (frames per second, at most).
@@ -121,7 +120,7 @@ pub struct VideoSummary {
 
 /// The tasks videos can be made of: every task a learner trains (MuJoCo and pixel tasks).
 pub fn video_tasks() -> Vec<&'static str> {
-    TASK_NAMES.iter().chain(&PIXEL_TASK_NAMES).copied().collect()
+    ALL_TASK_NAMES.to_vec()
 }
 
 /// The kind of a task, as errors name it.

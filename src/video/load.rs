@@ -4,7 +4,8 @@
 use super::error::VideoError;
 use crate::algo::learner::Learner;
 use crate::checkpoint::{decode, find_run_stem, load_latest, CheckpointError, Loaded};
-use crate::envs::miniworld::{make_pixel_env, MiniWorldEnv};
+use crate::envs::make_pixel_env;
+use crate::envs::miniworld::MiniWorldEnv;
 use crate::envs::{is_pixel_task, make, make_task, pixel_task_config, Env, Task};
 use std::path::Path;
 

@@ -51,10 +51,6 @@ pub use tmaze::{MiniWorldTMaze, TMazeGoal};
 
 use crate::envs::StepOutcome;
 
-/// Names of the pixel tasks, as typed on the command line.
-pub const PIXEL_TASK_NAMES: [&str; 5] =
-    [oneroom::ONEROOM_NAME, tmaze::TMAZE_NAME, sidewalk::SIDEWALK_NAME, tmaze::TMAZE_LEFT_NAME, tmaze::TMAZE_RIGHT_NAME];
-
 /// Sizes of a pixel task.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct PixelSpec {
@@ -105,17 +101,4 @@ pub trait PixelEnv {
     fn state(&self) -> EpisodeState;
     /// A top-down view of the whole world at the configured size.
     fn top_view(&mut self) -> Result<Vec<u8>, MiniWorldError>;
-}
-
-/// Builds a pixel task by name; an unknown name lists the valid ones.
-pub fn make_pixel_env(name: &str, config: MiniWorldConfig) -> Result<MiniWorldEnv, MiniWorldError> {
-    let task: Box<dyn task::MiniWorldTask> = match name {
-        oneroom::ONEROOM_NAME => Box::new(OneRoom),
-        tmaze::TMAZE_NAME => Box::new(MiniWorldTMaze { goal: TMazeGoal::RandomArm }),
-        tmaze::TMAZE_LEFT_NAME => Box::new(MiniWorldTMaze { goal: TMazeGoal::Left }),
-        tmaze::TMAZE_RIGHT_NAME => Box::new(MiniWorldTMaze { goal: TMazeGoal::Right }),
-        sidewalk::SIDEWALK_NAME => Box::new(Sidewalk),
-        _ => return Err(MiniWorldError::UnknownTask { name: name.to_string(), valid: PIXEL_TASK_NAMES.join(", ") }),
-    };
-    MiniWorldEnv::new(task, config)
 }
