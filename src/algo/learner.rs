@@ -4,6 +4,7 @@
 use super::config::TrainConfig;
 use super::error::ConfigError;
 use super::evaluate::{evaluate, EvalEpisode};
+use super::option_stats;
 use super::reuse::OptionStore;
 use super::rollout::{Collector, CollectorState, Rollout, RolloutError, TrajectoryRecording};
 use super::sample::Sample;
@@ -435,8 +436,18 @@ impl Learner {
         };
         let wall_time_s = self.wall_time_s();
         let rollout = self.collector.last_rollout();
-        let metrics =
-            Self::metrics(&self.cfg, self.iteration, self.global_step, wall_time_s, log_std_mean, rollout, &stats, rollout_s, update_s);
+        let metrics = Self::metrics(
+            &self.cfg,
+            self.iteration,
+            self.global_step,
+            wall_time_s,
+            log_std_mean,
+            rollout,
+            self.collector.env().action_dist(),
+            &stats,
+            rollout_s,
+            update_s,
+        );
         self.iteration += 1;
         let episodes = rollout.episodes.clone();
         Ok(IterationOutput {
@@ -458,6 +469,7 @@ impl Learner {
         wall_time_s: f64,
         log_std_mean: Vec<f64>,
         r: &Rollout,
+        action_dist: crate::nn::ActionDist,
         u: &UpdateStats,
         rollout_s: f64,
         update_s: f64,
@@ -484,6 +496,7 @@ impl Learner {
             Vec::new()
         };
         let bonus_used = options && cfg.algorithm.needs_diversity_bonus();
+        let actions = option_stats::action_stats_by_option(r, k, action_dist);
         IterationMetrics {
             iteration,
             global_step,
@@ -507,6 +520,10 @@ impl Learner {
             },
             beta_d_correlation: u.beta_d_correlation,
             d_mean_by_option: u.d_mean_by_option.clone(),
+            option_duration_quantiles: if options { option_stats::duration_quantiles(r) } else { Vec::new() },
+            action_mean_by_option: actions.mean,
+            action_std_by_option: actions.std,
+            action_share_by_option: actions.share,
             policy_loss: u.loss.policy_loss,
             value_loss: u.loss.value_loss,
             omega_loss: options.then_some(u.loss.omega_loss),

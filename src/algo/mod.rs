@@ -36,6 +36,7 @@ pub mod error;
 pub mod evaluate;
 pub mod gae;
 pub mod learner;
+pub mod option_stats;
 pub mod presets;
 pub mod reuse;
 pub mod reward;

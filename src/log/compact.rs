@@ -100,7 +100,8 @@ pub const DROPPED_ITERATION_FIELDS: [&str; 15] = [
 
 /// Decimals a compact record keeps of the option diagnostics (the full log keeps every digit):
 /// β's mean, quantiles, per-option means and correlation with D, D's mean per option and the
-/// termination rate to [`OPTION_DECIMALS`], the mean option duration (steps) to 2, the diversity
+/// termination rate and the per-option action statistics to [`OPTION_DECIMALS`], the option
+/// durations (steps) to 2, the diversity
 /// bonus to 4 significant digits. They feed figures and the option claims, where these digits are
 /// far below the noise over seeds; at full precision they were half of a TDEOC record.
 pub const OPTION_DECIMALS: i32 = 3;
@@ -130,6 +131,10 @@ fn thin(m: &IterationMetrics) -> IterationMetrics {
         beta_mean_by_option: m.beta_mean_by_option.iter().map(|&b| rounded(b, OPTION_DECIMALS)).collect(),
         termination_rate: m.termination_rate.map(|r| rounded(r, OPTION_DECIMALS)),
         mean_option_duration: m.mean_option_duration.map(|d| rounded(d, 2)),
+        option_duration_quantiles: m.option_duration_quantiles.iter().map(|&d| rounded(d, 2)).collect(),
+        action_mean_by_option: m.action_mean_by_option.iter().map(|&a| rounded(a, OPTION_DECIMALS)).collect(),
+        action_std_by_option: m.action_std_by_option.iter().map(|&a| rounded(a, OPTION_DECIMALS)).collect(),
+        action_share_by_option: m.action_share_by_option.iter().map(|&a| rounded(a, OPTION_DECIMALS)).collect(),
         diversity_bonus_mean: m.diversity_bonus_mean.map(|b| significant(b, 4)),
         d_mean: None,
         d_std: None,

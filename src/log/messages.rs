@@ -75,6 +75,23 @@ pub struct IterationMetrics {
     /// option, so this is what pushes an option's β up or down as a whole.
     #[serde(default)]
     pub d_mean_by_option: Vec<f64>,
+    /// Option segment lengths (steps from an option's start to its termination or its episode's
+    /// end) at the 10, 50, 90 and 100 % quantiles over the rollout (option learners; empty for
+    /// PPO and in older logs; `algo::option_stats`).
+    #[serde(default)]
+    pub option_duration_quantiles: Vec<f64>,
+    /// Continuous actions: per option, the mean of each action dimension over its steps (K ×
+    /// act_dim, option-major; 0 for an option that did not act; empty in older logs).
+    #[serde(default)]
+    pub action_mean_by_option: Vec<f64>,
+    /// Continuous actions: per option, the standard deviation of each action dimension over its
+    /// steps (K × act_dim, option-major).
+    #[serde(default)]
+    pub action_std_by_option: Vec<f64>,
+    /// Discrete actions: per option, the share of each action among its steps (K × n_actions,
+    /// option-major; pixel tasks: turn left, turn right, forward, back).
+    #[serde(default)]
+    pub action_share_by_option: Vec<f64>,
     /// Clipped-surrogate policy loss (last epoch mean).
     #[serde(deserialize_with = "null_as_nan")]
     pub policy_loss: f64,
@@ -138,6 +155,14 @@ impl IterationMetrics {
             "Pearson correlation of β(s', o) with D(s') over the termination decisions (TDEOC).",
         ),
         FieldSpec::opt("d_mean_by_option", T::NumberArray, "Per option, mean D(s') over its termination decisions (TDEOC, length K)."),
+        FieldSpec::opt(
+            "option_duration_quantiles",
+            T::NumberArray,
+            "Option segment lengths at the 10, 50, 90, 100 % quantiles over the rollout (option learners).",
+        ),
+        FieldSpec::opt("action_mean_by_option", T::NumberArray, "Continuous actions: per option, each dimension's mean (K × act_dim)."),
+        FieldSpec::opt("action_std_by_option", T::NumberArray, "Continuous actions: per option, each dimension's std (K × act_dim)."),
+        FieldSpec::opt("action_share_by_option", T::NumberArray, "Discrete actions: per option, each action's share of its steps (K × n)."),
         FieldSpec::req("policy_loss", T::Number, "Clipped-surrogate policy loss."),
         FieldSpec::req("value_loss", T::Number, "Value / option-value loss."),
         FieldSpec::req("omega_loss", T::NullableNumber, "Policy-over-options loss."),
