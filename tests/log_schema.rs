@@ -60,7 +60,8 @@ fn iteration_schema_matches_struct() {
 
 #[test]
 fn an_iteration_logged_before_the_option_statistics_reads_back_without_them() {
-    let mut v = serde_json::to_value(IterationMetrics { option_duration_quantiles: vec![1.0, 2.0, 3.0, 4.0], ..Default::default() }).unwrap();
+    let mut v =
+        serde_json::to_value(IterationMetrics { option_duration_quantiles: vec![1.0, 2.0, 3.0, 4.0], ..Default::default() }).unwrap();
     let o = v.as_object_mut().unwrap();
     for key in ["option_duration_quantiles", "action_mean_by_option", "action_std_by_option", "action_share_by_option"] {
         assert!(o.remove(key).is_some(), "{key}");

@@ -358,3 +358,67 @@ pub fn localisation_table(task: &TaskRuns, colours: &ColourMap, opt: &StatsOptio
     t.note = "From the recorded episode paths (a compact record keeps the last 10 before and after the switch): every step but an episode's last is a termination decision at the state it reaches. Stem: the vertical hallway below the bar (|x| ≤ 0.1, y < 0.2); junction: |x| ≤ 0.1, y ≥ 0.2; arms: |x| > 0.1. Enrichment = termination rate inside the region / rate outside: 1 when terminations are spread evenly over the visited states, above 1 when they concentrate in the region; share and rates are means over runs.".into();
     (!t.rows.is_empty()).then_some(t)
 }
+
+/// What the options do (issue 18 §1; thesis Fig. 4.14): per option learner, over each run's
+/// last 10 % of iterations (`crate::results::options`), the most-used option's share of the
+/// steps, how differently the two most-used options act (IQM over runs with a 95 % bootstrap CI),
+/// the option durations, and on discrete tasks each of the two options' share of turn actions.
+/// `None` when no run logged the per-option action statistics.
+pub fn options_table(task: &TaskRuns, colours: &ColourMap, opt: &StatsOptions) -> Option<Table> {
+    use crate::results::options::OptionProfile;
+    let profiles: Vec<(&Group, Vec<(&str, OptionProfile)>)> = task
+        .groups
+        .iter()
+        .filter(|g| g.uses_options())
+        .map(|g| (g, g.runs.iter().filter_map(|r| Some((r.run.seed.as_str(), OptionProfile::of(&r.run.iterations)?))).collect::<Vec<_>>()))
+        .filter(|(_, p)| !p.is_empty())
+        .collect();
+    let discrete = profiles.iter().any(|(_, p)| p.iter().any(|(_, p)| p.discrete));
+    let mut columns = vec![
+        ("algo", "algorithm"),
+        ("runs", "runs"),
+        ("top_share", "most-used option's share"),
+        ("specialisation", if discrete { "action TV distance IQM [95 % CI]" } else { "largest |Δμ|/σ IQM [95 % CI]" }),
+        ("duration_median", "median duration"),
+        ("duration_p90", "90 % duration"),
+    ];
+    if discrete {
+        columns.extend([("turns_high", "turn share, more-turning option"), ("turns_low", "less-turning option")]);
+    }
+    columns.push(("per_seed", "per seed"));
+    let mut t = Table::new("options", Some(&task.task), format!("{}: what the options do", task.task), &columns);
+    for (g, runs) in &profiles {
+        let avg = |f: &dyn Fn(&OptionProfile) -> Option<f64>| {
+            let v: Vec<f64> = runs.iter().filter_map(|(_, p)| f(p)).filter(|x| x.is_finite()).collect();
+            (!v.is_empty()).then(|| mean(&v))
+        };
+        let values: Vec<f64> = runs.iter().filter_map(|(_, p)| p.specialisation()).filter(|x| x.is_finite()).collect();
+        let specialisation = if values.is_empty() {
+            Cell::text("—")
+        } else {
+            let e = opt.bootstrap.iqm(&format!("options/{}/{}", task.task, g.label), &values);
+            Cell::estimate(e.point, e.lo, e.hi, 2)
+        };
+        let mut row = vec![
+            label_cell(g, colours),
+            Cell::num(Some(runs.len() as f64), 0),
+            Cell::num(avg(&|p| p.step_share.iter().copied().max_by(f64::total_cmp)), 2),
+            specialisation,
+            Cell::num(avg(&|p| p.duration_median), 1),
+            Cell::num(avg(&|p| p.duration_p90), 1),
+        ];
+        if discrete {
+            row.push(Cell::num(avg(&|p| p.turn_shares_of_top_two().map(|t| t.0)), 2));
+            row.push(Cell::num(avg(&|p| p.turn_shares_of_top_two().map(|t| t.1)), 2));
+        }
+        row.push(Cell::text(runs.iter().map(|(s, p)| format!("s{s}: {}", fmt_num(p.specialisation(), 2))).collect::<Vec<_>>().join("; ")));
+        t.push(&group_attrs(g), row);
+    }
+    t.note = format!(
+        "Over each run's last {:.0} % of iterations, weighted by each option's steps (`src/results/options.rs`). Specialisation compares the two most-used options: {}. Durations: option segment lengths (to a termination or an episode's end), the iterations' median and 90 % quantile averaged.{}",
+        crate::results::options::LAST_SHARE * 100.0,
+        if discrete { "the total variation distance of their action distributions (0: they act alike, 1: no action in common)" } else { "the largest standardised difference of their mean actions over the actuators, |μ_a − μ_b| / √((σ_a² + σ_b²)/2) (0: alike)" },
+        if discrete { " Turn share: the share of turn-left and turn-right among an option's steps (thesis Fig. 4.14: one option scans, the other approaches)." } else { "" }
+    );
+    (!t.rows.is_empty()).then_some(t)
+}

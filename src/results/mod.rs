@@ -21,6 +21,7 @@ pub mod eval;
 pub mod group;
 pub mod inputs;
 pub mod localisation;
+pub mod options;
 pub mod read;
 pub mod runs;
 pub mod scores;
