@@ -27,13 +27,15 @@ struct Spec<'a> {
     returns: Vec<f64>,
     /// Steps of each option per iteration (default: one option).
     option_steps: Vec<u64>,
+    /// Per-option share of each discrete action per iteration (K × n; default: not logged).
+    action_share: Vec<f64>,
     /// The log ends with `run_end`.
     finished: bool,
 }
 
 impl<'a> Spec<'a> {
     fn new(experiment: &'a str, task: &'a str, algo: &'a str, seed: u64, returns: Vec<f64>) -> Spec<'a> {
-        Spec { experiment, task, algo, seed, overrides: "{}", returns, option_steps: vec![STEPS], finished: true }
+        Spec { experiment, task, algo, seed, overrides: "{}", returns, option_steps: vec![STEPS], action_share: Vec::new(), finished: true }
     }
 }
 
@@ -63,6 +65,7 @@ fn write(dir: &Path, spec: &Spec) -> RunSeries {
             episodes: 1,
             option_steps: spec.option_steps.clone(),
             mean_option_duration: Some(5.0),
+            action_share_by_option: spec.action_share.clone(),
             ..Default::default()
         };
         log.log_message(i, &m).unwrap();
@@ -356,4 +359,34 @@ fn runs_of_two_experiments_in_one_folder_are_grouped_apart() {
     // One experiment: the groups are as before, without the experiment.
     let (one, _) = deoc::results::group::group_runs(&runs[..3], &mut Vec::new());
     assert_eq!(one[0].groups[0].label, "tdeoc");
+}
+
+#[test]
+fn turn_share_gap_and_specialisation_of_scripted_options() {
+    let dir = folder("turns");
+    // tdeoc: option 0 only turns, option 1 only moves forward (gap 1, TV distance 1); oc: both
+    // options turn 40 % of their steps alike (gap 0, distance 0). Both options act 50 steps.
+    let make = |algo: &'static str, share: Vec<f64>| {
+        (0..3).map(move |s| {
+            let mut spec = Spec::new("e", "oneroom", algo, 10 + s, vec![1.0; 10]);
+            spec.option_steps = vec![50, 50];
+            spec.action_share = share.clone();
+            spec
+        })
+    };
+    let specs: Vec<Spec> = make("tdeoc", vec![0.5, 0.5, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0])
+        .chain(make("oc", vec![0.2, 0.2, 0.6, 0.0, 0.1, 0.3, 0.5, 0.1]))
+        .collect();
+    let runs: Vec<RunSeries> = specs.iter().map(|s| write(&dir, s)).collect();
+    let checks = r#"{ kind = "at_least", group = "tdeoc", value = 0.2 }, { kind = "at_least", group = "oc", value = 0.2 }"#;
+    let v = judge(&claim("e", "\"oneroom\"", "metric = \"turn_share_gap\"", checks), &runs);
+    let found: Vec<(f64, Verdict)> = v[0].findings.iter().map(|f| (f.estimate.unwrap().point, f.verdict)).collect();
+    assert_eq!(found, [(1.0, Verdict::Holds), (0.0, Verdict::Contradicted)]);
+    // oc's options: TV distance ½·(0.1 + 0.1 + 0.1 + 0.1) = 0.2.
+    let checks = r#"{ kind = "at_least", group = "tdeoc", value = 0.9 }, { kind = "at_most", group = "oc", value = 0.25 }"#;
+    let v = judge(&claim("e", "\"oneroom\"", "metric = \"option_specialisation\"", checks), &runs);
+    let found: Vec<(f64, Verdict)> = v[0].findings.iter().map(|f| (f.estimate.unwrap().point, f.verdict)).collect();
+    assert_eq!(found.len(), 2);
+    assert_eq!(found[0], (1.0, Verdict::Holds));
+    assert!((found[1].0 - 0.2).abs() < 1e-12 && found[1].1 == Verdict::Holds, "{found:?}");
 }

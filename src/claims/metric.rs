@@ -14,11 +14,15 @@
 //! - `stem_enrichment_before` / `_after`: [`RegionCounts::enrichment`] of the TMaze's stem over
 //!   the recorded paths of the episodes that started before / after the switch (a compact record
 //!   keeps the last 10 of each phase); undefined without paths or without terminations outside.
+//! - `turn_share_gap` / `option_specialisation`: from [`OptionProfile`] over the last 10 % of
+//!   iterations (after the cut); undefined for runs logged before the per-option action
+//!   statistics, with one option acting, and (the gap) for continuous actions.
 //! - `recovery_iterations`: ∞ for a run that never recovered (it counts as slower than any that
 //!   did); undefined for a run with nothing to recover (no level before the switch).
 use super::spec::Metric;
 use crate::envs::tmaze::TMazeRegion;
 use crate::results::localisation::{phase, RegionCounts};
+use crate::results::options::OptionProfile;
 use crate::results::stats::{episode_weighted_mean, mean};
 use crate::results::transfer::run_adaptation;
 use crate::results::view::RunView;
@@ -59,6 +63,8 @@ pub fn run_metric(r: &RunView, metric: Metric, adapt_window: usize) -> Option<f6
             let after = metric == Metric::StemEnrichmentAfter;
             RegionCounts::of(phase(&r.trajectories, after), |x, y| TMazeRegion::of(x, y) == TMazeRegion::Stem).enrichment()
         }
+        Metric::TurnShareGap => OptionProfile::of(it)?.turn_shares_of_top_two().map(|(high, low)| high - low),
+        Metric::OptionSpecialisation => OptionProfile::of(it)?.specialisation().filter(|s| s.is_finite()),
         Metric::MeanOptionDuration => {
             let v: Vec<f64> = it.iter().filter_map(|m| m.mean_option_duration.filter(|d| d.is_finite())).collect();
             (!v.is_empty()).then(|| mean(&v))

@@ -29,11 +29,17 @@ pub enum Metric {
     StemEnrichmentBefore,
     /// The same over the episodes after the switch.
     StemEnrichmentAfter,
+    /// Discrete actions: the more-turning of the two most-used options' share of turn actions
+    /// minus the other's, over the last 10 % of iterations (`results::options`).
+    TurnShareGap,
+    /// How differently the two most-used options act over the last 10 % of iterations
+    /// (`results::options::OptionProfile::specialisation`).
+    OptionSpecialisation,
 }
 
 impl Metric {
     /// Every metric with its name in the claims file.
-    pub const ALL: [(&'static str, Metric); 10] = [
+    pub const ALL: [(&'static str, Metric); 12] = [
         ("final_return", Metric::FinalReturn),
         ("final_success_rate", Metric::FinalSuccessRate),
         ("pre_switch_return", Metric::PreSwitchReturn),
@@ -44,6 +50,8 @@ impl Metric {
         ("mean_option_duration", Metric::MeanOptionDuration),
         ("stem_enrichment_before", Metric::StemEnrichmentBefore),
         ("stem_enrichment_after", Metric::StemEnrichmentAfter),
+        ("turn_share_gap", Metric::TurnShareGap),
+        ("option_specialisation", Metric::OptionSpecialisation),
     ];
 
     /// The metric's name in the claims file and in `claims.csv`.
