@@ -36,6 +36,7 @@ fn metrics(i: u64) -> IterationMetrics {
         action_mean_by_option: vec![0.25, -0.5, 0.125, 0.0],
         action_std_by_option: vec![0.5, 0.75, 1.0, 0.0],
         action_share_by_option: Vec::new(),
+        airborne_counts: vec![10, 3, 90, 4],
         policy_loss: -0.01 * x,
         value_loss: 3.0 - 0.1 * x,
         omega_loss: Some(0.75),

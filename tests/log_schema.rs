@@ -55,7 +55,7 @@ fn iteration_schema_matches_struct() {
         ..Default::default()
     };
     check(&m);
-    assert_eq!(IterationMetrics::FIELDS.len(), 34);
+    assert_eq!(IterationMetrics::FIELDS.len(), 35);
 }
 
 #[test]
@@ -63,7 +63,7 @@ fn an_iteration_logged_before_the_option_statistics_reads_back_without_them() {
     let mut v =
         serde_json::to_value(IterationMetrics { option_duration_quantiles: vec![1.0, 2.0, 3.0, 4.0], ..Default::default() }).unwrap();
     let o = v.as_object_mut().unwrap();
-    for key in ["option_duration_quantiles", "action_mean_by_option", "action_std_by_option", "action_share_by_option"] {
+    for key in ["option_duration_quantiles", "action_mean_by_option", "action_std_by_option", "action_share_by_option", "airborne_counts"] {
         assert!(o.remove(key).is_some(), "{key}");
     }
     let back: IterationMetrics = serde_json::from_value(v).unwrap();

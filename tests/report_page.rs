@@ -349,12 +349,24 @@ fn report_page_renders_in_chromium_and_its_tables_match_scores_csv() {
                     for c in ["share", "rate_in", "rate_out"] {
                         assert!((0.0..=1.0).contains(&value(cells, c)), "{c}: {:?}", cells[c]);
                     }
-                    let e = &cells["enrichment"].1;
-                    if e != "—" {
-                        let nums: Vec<f64> =
-                            e.split(|ch: char| !(ch.is_ascii_digit() || ch == '.' || ch == '-')).filter_map(|s| s.parse().ok()).collect();
-                        assert!(nums.len() >= 3 && nums[1] <= nums[0] + 1e-9 && nums[0] <= nums[2] + 1e-9, "{e}");
+                    interval_holds_its_point(&cells["enrichment"].1);
+                }
+                "options" => {
+                    // A share, durations of at least a step, and an interval that holds its point.
+                    assert!((0.0..=1.0).contains(&value(cells, "top_share")), "{:?}", cells["top_share"]);
+                    assert!(value(cells, "duration_median") >= 1.0 && value(cells, "duration_p90") >= value(cells, "duration_median"));
+                    for c in ["turns_high", "turns_low"] {
+                        if cells.contains_key(c) {
+                            assert!((0.0..=1.0).contains(&value(cells, c)), "{c}: {:?}", cells[c]);
+                        }
                     }
+                    interval_holds_its_point(&cells["specialisation"].1);
+                }
+                "airborne" => {
+                    for c in ["share", "rate_in", "rate_out"] {
+                        assert!((0.0..=1.0).contains(&value(cells, c)), "{c}: {:?}", cells[c]);
+                    }
+                    interval_holds_its_point(&cells["enrichment"].1);
                 }
                 other => panic!("unknown table kind {other}"),
             }
@@ -362,6 +374,8 @@ fn report_page_renders_in_chromium_and_its_tables_match_scores_csv() {
         }
     }
     assert!(checked.get("localisation").copied().unwrap_or(0) >= 3, "TMaze's localisation rows: {checked:?}");
+    assert!(checked.get("options").copied().unwrap_or(0) >= 1, "what the options do, rows: {checked:?}");
+    assert!(checked.get("airborne").copied().unwrap_or(0) >= 1, "terminations in the air, rows: {checked:?}");
     for (kind, n) in
         [("final", 6), ("eval-final", 4), ("per-run", 11), ("adaptation", 4), ("aggregate", 4), ("poi", 7), ("aggregate-poi", 6)]
     {
@@ -429,4 +443,13 @@ fn the_command_prints_progress_and_writes_the_outputs() {
     assert!(String::from_utf8_lossy(&o.stdout).contains("page: "));
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
     assert!(html.contains("centred moving average over 3 logged iterations"), "smoothing stated");
+}
+
+/// An `IQM [lo, hi]` cell (or "—"): lo ≤ IQM ≤ hi.
+fn interval_holds_its_point(text: &str) {
+    if text != "—" {
+        let nums: Vec<f64> =
+            text.split(|ch: char| !(ch.is_ascii_digit() || ch == '.' || ch == '-')).filter_map(|s| s.parse().ok()).collect();
+        assert!(nums.len() >= 3 && nums[1] <= nums[0] + 1e-9 && nums[0] <= nums[2] + 1e-9, "{text}");
+    }
 }

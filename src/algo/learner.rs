@@ -524,6 +524,7 @@ impl Learner {
             action_mean_by_option: actions.mean,
             action_std_by_option: actions.std,
             action_share_by_option: actions.share,
+            airborne_counts: option_stats::airborne_counts(r, k),
             policy_loss: u.loss.policy_loss,
             value_loss: u.loss.value_loss,
             omega_loss: options.then_some(u.loss.omega_loss),

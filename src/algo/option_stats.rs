@@ -1,7 +1,8 @@
 //! What each option did in a rollout (issue 18's option specialisation and durations): per
 //! option, the statistics of its actions — mean and standard deviation of each action dimension
 //! for continuous actions, the share of each action for discrete ones — and the distribution of
-//! option durations. Logged per iteration (`/train/iteration`), read back by `results::options`.
+//! option durations; and where the options terminate on tasks with a floor (in the air or on
+//! the ground, thesis Fig. 4.15). Logged per iteration (`/train/iteration`), read back by `results::options`.
 use super::rollout::Rollout;
 use crate::nn::ActionDist;
 
@@ -90,4 +91,23 @@ pub fn duration_quantiles(r: &Rollout) -> Vec<f64> {
     }
     lengths.sort_by(f64::total_cmp);
     DURATION_QUANTILES.iter().map(|&q| crate::results::stats::quantile_sorted(&lengths, q)).collect()
+}
+
+/// The termination decisions at airborne and at grounded states of the rollout, as
+/// `[decisions in the air, of them terminations, decisions on the ground, of them terminations]`
+/// (empty for a task without a floor, or with one option): every step but an episode's last is
+/// a decision at the state it reaches.
+pub fn airborne_counts(r: &Rollout, k: usize) -> Vec<u64> {
+    if k < 2 || r.airborne.iter().all(Option::is_none) {
+        return Vec::new();
+    }
+    let mut counts = [0u64; 4];
+    for i in (0..r.len()).filter(|&i| r.takes_termination_decision(i)) {
+        if let Some(in_air) = r.airborne[i] {
+            let at = if in_air { 0 } else { 2 };
+            counts[at] += 1;
+            counts[at + 1] += u64::from(r.switched[i]);
+        }
+    }
+    counts.to_vec()
 }

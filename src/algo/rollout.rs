@@ -52,6 +52,9 @@ pub struct Rollout {
     pub actions: Vec<f64>,
     /// Active option o_t.
     pub options: Vec<usize>,
+    /// Whether the agent touched nothing on the floor at s_{t+1} (`Task::airborne`; `None` for
+    /// tasks without a floor).
+    pub airborne: Vec<Option<bool>>,
     /// Unscaled task rewards r_t.
     pub rewards: Vec<f64>,
     /// R_bonus(s_{t+1}) (0 unless the algorithm needs it).
@@ -328,6 +331,7 @@ impl Collector {
             let (reward, terminated, truncated) = self.act(step)?;
             let next = Obs::copy_of(self.env.current_obs());
             self.buffer.next_obs.push(next.clone());
+            self.buffer.airborne.push(self.env.airborne());
             self.buffer.rewards.push(reward);
             self.episode.episode_return += reward;
             self.episode.episode_length += 1;

@@ -17,6 +17,8 @@
 //! - `turn_share_gap` / `option_specialisation`: from [`OptionProfile`] over the last 10 % of
 //!   iterations (after the cut); undefined for runs logged before the per-option action
 //!   statistics, with one option acting, and (the gap) for continuous actions.
+//! - `airborne_enrichment`: [`RegionCounts::airborne`]'s enrichment (the last half of the
+//!   iterations); undefined for runs logged before `airborne_counts`.
 //! - `recovery_iterations`: ∞ for a run that never recovered (it counts as slower than any that
 //!   did); undefined for a run with nothing to recover (no level before the switch).
 use super::spec::Metric;
@@ -65,6 +67,7 @@ pub fn run_metric(r: &RunView, metric: Metric, adapt_window: usize) -> Option<f6
         }
         Metric::TurnShareGap => OptionProfile::of(it)?.turn_shares_of_top_two().map(|(high, low)| high - low),
         Metric::OptionSpecialisation => OptionProfile::of(it)?.specialisation().filter(|s| s.is_finite()),
+        Metric::AirborneEnrichment => RegionCounts::airborne(it)?.enrichment(),
         Metric::MeanOptionDuration => {
             let v: Vec<f64> = it.iter().filter_map(|m| m.mean_option_duration.filter(|d| d.is_finite())).collect();
             (!v.is_empty()).then(|| mean(&v))

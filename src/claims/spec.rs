@@ -35,11 +35,14 @@ pub enum Metric {
     /// How differently the two most-used options act over the last 10 % of iterations
     /// (`results::options::OptionProfile::specialisation`).
     OptionSpecialisation,
+    /// Tasks with a floor: termination rate in the air / rate on the ground over the last half of
+    /// the iterations (`results::localisation::RegionCounts::airborne`).
+    AirborneEnrichment,
 }
 
 impl Metric {
     /// Every metric with its name in the claims file.
-    pub const ALL: [(&'static str, Metric); 12] = [
+    pub const ALL: [(&'static str, Metric); 13] = [
         ("final_return", Metric::FinalReturn),
         ("final_success_rate", Metric::FinalSuccessRate),
         ("pre_switch_return", Metric::PreSwitchReturn),
@@ -52,6 +55,7 @@ impl Metric {
         ("stem_enrichment_after", Metric::StemEnrichmentAfter),
         ("turn_share_gap", Metric::TurnShareGap),
         ("option_specialisation", Metric::OptionSpecialisation),
+        ("airborne_enrichment", Metric::AirborneEnrichment),
     ];
 
     /// The metric's name in the claims file and in `claims.csv`.

@@ -61,6 +61,8 @@ pub struct LocomotionEnv<R: TaskRules> {
     elapsed: usize,
     total_steps: u64,
     needs_reset: bool,
+    /// The geom named `floor`, if the model has one (for [`Env::airborne`]).
+    floor: Option<usize>,
 }
 
 /// A locomotion task's saved state: the physics, what the task read from the data after the
@@ -110,6 +112,7 @@ impl<R: TaskRules> LocomotionEnv<R> {
             dt: model.timestep() * rules.frame_skip() as f64,
         };
         let obs = vec![0.0; spec.obs_dim];
+        let floor = model.id(crate::mujoco::ObjKind::Geom, "floor").ok();
         let data = Data::new(model)?;
         Ok(LocomotionEnv {
             rules,
@@ -121,6 +124,7 @@ impl<R: TaskRules> LocomotionEnv<R> {
             elapsed: 0,
             total_steps: 0,
             needs_reset: true,
+            floor,
         })
     }
 
@@ -215,6 +219,11 @@ impl<R: TaskRules> LocomotionEnv<R> {
 }
 
 impl<R: TaskRules> Env for LocomotionEnv<R> {
+    fn airborne(&self) -> Option<bool> {
+        let floor = self.floor?;
+        Some(!self.data.contact_geoms().any(|(a, b)| a == floor || b == floor))
+    }
+
     fn spec(&self) -> &EnvSpec {
         &self.spec
     }

@@ -113,6 +113,11 @@ pub trait Env: Send {
     fn qvel(&self) -> &[f64];
     /// The compiled MuJoCo model.
     fn model(&self) -> &std::sync::Arc<crate::mujoco::Model>;
+    /// Whether no geom touches the floor after the last step (`None` for a task without a
+    /// floor geom): the hopper "in the air" of thesis Fig. 4.15.
+    fn airborne(&self) -> Option<bool> {
+        None
+    }
     /// The task change applied by the last reset, returned once (then `None`); tasks without a
     /// switch always return `None`.
     fn take_task_switch(&mut self) -> Option<TaskSwitch> {

@@ -48,6 +48,11 @@ pub trait Task {
     /// The agent's position for episode paths (x–y of the first two generalised coordinates;
     /// MiniWorld's (x, z)).
     fn agent_position(&self) -> [f64; 2];
+    /// Whether the agent touches nothing on the floor after the last step ([`Env::airborne`];
+    /// `None` for tasks without a floor).
+    fn airborne(&self) -> Option<bool> {
+        None
+    }
     /// The task change applied by the last reset, once (transfer tasks).
     fn task_switch(&mut self) -> Option<TaskSwitch>;
     /// Everything needed to continue exactly from here (checkpoints).
@@ -84,6 +89,9 @@ impl Task for Box<dyn Env> {
     fn agent_position(&self) -> [f64; 2] {
         let q = self.qpos();
         [q.first().copied().unwrap_or(0.0), q.get(1).copied().unwrap_or(0.0)]
+    }
+    fn airborne(&self) -> Option<bool> {
+        Env::airborne(self.as_ref())
     }
     fn task_switch(&mut self) -> Option<TaskSwitch> {
         self.take_task_switch()
@@ -123,6 +131,9 @@ impl Task for Box<dyn Task> {
     }
     fn agent_position(&self) -> [f64; 2] {
         self.as_ref().agent_position()
+    }
+    fn airborne(&self) -> Option<bool> {
+        self.as_ref().airborne()
     }
     fn task_switch(&mut self) -> Option<TaskSwitch> {
         self.as_mut().task_switch()

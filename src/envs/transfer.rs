@@ -530,6 +530,9 @@ impl Env for ObstacleEnv {
     fn model(&self) -> &Arc<Model> {
         self.inner.model()
     }
+    fn airborne(&self) -> Option<bool> {
+        self.inner.airborne()
+    }
     fn take_task_switch(&mut self) -> Option<TaskSwitch> {
         self.pending.take()
     }

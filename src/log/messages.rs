@@ -92,6 +92,11 @@ pub struct IterationMetrics {
     /// option-major; pixel tasks: turn left, turn right, forward, back).
     #[serde(default)]
     pub action_share_by_option: Vec<f64>,
+    /// Tasks with a floor, option learners: the termination decisions at states in the air and
+    /// on the ground, `[decisions in the air, of them terminations, decisions on the ground, of
+    /// them terminations]` (empty otherwise and in older logs; `algo::option_stats`).
+    #[serde(default)]
+    pub airborne_counts: Vec<u64>,
     /// Clipped-surrogate policy loss (last epoch mean).
     #[serde(deserialize_with = "null_as_nan")]
     pub policy_loss: f64,
@@ -163,6 +168,11 @@ impl IterationMetrics {
         FieldSpec::opt("action_mean_by_option", T::NumberArray, "Continuous actions: per option, each dimension's mean (K × act_dim)."),
         FieldSpec::opt("action_std_by_option", T::NumberArray, "Continuous actions: per option, each dimension's std (K × act_dim)."),
         FieldSpec::opt("action_share_by_option", T::NumberArray, "Discrete actions: per option, each action's share of its steps (K × n)."),
+        FieldSpec::opt(
+            "airborne_counts",
+            T::IntegerArray,
+            "Termination decisions in the air, of them terminations, on the ground, of them terminations.",
+        ),
         FieldSpec::req("policy_loss", T::Number, "Clipped-surrogate policy loss."),
         FieldSpec::req("value_loss", T::Number, "Value / option-value loss."),
         FieldSpec::req("omega_loss", T::NullableNumber, "Policy-over-options loss."),

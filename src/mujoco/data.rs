@@ -244,6 +244,22 @@ impl Data {
     data_slice!(/// External contact forces per body, [torque; force] (nbody × 6); filled by `rne_post_constraint`.
         cfrc_ext, cfrc_ext_mut, cfrc_ext, |m: &Model| 6 * m.nbody());
 
+    /// The geom pairs of the active contacts (`exclude == 0`) that the last `mj_step` or
+    /// `mj_forward` found: those of its state before integration (with a frame skip, of the last
+    /// substep). Empty after a reset until the next step.
+    pub fn contact_geoms(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
+        let d = self.d();
+        let n = usize::try_from(d.ncon).unwrap_or(0);
+        let contacts: &[ffi::mjContact] = if n == 0 || d.contact.is_null() {
+            &[]
+        } else {
+            // SAFETY: `contact` holds `nconmax` entries of this valid mjData, of which MuJoCo
+            // filled the first `ncon`; the memory lives as long as `self` and is only read here.
+            unsafe { std::slice::from_raw_parts(d.contact, n) }
+        };
+        contacts.iter().filter(|c| c.exclude == 0).map(|c| (c.geom1.max(0) as usize, c.geom2.max(0) as usize))
+    }
+
     /// Body masses (nbody) of the model.
     pub fn body_mass(&self) -> &[f64] {
         self.model.body_mass()

@@ -422,3 +422,59 @@ pub fn options_table(task: &TaskRuns, colours: &ColourMap, opt: &StatsOptions) -
     );
     (!t.rows.is_empty()).then_some(t)
 }
+
+/// Tasks with a floor: where the options terminate, in the air or on the ground (issue 18 §1;
+/// thesis Fig. 4.15): per option learner, over each run's last half of iterations
+/// (`RegionCounts::airborne`), the share of decisions in the air, the termination rates in the
+/// air and on the ground, and the enrichment (IQM over runs, 95 % bootstrap CI). `None` when no
+/// run logged `airborne_counts`.
+pub fn airborne_table(task: &TaskRuns, colours: &ColourMap, opt: &StatsOptions) -> Option<Table> {
+    use crate::results::localisation::RegionCounts;
+    let mut t = Table::new(
+        "airborne",
+        Some(&task.task),
+        format!("{}: terminations in the air and on the ground", task.task),
+        &[
+            ("algo", "algorithm"),
+            ("runs", "runs"),
+            ("share", "share of decisions in the air"),
+            ("rate_in", "termination rate in the air"),
+            ("rate_out", "on the ground"),
+            ("enrichment", "enrichment IQM [95 % CI]"),
+            ("per_seed", "per seed"),
+        ],
+    );
+    for g in task.groups.iter().filter(|g| g.uses_options()) {
+        let counts: Vec<(&str, RegionCounts)> =
+            g.runs.iter().filter_map(|r| Some((r.run.seed.as_str(), RegionCounts::airborne(&r.run.iterations)?))).collect();
+        if counts.is_empty() {
+            continue;
+        }
+        let avg = |f: fn(&RegionCounts) -> Option<f64>| {
+            let v: Vec<f64> = counts.iter().filter_map(|(_, c)| f(c)).collect();
+            (!v.is_empty()).then(|| mean(&v))
+        };
+        let values: Vec<f64> = counts.iter().filter_map(|(_, c)| c.enrichment()).collect();
+        let enrichment = if values.is_empty() {
+            Cell::text("—")
+        } else {
+            let e = opt.bootstrap.iqm(&format!("airborne/{}/{}", task.task, g.label), &values);
+            Cell::estimate(e.point, e.lo, e.hi, 2)
+        };
+        let per_seed = counts.iter().map(|(s, c)| format!("s{s}: {}", fmt_num(c.enrichment(), 2))).collect::<Vec<_>>().join("; ");
+        t.push(
+            &group_attrs(g),
+            vec![
+                label_cell(g, colours),
+                Cell::num(Some(counts.len() as f64), 0),
+                Cell::num(avg(RegionCounts::base_rate), 2),
+                Cell::num(avg(RegionCounts::rate_in), 3),
+                Cell::num(avg(RegionCounts::rate_out), 3),
+                enrichment,
+                Cell::text(per_seed),
+            ],
+        );
+    }
+    t.note = "Counted by the learner at every termination decision of the last half of each run's iterations (`airborne_counts`): in the air = no geom touches the floor (the contacts of the step's last physics substep). Enrichment = termination rate in the air / rate on the ground: 1 when terminations ignore contact, above 1 when they concentrate in the air; the share in the air is the base rate.".into();
+    (!t.rows.is_empty()).then_some(t)
+}

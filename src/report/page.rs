@@ -164,6 +164,9 @@ fn task_section(b: &mut Builder, task: &TaskRuns, colours: &ColourMap, options: 
     if let Some(tb) = super::analysis::options_table(task, colours, stats) {
         b.table(&tb);
     }
+    if let Some(tb) = super::analysis::airborne_table(task, colours, stats) {
+        b.table(&tb);
+    }
     if let Some(f) = beta_figure(task) {
         b.figure(&f, &format!("beta_{t}"), &format!("{t}: β over training, per seed"))?;
     }

@@ -11,7 +11,11 @@
 //! - The base rate is the region's share of the decisions: a region visited on 1 % of the steps
 //!   with an enrichment of 3 still holds few of the terminations.
 //! - Phases: the paths of episodes that started before the task switch, and after it.
+//! - In the air (thesis Fig. 4.15): the region is "no geom touches the floor", counted by the
+//!   learner at every decision of every iteration (`airborne_counts`), not from paths; a run's
+//!   counts are pooled over the last half of its iterations, once its options have formed.
 use super::topics::Trajectory;
+use crate::log::messages::IterationMetrics;
 
 /// Decisions and terminations inside and outside a region.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -44,6 +48,18 @@ impl RegionCounts {
             }
         }
         c
+    }
+
+    /// The decisions in the air ("inside") and on the ground over the last half (⌈n/2⌉) of
+    /// `iterations`; `None` when none of them logged `airborne_counts`.
+    pub fn airborne(iterations: &[IterationMetrics]) -> Option<RegionCounts> {
+        let last = &iterations[iterations.len() - iterations.len().div_ceil(2)..];
+        let logged: Vec<&[u64]> = last.iter().map(|m| m.airborne_counts.as_slice()).filter(|c| c.len() == 4).collect();
+        if logged.is_empty() {
+            return None;
+        }
+        let sum = |j: usize| logged.iter().map(|c| c[j]).sum();
+        Some(RegionCounts { decisions_in: sum(0), terminations_in: sum(1), decisions_out: sum(2), terminations_out: sum(3) })
     }
 
     /// Terminations per decision inside the region.
