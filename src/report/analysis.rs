@@ -326,32 +326,10 @@ pub fn localisation_table(task: &TaskRuns, colours: &ColourMap, opt: &StatsOptio
                 if counts.is_empty() {
                     continue;
                 }
-                let values: Vec<f64> = counts.iter().filter_map(|(_, c)| c.enrichment()).collect();
-                let avg = |f: fn(&RegionCounts) -> Option<f64>| {
-                    let v: Vec<f64> = counts.iter().filter_map(|(_, c)| f(c)).collect();
-                    (!v.is_empty()).then(|| mean(&v))
-                };
-                let enrichment = if values.is_empty() {
-                    Cell::text("—")
-                } else {
-                    let e = opt.bootstrap.iqm(&format!("localisation/{}/{}/{phase_name}/{}", task.task, g.label, region.name()), &values);
-                    Cell::estimate(e.point, e.lo, e.hi, 2)
-                };
-                let per_seed = counts.iter().map(|(s, c)| format!("s{s}: {}", fmt_num(c.enrichment(), 2))).collect::<Vec<_>>().join("; ");
-                t.push(
-                    &group_attrs(g),
-                    vec![
-                        label_cell(g, colours),
-                        Cell::text(phase_name),
-                        Cell::text(region.name()),
-                        Cell::num(Some(counts.len() as f64), 0),
-                        Cell::num(avg(RegionCounts::base_rate), 2),
-                        Cell::num(avg(RegionCounts::rate_in), 3),
-                        Cell::num(avg(RegionCounts::rate_out), 3),
-                        enrichment,
-                        Cell::text(per_seed),
-                    ],
-                );
+                let key = format!("localisation/{}/{}/{phase_name}/{}", task.task, g.label, region.name());
+                let mut row = vec![label_cell(g, colours), Cell::text(phase_name), Cell::text(region.name())];
+                row.extend(region_cells(&counts, opt, &key));
+                t.push(&group_attrs(g), row);
             }
         }
     }
@@ -450,31 +428,37 @@ pub fn airborne_table(task: &TaskRuns, colours: &ColourMap, opt: &StatsOptions) 
         if counts.is_empty() {
             continue;
         }
-        let avg = |f: fn(&RegionCounts) -> Option<f64>| {
-            let v: Vec<f64> = counts.iter().filter_map(|(_, c)| f(c)).collect();
-            (!v.is_empty()).then(|| mean(&v))
-        };
-        let values: Vec<f64> = counts.iter().filter_map(|(_, c)| c.enrichment()).collect();
-        let enrichment = if values.is_empty() {
-            Cell::text("—")
-        } else {
-            let e = opt.bootstrap.iqm(&format!("airborne/{}/{}", task.task, g.label), &values);
-            Cell::estimate(e.point, e.lo, e.hi, 2)
-        };
-        let per_seed = counts.iter().map(|(s, c)| format!("s{s}: {}", fmt_num(c.enrichment(), 2))).collect::<Vec<_>>().join("; ");
-        t.push(
-            &group_attrs(g),
-            vec![
-                label_cell(g, colours),
-                Cell::num(Some(counts.len() as f64), 0),
-                Cell::num(avg(RegionCounts::base_rate), 2),
-                Cell::num(avg(RegionCounts::rate_in), 3),
-                Cell::num(avg(RegionCounts::rate_out), 3),
-                enrichment,
-                Cell::text(per_seed),
-            ],
-        );
+        let mut row = vec![label_cell(g, colours)];
+        row.extend(region_cells(&counts, opt, &format!("airborne/{}/{}", task.task, g.label)));
+        t.push(&group_attrs(g), row);
     }
     t.note = "Counted by the learner at every termination decision of the last half of each run's iterations (`airborne_counts`): in the air = no geom touches the floor (the contacts of the step's last physics substep). Enrichment = termination rate in the air / rate on the ground: 1 when terminations ignore contact, above 1 when they concentrate in the air; the share in the air is the base rate.".into();
     (!t.rows.is_empty()).then_some(t)
+}
+
+/// The cells of a region's row over a group's runs (seed, counts): runs, the region's share of
+/// the decisions, the termination rates inside and outside (means over runs), the enrichment
+/// (IQM over runs with a 95 % bootstrap CI, its resampling stream named by `key`), per seed.
+fn region_cells(counts: &[(&str, crate::results::localisation::RegionCounts)], opt: &StatsOptions, key: &str) -> Vec<Cell> {
+    use crate::results::localisation::RegionCounts;
+    let avg = |f: fn(&RegionCounts) -> Option<f64>| {
+        let v: Vec<f64> = counts.iter().filter_map(|(_, c)| f(c)).collect();
+        (!v.is_empty()).then(|| mean(&v))
+    };
+    let values: Vec<f64> = counts.iter().filter_map(|(_, c)| c.enrichment()).collect();
+    let enrichment = if values.is_empty() {
+        Cell::text("—")
+    } else {
+        let e = opt.bootstrap.iqm(key, &values);
+        Cell::estimate(e.point, e.lo, e.hi, 2)
+    };
+    let per_seed = counts.iter().map(|(s, c)| format!("s{s}: {}", fmt_num(c.enrichment(), 2))).collect::<Vec<_>>().join("; ");
+    vec![
+        Cell::num(Some(counts.len() as f64), 0),
+        Cell::num(avg(RegionCounts::base_rate), 2),
+        Cell::num(avg(RegionCounts::rate_in), 3),
+        Cell::num(avg(RegionCounts::rate_out), 3),
+        enrichment,
+        Cell::text(per_seed),
+    ]
 }
