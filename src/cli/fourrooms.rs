@@ -231,6 +231,10 @@ pub fn run(args: FourRoomsArgs) -> CliResult {
     if let Some(r) = &recovery {
         print!("\n{}", recovery_table(r));
     }
+    let hallways = crate::fourrooms::hallways::hallway_rows(&result);
+    if !hallways.is_empty() {
+        print!("\n{}", crate::fourrooms::hallways::hallway_table(&hallways, config.snapshot_after_episodes));
+    }
     println!("\nlog: {}", log.display());
     for f in figures.iter().filter(|f| f.extension().is_some_and(|e| e == "png")) {
         println!("figure: {}", f.display());

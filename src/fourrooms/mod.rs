@@ -7,6 +7,7 @@ pub mod env;
 pub mod episode;
 pub mod error;
 pub mod experiment;
+pub mod hallways;
 pub mod outputs;
 pub mod recovery;
 pub mod softmax;
