@@ -85,7 +85,7 @@ fn the_table_lists_every_train_config_field_in_order() {
     let mut sorted = table.clone();
     sorted.sort_unstable();
     assert_eq!(sorted, fields);
-    assert_eq!(table.len(), 45, "{table:?}");
+    assert_eq!(table.len(), 46, "{table:?}");
     for s in SETTINGS.iter().chain(TASK_SETTINGS) {
         assert!(!s.help().is_empty(), "{}: a doc comment is its help", s.key);
     }

@@ -302,6 +302,13 @@ pub struct TrainConfig, table SETTINGS {
     /// trains on store + new, `original` on the new batch only (§9 row 10; `algo::reuse`).
     #[serde(default)]
     pub reuse_rule: SpecOrOriginal,
+    /// How the termination loss is stepped (§9 row 3): `spec` = one step of the summed loss,
+    /// the β parameters in their own group at `termination_lr`; `original` = the original
+    /// code's one Adam stepped twice per minibatch, first on the termination loss alone at
+    /// `termination_lr` for every parameter (the original's nominal 5e-7), then on the rest at
+    /// `lr`, whose shared moments keep moving the β weights (`algo::update`).
+    #[serde(default)]
+    pub termination_adam: SpecOrOriginal,
     /// Initial value of the per-option log-std parameters (0; spec §2).
     pub log_std_init: f64,
     /// Clip of normalised observations to ±obs_clip (5; spec §2).

@@ -87,6 +87,9 @@ pub enum ConfigError {
     /// baselines ppo1's plain dense heads.
     #[error("head_init = original reproduces the option-critic code's per-option heads; PPO (K = 1) used plain dense heads, so use head_init = spec")]
     OriginalHeadInitWithoutOptions,
+    /// `termination_adam = original` without options: PPO has no termination step.
+    #[error("termination_adam = original steps the termination loss separately; PPO (K = 1) has none, so use termination_adam = spec")]
+    OriginalTerminationAdamWithoutOptions,
     /// K = 0 options.
     #[error("num_options must be at least 1, got 0")]
     NoOptions,

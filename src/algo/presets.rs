@@ -153,6 +153,7 @@ impl TrainConfig {
             mean_head_init_gain: 0.01,
             head_init: SpecOrOriginal::Spec,
             reuse_rule: SpecOrOriginal::Spec,
+            termination_adam: SpecOrOriginal::Spec,
             log_std_init: 0.0,
             obs_clip: 5.0,
             obs_std_floor: 0.1,

@@ -7,7 +7,7 @@
 //! [`UpdateBuffers`] across iterations. An epoch's shuffle permutes the table's rows in place;
 //! a minibatch is then a block of consecutive rows, read by the network without a copy. PPO
 //! (K = 1) builds its table straight from the rollout; options go through the reuse store.
-use super::config::{DScope, LrSchedule, TerminationObjective, TrainConfig};
+use super::config::{DScope, LrSchedule, SpecOrOriginal, TerminationObjective, TrainConfig};
 use super::diversity::{d_signal, d_signal_by_option};
 use super::error::AlgoError;
 use super::gae::{compute_gae, explained_variance, mean_std, standardize};
@@ -16,7 +16,9 @@ use super::reward::augmented_reward;
 use super::rollout::Rollout;
 use super::sample::{Obs, Sample};
 use super::termination::termination_weight;
-use crate::nn::{Adam, Float, LossCoefs, LossStats, MinibatchRows, NnError, ObsNormalizer, SampleTable, TerminationWeights, TrainNet};
+use crate::nn::{
+    Adam, Float, LossCoefs, LossStats, LossTerms, MinibatchRows, NnError, ObsNormalizer, SampleTable, TerminationWeights, TrainNet,
+};
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 
@@ -244,8 +246,10 @@ pub fn update<T: Float, N: TrainNet<T>>(
         stats.flops += (tables[option].rows() * net.old_log_prob_flops_per_sample()) as f64;
     }
 
+    let lr_frac = if cfg.lr_schedule == LrSchedule::Linear { (1.0 - progress).max(0.0) } else { 1.0 };
+    let shared_adam = cfg.termination_adam == SpecOrOriginal::Original && k > 1;
     if cfg.lr_schedule == LrSchedule::Linear {
-        let frac = (1.0 - progress).max(0.0);
+        let frac = lr_frac;
         adam.set_lr(0, cfg.lr * frac)?;
         if adam.groups.len() > 1 {
             adam.set_lr(1, cfg.termination_lr * frac)?;
@@ -280,17 +284,52 @@ pub fn update<T: Float, N: TrainNet<T>>(
             for start in (0..n / mb * mb).step_by(mb) {
                 let termination = if oc_weights { TerminationWeights::FromValues(&live_weight) } else { TerminationWeights::Column };
                 let rows = MinibatchRows { option, table, rows: start..start + mb, termination };
-                let l = net.minibatch_loss(&rows, &coefs, Some(grad))?;
-                let scale = cfg.max_grad_norm.map_or(1.0, |max| clip_scale(grad, max));
-                adam.step_scaled(net.params_mut(), grad, scale)?;
+                let l = if shared_adam {
+                    original_termination_steps(cfg, net, adam, &rows, &coefs, grad, lr_frac)?
+                } else {
+                    let l = net.minibatch_loss(&rows, &coefs, Some(grad))?;
+                    let scale = cfg.max_grad_norm.map_or(1.0, |max| clip_scale(grad, max));
+                    adam.step_scaled(net.params_mut(), grad, scale)?;
+                    l
+                };
                 accumulate(&mut sum, &l);
                 stats.minibatches += 1;
-                stats.flops += flops_per_sample * mb as f64;
+                stats.flops += flops_per_sample * mb as f64 * if shared_adam { 2.0 } else { 1.0 };
             }
         }
     }
     stats.loss = scale(sum, stats.minibatches);
     Ok(stats)
+}
+
+/// `termination_adam = original` (spec §9 row 3): the original code's one Adam stepped twice per
+/// minibatch, first on the termination loss alone with every parameter group at
+/// `termination_lr`, then on the other terms with every group at `lr` (each scaled by the lr
+/// schedule's `lr_frac`). The moments are shared, so the second step keeps moving the β
+/// weights along the first step's momentum. Returns the minibatch's loss statistics (both).
+fn original_termination_steps<T: Float, N: TrainNet<T>>(
+    cfg: &TrainConfig,
+    net: &mut N,
+    adam: &mut Adam<T>,
+    rows: &MinibatchRows<'_, T>,
+    coefs: &LossCoefs,
+    grad: &mut [T],
+    lr_frac: f64,
+) -> Result<LossStats, UpdateError> {
+    let mut step = |terms: LossTerms, lr: f64, net: &mut N| -> Result<LossStats, UpdateError> {
+        for g in 0..adam.groups.len() {
+            adam.set_lr(g, lr * lr_frac)?;
+        }
+        let l = net.minibatch_loss(rows, &LossCoefs { terms, ..*coefs }, Some(&mut *grad))?;
+        let scale = cfg.max_grad_norm.map_or(1.0, |max| clip_scale(grad, max));
+        adam.step_scaled(net.params_mut(), grad, scale)?;
+        Ok(l)
+    };
+    let termination = step(LossTerms { termination: true, ..LossTerms::NONE }, cfg.termination_lr, net)?;
+    let mut rest = step(LossTerms { termination: false, ..LossTerms::ALL }, cfg.lr, net)?;
+    rest.termination_loss = termination.termination_loss;
+    rest.total += termination.total;
+    Ok(rest)
 }
 
 /// The factor that brings the gradient's global norm down to `max` (1 if it is below).

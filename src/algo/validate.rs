@@ -71,6 +71,9 @@ impl TrainConfig {
         if self.head_init == SpecOrOriginal::Original && k < 2 {
             return Err(ConfigError::OriginalHeadInitWithoutOptions);
         }
+        if self.termination_adam == SpecOrOriginal::Original && k < 2 {
+            return Err(ConfigError::OriginalTerminationAdamWithoutOptions);
+        }
         closed_unit("tau", self.tau)?;
         if !self.algorithm.augments_reward() && self.tau != 0.0 {
             return Err(ConfigError::TauWithoutAugmentation { algo: self.algorithm.as_str(), tau: self.tau });
