@@ -12,14 +12,22 @@
 //!   independently), each on its own stream named by claim, check and task.
 //! - A claim's verdict: contradicted if any of its findings is, else not run if any is, else
 //!   undecided if any is, else not measured if any is, else holds.
-use super::metric::run_metric;
+use super::metric::{run_curve, run_metric};
 use super::spec::{Check, CheckKind, Claim, ClaimSet, GroupSel, Metric, SpreadStat};
+use crate::fourrooms::record::{expand, is_fourrooms_log};
+use crate::fourrooms::recovery::peak_gap as curve_peak_gap;
 use crate::results::cut::{covers, cut_run};
 use crate::results::runs::RunSeries;
 use crate::results::scores::StatsOptions;
 use crate::results::stats::{iqm, iqr, normalise, std_sample, Bootstrap, Estimate};
 use crate::results::view::RunView;
+use rand::seq::SliceRandom;
 use std::collections::BTreeMap;
+
+/// Label shuffles of a `peak_gap` check's permutation test (claims.md: at least 1,000).
+pub const PERMUTATIONS: usize = 2000;
+/// The permutation test's level: the gap is beyond chance when p < this.
+pub const PERMUTATION_LEVEL: f64 = 0.05;
 
 /// Runs a group needs (with a value of the metric) before a check is judged.
 pub const MIN_RUNS: usize = 3;
@@ -97,6 +105,8 @@ pub struct Finding {
     pub at_step: Option<u64>,
     /// The largest global step of the runs used (the budget they rest on).
     pub budget: u64,
+    /// For runs counted in episodes (four-rooms), the episodes of the longest run used; else 0.
+    pub budget_episodes: u64,
 }
 
 /// A claim with its verdict and findings.
@@ -134,8 +144,13 @@ fn in_group(run: &RunSeries, sel: &GroupSel) -> bool {
 #[derive(Debug, Clone)]
 struct Sample {
     values: Vec<f64>,
+    /// Per run with a value, its curve (metrics with one, [`Metric::has_curve`]).
+    curves: Vec<Vec<f64>>,
     runs: GroupRuns,
     budget: u64,
+    /// Episodes of the longest run used, for runs that count episodes rather than steps
+    /// (four-rooms); 0 otherwise.
+    budget_episodes: u64,
     complete: usize,
 }
 
@@ -147,9 +162,10 @@ struct Pool<'a> {
 
 impl<'a> Pool<'a> {
     /// The runs of the first of `experiments` that has runs of `task`.
-    fn find(all: &'a [RunSeries], experiments: &[String], task: &str) -> Option<Pool<'a>> {
+    fn find(all: &[&'a RunSeries], experiments: &[String], task: &str) -> Option<Pool<'a>> {
         experiments.iter().find_map(|e| {
-            let runs: Vec<&RunSeries> = all.iter().filter(|r| r.experiment.as_deref() == Some(e.as_str()) && r.task == task).collect();
+            let runs: Vec<&RunSeries> =
+                all.iter().copied().filter(|r| r.experiment.as_deref() == Some(e.as_str()) && r.task == task).collect();
             (!runs.is_empty()).then(|| Pool { runs, experiment: e.clone() })
         })
     }
@@ -161,16 +177,28 @@ impl<'a> Pool<'a> {
             members.iter().filter(|r| covers(r, at_step)).map(|r| at_step.map_or_else(|| (*r).clone(), |n| cut_run(r, n))).collect();
         complete.sort_by_key(|r| (r.seed.parse::<u64>().unwrap_or(u64::MAX), r.seed.clone()));
         let mut warnings = Vec::new();
-        let (mut values, mut seeds, mut budget) = (Vec::new(), Vec::new(), 0);
+        let (mut values, mut curves, mut seeds, mut budget, mut budget_episodes) = (Vec::new(), Vec::new(), Vec::new(), 0, 0);
         for run in &complete {
             let view = RunView::new(run, &mut warnings);
-            if let Some(v) = run_metric(&view, metric, opt.adapt_window).filter(|v| !v.is_nan()) {
+            let curve = if metric.has_curve() { run_curve(&view, metric) } else { Some(Vec::new()) };
+            if let (Some(v), Some(c)) = (run_metric(&view, metric, opt.adapt_window).filter(|v| !v.is_nan()), curve) {
                 values.push(v);
+                curves.push(c);
                 seeds.push(run.seed.clone());
                 budget = budget.max(run.iterations.last().map_or(0, |m| m.global_step));
+                if run.iterations.is_empty() {
+                    budget_episodes = budget_episodes.max(run.episodes.len() as u64);
+                }
             }
         }
-        Sample { values, runs: GroupRuns { label: sel.label(), seeds, total: members.len() }, budget, complete: complete.len() }
+        Sample {
+            values,
+            curves,
+            runs: GroupRuns { label: sel.label(), seeds, total: members.len() },
+            budget,
+            budget_episodes,
+            complete: complete.len(),
+        }
     }
 }
 
@@ -187,6 +215,19 @@ fn num(v: f64) -> String {
     } else {
         format!("{v:.2}")
     }
+}
+
+/// Runs listed one by one in a finding's detail, at most; more are summarised.
+pub const LISTED_RUNS: usize = 12;
+
+/// `per run: 1.2, 3.4` for a few runs, else `per run: median 1.2, range [0.9, 3.4] over 300 runs`.
+fn per_run_text(values: &[f64]) -> String {
+    if values.len() <= LISTED_RUNS {
+        return format!("per run: {}", values.iter().map(|v| num(*v)).collect::<Vec<_>>().join(", "));
+    }
+    let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    format!("per run: median {}, range [{}, {}] over {} runs", num(crate::results::stats::median(values)), num(lo), num(hi), values.len())
 }
 
 /// `point [lo, hi]`.
@@ -245,6 +286,54 @@ fn greater(b: &Bootstrap, key: &str, x: &Sample, y: &Sample, sign: &str) -> Judg
     }
 }
 
+/// The peak gap of two groups' curves with its bootstrap interval (runs resampled, as indices
+/// into the curves) and its permutation p-value: the share of [`PERMUTATIONS`] label shuffles
+/// (plus the observed labelling) whose peak is at least the observed one.
+fn peak_gap(b: &Bootstrap, key: &str, x: &Sample, y: &Sample, at_least: f64) -> Judged {
+    let curves: Vec<&[f64]> = x.curves.iter().chain(&y.curves).map(Vec::as_slice).collect();
+    let nx = x.curves.len();
+    let peak_of = |xi: &[f64], yi: &[f64]| curve_peak_gap(xi.iter().map(|&i| curves[i as usize]), yi.iter().map(|&i| curves[i as usize])).1;
+    let (ix, iy): (Vec<f64>, Vec<f64>) = ((0..nx).map(|i| i as f64).collect(), (nx..curves.len()).map(|i| i as f64).collect());
+    let e = b.two_sample(key, std::slice::from_ref(&ix), std::slice::from_ref(&iy), |a, c| peak_of(&a[0], &c[0]));
+    let (episode, _) = curve_peak_gap(x.curves.iter().map(Vec::as_slice), y.curves.iter().map(Vec::as_slice));
+    let mut rng = b.rng(&format!("{key}/permutation"));
+    let mut labels: Vec<f64> = ix.iter().chain(&iy).copied().collect();
+    let mut as_large = 0usize;
+    for _ in 0..PERMUTATIONS {
+        labels.shuffle(&mut rng);
+        if peak_of(&labels[..nx], &labels[nx..]) >= e.point {
+            as_large += 1;
+        }
+    }
+    let p = (as_large + 1) as f64 / (PERMUTATIONS + 1) as f64;
+    let verdict = if e.hi < at_least {
+        Verdict::Contradicted
+    } else if e.lo >= at_least && p < PERMUTATION_LEVEL {
+        Verdict::Holds
+    } else {
+        Verdict::Undecided
+    };
+    let len = x.curves.first().map_or(0, Vec::len);
+    Judged {
+        verdict,
+        statistic: format!(
+            "peak over {len} episodes of mean({}) − mean({}) ≥ {}, permutation p < {PERMUTATION_LEVEL}",
+            x.runs.label,
+            y.runs.label,
+            num(at_least)
+        ),
+        estimate: Some(e),
+        detail: format!(
+            "peak at episode {} of {len}; permutation p = {p:.4} ({PERMUTATIONS} label shuffles); mean steps over the 100 episodes from the move: {} {} vs {} {}",
+            episode + 1,
+            x.runs.label,
+            num(crate::results::stats::mean(&x.values)),
+            y.runs.label,
+            num(crate::results::stats::mean(&y.values))
+        ),
+    }
+}
+
 /// Judges one check on one task's samples.
 fn judge_pair(kind: &CheckKind, b: &Bootstrap, key: &str, s: &BTreeMap<String, Sample>) -> Judged {
     let g = |sel: &GroupSel| &s[&sel.label()];
@@ -268,12 +357,11 @@ fn judge_pair(kind: &CheckKind, b: &Bootstrap, key: &str, s: &BTreeMap<String, S
             let at_least = matches!(kind, CheckKind::AtLeast { .. });
             let e = b.iqm(key, &g(group).values);
             let verdict = if at_least { side(&e, |v| v >= *value, |v| v < *value) } else { side(&e, |v| v <= *value, |v| v > *value) };
-            let per_run = g(group).values.iter().map(|v| num(*v)).collect::<Vec<_>>().join(", ");
             Judged {
                 verdict,
                 statistic: format!("IQM({}) {} {}", group.label(), if at_least { "≥" } else { "≤" }, num(*value)),
                 estimate: Some(e),
-                detail: format!("per run: {per_run}"),
+                detail: per_run_text(&g(group).values),
             }
         }
         CheckKind::Spread { x, y, stat } => {
@@ -315,6 +403,7 @@ fn judge_pair(kind: &CheckKind, b: &Bootstrap, key: &str, s: &BTreeMap<String, S
                 detail: parts.join("; "),
             }
         }
+        CheckKind::PeakGap { x, y, at_least } => peak_gap(b, key, g(x), g(y), *at_least),
         CheckKind::Ordering(_) | CheckKind::Aggregate { .. } | CheckKind::NotMeasured(_) => unreachable!("judged by judge_check"),
     }
 }
@@ -326,6 +415,7 @@ fn groups_of(kind: &CheckKind) -> Vec<GroupSel> {
         | CheckKind::Less { x, y }
         | CheckKind::Gap { x, y, .. }
         | CheckKind::Spread { x, y, .. }
+        | CheckKind::PeakGap { x, y, .. }
         | CheckKind::Aggregate { x, y } => vec![x.clone(), y.clone()],
         CheckKind::AtLeast { group, .. } | CheckKind::AtMost { group, .. } => vec![group.clone()],
         CheckKind::Ordering(g) | CheckKind::Same(g) => g.clone(),
@@ -334,7 +424,7 @@ fn groups_of(kind: &CheckKind) -> Vec<GroupSel> {
 }
 
 /// The findings of one check of a claim.
-fn judge_check(claim: &Claim, n: usize, check: &Check, runs: &[RunSeries], opt: &StatsOptions) -> Vec<Finding> {
+fn judge_check(claim: &Claim, n: usize, check: &Check, runs: &[&RunSeries], opt: &StatsOptions) -> Vec<Finding> {
     let finding = |task: &str, j: Judged, samples: &[&Sample], experiment: &str| Finding {
         check: n,
         task: task.to_string(),
@@ -347,6 +437,7 @@ fn judge_check(claim: &Claim, n: usize, check: &Check, runs: &[RunSeries], opt: 
         metric: check.metric,
         at_step: check.at_step,
         budget: samples.iter().map(|s| s.budget).max().unwrap_or(0),
+        budget_episodes: samples.iter().map(|s| s.budget_episodes).max().unwrap_or(0),
     };
     let not_run = |task: &str, why: String, experiment: &str| Finding {
         check: n,
@@ -360,6 +451,7 @@ fn judge_check(claim: &Claim, n: usize, check: &Check, runs: &[RunSeries], opt: 
         metric: check.metric,
         at_step: check.at_step,
         budget: 0,
+        budget_episodes: 0,
     };
     if let CheckKind::NotMeasured(reason) = &check.kind {
         return check
@@ -456,8 +548,12 @@ fn judge_check(claim: &Claim, n: usize, check: &Check, runs: &[RunSeries], opt: 
     out
 }
 
-/// Judges every claim of `set` on `runs` (every run read from a folder, of any experiment).
+/// Judges every claim of `set` on `runs` (every run read from a folder, of any experiment; a
+/// four-rooms experiment's log counts as its runs, `fourrooms::record::expand`).
 pub fn judge_all(set: &ClaimSet, runs: &[RunSeries], opt: &StatsOptions) -> Vec<ClaimVerdict> {
+    let expanded: Vec<RunSeries> = runs.iter().filter(|r| is_fourrooms_log(r)).flat_map(expand).collect();
+    let runs: Vec<&RunSeries> = runs.iter().filter(|r| !is_fourrooms_log(r)).chain(&expanded).collect();
+    let runs = runs.as_slice();
     set.claims
         .iter()
         .map(|claim| {

@@ -19,10 +19,13 @@
 //!   statistics, with one option acting, and (the gap) for continuous actions.
 //! - `airborne_enrichment`: [`RegionCounts::airborne`]'s enrichment (the last half of the
 //!   iterations); undefined for runs logged before `airborne_counts`.
+//! - `hallway_ratio`, `steps_before_move`, `steps_after_move`: from the four-rooms run
+//!   (`fourrooms::record`, whose docs give the windows); undefined for every other run.
 //! - `recovery_iterations`: ∞ for a run that never recovered (it counts as slower than any that
 //!   did); undefined for a run with nothing to recover (no level before the switch).
 use super::spec::Metric;
 use crate::envs::tmaze::TMazeRegion;
+use crate::fourrooms::record::FourRoomsRun;
 use crate::results::localisation::{phase, RegionCounts};
 use crate::results::options::OptionProfile;
 use crate::results::stats::{episode_weighted_mean, mean};
@@ -68,9 +71,21 @@ pub fn run_metric(r: &RunView, metric: Metric, adapt_window: usize) -> Option<f6
         Metric::TurnShareGap => OptionProfile::of(it)?.turn_shares_of_top_two().map(|(high, low)| high - low),
         Metric::OptionSpecialisation => OptionProfile::of(it)?.specialisation().filter(|s| s.is_finite()),
         Metric::AirborneEnrichment => RegionCounts::airborne(it)?.enrichment(),
+        Metric::HallwayRatio => FourRoomsRun::of(r.run)?.hallway_ratio(),
+        Metric::StepsBeforeMove => FourRoomsRun::of(r.run)?.steps_before_move(),
+        Metric::StepsAfterMove => FourRoomsRun::of(r.run)?.steps_after_move(),
         Metric::MeanOptionDuration => {
             let v: Vec<f64> = it.iter().filter_map(|m| m.mean_option_duration.filter(|d| d.is_finite())).collect();
             (!v.is_empty()).then(|| mean(&v))
         }
+    }
+}
+
+/// The per-episode curve of `metric` for one run, for metrics that have one
+/// ([`Metric::has_curve`]); `None` where it is undefined.
+pub fn run_curve(r: &RunView, metric: Metric) -> Option<Vec<f64>> {
+    match metric {
+        Metric::StepsAfterMove => FourRoomsRun::of(r.run)?.recovery_curve(),
+        _ => None,
     }
 }

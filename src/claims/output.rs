@@ -25,6 +25,7 @@ fn budget_text(f: &Finding) -> String {
     match f.at_step {
         Some(n) => format!("{} (cut)", steps_text(n)),
         None if f.budget > 0 => steps_text(f.budget),
+        None if f.budget_episodes > 0 => format!("{} episodes", f.budget_episodes),
         None => "—".into(),
     }
 }
@@ -122,6 +123,11 @@ fn claim_runs(v: &ClaimVerdict) -> (String, String) {
 
 /// The command that would make a claim's missing runs.
 pub fn run_command(experiment: &str) -> String {
+    if experiment == crate::fourrooms::record::EXPERIMENT {
+        return format!(
+            "mujoco-train fourrooms --runs 300 --out runs/{experiment} && mujoco-train results add runs/{experiment} results/{experiment}"
+        );
+    }
     format!("mujoco-train sweep run experiments/{experiment}.toml && mujoco-train results add runs/{experiment} results/{experiment}")
 }
 

@@ -38,11 +38,19 @@ pub enum Metric {
     /// Tasks with a floor: termination rate in the air / rate on the ground over the last half of
     /// the iterations (`results::localisation::RegionCounts::airborne`).
     AirborneEnrichment,
+    /// Four-rooms: mean β near the hallways / mean β elsewhere after 1,000 episodes
+    /// (`fourrooms::record::FourRoomsRun::hallway_ratio`).
+    HallwayRatio,
+    /// Four-rooms: mean steps per episode over the 100 episodes before the goal move.
+    StepsBeforeMove,
+    /// Four-rooms: mean steps per episode over the 100 episodes from the goal move; its curve
+    /// (`peak_gap`) is the steps of each of the 30 episodes from the move.
+    StepsAfterMove,
 }
 
 impl Metric {
     /// Every metric with its name in the claims file.
-    pub const ALL: [(&'static str, Metric); 13] = [
+    pub const ALL: [(&'static str, Metric); 16] = [
         ("final_return", Metric::FinalReturn),
         ("final_success_rate", Metric::FinalSuccessRate),
         ("pre_switch_return", Metric::PreSwitchReturn),
@@ -56,11 +64,19 @@ impl Metric {
         ("turn_share_gap", Metric::TurnShareGap),
         ("option_specialisation", Metric::OptionSpecialisation),
         ("airborne_enrichment", Metric::AirborneEnrichment),
+        ("hallway_ratio", Metric::HallwayRatio),
+        ("steps_before_move", Metric::StepsBeforeMove),
+        ("steps_after_move", Metric::StepsAfterMove),
     ];
 
     /// The metric's name in the claims file and in `claims.csv`.
     pub fn name(self) -> &'static str {
         Metric::ALL.iter().find(|(_, m)| *m == self).map_or("?", |(n, _)| n)
+    }
+
+    /// Whether the metric has a per-episode curve (`claims::metric::run_curve`), as `peak_gap` needs.
+    pub fn has_curve(self) -> bool {
+        self == Metric::StepsAfterMove
     }
 
     fn parse(name: &str) -> Result<Metric, String> {
@@ -173,6 +189,16 @@ pub enum CheckKind {
     },
     /// No pair of the groups differs (every P(X > Y) CI contains 0.5).
     Same(Vec<GroupSel>),
+    /// The peak over the episodes of the metric's curve of mean(X) − mean(Y) ≥ at_least, and
+    /// beyond chance: a permutation test of the peak (labels shuffled across runs), p < 0.05.
+    PeakGap {
+        /// X.
+        x: GroupSel,
+        /// Y.
+        y: GroupSel,
+        /// The claimed size.
+        at_least: f64,
+    },
     /// Across the tasks: IQM of the baseline-normalised scores, X − Y > 0.
     Aggregate {
         /// X.
@@ -281,7 +307,7 @@ struct CheckSpec {
 }
 
 /// Check kinds and the keys each needs (for the error message).
-const KINDS: &str = "greater {x, y}, less {x, y}, ordering {order}, gap {x, y, at_least}, at_least {group, value}, at_most {group, value}, spread {x, y, stat}, same {groups}, aggregate {x, y}, not_measured {reason}";
+const KINDS: &str = "greater {x, y}, less {x, y}, ordering {order}, gap {x, y, at_least}, at_least {group, value}, at_most {group, value}, spread {x, y, stat}, same {groups}, aggregate {x, y}, peak_gap {x, y, at_least}, not_measured {reason}";
 
 /// What a claim sets for all of its checks.
 struct ClaimDefaults<'a> {
@@ -326,10 +352,18 @@ impl CheckSpec {
             },
             "same" => CheckKind::Same(list(self.groups.clone(), "groups", 2)?),
             "aggregate" => CheckKind::Aggregate { x: group(self.x.clone(), "x")?, y: group(self.y.clone(), "y")? },
+            "peak_gap" => CheckKind::PeakGap {
+                x: group(self.x.clone(), "x")?,
+                y: group(self.y.clone(), "y")?,
+                at_least: number(self.at_least, "at_least")?,
+            },
             "not_measured" => CheckKind::NotMeasured(need(self.reason.clone(), "reason")?),
             other => return Err(format!("unknown check kind {other:?}; kinds: {KINDS}")),
         };
         let metric = Metric::parse(self.metric.as_deref().or(claim.metric).unwrap_or("final_return"))?;
+        if matches!(kind, CheckKind::PeakGap { .. }) && !metric.has_curve() {
+            return Err(format!("a peak_gap check compares curves; metric {:?} has none (use steps_after_move)", metric.name()));
+        }
         let tasks = self.tasks.unwrap_or_else(|| claim.tasks.to_vec());
         if tasks.is_empty() {
             return Err("no tasks: set `tasks` on the claim or the check".into());

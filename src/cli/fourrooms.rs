@@ -221,7 +221,7 @@ pub fn run(args: FourRoomsArgs) -> CliResult {
     let result = run_experiment(&config, &progress_printer("runs", 50))?;
     let recovery = recovery_stats(&result);
     let wall = started.elapsed().as_secs_f64();
-    let log = write_log(&result, &args.out, wall, recovery.as_ref(), tuning.as_ref())?;
+    let (log, record) = write_log(&result, &args.out, wall, recovery.as_ref(), tuning.as_ref())?;
     let figures = write_figures(&result, &args.out, args.smooth)?;
     println!("{} runs in {wall:.1} s ({total} runs over all algorithms)\n", config.runs);
     if let Some(t) = &tuning {
@@ -236,6 +236,7 @@ pub fn run(args: FourRoomsArgs) -> CliResult {
         print!("\n{}", crate::fourrooms::hallways::hallway_table(&hallways, config.snapshot_after_episodes));
     }
     println!("\nlog: {}", log.display());
+    println!("record: {} (keep it: mujoco-train results add {} results/fourrooms)", record.display(), args.out.display());
     for f in figures.iter().filter(|f| f.extension().is_some_and(|e| e == "png")) {
         println!("figure: {}", f.display());
     }

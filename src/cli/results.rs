@@ -4,7 +4,7 @@
 //! under `DIR` (the README's reproduction-status table).
 use super::CliResult;
 use crate::sweep::record::add_results;
-use crate::sweep::{plan, Experiment, SweepError};
+use crate::sweep::{plan, Experiment};
 use clap::{Args, Subcommand};
 use std::path::PathBuf;
 
@@ -20,7 +20,8 @@ pub struct ResultsArgs {
 #[derive(Debug, Subcommand)]
 pub enum ResultsCommand {
     /// Copy the compact record of every finished run of a sweep into a results folder
-    /// (RESULTS_DIR/runs/<run>.mcap, plus RESULTS_DIR/experiment.toml); again to add more.
+    /// (RESULTS_DIR/runs/<run>.mcap, plus RESULTS_DIR/experiment.toml); again to add more. A
+    /// `fourrooms --out` folder gives its experiments' records.
     Add(AddArgs),
     /// Judge every claim on every compact record under DIR and print the status table
     /// (id, claim, verdict, seeds, budget); --readme FILE also rewrites the table in FILE.
@@ -94,7 +95,12 @@ fn status(a: StatusArgs) -> CliResult {
 fn add(a: AddArgs) -> CliResult {
     let file = a.sweep_dir.join("experiment.toml");
     if !file.exists() {
-        return Err(SweepError::NotASweep { path: a.sweep_dir.clone() }.into());
+        // A `fourrooms --out` folder: its experiment records, else not a sweep folder.
+        let added = crate::fourrooms::record::add_records(&a.sweep_dir, &a.results_dir)?;
+        for (name, bytes, changed) in &added {
+            println!("{} {name} ({:.1} KB)", if *changed { "added" } else { "unchanged" }, *bytes as f64 / 1e3);
+        }
+        return Ok(());
     }
     let e = Experiment::load(&file)?;
     let runs = plan(&e)?;

@@ -9,6 +9,7 @@ pub mod error;
 pub mod experiment;
 pub mod hallways;
 pub mod outputs;
+pub mod record;
 pub mod recovery;
 pub mod softmax;
 pub mod summary;

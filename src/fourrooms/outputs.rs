@@ -3,6 +3,7 @@
 //! SVG), and the summary tables.
 use super::config::{Algorithm, ExperimentConfig};
 use super::experiment::ExperimentResult;
+use super::hallways::near_and_elsewhere;
 use super::recovery::RecoveryStats;
 use super::summary::{mean_termination_map, oc_minus_tdeoc, steps_mean_std, window_table};
 use super::tune::TuneResult;
@@ -17,7 +18,7 @@ use std::path::{Path, PathBuf};
 use std::time::SystemTime;
 
 /// Topic of the per-run records.
-pub const RUN_TOPIC: &str = "/fourrooms/run";
+pub use crate::results::topics::FOURROOMS_TOPIC as RUN_TOPIC;
 /// Topic of the recovery statistics (one message, `recovery::RecoveryStats`).
 pub const RECOVERY_TOPIC: &str = "/fourrooms/recovery";
 /// Topic of the tuning search (one message per algorithm, `tune::AlgorithmTuning` plus the search settings).
@@ -40,6 +41,10 @@ pub struct RunMessage<'a> {
     pub termination_at_snapshot: &'a [Vec<f64>],
     /// β(s, o) as [option][free cell] at the end of the run.
     pub termination_final: &'a [Vec<f64>],
+    /// Mean β(s, o) at the cells near a hallway after the snapshot episode count (`hallways`).
+    pub hallway_near: Option<f64>,
+    /// Mean β(s, o) at the other cells then.
+    pub hallway_elsewhere: Option<f64>,
 }
 
 fn run_topic() -> Topic {
@@ -54,7 +59,9 @@ fn run_topic() -> Topic {
             "moved_goal": {"type": ["integer", "null"], "description": "Free-cell index the goal moved to."},
             "steps_per_episode": {"type": "array", "items": {"type": "integer"}, "description": "Steps of every episode."},
             "termination_at_snapshot": {"type": "array", "items": {"type": "array", "items": {"type": "number"}}, "description": "beta[option][cell] after 1000 episodes."},
-            "termination_final": {"type": "array", "items": {"type": "array", "items": {"type": "number"}}, "description": "beta[option][cell] at the end."}
+            "termination_final": {"type": "array", "items": {"type": "array", "items": {"type": "number"}}, "description": "beta[option][cell] at the end."},
+            "hallway_near": {"type": ["number", "null"], "description": "Mean beta at the cells near a hallway after 1000 episodes."},
+            "hallway_elsewhere": {"type": ["number", "null"], "description": "Mean beta at the other cells after 1000 episodes."}
         },
         "required": ["algo", "run", "initial_goal", "moved_goal", "steps_per_episode", "termination_at_snapshot", "termination_final"]
     });
@@ -110,33 +117,72 @@ fn tune_topic() -> Topic {
 }
 
 /// Writes the experiment's MCAP log into `dir` (with the recovery statistics and, after
-/// `--tune`, the search); returns its path.
+/// `--tune`, the search), and its compact record beside it (`record::write_record`); returns
+/// the log's path and the record's.
 pub fn write_log(
     result: &ExperimentResult,
     dir: &Path,
     wall_time_s: f64,
     recovery: Option<&RecoveryStats>,
     tuning: Option<&TuneResult>,
-) -> Result<PathBuf, LogError> {
+) -> Result<(PathBuf, PathBuf), LogError> {
     let cfg = &result.config;
     let algos: Vec<&str> = cfg.algorithms.iter().map(|a| a.name()).collect();
     let stem = format!("fourrooms-{}-s{}-{}", algos.join("+"), cfg.root_seed, crate::log::utc_compact(SystemTime::now()));
-    let mut log = RunLog::create(dir, &stem)?;
+    let log = write_run_log(result, dir, &stem, wall_time_s, recovery, tuning, LogDetail::Full)?;
+    let record = super::record::write_record(result, dir, &stem, recovery)?;
+    Ok((log, record))
+}
+
+/// How much of an experiment a log keeps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LogDetail {
+    /// Everything: `<stem>.mcap`, log times in wall-clock nanoseconds.
+    Full,
+    /// The compact record (`super::record`): no termination maps, no tuning, zstd,
+    /// `<stem>.record.mcap`, every log time 0 (the same experiment gives the same messages).
+    Record,
+}
+
+/// Writes `result` as a log of the given detail into `dir`; returns its path.
+pub fn write_run_log(
+    result: &ExperimentResult,
+    dir: &Path,
+    stem: &str,
+    wall_time_s: f64,
+    recovery: Option<&RecoveryStats>,
+    tuning: Option<&TuneResult>,
+    detail: LogDetail,
+) -> Result<PathBuf, LogError> {
+    let cfg = &result.config;
+    let full = detail == LogDetail::Full;
+    let mut log = if full {
+        RunLog::create(dir, stem)?
+    } else {
+        crate::log::writer::ensure_writable_dir(dir)?;
+        RunLog::create_with(
+            &dir.join(format!("{stem}{}", crate::log::compact::RECORD_SUFFIX)),
+            crate::log::compact::record_write_options(),
+        )?
+    };
     log.write_config(cfg)?;
     log.write_provenance(&Provenance::collect(cfg.root_seed, "n/a (tabular)"))?;
-    let t = unix_time_ns(SystemTime::now());
+    let t = if full { unix_time_ns(SystemTime::now()) } else { 0 };
     log.log_message(t, &Event::new(EventKind::RunStart, 0, 0, "four-rooms experiment"))?;
     let topic = run_topic();
     for a in &result.algorithms {
         for (i, r) in a.runs.iter().enumerate() {
+            let hallways = near_and_elsewhere(&r.termination_at_snapshot);
             let msg = RunMessage {
                 algo: a.algorithm.name(),
                 run: i,
                 initial_goal: r.initial_goal,
                 moved_goal: r.moved_goal,
                 steps_per_episode: &r.steps_per_episode,
-                termination_at_snapshot: &r.termination_at_snapshot,
-                termination_final: &r.termination_final,
+                termination_at_snapshot: if full { &r.termination_at_snapshot } else { &[] },
+                termination_final: if full { &r.termination_final } else { &[] },
+                hallway_near: hallways.map(|h| h.0),
+                hallway_elsewhere: hallways.map(|h| h.1),
             };
             log.log(&topic, t, &msg)?;
         }
@@ -144,7 +190,7 @@ pub fn write_log(
     if let Some(stats) = recovery {
         log.log(&recovery_topic(), t, stats)?;
     }
-    if let Some(tuning) = tuning {
+    if let Some(tuning) = tuning.filter(|_| full) {
         let topic = tune_topic();
         for a in &tuning.algorithms {
             let msg = serde_json::json!({

@@ -121,17 +121,31 @@ impl RunTable {
 
     fn sample(&self, idx: &[usize]) -> Sample {
         let n = idx.len() as f64;
-        let p = self.steps[0].len();
-        let mut curve = vec![0.0; p];
-        for &r in idx {
-            for (c, s) in curve.iter_mut().zip(&self.steps[r]) {
-                *c += s;
-            }
-        }
-        curve.iter_mut().for_each(|c| *c /= n);
+        let curve = mean_curve(idx.iter().map(|&r| self.steps[r].as_slice()));
         let windows = self.windows.iter().map(|w| idx.iter().map(|&r| w[r]).sum::<f64>() / n).collect();
         Sample { curve, windows }
     }
+}
+
+/// The per-episode mean of equally long curves (one per run).
+pub fn mean_curve<'a>(runs: impl IntoIterator<Item = &'a [f64]>) -> Vec<f64> {
+    let (mut curve, mut n) = (Vec::new(), 0usize);
+    for steps in runs {
+        curve.resize(steps.len(), 0.0);
+        for (c, s) in curve.iter_mut().zip(steps) {
+            *c += s;
+        }
+        n += 1;
+    }
+    curve.iter_mut().for_each(|c| *c /= n as f64);
+    curve
+}
+
+/// The peak of the per-episode gap between two groups' mean curves, mean(x) − mean(y): (the
+/// episode's index in the curves, the gap there) — the thesis's "TDEOC recovers faster by almost
+/// 70 steps" with x = OC and y = TDEOC.
+pub fn peak_gap<'a>(x: impl IntoIterator<Item = &'a [f64]>, y: impl IntoIterator<Item = &'a [f64]>) -> (usize, f64) {
+    peak(&difference(&mean_curve(x), &mean_curve(y)))
 }
 
 /// The first maximum of `curve`: (index, value).

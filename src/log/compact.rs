@@ -55,6 +55,17 @@ pub const ZSTD_LEVEL: u32 = 19;
 /// Uncompressed bytes per chunk (a larger chunk compresses better; records are read whole).
 pub const CHUNK_BYTES: u64 = 8 << 20;
 
+/// The MCAP writer settings of every compact record: zstd at [`ZSTD_LEVEL`], chunks of
+/// [`CHUNK_BYTES`], and no message indexes (16 uncompressed bytes per message in the summary, a
+/// third of a record, and optional in MCAP: readers scan the one or few chunks instead).
+pub fn record_write_options() -> WriteOptions {
+    WriteOptions::new()
+        .compression(Some(Compression::Zstd))
+        .compression_level(ZSTD_LEVEL)
+        .chunk_size(Some(CHUNK_BYTES))
+        .emit_message_indexes(false)
+}
+
 /// What to keep of a run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct CompactOptions {
@@ -287,14 +298,7 @@ fn write_compact_to(
     dropped: &BTreeMap<String, usize>,
     keep_episodes: bool,
 ) -> Result<BTreeMap<String, usize>, LogError> {
-    // No message indexes: 16 uncompressed bytes per message in the summary (a third of a record),
-    // and optional in MCAP: readers scan the (one or few) chunks instead.
-    let writer = WriteOptions::new()
-        .compression(Some(Compression::Zstd))
-        .compression_level(ZSTD_LEVEL)
-        .chunk_size(Some(CHUNK_BYTES))
-        .emit_message_indexes(false);
-    let mut log = RunLog::create_with(tmp, writer)?;
+    let mut log = RunLog::create_with(tmp, record_write_options())?;
     for (name, record) in &run.metadata {
         log.write_metadata(name, record.clone())?;
     }

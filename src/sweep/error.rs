@@ -98,7 +98,7 @@ pub enum SweepError {
         lock: PathBuf,
     },
     /// A folder that is neither an experiment file nor a sweep folder.
-    #[error("{path} is not an experiment file (.toml) nor a sweep folder (one with experiment.toml)")]
+    #[error("{path} is not an experiment file (.toml) nor a sweep folder (one with experiment.toml) nor a four-rooms output folder (one with fourrooms-*.record.mcap)")]
     NotASweep {
         /// The path given.
         path: PathBuf,
