@@ -72,6 +72,16 @@ fn oc_lowers_beta_for_an_option_better_than_v() {
 }
 
 #[test]
+fn a_deliberation_cost_makes_tdeoc_end_options_only_where_d_exceeds_it() {
+    assert_eq!(termination_weight(TerminationObjective::Diversity, 1.0, 0.0, 0.3, 0.5, false), 0.2);
+    assert_eq!(termination_weight(TerminationObjective::Diversity, 1.0, 0.0, 0.7, 0.5, false), 0.5 - 0.7);
+    // D = 0.3 < dc = 0.5: although D is positive, β goes down.
+    let (before, after, w) = step(0, &|q, v, _| termination_weight(TerminationObjective::Diversity, q, v, 0.3, 0.5, false));
+    assert!(w.iter().all(|&x| (x - 0.2).abs() < 1e-15));
+    assert!(mean(&after) < mean(&before));
+}
+
+#[test]
 fn no_termination_decision_at_terminal_states_or_for_ppo() {
     assert_eq!(termination_weight(TerminationObjective::Diversity, 1.0, 0.0, 5.0, 0.0, true), 0.0);
     assert_eq!(termination_weight(TerminationObjective::OptionCriticAdvantage, 1.0, 0.0, 0.0, 0.0, true), 0.0);

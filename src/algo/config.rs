@@ -275,7 +275,8 @@ pub struct TrainConfig, table SETTINGS {
     /// Steps D is standardised over: `batch` (spec §5, default) or `option` (each option's own).
     #[serde(default)]
     pub d_scope: DScope,
-    /// Deliberation cost dc subtracted from the reward at an option switch (0; spec §3).
+    /// Deliberation cost dc subtracted from the reward at an option switch and added to every
+    /// termination weight (0; spec §3; `algo::termination`).
     pub deliberation_cost: f64,
     /// Sample-reuse minimum per option when K < 3 (160; spec §7).
     pub reuse_min_samples_few_options: usize,

@@ -20,8 +20,10 @@
 use super::config::TerminationObjective;
 
 /// w for one sample: OC/DEOC w = Q(s',o) − V(s') + dc (minimising lowers β where the option is
-/// better than the policy over options); TDEOC w = −D(s') (minimising maximises β·D, thesis
-/// Eq. 4.1); 0 at a terminal s' (no termination decision is taken there) and for PPO.
+/// better than the policy over options); TDEOC w = dc − D(s') (minimising maximises β·(D − dc),
+/// thesis Eq. 4.1 with dc = 0: a cost raises the diversity an option must gain before it ends,
+/// as dc does for OC, Harb et al. 2018); 0 at a terminal s' (no termination decision is taken
+/// there) and for PPO.
 pub fn termination_weight(
     objective: TerminationObjective,
     q_next: f64,
@@ -36,6 +38,8 @@ pub fn termination_weight(
     match objective {
         TerminationObjective::None => 0.0,
         TerminationObjective::OptionCriticAdvantage => q_next - v_next + deliberation_cost,
-        TerminationObjective::Diversity => -d_next,
+        // dc = 0 (the default) gives exactly −D, zero's sign included.
+        TerminationObjective::Diversity if deliberation_cost == 0.0 => -d_next,
+        TerminationObjective::Diversity => deliberation_cost - d_next,
     }
 }
