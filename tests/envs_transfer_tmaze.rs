@@ -212,3 +212,25 @@ fn model_files_are_checked() {
     let hopper = EnvOptions { model_path: Some(dir.join("hopper.xml")), ..Default::default() };
     assert!(matches!(make("tmaze", &hopper), Err(EnvError::ModelMismatch { .. })));
 }
+
+#[test]
+fn the_walls_figures_draw_are_the_model_files_capsules() {
+    // Every capsule's fromto in mjcf/tmaze.xml, as (x0, y0) – (x1, y1) in the ball's plane.
+    let xml = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/mjcf/tmaze.xml")).unwrap();
+    let capsules: Vec<([f64; 2], [f64; 2])> = xml
+        .lines()
+        .filter(|l| l.contains("type=\"capsule\""))
+        .map(|l| {
+            let v: Vec<f64> =
+                l.split("fromto=\"").nth(1).unwrap().split('"').next().unwrap().split(' ').map(|x| x.parse().unwrap()).collect();
+            ([v[0], v[1]], [v[3], v[4]])
+        })
+        .collect();
+    assert_eq!(capsules, deoc::envs::tmaze::WALLS.to_vec());
+    // The stem box is where the region test says "stem".
+    let (lo, hi) = deoc::envs::tmaze::STEM_BOX;
+    use deoc::envs::tmaze::TMazeRegion;
+    assert_eq!(TMazeRegion::of((lo[0] + hi[0]) / 2.0, (lo[1] + hi[1]) / 2.0), TMazeRegion::Stem);
+    assert_eq!(TMazeRegion::of(hi[0] + 0.01, 0.0), TMazeRegion::Arms);
+    assert_eq!(TMazeRegion::of(0.0, hi[1]), TMazeRegion::Junction);
+}

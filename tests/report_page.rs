@@ -256,6 +256,13 @@ fn report_page_renders_in_chromium_and_its_tables_match_scores_csv() {
         assert!(png.starts_with(b"\x89PNG\r\n\x1a\n") && png.len() > 5000, "{stem}.png");
     }
 
+    // The TMaze trajectories draw the maze's 8 walls (dark grey, #3C3C3C) and the stem region the
+    // termination statistics use, in each panel.
+    let svg = std::fs::read_to_string(out.join("figures").join("trajectories_tmaze_tdeoc_s1.svg")).unwrap();
+    let panels = svg.matches("last ").count().max(1);
+    assert_eq!(svg.matches("stroke=\"#3C3C3C\"").count(), 8 * panels, "walls of {panels} panels");
+    assert_eq!(svg.lines().filter(|l| l.trim() == "stem").count(), panels, "the stem region is captioned");
+
     // Table numbers equal scores.csv.
     let tables = tables(&dom);
     let of = |task: &str, algo: &str, settings: &str, metric: &str| -> Vec<f64> {

@@ -31,6 +31,23 @@ const RESET_NOISE: f64 = 0.01;
 /// qpos must equal the ball's world (x, y) to within this at the reference pose.
 const POSITION_TOLERANCE: f64 = 1e-9;
 
+/// The maze's walls as segments (from, to) in the ball's plane: the axes of the capsules of
+/// `mjcf/tmaze.xml` (radius 0.02), for figures (`tests/envs_tmaze.rs` reads them back from the file).
+pub const WALLS: [([f64; 2], [f64; 2]); 8] = [
+    ([-0.1, -0.2], [0.1, -0.2]),
+    ([0.1, -0.2], [0.1, 0.2]),
+    ([-0.1, -0.2], [-0.1, 0.2]),
+    ([0.1, 0.2], [0.4, 0.2]),
+    ([-0.4, 0.2], [-0.1, 0.2]),
+    ([0.4, 0.2], [0.4, 0.45]),
+    ([-0.4, 0.2], [-0.4, 0.45]),
+    ([-0.4, 0.45], [0.4, 0.45]),
+];
+
+/// The stem as a box (lower-left, upper-right corner): the inside of the vertical hallway below
+/// the bar, where [`TMazeRegion::of`] says `Stem`.
+pub const STEM_BOX: ([f64; 2], [f64; 2]) = ([-0.1, -0.2], [0.1, 0.2]);
+
 /// The parts of the maze the localisation statistics compare (issue 18; thesis Fig. 4.13).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TMazeRegion {

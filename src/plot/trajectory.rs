@@ -29,6 +29,11 @@ pub struct TrajectoryFigure {
     pub panels: Vec<TrajectoryPanel>,
     /// Squares to outline in grey (centre, half width), e.g. the TMaze goals.
     pub goals: Vec<([f64; 2], f64)>,
+    /// Walls drawn as dark segments (from, to), e.g. the TMaze's.
+    pub walls: Vec<([f64; 2], [f64; 2])>,
+    /// Regions shaded under the paths (caption, lower-left, upper-right), e.g. the TMaze's stem
+    /// the termination statistics use.
+    pub regions: Vec<(String, [f64; 2], [f64; 2])>,
 }
 
 impl TrajectoryFigure {
@@ -37,7 +42,8 @@ impl TrajectoryFigure {
         let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
         let pts = self.panels.iter().flat_map(|p| p.episodes.iter()).flat_map(|t| t.x.iter().copied().zip(t.y.iter().copied()));
         let corners = self.goals.iter().flat_map(|(c, h)| [(c[0] - h, c[1] - h), (c[0] + h, c[1] + h)]);
-        for (x, y) in pts.chain(corners).filter(|p| p.0.is_finite() && p.1.is_finite()) {
+        let walls = self.walls.iter().flat_map(|(a, b)| [(a[0], a[1]), (b[0], b[1])]);
+        for (x, y) in pts.chain(corners).chain(walls).filter(|p| p.0.is_finite() && p.1.is_finite()) {
             (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
         }
         if x0 > x1 {
@@ -84,6 +90,23 @@ impl Figure for TrajectoryFigure {
                 .label_style(("sans-serif", 14))
                 .draw()
                 .map_err(draw_err)?;
+            for (caption, lo, hi) in &self.regions {
+                let shade = RGBColor(255, 236, 179); // pale amber: under every path and option colour
+                chart.draw_series(std::iter::once(Rectangle::new([(lo[0], lo[1]), (hi[0], hi[1])], shade.filled()))).map_err(draw_err)?;
+                chart
+                    .draw_series(std::iter::once(Text::new(
+                        caption.clone(),
+                        (lo[0] + 0.1 * (hi[0] - lo[0]), hi[1] - 0.04 * (hi[1] - lo[1])),
+                        ("sans-serif", 13).into_font().color(&RGBColor(150, 110, 0)),
+                    )))
+                    .map_err(draw_err)?;
+            }
+            for (a, b) in &self.walls {
+                let wall = RGBColor(60, 60, 60);
+                chart
+                    .draw_series(std::iter::once(PathElement::new(vec![(a[0], a[1]), (b[0], b[1])], wall.stroke_width(4))))
+                    .map_err(draw_err)?;
+            }
             for (c, h) in &self.goals {
                 let goal = RGBColor(130, 130, 130); // grey: distinct from every option colour
                 chart

@@ -3,7 +3,7 @@
 //! [`ColourMap`] gives it.
 
 use super::trajectory::trajectory_panels;
-use crate::envs::tmaze::{GOALS, GOAL_HALF_WIDTH, TMAZE_NAME};
+use crate::envs::tmaze::{GOALS, GOAL_HALF_WIDTH, STEM_BOX, TMAZE_NAME, WALLS};
 use crate::plot::band::{BandCurve, BandFigure, Marker, Panel};
 use crate::plot::colours::{ColourMap, DOMINANT_OPTION, EXTRA_COLOURS, OTHER_OPTIONS};
 use crate::plot::learning::{learning_figure, mean_std_band, BAND_STD};
@@ -278,10 +278,15 @@ pub fn beta_figure(task: &TaskRuns) -> Option<BandFigure> {
 /// The option-trajectory figure of one run (thesis Fig. 4.13); `None` without trajectories.
 pub fn trajectory_figure(task: &TaskRuns, group: &Group, run: &RunView) -> Option<TrajectoryFigure> {
     let panels = trajectory_panels(&run.trajectories);
-    let goals = if task.task == TMAZE_NAME { GOALS.iter().map(|g| (*g, GOAL_HALF_WIDTH)).collect() } else { Vec::new() };
+    let tmaze = task.task == TMAZE_NAME;
+    let goals = if tmaze { GOALS.iter().map(|g| (*g, GOAL_HALF_WIDTH)).collect() } else { Vec::new() };
+    let walls = if tmaze { WALLS.to_vec() } else { Vec::new() };
+    let regions = if tmaze { vec![("stem".to_string(), STEM_BOX.0, STEM_BOX.1)] } else { Vec::new() };
     (!panels.is_empty()).then(|| TrajectoryFigure {
         title: format!("{}: {} seed {}: paths coloured by the acting option, × = termination", task.task, group.label, run.run.seed),
         panels,
         goals,
+        walls,
+        regions,
     })
 }
