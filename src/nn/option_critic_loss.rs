@@ -354,15 +354,7 @@ fn policy_term<T: Float>(
                 surr += sur;
                 kl += old - logp;
                 clipped += usize::from(clip);
-                // H = −Σ p log p; dH/dz_j = −p_j(log p_j + H); d logp_a/dz_j = δ_aj − p_j.
-                let hh: f64 = -s.row2.iter().map(|lp| lp.exp() * lp).sum::<f64>();
-                ent += hh;
-                for j in 0..hw {
-                    let (lp, p) = (s.row2[j], s.row2[j].exp());
-                    let d_lp = if j == a { 1.0 } else { 0.0 } - p;
-                    let d_h = -p * (lp + hh);
-                    d_means[i * hw + j] = T::of_f64((d_logp * d_lp - coefs.ent_coef * d_h) / bf);
-                }
+                ent += categorical_row_grad(&s.row2, a, d_logp, coefs.ent_coef, bf, &mut d_means[i * hw..(i + 1) * hw]);
             }
             stats.entropy = ent / bf;
         }
@@ -382,6 +374,22 @@ fn policy_term<T: Float>(
         n.policy_trunk.backward_to_input(n.params, x.obs, &mut s.policy, g, d_obs.map(|d| (d, true)));
     }
     Ok(())
+}
+
+/// The logit gradient of one row of a categorical head's loss term w·log p_a − c·H (w = the
+/// term's derivative in log p_a), divided by the batch size `bf`, into `out`; returns the row's
+/// entropy H. With the row's log-softmax `log_p`: H = −Σ p log p, dH/dz_j = −p_j(log p_j + H),
+/// d log p_a/dz_j = δ_aj − p_j. The policy's categorical actions (w from the clipped surrogate)
+/// and π_Ω (w = −A) share it.
+fn categorical_row_grad<T: Float>(log_p: &[f64], a: usize, w: f64, c: f64, bf: f64, out: &mut [T]) -> f64 {
+    let hh: f64 = -log_p.iter().map(|lp| lp.exp() * lp).sum::<f64>();
+    for (j, d) in out.iter_mut().enumerate() {
+        let (lp, p) = (log_p[j], log_p[j].exp());
+        let d_lp = if j == a { 1.0 } else { 0.0 } - p;
+        let d_h = -p * (lp + hh);
+        *d = T::of_f64((w * d_lp - c * d_h) / bf);
+    }
+    hh
 }
 
 /// Policy over options: −mean(log π_Ω(o|s)·A) − c_Ω·mean(H) — π_Ω head only.
@@ -414,16 +422,9 @@ fn omega_term<T: Float>(
             s.row[j] = logits[i * k + j].as_f64();
         }
         log_softmax(&s.row, &mut s.row2);
-        let hh: f64 = -s.row2.iter().map(|lp| lp.exp() * lp).sum::<f64>();
         let a = x.col(i, x.layout.advantage());
         pg += s.row2[o] * a;
-        ent += hh;
-        for j in 0..k {
-            let (lp, p) = (s.row2[j], s.row2[j].exp());
-            let d_logp_o = if j == o { 1.0 } else { 0.0 } - p;
-            let d_h = -p * (lp + hh);
-            d_omega[i * k + j] = T::of_f64((-a * d_logp_o - c * d_h) / bf);
-        }
+        ent += categorical_row_grad(&s.row2, o, -a, c, bf, &mut d_omega[i * k..(i + 1) * k]);
     }
     stats.omega_entropy = ent / bf;
     stats.omega_loss = -pg / bf - c * ent / bf;
