@@ -1,7 +1,8 @@
 //! A local sweep under faults, with the real binary and real processes: a sweep killed with
 //! SIGKILL takes its runs down with it (each checkpoints and exits 75) and they resume
 //! bit-identically; three sweeps racing on one folder (over stale locks) run every run once and
-//! none says "failed"; a full disk (a real 1 MiB tmpfs) stops runs resumably without stray
+//! none says "failed"; a lock whose pid a live foreign process has now (one named
+//! `mujoco-train` too) is stale and taken over; a full disk (a real 1 MiB tmpfs) stops runs resumably without stray
 //! temporary files, and after space is freed they end bit-identical; hostile grid values and
 //! description text stay in their own folders and out of the HTML report and the Slurm script.
 //! The tests run one at a time: they time processes on a shared 2-core machine.
@@ -137,6 +138,51 @@ fn racing_sweeps_run_every_run_once_and_none_says_failed() {
         let d = out.join("faults").join(run);
         assert_eq!(run_record(&d).parts.len(), 1, "{run} ran once (one log part)");
         assert_same_run(&reference.join(run), &d);
+    }
+    assert!(status_json(&file, &out).iter().all(|r| r["state"] == "done"));
+}
+
+/// Field 22 of `/proc/<pid>/stat`: the process's start in clock ticks after boot.
+fn start_ticks(pid: u32) -> u64 {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).unwrap();
+    stat.rsplit_once(')').unwrap().1.split_whitespace().nth(19).unwrap().parse().unwrap()
+}
+
+#[test]
+fn a_lock_whose_pid_another_live_process_has_now_is_stale_even_if_that_process_is_mujoco_train() {
+    use std::os::unix::process::CommandExt;
+    let _one = serial();
+    let reference = reference();
+    let (file, out) = case("reused_pid");
+    // A live foreign process that looks like the harness: what a run of another sweep is when,
+    // after a restart, it gets the pid a lock names.
+    let mut foreign = Command::new("sleep").arg0("mujoco-train").arg("600").spawn().unwrap();
+    let pid = foreign.id();
+    let host = std::fs::read_to_string("/proc/sys/kernel/hostname").unwrap().trim().to_string();
+    let boot = std::fs::read_to_string("/proc/sys/kernel/random/boot_id").unwrap().trim().to_string();
+    let lock = |run: &str, identity: &str| {
+        let dir = out.join("faults").join(run);
+        std::fs::create_dir_all(&dir).unwrap();
+        let text = format!(r#"{{"pid": {pid}, "host": "{host}", "started_utc": "2026-01-01T00:00:00Z", "slurm_job_id": null{identity}}}"#);
+        std::fs::write(dir.join("run.lock"), text).unwrap();
+    };
+    let states = || status_json(&file, &out).iter().map(|r| r["state"].as_str().unwrap().to_string()).collect::<Vec<_>>();
+    // A lock of this very process (its boot and start) is live: the check is not merely "stale".
+    lock(RUNS[0], &format!(r#", "boot_id": "{boot}", "start_ticks": {}"#, start_ticks(pid)));
+    assert_eq!(states()[0], "running");
+    // The pid is the same, the process is not: started later than the lock's writer (a reused
+    // pid), or a lock of an older version naming a pid that runs no `sweep exec … --run` of it.
+    lock(RUNS[0], &format!(r#", "boot_id": "{boot}", "start_ticks": {}"#, start_ticks(pid) - 1));
+    lock(RUNS[1], "");
+    assert_eq!(states(), ["pending", "pending"], "neither lock is live");
+    let o = sweep(&["run", "--jobs", "2"], &file, &out);
+    let t = text(&o);
+    let _ = foreign.kill();
+    let _ = foreign.wait();
+    assert!(o.status.success(), "{t}");
+    assert!(t.contains("0 running elsewhere") && t.contains("2 to run"), "{t}");
+    for run in RUNS {
+        assert_same_run(&reference.join(run), &out.join("faults").join(run));
     }
     assert!(status_json(&file, &out).iter().all(|r| r["state"] == "done"));
 }

@@ -1,10 +1,13 @@
 //! One run's folder in a sweep, `<out>/<experiment>/<run>/`: its MCAP parts and checkpoints
 //! (written by `train`), `stderr.log`, and three small files of its own:
-//! - `run.lock`: held while a process runs the run (JSON with pid, host, start time and Slurm
-//!   job, written whole and hard-linked into place, so it never exists half-written; the file
-//!   system must support hard links, as local disks, NFS, Lustre and GPFS do). A lock whose
-//!   process is gone (same host: no such pid, or a zombie, or a pid now running another
-//!   program) is stale and is taken over.
+//! - `run.lock`: held while a process runs the run (JSON with pid, host, start time, Slurm job,
+//!   and the holder's boot id and start time in clock ticks after boot; written whole and
+//!   hard-linked into place, so it never exists half-written; the file system must support hard
+//!   links, as local disks, NFS, Lustre and GPFS do). A lock whose process is gone is stale and
+//!   is taken over: same host, and no such pid, or a zombie, or a pid now held by another
+//!   process (another boot, or another start time — any program, `mujoco-train` too: after a
+//!   restart a run of another sweep may well get the pid); a lock of an older version without
+//!   boot id and start time is live only while its pid runs `sweep exec … --run <this run>`.
 //! - `progress.json`: rewritten after every iteration (steps done, last return).
 //! - `status.json`: how the last process ended (`done`, `interrupted`, `failed` with its error,
 //!   `no_space` with the error of a full disk).
@@ -71,6 +74,13 @@ pub struct LockInfo {
     pub started_utc: String,
     /// `SLURM_JOB_ID` of the holder, if any.
     pub slurm_job_id: Option<String>,
+    /// The holder's boot (`/proc/sys/kernel/random/boot_id`); absent in locks of older versions.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub boot_id: Option<String>,
+    /// The holder's start in clock ticks after boot (`/proc/<pid>/stat` field 22): with
+    /// `boot_id`, the process itself rather than whichever process has its pid now.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start_ticks: Option<u64>,
 }
 
 /// Contents of `status.json`: how the last process of the run ended.
@@ -128,28 +138,44 @@ pub fn host_name() -> String {
     std::fs::read_to_string("/proc/sys/kernel/hostname").map(|s| s.trim().to_string()).unwrap_or_else(|_| "unknown".into())
 }
 
-/// Whether `pid` on this host is a live (non-zombie) `mujoco-train` process.
-fn pid_alive(pid: u32) -> bool {
-    if pid == std::process::id() {
-        return true;
-    }
-    let Ok(stat) = std::fs::read_to_string(format!("/proc/{pid}/stat")) else { return false };
-    // Field 3, after the parenthesised command name, is the state.
-    let state = stat.rsplit_once(')').and_then(|(_, rest)| rest.split_whitespace().next()).unwrap_or("");
+/// This boot's id, if the kernel tells it.
+fn boot_id() -> Option<String> {
+    std::fs::read_to_string("/proc/sys/kernel/random/boot_id").ok().map(|s| s.trim().to_string()).filter(|s| !s.is_empty())
+}
+
+/// The state letter and the start (clock ticks after boot) of process `pid`, if it exists.
+fn process_stat(pid: u32) -> Option<(String, u64)> {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+    // The fields after the parenthesised command name: 3 (state) … 22 (start time).
+    let rest: Vec<&str> = stat.rsplit_once(')')?.1.split_whitespace().collect();
+    Some((rest.first()?.to_string(), rest.get(19)?.parse().ok()?))
+}
+
+/// Whether the process that wrote `info` (a lock of this host) still runs. With the lock's boot
+/// id and start ticks: only that very process, not another that has its pid now. A lock of an
+/// older version names only a pid: that pid must run `sweep exec … --run <run>`.
+fn holder_alive(info: &LockInfo, run: &str) -> bool {
+    let Some((state, start)) = process_stat(info.pid) else { return false };
     if state == "Z" || state == "X" {
         return false;
     }
-    // A reused pid runs another program.
-    std::fs::read(format!("/proc/{pid}/cmdline"))
-        .map(|c| String::from_utf8_lossy(&c).contains("mujoco-train") || String::from_utf8_lossy(&c).contains("deoc"))
-        .unwrap_or(false)
+    if let (Some(boot), Some(ticks)) = (&info.boot_id, info.start_ticks) {
+        return boot_id().as_deref() == Some(boot.as_str()) && start == ticks;
+    }
+    if info.pid == std::process::id() {
+        return true;
+    }
+    let Ok(cmdline) = std::fs::read(format!("/proc/{}/cmdline", info.pid)) else { return false };
+    let args: Vec<&[u8]> = cmdline.split(|&b| b == 0).collect();
+    let runs_it = args.windows(2).any(|w| w[0] == b"--run" && w[1] == run.as_bytes());
+    args.windows(2).any(|w| w == [b"sweep".as_slice(), b"exec".as_slice()]) && runs_it
 }
 
 /// The holder named by a lock file's bytes if it is live; a lock of another host cannot be
 /// checked from here and counts as live.
-fn live_holder(lock: &[u8]) -> Option<LockInfo> {
+fn live_holder(lock: &[u8], run: &str) -> Option<LockInfo> {
     let info: LockInfo = serde_json::from_slice(lock).ok()?;
-    (info.host != host_name() || pid_alive(info.pid)).then_some(info)
+    (info.host != host_name() || holder_alive(&info, run)).then_some(info)
 }
 
 /// A held lock; released (the file removed) when dropped.
@@ -201,7 +227,7 @@ impl RunFolder {
 
     /// The live holder of the lock, if any (stale locks count as none).
     pub fn lock_holder(&self) -> Option<LockInfo> {
-        live_holder(&std::fs::read(self.lock_path()).ok()?)
+        live_holder(&std::fs::read(self.lock_path()).ok()?, &self.name)
     }
 
     /// Takes the run's lock, taking over a stale one; `Locked` if a live process holds it.
@@ -222,6 +248,8 @@ impl RunFolder {
             host: host_name(),
             started_utc: utc_iso8601(SystemTime::now()),
             slurm_job_id: std::env::var("SLURM_JOB_ID").ok(),
+            boot_id: boot_id(),
+            start_ticks: process_stat(std::process::id()).map(|(_, start)| start),
         };
         let mine = self.dir.join(format!("run.lock.{}.tmp", std::process::id()));
         let written = OpenOptions::new()
@@ -238,7 +266,14 @@ impl RunFolder {
     /// Links the written lock `mine` to `path`, taking over a stale lock (up to three tries).
     fn link_lock(&self, mine: &Path, path: &Path) -> Result<RunLock, SweepError> {
         let locked = |holder: Option<LockInfo>| {
-            let h = holder.unwrap_or(LockInfo { pid: 0, host: "unknown".into(), started_utc: String::new(), slurm_job_id: None });
+            let h = holder.unwrap_or(LockInfo {
+                pid: 0,
+                host: "unknown".into(),
+                started_utc: String::new(),
+                slurm_job_id: None,
+                boot_id: None,
+                start_ticks: None,
+            });
             SweepError::Locked { run: self.name.clone(), pid: h.pid, host: h.host, lock: path.to_path_buf() }
         };
         for _ in 0..3 {
@@ -246,7 +281,7 @@ impl RunFolder {
                 Ok(()) => return Ok(RunLock { path: path.to_path_buf() }),
                 Err(e) if e.kind() == ErrorKind::AlreadyExists => {
                     let judged = std::fs::read(path).ok();
-                    if let Some(holder) = judged.as_deref().and_then(live_holder) {
+                    if let Some(holder) = judged.as_deref().and_then(|b| live_holder(b, &self.name)) {
                         return Err(locked(Some(holder)));
                     }
                     // Stale (or unreadable): move it aside so that only one of several racing
