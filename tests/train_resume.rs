@@ -235,6 +235,40 @@ fn a_corrupt_checkpoint_is_reported_and_the_previous_one_used() {
     assert!(again.already_done);
 }
 
+#[test]
+fn after_a_fall_back_the_unreadable_checkpoint_is_set_aside_and_never_becomes_the_previous_one() {
+    // Found by scripts/fault-campaign: a run that fell back to its previous checkpoint used to
+    // rotate the unreadable latest into the previous one's place at its next save, so a second
+    // damaged latest left nothing to resume from.
+    let cfg = small("hopper", Algo::Tdeoc, 11, 8);
+    let reference = reference_run(&cfg, &EnvOptions::default(), "ref_set_aside");
+    let dir = tmp("set_aside");
+    let opts = EnvOptions::default();
+    let flip = |path: &Path| {
+        let mut bytes = std::fs::read(path).unwrap();
+        let n = bytes.len();
+        bytes[n / 2] ^= 0x40;
+        std::fs::write(path, &bytes).unwrap();
+        bytes
+    };
+    // Checkpoints at 2 and 4, the stop at 5: latest = 5 (damaged), previous = 4.
+    let first = run_request(&request(&cfg, &opts, &dir, Resume::Never, 2), &StopAfter { n: 5, asked: AtomicU64::new(0) }).unwrap();
+    let latest = checkpoint::checkpoint_path(&dir, &first.run_stem);
+    let damaged = flip(&latest);
+    // Resumed from 4, it sets the damaged file aside, runs iteration 5 and saves it at its stop.
+    let second = run_request(&request(&cfg, &opts, &dir, Resume::Required, 2), &StopAfter { n: 1, asked: AtomicU64::new(0) }).unwrap();
+    assert_eq!(second.resumed_from, Some(4));
+    let previous = checkpoint::previous_path(&dir, &first.run_stem);
+    let prev = checkpoint::decode(&previous, &std::fs::read(&previous).unwrap()).expect("the previous checkpoint is a good one");
+    assert_eq!(prev.header.iteration, 4);
+    assert_eq!(std::fs::read(checkpoint::corrupt_path(&dir, &first.run_stem)).unwrap(), damaged, "kept for inspection");
+    // The new latest damaged too: the run still resumes, and ends as the uninterrupted run.
+    flip(&latest);
+    let third = run_request(&request(&cfg, &opts, &dir, Resume::Required, 2), &no_stop()).unwrap();
+    assert_eq!(third.resumed_from, Some(prev.header.iteration));
+    assert_same_run(&reference, &read_run(&first.log).unwrap(), "two damaged latest checkpoints in a row");
+}
+
 fn cli(dir: &Path, extra: &[&str]) -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_mujoco-train"));
     c.args([

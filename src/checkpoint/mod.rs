@@ -23,7 +23,9 @@ mod store;
 
 pub use error::CheckpointError;
 pub use format::{decode, encode, read_header, CheckpointHeader, FORMAT_VERSION, MAGIC};
-pub use store::{checkpoint_path, find_run_stem, load_latest, previous_path, read_header_file, save, Loaded};
+pub use store::{
+    checkpoint_path, corrupt_path, find_run_stem, load_latest, previous_path, read_header_file, save, set_aside_latest, Loaded,
+};
 
 use crate::algo::config::TrainConfig;
 use crate::algo::learner::LearnerState;

@@ -16,6 +16,24 @@ pub fn previous_path(dir: &Path, stem: &str) -> PathBuf {
     dir.join(format!("{stem}.prev.ckpt"))
 }
 
+/// `<dir>/<stem>.ckpt.corrupt`: a latest checkpoint that did not load, kept for inspection.
+pub fn corrupt_path(dir: &Path, stem: &str) -> PathBuf {
+    dir.join(format!("{stem}.ckpt.corrupt"))
+}
+
+/// Moves an unreadable latest checkpoint aside to [`corrupt_path`] (a run resuming from the
+/// previous one does this), so that the next [`save`] keeps the good previous checkpoint
+/// instead of rotating the bad file into its place; nothing to do when there is no latest.
+pub fn set_aside_latest(dir: &Path, stem: &str) -> Result<Option<PathBuf>, CheckpointError> {
+    let latest = checkpoint_path(dir, stem);
+    if !latest.exists() {
+        return Ok(None);
+    }
+    let aside = corrupt_path(dir, stem);
+    std::fs::rename(&latest, &aside).map_err(io(&aside))?;
+    Ok(Some(aside))
+}
+
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> CheckpointError + '_ {
     move |source| CheckpointError::Io { path: path.to_path_buf(), source }
 }

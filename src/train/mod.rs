@@ -193,7 +193,12 @@ fn find_resume(req: &RunRequest) -> Result<Option<checkpoint::Loaded>, RunError>
             Err(e) => return Err(e.into()),
         },
     };
-    Ok(Some(checkpoint::load_latest(&req.out_dir, &stem)?))
+    let loaded = checkpoint::load_latest(&req.out_dir, &stem)?;
+    if loaded.fell_back.is_some() {
+        // Else the next save would rotate the unreadable file into the previous one's place.
+        checkpoint::set_aside_latest(&req.out_dir, &stem)?;
+    }
+    Ok(Some(loaded))
 }
 
 /// The next free part number of `stem` in `dir` (1 if it has no log yet).
