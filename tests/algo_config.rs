@@ -195,3 +195,33 @@ fn reuse_minimum_below_the_minibatch_is_refused() {
     p.minibatch_size = 200;
     p.validate().unwrap();
 }
+
+/// Found by the CLI fuzzer (issue 19 §3): `--hidden 1000000000` and `--options 100000000` were
+/// accepted and the run aborted on its first allocation (288 GB, 314 GB), and
+/// `--steps-per-iteration 1000000000000` collected steps until memory ran out. Each size is now
+/// bounded, at the bound accepted and one above refused naming the setting.
+#[test]
+fn sizes_above_their_bounds_are_refused() {
+    use deoc::algo::validate::{MAX_HIDDEN_LAYERS, MAX_HIDDEN_WIDTH, MAX_OPTIONS, MAX_STEPS_PER_ITERATION};
+    assert_eq!((MAX_OPTIONS, MAX_HIDDEN_WIDTH, MAX_HIDDEN_LAYERS, MAX_STEPS_PER_ITERATION), (64, 4096, 8, 1 << 20));
+    let base = cfg("hopper", Algo::Oc);
+    type Set = fn(&mut TrainConfig, usize);
+    let cases: [(&str, Set, usize); 4] = [
+        ("num_options", |c, v| c.num_options = v, MAX_OPTIONS),
+        ("hidden_sizes[..]", |c, v| c.hidden_sizes = vec![64, v], MAX_HIDDEN_WIDTH),
+        ("hidden_sizes.len()", |c, v| c.hidden_sizes = vec![64; v], MAX_HIDDEN_LAYERS),
+        ("steps_per_iteration", |c, v| c.steps_per_iteration = v, MAX_STEPS_PER_ITERATION),
+    ];
+    for (field, set, max) in cases {
+        let mut c = base.clone();
+        set(&mut c, max);
+        assert_eq!(c.validate(), Ok(()), "{field} = {max}");
+        set(&mut c, max + 1);
+        let err = c.validate().unwrap_err();
+        assert!(
+            matches!(err, ConfigError::TooLarge { field: f, value, max: m, .. } if f == field && value == max + 1 && m == max),
+            "{err:?}"
+        );
+        assert!(err.to_string().contains(field), "{err}");
+    }
+}

@@ -314,3 +314,20 @@ fn tune_on_the_command_line_evaluates_the_chosen_rates_on_fresh_seeds() {
     }
     assert_eq!(run.config["root_seed"], 3, "evaluated on --seed, not the tuning seed");
 }
+
+/// Found by the CLI fuzzer (issue 19 §3): `fourrooms --tune --tune-factors` with 200 factors
+/// built its 200⁴-point grid whole before the first run and aborted (51 GB). The grid is bounded
+/// at `MAX_GRID_POINTS` (10 factors); more are refused naming `tune_factors` before anything runs.
+#[test]
+fn tune_refuses_a_grid_above_its_bound() {
+    use deoc::fourrooms::tune::{check, MAX_GRID_POINTS};
+    assert_eq!(MAX_GRID_POINTS, 10_000);
+    let config = small(1, 9);
+    let ten = TuneConfig { factors: vec![1.0; 10], runs: 1, seed: 1 };
+    assert_eq!(check(&config, &ten).unwrap(), (30, 60));
+    for n in [11, 200, 70_000] {
+        let t = TuneConfig { factors: vec![1.0; n], runs: 1, seed: 1 };
+        let err = tune(&config, &t, &none).unwrap_err().to_string();
+        assert!(err.contains("tune_factors") && err.contains(&format!("{n} factors")), "{n}: {err}");
+    }
+}

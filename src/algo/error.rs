@@ -131,6 +131,19 @@ pub enum ConfigError {
         /// Human-readable valid range, e.g. "(0, 1]".
         range: &'static str,
     },
+    /// A size setting above the harness's bound: the networks or the iteration's buffers would
+    /// not fit in memory (the run would abort on its first allocation).
+    #[error("`{field}` = {value} is above {max}, the largest the harness allocates ({why})")]
+    TooLarge {
+        /// Config field name.
+        field: &'static str,
+        /// The value given.
+        value: usize,
+        /// The bound.
+        max: usize,
+        /// What the bound protects.
+        why: &'static str,
+    },
     /// The minibatch is larger than the iteration's batch, so no full minibatch exists.
     #[error("minibatch_size {minibatch} exceeds steps_per_iteration {steps}")]
     MinibatchTooLarge {

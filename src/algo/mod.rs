@@ -45,4 +45,4 @@ pub mod sample;
 pub mod seeding;
 pub mod termination;
 pub mod update;
-mod validate;
+pub mod validate;

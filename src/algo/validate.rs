@@ -1,8 +1,20 @@
 //! `TrainConfig::validate`: typed errors for impossible settings (spec §1 and value ranges).
 //! Checks run in field order and the first violation is returned. NaN fails every range check.
+//! Sizes are bounded ([`MAX_OPTIONS`], [`MAX_HIDDEN_WIDTH`], [`MAX_HIDDEN_LAYERS`],
+//! [`MAX_STEPS_PER_ITERATION`]) so that no accepted config aborts on an allocation.
 
 use super::config::{Algo, SpecOrOriginal, TrainConfig};
 use super::error::ConfigError;
+
+/// Most options K (the thesis: 2–8). Per-option heads and the K² option pairs scale with it.
+pub const MAX_OPTIONS: usize = 64;
+/// Widest hidden layer (the thesis: 64): a 4096 × 4096 layer is 16.8 M weights per trunk.
+pub const MAX_HIDDEN_WIDTH: usize = 4096;
+/// Most hidden layers per trunk (the thesis: 2).
+pub const MAX_HIDDEN_LAYERS: usize = 8;
+/// Most environment steps per iteration (the thesis: 2048): the rollout buffers hold them all
+/// (2²⁰ pixel observations are 15 GB).
+pub const MAX_STEPS_PER_ITERATION: usize = 1 << 20;
 
 impl TrainConfig {
     /// Check the config; the first impossible setting is returned as a typed error.
@@ -12,6 +24,7 @@ impl TrainConfig {
             return Err(ConfigError::ZeroCount { field: "total_steps" });
         }
         count("steps_per_iteration", self.steps_per_iteration)?;
+        at_most("steps_per_iteration", self.steps_per_iteration, MAX_STEPS_PER_ITERATION, "the rollout buffers hold every step")?;
         count("epochs", self.epochs)?;
         count("minibatch_size", self.minibatch_size)?;
         if self.minibatch_size > self.steps_per_iteration {
@@ -44,8 +57,10 @@ impl TrainConfig {
         count("reuse_min_samples_few_options", self.reuse_min_samples_few_options)?;
         count("reuse_min_samples_many_options", self.reuse_min_samples_many_options)?;
         count("hidden_sizes.len()", self.hidden_sizes.len())?;
+        at_most("hidden_sizes.len()", self.hidden_sizes.len(), MAX_HIDDEN_LAYERS, "layers per trunk")?;
         for &h in &self.hidden_sizes {
             count("hidden_sizes[..]", h)?;
+            at_most("hidden_sizes[..]", h, MAX_HIDDEN_WIDTH, "the weights of a layer")?;
         }
         positive("hidden_init_gain", self.hidden_init_gain)?;
         positive("head_init_gain", self.head_init_gain)?;
@@ -63,6 +78,7 @@ impl TrainConfig {
         if k == 0 {
             return Err(ConfigError::NoOptions);
         }
+        at_most("num_options", k, MAX_OPTIONS, "per-option heads and option pairs")?;
         match self.algorithm {
             Algo::Ppo if k != 1 => return Err(ConfigError::PpoNeedsOneOption { got: k }),
             a if a.uses_options() && k < 2 => return Err(ConfigError::TooFewOptions { algo: a.as_str(), got: k }),
@@ -86,6 +102,15 @@ impl TrainConfig {
 fn count(field: &'static str, value: usize) -> Result<(), ConfigError> {
     if value == 0 {
         Err(ConfigError::ZeroCount { field })
+    } else {
+        Ok(())
+    }
+}
+
+/// Error unless `value ≤ max`.
+fn at_most(field: &'static str, value: usize, max: usize, why: &'static str) -> Result<(), ConfigError> {
+    if value > max {
+        Err(ConfigError::TooLarge { field, value, max, why })
     } else {
         Ok(())
     }

@@ -196,6 +196,7 @@ pub fn run(args: FourRoomsArgs) -> CliResult {
     let started = Instant::now();
     let tuning = if args.tuning.tune {
         let t = TuneConfig { factors: args.tuning.tune_factors.clone(), runs: args.tuning.tune_runs, seed: args.tuning.tune_seed };
+        crate::fourrooms::tune::check(&config, &t)?;
         eprintln!(
             "four-rooms tuning: {} × {} grid points × {} runs, tuning seed {}",
             args.algo.join(","),

@@ -1,7 +1,7 @@
 //! The `mujoco-train` command line: one subcommand per task (training), plus `replay`,
 //! `fourrooms`, `plot`, `summarize`, `report`, `results`, `sweep`, `video` and `bench`.
 mod bench;
-mod fourrooms;
+pub mod fourrooms;
 mod plot;
 pub mod render;
 mod replay;
@@ -118,9 +118,34 @@ impl Command {
     }
 }
 
+/// Longest flag name (a word's part before any `=`, after `--`) handed to clap. clap's "did you
+/// mean" compares an unknown flag with every flag of every subcommand in time quadratic in its
+/// length (`strsim::jaro`: a 48 KB flag took 3 s, a 128 KB one, the most Linux passes, 20 s); the
+/// longest real flag has 40 bytes.
+pub const MAX_FLAG_NAME: usize = 256;
+
+/// Parses a command line (the program's name first) as `main` does: an over-long flag name is
+/// refused, then clap parses.
+pub fn parse_from<I, T>(args: I) -> Result<Cli, clap::Error>
+where
+    I: IntoIterator<Item = T>,
+    T: Into<std::ffi::OsString> + Clone,
+{
+    let args: Vec<std::ffi::OsString> = args.into_iter().map(Into::into).collect();
+    for word in args.iter().skip(1).map(|a| a.as_encoded_bytes()).take_while(|w| *w != b"--") {
+        let name = word.split(|&b| b == b'=').next().unwrap_or_default();
+        if name.starts_with(b"--") && name.len() > MAX_FLAG_NAME {
+            let start = String::from_utf8_lossy(&name[..32]);
+            let message = format!("unexpected argument '{start}…' ({} bytes; a flag name has at most {MAX_FLAG_NAME})", name.len());
+            return Err(<Cli as clap::CommandFactory>::command().error(clap::error::ErrorKind::UnknownArgument, message));
+        }
+    }
+    Cli::try_parse_from(args)
+}
+
 /// Runs the command line; errors are printed as one clear message.
 pub fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = parse_from(std::env::args_os()).unwrap_or_else(|e| e.exit());
     let result = match cli.command {
         Command::Train(t) => {
             let (task, args) = t.task();

@@ -23,6 +23,11 @@ use super::summary::window_mean;
 /// Episodes after the move whose mean steps choose the settings (the thesis's 1000–1100).
 pub const SCORE_EPISODES: usize = 100;
 
+/// Most grid points per algorithm (`factors.len()⁴`; 10 factors): the grid is built whole before
+/// its first run, so a longer `--tune-factors` list is refused instead of aborting on the
+/// allocation (200 factors asked for 1.6·10⁹ points, 51 GB).
+pub const MAX_GRID_POINTS: usize = 10_000;
+
 /// What `--tune` searches and how.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TuneConfig {
@@ -103,13 +108,22 @@ pub fn grid(base: LearningRates, factors: &[f64]) -> Vec<LearningRates> {
     out
 }
 
-fn check(config: &ExperimentConfig, tune: &TuneConfig) -> Result<(usize, usize), FourRoomsError> {
+/// Checks a search before anything runs; returns the scoring window (episodes [m, m + 100) after
+/// the goal move at m, within the run).
+pub fn check(config: &ExperimentConfig, tune: &TuneConfig) -> Result<(usize, usize), FourRoomsError> {
     let bad = |field, value: String, reason| Err(FourRoomsError::InvalidConfig { field, value, reason });
     if tune.seed == config.root_seed {
         return Err(FourRoomsError::TuneSeedReused { seed: tune.seed });
     }
     if tune.factors.is_empty() || tune.factors.iter().any(|f| !(f.is_finite() && *f > 0.0)) {
         return bad("tune_factors", format!("{:?}", tune.factors), "need at least one factor, each finite and > 0");
+    }
+    if tune.factors.len().checked_pow(4).is_none_or(|points| points > MAX_GRID_POINTS) {
+        return bad(
+            "tune_factors",
+            format!("{} factors", tune.factors.len()),
+            "at most 10 factors (the grid crosses them over four rates: 10⁴ points)",
+        );
     }
     if tune.runs == 0 {
         return bad("tune_runs", "0".into(), "must be at least 1");
