@@ -97,6 +97,8 @@ pub struct Tally {
     pub slow: u64,
     /// Slowest input.
     pub slowest: Duration,
+    /// Its number in the stream (kept as `target/fuzz-failures/<reader>-slowest.bin`).
+    pub slowest_at: u64,
     /// Largest single allocation of any input (bytes).
     pub largest_alloc: usize,
     /// The stream's seed.
@@ -108,7 +110,7 @@ impl Tally {
     pub fn table(&self) -> String {
         let errs: Vec<String> = self.errors.iter().map(|(k, n)| format!("{k} {n}")).collect();
         format!(
-            "fuzz {:<10} seed {:<6} inputs {:>7}  ok {:>7}  errors {:>7}  panics {}  slow(>{}s) {}  slowest {:.1} ms  largest alloc {:.1} MiB\n    errors by kind: {}",
+            "fuzz {:<10} seed {:<6} inputs {:>7}  ok {:>7}  errors {:>7}  panics {}  slow(>{}s) {}  slowest {:.1} ms (input {})  largest alloc {:.1} MiB\n    errors by kind: {}",
             self.reader,
             self.seed,
             self.inputs,
@@ -118,6 +120,7 @@ impl Tally {
             SLOW.as_secs(),
             self.slow,
             self.slowest.as_secs_f64() * 1e3,
+            self.slowest_at,
             self.largest_alloc as f64 / (1 << 20) as f64,
             errs.join(", ")
         )
@@ -213,7 +216,11 @@ pub fn run(
         WATCHING.with(|w| w.set(false));
         t.largest_alloc = t.largest_alloc.max(LARGEST.with(|l| l.get()));
         t.inputs += 1;
-        t.slowest = t.slowest.max(took);
+        if took > t.slowest {
+            t.slowest = took;
+            t.slowest_at = i;
+            let _ = std::fs::write(failures_dir().join(format!("{reader}-slowest.bin")), &input);
+        }
         if took > SLOW {
             t.slow += 1;
             let _ = std::fs::write(failures_dir().join(format!("{reader}-slow-{i}.bin")), &input);

@@ -183,3 +183,204 @@ pub fn mutate_text(rng: &mut ChaCha8Rng, seed: &str, other: &str) -> String {
         String::from_utf8_lossy(&mutate_bytes(rng, seed.as_bytes(), other.as_bytes())).into_owned()
     }
 }
+
+/// Words put in place of (or beside) a command line's arguments by [`mutate_args`]: bad numbers,
+/// extremes, NaN and infinities, lists, names of the right kind and of the wrong one, unicode,
+/// empty and flag-like words.
+const ARG_TOKENS: [&str; 72] = [
+    "",
+    "0",
+    "-0",
+    "1",
+    "-1",
+    "2",
+    "nan",
+    "NaN",
+    "-nan",
+    "inf",
+    "-inf",
+    "infinity",
+    "1e308",
+    "1e309",
+    "-1e309",
+    "1e-320",
+    "5e-324",
+    "0.0",
+    "-0.0",
+    "3e-4",
+    "0x10",
+    "1_000",
+    "+1",
+    " 1",
+    "1 ",
+    "1.5",
+    "18446744073709551615",
+    "18446744073709551616",
+    "9223372036854775808",
+    "-9223372036854775809",
+    "4294967296",
+    "99999999999999999999999999999",
+    "true",
+    "false",
+    "none",
+    "null",
+    "[]",
+    "[1,2]",
+    "1,2",
+    ",",
+    "64,,64",
+    "64,-1",
+    "64,nan",
+    "\"x\"",
+    "{}",
+    "--",
+    "-",
+    "--=",
+    "=",
+    "-h",
+    "--help",
+    "--version",
+    "ppo",
+    "tdeoc",
+    "original",
+    "option",
+    "f64",
+    "linear",
+    "miniworld3",
+    "日本語",
+    "é",
+    "\u{202e}",
+    "\u{feff}1",
+    "１",
+    "٣",
+    "3e−4",
+    "../../x",
+    "/dev/null",
+    "hopper",
+    "fourrooms",
+    "sweep",
+    "report",
+];
+
+/// The words [`mutate_args`] draws from: the flags of the seed's subcommand, every flag of the
+/// CLI, and the subcommand names.
+pub struct ArgWords {
+    /// Long flags (`--steps`, aliases included) of the seed's subcommand.
+    pub own: Vec<String>,
+    /// Every long flag of every subcommand.
+    pub all: Vec<String>,
+    /// Every subcommand name.
+    pub subcommands: Vec<String>,
+}
+
+fn one<'a>(rng: &mut ChaCha8Rng, v: &'a [String], fallback: &'a str) -> &'a str {
+    if v.is_empty() {
+        fallback
+    } else {
+        &v[rng.gen_range(0..v.len())]
+    }
+}
+
+/// A word of the stream: a hostile token, a flag (mostly the seed's subcommand's), or a long
+/// repetition.
+fn arg_word(rng: &mut ChaCha8Rng, w: &ArgWords) -> Vec<u8> {
+    match rng.gen_range(0..10) {
+        0..=5 => ARG_TOKENS[rng.gen_range(0..ARG_TOKENS.len())].as_bytes().to_vec(),
+        6 | 7 => one(rng, &w.own, "--x").as_bytes().to_vec(),
+        8 => one(rng, &w.all, "--x").as_bytes().to_vec(),
+        _ => {
+            let unit = ["1,", "x", "9", "é", "--a"][rng.gen_range(0..5)];
+            unit.repeat(rng.gen_range(1..=20_000)).into_bytes()
+        }
+    }
+}
+
+/// One to three edits of a command line (its words, without the program's name): a word, or the
+/// value after a flag, replaced by a hostile one; a flag of the subcommand (now and then of
+/// another) inserted with a hostile or a seed's value; words duplicated (repeated flags), deleted,
+/// swapped or cut in half (also inside a UTF-8 character: a word that is not UTF-8); byte
+/// mutations of one word; `--flag value` joined into `--flag=value`; an unknown flag near a real
+/// one; the subcommand replaced; or a splice with `other`.
+pub fn mutate_args(rng: &mut ChaCha8Rng, seed: &[Vec<u8>], other: &[Vec<u8>], w: &ArgWords) -> Vec<Vec<u8>> {
+    let mut a = seed.to_vec();
+    for _ in 0..rng.gen_range(1..=3) {
+        let n = a.len();
+        let i = pos(rng, n);
+        match rng.gen_range(0..20) {
+            0..=3 if n > 0 => a[i] = arg_word(rng, w),
+            4..=7 => {
+                let at = pos(rng, n + 1);
+                let flag = if rng.gen_bool(0.9) { one(rng, &w.own, "--x") } else { one(rng, &w.all, "--x") }.as_bytes().to_vec();
+                // A bool flag stands alone; the others take a hostile word or a seed's.
+                match rng.gen_range(0..3) {
+                    0 => a.insert(at, flag),
+                    1 if !other.is_empty() => drop(a.splice(at..at, [flag, other[pos(rng, other.len())].clone()])),
+                    _ => {
+                        let value = arg_word(rng, w);
+                        drop(a.splice(at..at, [flag, value]));
+                    }
+                }
+            }
+            8 if n > 0 => {
+                let end = (i + rng.gen_range(1..=2)).min(n);
+                let piece = a[i..end].to_vec();
+                let to = pos(rng, n + 1);
+                a.splice(to..to, piece);
+            }
+            9 if n > 0 => {
+                a.remove(i);
+            }
+            10 if n > 1 => {
+                let j = pos(rng, n);
+                a.swap(i, j);
+            }
+            11 if n > 0 => {
+                let cut = pos(rng, a[i].len() + 1);
+                a[i].truncate(cut);
+            }
+            12 if n > 0 => {
+                let o = if other.is_empty() { Vec::new() } else { other[pos(rng, other.len())].clone() };
+                a[i] = mutate_bytes(rng, &a[i], &o);
+            }
+            13 if i + 1 < n && a[i].starts_with(b"--") => {
+                let value = a.remove(i + 1);
+                a[i].push(b'=');
+                a[i].extend_from_slice(&value);
+            }
+            14 if n > 0 => {
+                let mut unknown = a[i].clone();
+                let at = pos(rng, unknown.len() + 1);
+                unknown.insert(at, [b'z', b'-', b'_', b'0'][rng.gen_range(0..4)]);
+                if !unknown.starts_with(b"--") {
+                    unknown.splice(0..0, *b"--");
+                }
+                a.insert(i, unknown);
+            }
+            15 if n > 0 => a[0] = one(rng, &w.subcommands, "hopper").as_bytes().to_vec(),
+            16 if !other.is_empty() => {
+                let cut = pos(rng, n + 1);
+                let from = pos(rng, other.len());
+                a.truncate(cut);
+                a.extend_from_slice(&other[from..]);
+            }
+            _ => {
+                // The value of a flag (the word after one), else a new last word.
+                let flags: Vec<usize> = (0..n.saturating_sub(1)).filter(|&j| a[j].starts_with(b"--")).collect();
+                match flags.len() {
+                    0 => a.push(arg_word(rng, w)),
+                    k => {
+                        let j = flags[rng.gen_range(0..k)] + 1;
+                        a[j] = arg_word(rng, w);
+                    }
+                }
+            }
+        }
+    }
+    // An argument vector holds no NUL (the OS cannot pass one); the encoding ends each word with one.
+    for word in &mut a {
+        for b in word.iter_mut().filter(|b| **b == 0) {
+            *b = 1;
+        }
+    }
+    a
+}
