@@ -487,7 +487,8 @@ fn report_dir() {
         };
         let verdicts = deoc::claims::judge_all(options.claims.as_ref().unwrap(), &runs, &options.stats);
         let _ = deoc::claims::output::status_block(&verdicts, "fuzz");
-        let (tasks, _aside) = deoc::results::group::group_runs(&runs, &mut Vec::new());
+        let (tasks, aside) = deoc::results::group::group_runs(&runs, &mut Vec::new());
+        let set_aside = aside.empty.len() + aside.fourrooms.len();
         let _ = deoc::results::scores::score_rows(&tasks, &options.stats);
         let _ = deoc::sweep::exec::descriptions(&sweep);
         if full {
@@ -495,7 +496,8 @@ fn report_dir() {
             match write_report(&sweep, &options, &mut |_| {}) {
                 Ok(o) => {
                     assert!(o.html.exists() && o.scores_csv.exists(), "the page and scores.csv are written");
-                    assert_eq!(o.runs + read.skipped.len(), 2, "every record readable is analysed");
+                    // A record that reads but holds no iteration (after its cut) is left out, not analysed.
+                    assert_eq!(o.runs + read.skipped.len() + set_aside, 2, "every record is analysed, skipped or left out");
                 }
                 Err(e) => return Outcome::Err(format!("Report/{}", kind(&format!("{e:?}")))),
             }
