@@ -1,14 +1,14 @@
 //! The short version of `scripts/fault-campaign` on a 4-run sweep, finished with `sweep run`
 //! alone: two racing sweeps, a lock whose pid a live foreign process has, a full disk (a real
-//! tmpfs, as root) and a stale lock of a dead pid, once each, between crashes and signals, then
-//! more signals and a damaged latest checkpoint while the sweep lasts (the faults a run must
-//! survive bit for bit; a damaged log loses what was cut, both checkpoints damaged need a hand
-//! fix). The Slurm kinds are left to the long campaign (tests/sweep_slurm.rs covers Slurm).
+//! tmpfs, as root) and a stale lock of a dead pid, once each and first, then crashes, signals and
+//! a damaged latest checkpoint while the sweep lasts (the faults a run must survive bit for bit;
+//! a damaged log loses what was cut, both checkpoints damaged need a hand fix). The Slurm kinds
+//! are left to the long campaign (tests/sweep_slurm.rs covers Slurm).
 use std::process::Command;
 
 /// The kinds, in the order they hit the sweep: those with an expected behaviour of their own
 /// first (they must all be injected), then the rest of the faults the sweep lasts for.
-const KINDS: &str = "race2,lock-live,crash,disk-full,sigterm,lock-dead,sigint,sigusr1-run,ckpt-flip,ckpt-trunc";
+const KINDS: &str = "race2,lock-live,disk-full,lock-dead,crash,sigterm,sigint,sigusr1-run,ckpt-flip,ckpt-trunc";
 const CHECKED: [&str; 4] = ["race2", "lock-live", "disk-full", "lock-dead"];
 
 #[test]
@@ -20,8 +20,10 @@ fn a_sweep_survives_crashes_signals_races_stale_locks_a_full_disk_and_a_damaged_
             "10",
             "--seed",
             "5",
+            // Long enough for the four checked kinds and a crash or signal on an unloaded machine
+            // (192 iterations lasted 4 faults there); the faults wait 1-6 s of wall time each.
             "--iterations",
-            "192",
+            "480",
             "--kinds",
             KINDS,
             "--in-turn",
