@@ -390,3 +390,39 @@ fn turn_share_gap_and_specialisation_of_scripted_options() {
     assert_eq!(found[0], (1.0, Verdict::Holds));
     assert!((found[1].0 - 0.2).abs() < 1e-12 && found[1].1 == Verdict::Holds, "{found:?}");
 }
+
+#[test]
+fn every_experiment_a_claim_names_is_a_file_that_runs_its_tasks() {
+    // A claim that is not run prints `mujoco-train sweep run experiments/<experiment>.toml`:
+    // that file must exist, be named so, and run the claim's tasks.
+    let set = ClaimSet::built_in().unwrap();
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments");
+    let mut named = 0;
+    for claim in &set.claims {
+        for check in &claim.checks {
+            let mut files = Vec::new();
+            for name in &check.experiments {
+                if name == deoc::fourrooms::record::EXPERIMENT {
+                    continue;
+                }
+                let path = dir.join(format!("{name}.toml"));
+                let e = deoc::sweep::Experiment::load(&path).unwrap_or_else(|err| panic!("claim {}: experiment {name}: {err}", claim.id));
+                assert_eq!(&e.name, name, "claim {}: {} names another experiment", claim.id, path.display());
+                files.push(e);
+                named += 1;
+            }
+            if files.is_empty() {
+                continue;
+            }
+            for task in &check.tasks {
+                assert!(
+                    files.iter().any(|e| e.tasks.contains(task)),
+                    "claim {}: no experiment of {:?} runs {task}",
+                    claim.id,
+                    check.experiments
+                );
+            }
+        }
+    }
+    assert!(named > 30, "only {named} experiment names checked");
+}
