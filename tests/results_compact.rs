@@ -81,6 +81,9 @@ fn the_report_from_compact_records_equals_the_report_from_full_logs() {
     assert!(added.contains("12 added"), "{added}");
     let again = ok(bin().args(["results", "add"]).arg(&sweep).arg(&results).output().unwrap());
     assert!(again.contains("0 added") && again.contains("12 unchanged"), "{again}");
+    // Written again from the full logs by the same build: the same bytes as the sweep wrote.
+    let rewritten = ok(bin().args(["results", "add", "--recompact"]).arg(&sweep).arg(&results).output().unwrap());
+    assert!(rewritten.contains("0 added") && rewritten.contains("12 unchanged"), "{rewritten}");
     assert_eq!(std::fs::read_to_string(results.join("experiment.toml")).unwrap(), std::fs::read_to_string(&file).unwrap());
     let c = claims(&dir);
     let (full_scores, full_claims) = report(&sweep, &dir.join("report-full"), &c);

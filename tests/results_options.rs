@@ -81,3 +81,41 @@ fn the_profile_reads_the_last_tenth_of_the_iterations() {
     // A log written before these statistics has no profile.
     assert!(OptionProfile::of(&[IterationMetrics { option_steps: vec![5, 5], ..Default::default() }]).is_none());
 }
+
+#[test]
+fn a_long_window_reads_every_tenth_iteration_the_same_from_a_record_as_from_the_log() {
+    use deoc::log::compact::{keeps_action_stats, ACTION_STATS_STRIDE};
+    assert_eq!(ACTION_STATS_STRIDE, 10);
+    // Option 0's mean action is the iteration's index; option 1 steps vary with it.
+    let it = |i: u64| IterationMetrics {
+        iteration: i,
+        option_steps: vec![100, i % 7],
+        action_mean_by_option: vec![i as f64, -1.0],
+        action_std_by_option: vec![1.0, 0.5],
+        ..Default::default()
+    };
+    let log: Vec<IterationMetrics> = (0..300).map(it).collect();
+    // What a compact record keeps: all of the first 100 iterations, then every tenth.
+    let record: Vec<IterationMetrics> = log
+        .iter()
+        .map(|m| match keeps_action_stats(m.iteration) {
+            true => m.clone(),
+            false => IterationMetrics { action_mean_by_option: Vec::new(), action_std_by_option: Vec::new(), ..m.clone() },
+        })
+        .collect();
+    assert_eq!(record.iter().filter(|m| !m.action_mean_by_option.is_empty()).count(), 100 + 20);
+    // 300 iterations: the window is 270..299, its action statistics those of 270, 280, 290:
+    // option 0's mean (270 + 280 + 290) / 3 = 280 (equal steps), its std pooled
+    // √(1 + (10² + 0 + 10²) / 3); the step shares over all 30 iterations.
+    let p = OptionProfile::of(&log).unwrap();
+    assert_eq!(p.action_mean[0], 280.0);
+    assert_eq!(p.action_std[0], (1.0 + 200.0 / 3.0f64).sqrt());
+    let steps1: u64 = (270..300).map(|i| i % 7).sum();
+    assert_eq!(p.step_share[0], 3000.0 / (3000.0 + steps1 as f64));
+    // Any cut of the run (a short window reads all its iterations) gives the same profile.
+    for n in [1, 5, 50, 90, 91, 99, 100, 101, 150, 219, 300] {
+        assert_eq!(OptionProfile::of(&log[..n]), OptionProfile::of(&record[..n]), "the first {n} iterations");
+    }
+    // 90 iterations (a window of 9) read all of theirs: 81..89, mean 85.
+    assert_eq!(OptionProfile::of(&log[..90]).unwrap().action_mean[0], 85.0);
+}

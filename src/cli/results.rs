@@ -55,6 +55,11 @@ pub struct AddArgs {
     pub sweep_dir: PathBuf,
     /// The results folder (e.g. results/<experiment>).
     pub results_dir: PathBuf,
+    /// Write every finished run's compact record again from its full log with this build (after
+    /// an upgrade that changed what a record keeps), instead of copying the one written when the
+    /// run finished.
+    #[arg(long)]
+    pub recompact: bool,
 }
 
 /// Runs `results`.
@@ -104,7 +109,7 @@ fn add(a: AddArgs) -> CliResult {
     }
     let e = Experiment::load(&file)?;
     let runs = plan(&e)?;
-    let s = add_results(&runs, &a.sweep_dir, &a.results_dir)?;
+    let s = add_results(&runs, &a.sweep_dir, &a.results_dir, a.recompact)?;
     for (name, bytes) in &s.added {
         println!("added {name} ({:.1} KB)", *bytes as f64 / 1e3);
     }

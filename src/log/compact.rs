@@ -15,7 +15,8 @@
 //! - of `/train/trajectory` (episode paths, several MB for a TMaze run), the last
 //!   [`PATHS_KEPT_PER_PHASE`] before and after the task switch: what the report draws;
 //! - of `/train/iteration`, every field but the optimiser's diagnostics and the timings
-//!   ([`DROPPED_ITERATION_FIELDS`]), the option diagnostics rounded ([`OPTION_DECIMALS`]);
+//!   ([`DROPPED_ITERATION_FIELDS`]), the option diagnostics rounded ([`OPTION_DECIMALS`]), the
+//!   per-option action statistics only where [`keeps_action_stats`] says (what a profile reads);
 //!   returns, lengths, episode counts and option steps exact;
 //! - one zstd-compressed chunk per [`CHUNK_BYTES`] at level [`ZSTD_LEVEL`] (JSON with repeated
 //!   keys compresses about twentyfold), and no message indexes (they are optional in MCAP).
@@ -109,13 +110,32 @@ pub const DROPPED_ITERATION_FIELDS: [&str; 15] = [
     "rollout_s",
 ];
 
-/// Decimals a compact record keeps of the option diagnostics (the full log keeps every digit):
-/// β's mean, quantiles, per-option means and correlation with D, D's mean per option and the
-/// termination rate and the per-option action statistics to [`OPTION_DECIMALS`], the option
-/// durations (steps) to 2, the diversity
-/// bonus to 4 significant digits. They feed figures and the option claims, where these digits are
-/// far below the noise over seeds; at full precision they were half of a TDEOC record.
-pub const OPTION_DECIMALS: i32 = 3;
+/// Decimals a compact record keeps of β's mean, quantiles and per-option means and of the
+/// termination rate (the full log keeps every digit). Absolute decimals, not significant digits:
+/// a DEOC run's β sinks to 10⁻⁴ and below, whose digits are noise to a figure or a claim.
+pub const BETA_DECIMALS: i32 = 3;
+/// Decimals a compact record keeps of the other option diagnostics: D's mean per option, β's
+/// correlation with D, the per-option action means, stds and shares. With [`BETA_DECIMALS`], the
+/// option durations to [`DURATION_DIGITS`] significant digits and the diversity bonus to 4, these
+/// roundings are far below the noise over seeds; at full precision the option diagnostics were
+/// half of a TDEOC record.
+pub const OPTION_DECIMALS: i32 = 2;
+/// Significant digits a compact record keeps of the option durations (steps).
+pub const DURATION_DIGITS: i32 = 3;
+
+/// Iterations apart of the per-option action statistics (`action_{mean,std,share}_by_option`) a
+/// compact record keeps after its first `10 ×` this many iterations. They are K × action-dim
+/// numbers an iteration, about half of a 4M-step record when kept on every one (Ant's 8
+/// dimensions: 130 of 256 KB). Their reader, `results::options::OptionProfile`, reads the same
+/// iterations from a full log, so a profile is the same from either.
+pub const ACTION_STATS_STRIDE: u64 = 10;
+
+/// Whether a compact record keeps iteration `iteration`'s per-option action statistics: the
+/// first `10 ×` [`ACTION_STATS_STRIDE`] iterations (a short run's profile reads them all) and
+/// every [`ACTION_STATS_STRIDE`]-th after.
+pub fn keeps_action_stats(iteration: u64) -> bool {
+    iteration < 10 * ACTION_STATS_STRIDE || iteration.is_multiple_of(ACTION_STATS_STRIDE)
+}
 
 /// `x` rounded to `decimals` decimal places.
 fn rounded(x: f64, decimals: i32) -> f64 {
@@ -134,18 +154,22 @@ fn significant(x: f64, digits: i32) -> f64 {
 /// An iteration's metrics without the [`DROPPED_ITERATION_FIELDS`], the option diagnostics
 /// rounded (see [`OPTION_DECIMALS`]).
 fn thin(m: &IterationMetrics) -> IterationMetrics {
+    let actions = |v: &Vec<f64>| match keeps_action_stats(m.iteration) {
+        true => v.iter().map(|&a| rounded(a, OPTION_DECIMALS)).collect(),
+        false => Vec::new(),
+    };
     IterationMetrics {
-        beta_mean: m.beta_mean.map(|b| rounded(b, OPTION_DECIMALS)),
-        beta_quantiles: m.beta_quantiles.iter().map(|&b| rounded(b, OPTION_DECIMALS)).collect(),
+        beta_mean: m.beta_mean.map(|b| rounded(b, BETA_DECIMALS)),
+        beta_quantiles: m.beta_quantiles.iter().map(|&b| rounded(b, BETA_DECIMALS)).collect(),
         beta_d_correlation: m.beta_d_correlation.map(|r| rounded(r, OPTION_DECIMALS)),
         d_mean_by_option: m.d_mean_by_option.iter().map(|&d| rounded(d, OPTION_DECIMALS)).collect(),
-        beta_mean_by_option: m.beta_mean_by_option.iter().map(|&b| rounded(b, OPTION_DECIMALS)).collect(),
-        termination_rate: m.termination_rate.map(|r| rounded(r, OPTION_DECIMALS)),
-        mean_option_duration: m.mean_option_duration.map(|d| rounded(d, 2)),
-        option_duration_quantiles: m.option_duration_quantiles.iter().map(|&d| rounded(d, 2)).collect(),
-        action_mean_by_option: m.action_mean_by_option.iter().map(|&a| rounded(a, OPTION_DECIMALS)).collect(),
-        action_std_by_option: m.action_std_by_option.iter().map(|&a| rounded(a, OPTION_DECIMALS)).collect(),
-        action_share_by_option: m.action_share_by_option.iter().map(|&a| rounded(a, OPTION_DECIMALS)).collect(),
+        beta_mean_by_option: m.beta_mean_by_option.iter().map(|&b| rounded(b, BETA_DECIMALS)).collect(),
+        termination_rate: m.termination_rate.map(|r| rounded(r, BETA_DECIMALS)),
+        mean_option_duration: m.mean_option_duration.map(|d| significant(d, DURATION_DIGITS)),
+        option_duration_quantiles: m.option_duration_quantiles.iter().map(|&d| significant(d, DURATION_DIGITS)).collect(),
+        action_mean_by_option: actions(&m.action_mean_by_option),
+        action_std_by_option: actions(&m.action_std_by_option),
+        action_share_by_option: actions(&m.action_share_by_option),
         diversity_bonus_mean: m.diversity_bonus_mean.map(|b| significant(b, 4)),
         d_mean: None,
         d_std: None,

@@ -1,7 +1,10 @@
 //! What each option does in a run (issue 18 §1: option specialisation and durations), from the
 //! per-iteration statistics the learner logs (`algo::option_stats`), over the run's last
 //! iterations and weighted by each option's steps. Runs logged before these statistics have
-//! no profile.
+//! no profile. On windows of [`ACTION_STATS_STRIDE`] iterations or more, the action statistics
+//! are read from every [`ACTION_STATS_STRIDE`]-th iteration only: those a compact record keeps,
+//! so that a profile is the same from a record as from the full log.
+use crate::log::compact::ACTION_STATS_STRIDE;
 use crate::log::messages::IterationMetrics;
 
 /// Share of a run's iterations its profile is read over: the last 10 % (at least one).
@@ -45,13 +48,20 @@ impl OptionProfile {
         let discrete = !first.action_share_by_option.is_empty();
         let row = |m: &IterationMetrics| if discrete { &m.action_share_by_option } else { &m.action_mean_by_option }.len();
         let width = row(first) / k.max(1);
-        // Iterations whose statistics fit the first's shape (the others are from another task).
+        // Iterations whose statistics fit the first's shape (the others are from another task),
+        // every ACTION_STATS_STRIDE-th of a long window (a window shorter than that lies within
+        // the first 10 × ACTION_STATS_STRIDE iterations, all of which a record keeps).
+        let sampled = last.len() as u64 >= ACTION_STATS_STRIDE;
         let usable: Vec<&IterationMetrics> = last
             .iter()
+            .filter(|m| !sampled || m.iteration.is_multiple_of(ACTION_STATS_STRIDE))
             .filter(|m| m.option_steps.len() == k && row(m) == k * width && (discrete || m.action_std_by_option.len() == k * width))
             .collect();
         let steps: Vec<f64> = (0..k).map(|o| usable.iter().map(|m| m.option_steps[o] as f64).sum()).collect();
-        let total: f64 = steps.iter().sum();
+        // The step shares over the whole window (option steps are in every iteration).
+        let window_steps: Vec<f64> =
+            (0..k).map(|o| last.iter().filter(|m| m.option_steps.len() == k).map(|m| m.option_steps[o] as f64).sum()).collect();
+        let total: f64 = window_steps.iter().sum();
         let weighted = |values: fn(&IterationMetrics) -> &Vec<f64>| -> Vec<f64> {
             (0..k * width)
                 .map(|c| {
@@ -91,7 +101,7 @@ impl OptionProfile {
             (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
         };
         Some(OptionProfile {
-            step_share: steps.iter().map(|s| if total > 0.0 { s / total } else { 0.0 }).collect(),
+            step_share: window_steps.iter().map(|s| if total > 0.0 { s / total } else { 0.0 }).collect(),
             width,
             discrete,
             action_mean,

@@ -101,8 +101,9 @@ pub fn recorded_runs(plans: &[RunPlan], results_dir: &Path) -> Result<Vec<String
 }
 
 /// Copies the compact record of every finished run of `plans` in `sweep_dir` into
-/// `results_dir` (see the module docs), and the sweep's experiment file.
-pub fn add_results(plans: &[RunPlan], sweep_dir: &Path, results_dir: &Path) -> Result<AddSummary, SweepError> {
+/// `results_dir` (see the module docs), and the sweep's experiment file; with `recompact`, each
+/// record is first written again from the run's full log.
+pub fn add_results(plans: &[RunPlan], sweep_dir: &Path, results_dir: &Path, recompact: bool) -> Result<AddSummary, SweepError> {
     let io = |path: &Path| {
         let path = path.to_path_buf();
         move |source| SweepError::Io { path, source }
@@ -127,7 +128,7 @@ pub fn add_results(plans: &[RunPlan], sweep_dir: &Path, results_dir: &Path) -> R
             continue;
         }
         let record = record_path(&folder);
-        if !record.exists() {
+        if recompact || !record.exists() {
             write_record(&folder, &plan.cfg.task)?;
         }
         let bytes = std::fs::read(&record).map_err(io(&record))?;
