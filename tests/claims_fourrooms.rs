@@ -7,9 +7,10 @@ use deoc::fourrooms::env::NUM_STATES;
 use deoc::fourrooms::experiment::{AlgorithmResult, ExperimentResult, RunResult};
 use deoc::fourrooms::hallways::near_hallway_states;
 use deoc::fourrooms::outputs::write_log;
-use deoc::fourrooms::record::{add_records, expand, FourRoomsRun};
+use deoc::fourrooms::record::{expand, FourRoomsRun};
 use deoc::results::read::read_runs;
 use deoc::results::scores::StatsOptions;
+use deoc::sweep::record::add_fourrooms_records as add_records;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -270,6 +271,23 @@ fn fourrooms_then_results_add_then_status_judges_the_four_rooms_claims() {
         assert!(!row.contains("not measured") && !row.contains("not run"), "{row}");
         assert!(row.contains("| 0–2 | 230 episodes |"), "{row}");
     }
+    // The page of a results folder holding only the four-rooms record: its claims, judged.
+    let page = results.join("page");
+    let report = Command::new(bin)
+        .arg("report")
+        .arg(results.join("fourrooms"))
+        .arg("--out")
+        .arg(&page)
+        .args(["--claims", concat!(env!("CARGO_MANIFEST_DIR"), "/experiments/claims.toml")])
+        .output()
+        .unwrap();
+    assert!(report.status.success(), "{}", String::from_utf8_lossy(&report.stderr));
+    let claims_csv = std::fs::read_to_string(page.join("claims.csv")).unwrap();
+    for id in ["4.1", "4.2a", "4.2b"] {
+        let row = claims_csv.lines().find(|l| l.starts_with(&format!("{id},"))).unwrap_or_else(|| panic!("{claims_csv}"));
+        assert!(!row.contains("not run") && !row.contains("not measured"), "{row}");
+    }
+    assert!(std::fs::read_to_string(page.join("summary.md")).unwrap().contains("Four-rooms"));
     // A folder with neither an experiment file nor a four-rooms record is refused by name.
     let empty = tmp("cli_empty");
     std::fs::create_dir_all(&empty).unwrap();

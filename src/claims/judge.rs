@@ -286,18 +286,17 @@ fn greater(b: &Bootstrap, key: &str, x: &Sample, y: &Sample, sign: &str) -> Judg
     }
 }
 
-/// The peak gap of two groups' curves with its bootstrap interval (runs resampled, as indices
-/// into the curves) and its permutation p-value: the share of [`PERMUTATIONS`] label shuffles
+/// The peak gap of two groups' curves with its bootstrap interval (runs resampled,
+/// [`Bootstrap::two_sample_indices`]) and its permutation p-value: the share of [`PERMUTATIONS`] label shuffles
 /// (plus the observed labelling) whose peak is at least the observed one.
 fn peak_gap(b: &Bootstrap, key: &str, x: &Sample, y: &Sample, at_least: f64) -> Judged {
     let curves: Vec<&[f64]> = x.curves.iter().chain(&y.curves).map(Vec::as_slice).collect();
-    let nx = x.curves.len();
-    let peak_of = |xi: &[f64], yi: &[f64]| curve_peak_gap(xi.iter().map(|&i| curves[i as usize]), yi.iter().map(|&i| curves[i as usize])).1;
-    let (ix, iy): (Vec<f64>, Vec<f64>) = ((0..nx).map(|i| i as f64).collect(), (nx..curves.len()).map(|i| i as f64).collect());
-    let e = b.two_sample(key, std::slice::from_ref(&ix), std::slice::from_ref(&iy), |a, c| peak_of(&a[0], &c[0]));
-    let (episode, _) = curve_peak_gap(x.curves.iter().map(Vec::as_slice), y.curves.iter().map(Vec::as_slice));
+    let (nx, ny) = (x.curves.len(), y.curves.len());
+    let peak_of = |xi: &[usize], yi: &[usize]| curve_peak_gap(xi.iter().map(|&i| curves[i]), yi.iter().map(|&i| curves[i])).1;
+    let (episode, gap) = curve_peak_gap(x.curves.iter().map(Vec::as_slice), y.curves.iter().map(Vec::as_slice));
+    let e = b.two_sample_indices(key, gap, nx, ny, peak_of);
     let mut rng = b.rng(&format!("{key}/permutation"));
-    let mut labels: Vec<f64> = ix.iter().chain(&iy).copied().collect();
+    let mut labels: Vec<usize> = (0..nx + ny).collect();
     let mut as_large = 0usize;
     for _ in 0..PERMUTATIONS {
         labels.shuffle(&mut rng);

@@ -101,7 +101,7 @@ fn add(a: AddArgs) -> CliResult {
     let file = a.sweep_dir.join("experiment.toml");
     if !file.exists() {
         // A `fourrooms --out` folder: its experiment records, else not a sweep folder.
-        let added = crate::fourrooms::record::add_records(&a.sweep_dir, &a.results_dir)?;
+        let added = crate::sweep::record::add_fourrooms_records(&a.sweep_dir, &a.results_dir)?;
         for (name, bytes, changed) in &added {
             println!("{} {name} ({:.1} KB)", if *changed { "added" } else { "unchanged" }, *bytes as f64 / 1e3);
         }

@@ -177,33 +177,3 @@ pub fn records_in(out_dir: &Path) -> std::io::Result<Vec<PathBuf>> {
     out.sort();
     Ok(out)
 }
-
-/// Copies every four-rooms record of `out_dir` into `results_dir/runs/` as `<stem>.mcap` (the
-/// layout of every results folder); returns each record's name, size and whether it was new or
-/// changed (false: already there, byte for byte).
-pub fn add_records(out_dir: &Path, results_dir: &Path) -> Result<Vec<(String, u64, bool)>, crate::sweep::SweepError> {
-    use crate::sweep::SweepError;
-    let io = |path: &Path| {
-        let path = path.to_path_buf();
-        move |source| SweepError::Io { path, source }
-    };
-    let records = records_in(out_dir).map_err(io(out_dir))?;
-    if records.is_empty() {
-        return Err(SweepError::NotASweep { path: out_dir.to_path_buf() });
-    }
-    let runs_dir = crate::sweep::record::records_dir(results_dir);
-    std::fs::create_dir_all(&runs_dir).map_err(io(&runs_dir))?;
-    let mut out = Vec::new();
-    for record in records {
-        let name = record.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-        let name = name.trim_end_matches(crate::log::compact::RECORD_SUFFIX).to_string();
-        let bytes = std::fs::read(&record).map_err(io(&record))?;
-        let dest = crate::sweep::record::recorded_path(results_dir, &name);
-        let changed = std::fs::read(&dest).map_or(true, |old| old != bytes);
-        if changed {
-            std::fs::write(&dest, &bytes).map_err(io(&dest))?;
-        }
-        out.push((name, bytes.len() as u64, changed));
-    }
-    Ok(out)
-}

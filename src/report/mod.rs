@@ -128,7 +128,9 @@ pub fn write_report(dir: &Path, options: &ReportOptions, progress: &mut dyn FnMu
     // Paths relative to DIR read better (the page names DIR once).
     let prefix = format!("{}/", dir.display());
     let warnings: Vec<String> = warnings.iter().map(|w| w.replace(&prefix, "")).collect();
-    if tasks.is_empty() {
+    // A folder of four-rooms logs alone (e.g. results/fourrooms) still has claims to judge and
+    // its four-rooms section.
+    if tasks.is_empty() && aside.fourrooms.is_empty() {
         let mut detail: Vec<String> = read.skipped.iter().map(|(p, why)| format!("{}: {why}", p.display())).collect();
         detail.extend(aside.empty.iter().map(|p| format!("{}: no iterations", p.display())));
         detail.extend(aside.fourrooms.iter().map(|p| format!("{}: a four-rooms log", p.display())));

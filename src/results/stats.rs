@@ -320,6 +320,21 @@ impl Bootstrap {
         })[0]
     }
 
+    /// Interval around `point` of a statistic of two groups of `nx` and `ny` runs, given as run
+    /// indices (X's are `0..nx`, Y's `nx..nx + ny`), each group resampled with replacement
+    /// independently: [`Bootstrap::two_sample`] for statistics of whole runs (curves) rather than
+    /// of one number per run, with the same draws.
+    pub fn two_sample_indices(&self, key: &str, point: f64, nx: usize, ny: usize, stat: impl Fn(&[usize], &[usize]) -> f64) -> Estimate {
+        let (mut bx, mut by) = (Vec::with_capacity(nx), Vec::with_capacity(ny));
+        self.intervals(key, vec![point], |rng| {
+            bx.clear();
+            bx.extend((0..nx).map(|_| rng.gen_range(0..nx)));
+            by.clear();
+            by.extend((0..ny).map(|_| nx + rng.gen_range(0..ny)));
+            vec![stat(&bx, &by)]
+        })[0]
+    }
+
     /// Performance profile at every τ with pointwise intervals (runs resampled within tasks).
     pub fn performance_profile(&self, key: &str, tasks: &[Vec<f64>], taus: &[f64]) -> Vec<Estimate> {
         self.stratified_vec(key, tasks, |t| performance_profile(t, taus))

@@ -132,14 +132,49 @@ pub fn add_results(plans: &[RunPlan], sweep_dir: &Path, results_dir: &Path, reco
             write_record(&folder, &plan.cfg.task)?;
         }
         let bytes = std::fs::read(&record).map_err(io(&record))?;
-        let dest = recorded_path(results_dir, &plan.name);
-        if std::fs::read(&dest).is_ok_and(|old| old == bytes) {
-            summary.unchanged.push(plan.name.clone());
-            continue;
+        match copy_if_changed(&bytes, &recorded_path(results_dir, &plan.name))? {
+            true => summary.added.push((plan.name.clone(), bytes.len() as u64)),
+            false => summary.unchanged.push(plan.name.clone()),
         }
-        let tmp = dest.with_extension("mcap.tmp");
-        std::fs::write(&tmp, &bytes).and_then(|_| std::fs::rename(&tmp, &dest)).map_err(io(&dest))?;
-        summary.added.push((plan.name.clone(), bytes.len() as u64));
     }
     Ok(summary)
+}
+
+/// Writes `bytes` to `dest` (through a temporary file renamed into place) unless `dest` holds
+/// them already; whether it wrote.
+fn copy_if_changed(bytes: &[u8], dest: &Path) -> Result<bool, SweepError> {
+    if std::fs::read(dest).is_ok_and(|old| old == bytes) {
+        return Ok(false);
+    }
+    let tmp = dest.with_extension("mcap.tmp");
+    std::fs::write(&tmp, bytes)
+        .and_then(|_| std::fs::rename(&tmp, dest))
+        .map_err(|source| SweepError::Io { path: dest.to_path_buf(), source })?;
+    Ok(true)
+}
+
+/// Copies every four-rooms record of `out_dir` (a `fourrooms --out` folder,
+/// [`crate::fourrooms::record::records_in`]) into `results_dir/runs/` as `<stem>.mcap`, the
+/// layout of every results folder; returns each record's name, size and whether it was new or
+/// changed (false: already there, byte for byte).
+pub fn add_fourrooms_records(out_dir: &Path, results_dir: &Path) -> Result<Vec<(String, u64, bool)>, SweepError> {
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| SweepError::Io { path, source }
+    };
+    let records = crate::fourrooms::record::records_in(out_dir).map_err(io(out_dir))?;
+    if records.is_empty() {
+        return Err(SweepError::NotASweep { path: out_dir.to_path_buf() });
+    }
+    let runs_dir = records_dir(results_dir);
+    std::fs::create_dir_all(&runs_dir).map_err(io(&runs_dir))?;
+    let mut out = Vec::new();
+    for record in records {
+        let name = record.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        let name = name.trim_end_matches(RECORD_SUFFIX).to_string();
+        let bytes = std::fs::read(&record).map_err(io(&record))?;
+        let changed = copy_if_changed(&bytes, &recorded_path(results_dir, &name))?;
+        out.push((name, bytes.len() as u64, changed));
+    }
+    Ok(out)
 }
