@@ -477,10 +477,7 @@ impl Learner {
         let k = cfg.num_options;
         let options = k > 1;
         let n = r.len();
-        let mut option_steps = vec![0u64; k];
-        for &o in &r.options {
-            option_steps[o] += 1;
-        }
+        let option_steps = option_stats::steps_by_option(r, k);
         let mean = |x: &[f64]| if x.is_empty() { None } else { Some(x.iter().sum::<f64>() / x.len() as f64) };
         let returns: Vec<f64> = r.episodes.iter().map(|e| e.r#return).collect();
         let lengths: Vec<f64> = r.episodes.iter().map(|e| e.length as f64).collect();

@@ -21,12 +21,18 @@ pub struct ActionStats {
     pub share: Vec<f64>,
 }
 
-/// The action statistics of each of `k` options over rollout `r`, whose actions are `dist`'s.
-pub fn action_stats_by_option(r: &Rollout, k: usize, dist: ActionDist) -> ActionStats {
-    let mut steps = vec![0usize; k];
+/// Steps each of `k` options was active in rollout `r` (`/train/iteration`'s `option_steps`).
+pub fn steps_by_option(r: &Rollout, k: usize) -> Vec<u64> {
+    let mut steps = vec![0u64; k];
     for &o in &r.options {
         steps[o] += 1;
     }
+    steps
+}
+
+/// The action statistics of each of `k` options over rollout `r`, whose actions are `dist`'s.
+pub fn action_stats_by_option(r: &Rollout, k: usize, dist: ActionDist) -> ActionStats {
+    let steps = steps_by_option(r, k);
     match dist {
         ActionDist::Gaussian { act_dim } => {
             let (mut sum, mut sum_sq) = (vec![0.0; k * act_dim], vec![0.0; k * act_dim]);
