@@ -14,8 +14,8 @@ use rand::Rng;
 use super::conv::{bias_relu, relu_backward, Conv2d, ImageShape};
 use super::error::NnError;
 use super::float::Float;
-use super::gemm::{direct_takes, MatRef, SMALL_DIM};
-use super::kernels::matvec_t;
+use super::gemm::{conv_forward, conv_weight_grad, direct_takes, ConvPatches, MatMut, MatRef, SMALL_DIM};
+use super::kernels::{column_sums, matvec_t};
 use super::linear::Linear;
 use super::mlp::{sized, weights_t_blocks};
 
@@ -64,8 +64,13 @@ pub struct Cnn {
 /// Activations of the last batched forward and the backward's buffers.
 #[derive(Debug, Clone, Default)]
 pub struct CnnCache<T> {
-    /// im2col patches of each convolution's input (B·P × k·k·C_in).
+    /// The frames scaled to [0, 1] (B × the frame's values): the first convolution's input.
+    frames: Vec<T>,
+    /// im2col patches of each convolution's input (B·P × k·k·C_in), where built (`have_patches`):
+    /// the `direct` GEMM reads the patches in the images instead.
     patches: Vec<Vec<T>>,
+    /// Whether `patches[l]` holds the last forward's patches of convolution l.
+    have_patches: Vec<bool>,
     /// ReLU outputs of each convolution (B·P × C_out).
     acts: Vec<Vec<T>>,
     /// ReLU output of the dense layer (B × dense): the features.
@@ -184,27 +189,38 @@ impl Cnn {
         cache.batch = b;
         let n = self.convs.len();
         cache.patches.resize_with(n, Vec::new);
+        cache.have_patches.resize(n, false);
         cache.acts.resize_with(n, Vec::new);
         // u8 → [0, 1] by a table of the 256 values (the same bits as converting each one).
         let scale = T::of_f64(1.0 / 255.0);
         let to_unit: [T; 256] = core::array::from_fn(|v| T::of_f64(v as f64) * scale);
+        let len0 = self.input.len();
+        let scaled = sized(&mut cache.frames, b * len0);
+        for (dst, f) in scaled.chunks_exact_mut(len0.max(1)).zip(frames) {
+            for (d, v) in dst.iter_mut().zip(f.as_ref()) {
+                *d = to_unit[usize::from(*v)];
+            }
+        }
         let blocks = weights_t_blocks(self.conv_layers()).map(|(_, block)| block);
         for ((l, conv), block) in self.convs.iter().enumerate().zip(blocks) {
-            let (p, k) = (conv.positions(), conv.patch_len());
-            let patches = sized(&mut cache.patches[l], b * p * k);
-            if l == 0 {
-                for (i, f) in frames.iter().enumerate() {
-                    conv.im2col(f.as_ref(), |v: u8| to_unit[usize::from(v)], &mut patches[i * p * k..(i + 1) * p * k]);
-                }
+            let (p, k, c) = (conv.positions(), conv.patch_len(), conv.output.channels);
+            let CnnCache { frames: scaled, patches, have_patches, acts, .. } = &mut *cache;
+            let (below, above) = acts.split_at_mut(l);
+            let input = if l == 0 { &scaled[..b * len0] } else { &below[l - 1][..b * conv.input.len()] };
+            let out = sized(&mut above[0], b * p * c);
+            let images = conv_patches(conv, input, b);
+            // The patches read in the images by the `direct` GEMM, else im2col's table.
+            let fused = weights_t.is_some_and(|wt| {
+                conv_forward(MatMut::row_major(&mut out[..], b * p, c), &images, MatRef::row_major(&wt[block.clone()], k, c, c))
+            });
+            have_patches[l] = !fused;
+            if fused {
+                bias_relu(out, &params[conv.linear.bias_range()]);
             } else {
-                let len = conv.input.len();
-                let prev = &cache.acts[l - 1];
-                for i in 0..b {
-                    conv.im2col(&prev[i * len..(i + 1) * len], |v: T| v, &mut patches[i * p * k..(i + 1) * p * k]);
-                }
+                let table = sized(&mut patches[l], b * p * k);
+                im2col_batch(conv, input, b, table);
+                conv.forward_relu(params, weights_t.map(|wt| &wt[block]), table, b, out);
             }
-            let out = sized(&mut cache.acts[l], b * p * conv.output.channels);
-            conv.forward_relu(params, weights_t.map(|wt| &wt[block]), &cache.patches[l], b, out);
         }
         let flat = self.dense.in_dim;
         let CnnCache { acts, features, dense_xt, dense_zt, .. } = cache;
@@ -239,7 +255,7 @@ impl Cnn {
             return Err(NnError::ShapeMismatch { what: "CNN feature gradient length", expected: d_len, got: d_features.len() });
         }
         let n = self.convs.len();
-        let CnnCache { patches, acts, features, d_acts, d_features: d_dense, d_patches, .. } = cache;
+        let CnnCache { frames: scaled, patches, have_patches, acts, features, d_acts, d_features: d_dense, d_patches, .. } = cache;
         d_acts.resize_with(n, Vec::new);
         let d = sized(d_dense, d_len);
         d.copy_from_slice(d_features);
@@ -256,9 +272,22 @@ impl Cnn {
             let (lower, upper) = d_acts.split_at_mut(l);
             let dl = &mut upper[0][..rows * c];
             relu_backward(dl, &acts[l][..rows * c]);
-            let x = MatRef::row_major(&patches[l][..rows * k], rows, k, k);
+            let input = if l == 0 { &scaled[..b * self.input.len()] } else { &acts[l - 1][..b * conv.input.len()] };
+            let images = conv_patches(conv, input, b);
             let affine = conv.linear.affine();
-            affine.backward_params(x, dl, grad);
+            let dlt = MatRef::row_major(&dl[..], rows, c, c).t();
+            // dL/dW = dZᵀ·patches, the patches read in the images by the `direct` GEMM where
+            // it takes the product, else from im2col's table (built now if the forward did not).
+            if !have_patches[l] && conv_weight_grad(MatMut::row_major(&mut grad[affine.weights.clone()], c, k), dlt, &images) {
+                column_sums(&dl[..], &mut grad[affine.biases.clone()]);
+            } else {
+                if !have_patches[l] {
+                    im2col_batch(conv, input, b, sized(&mut patches[l], rows * k));
+                    have_patches[l] = true;
+                }
+                let x = MatRef::row_major(&patches[l][..rows * k], rows, k, k);
+                affine.backward_params(x, dl, grad);
+            }
             if l > 0 {
                 let dp = sized(d_patches, rows * k);
                 affine.input_grad(params, dl, rows, dp);
@@ -271,5 +300,19 @@ impl Cnn {
             }
         }
         Ok(())
+    }
+}
+
+/// The convolution's patch matrix over `batch` images of `input` (HWC, one after another).
+fn conv_patches<'a, T>(conv: &Conv2d, input: &'a [T], batch: usize) -> ConvPatches<'a, T> {
+    let i = conv.input;
+    ConvPatches { images: input, height: i.height, width: i.width, channels: i.channels, kernel: conv.kernel, stride: conv.stride, batch }
+}
+
+/// im2col of `batch` images of `input` into `table` (B·P × k·k·C_in).
+fn im2col_batch<T: Float>(conv: &Conv2d, input: &[T], batch: usize, table: &mut [T]) {
+    let (len, rows) = (conv.input.len(), conv.positions() * conv.patch_len());
+    for i in 0..batch {
+        conv.im2col(&input[i * len..(i + 1) * len], |v: T| v, &mut table[i * rows..(i + 1) * rows]);
     }
 }

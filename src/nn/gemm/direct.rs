@@ -17,6 +17,11 @@
 //! `mujoco-train bench kernels` measures both kernels on the CNN's products beside the FMA
 //! peak of the core.
 //!
+//! The convolutions' products can also read their im2col patch matrix where it is, in the
+//! images ([`ConvPatches`]): as A of a forward, each row block's rows read in the patches' runs
+//! of k·C contiguous values (the table is never built), and as B of a weight gradient, each
+//! depth block packed into strips straight from the images. Same values, same sums, same bits.
+//!
 //! Each element of C is Σ_l A[i][l]·B[l][j] over depth blocks of 256 (l = 0…255, 256…511, …):
 //! each block's sum accumulated from zero in the order of l with one FMA per term, then added
 //! to C (the first block replaces C unless accumulating). That is exactly what matrixmultiply
@@ -27,7 +32,7 @@
 use pulp::x86::{V3, V4};
 use pulp::{Simd, WithSimd};
 
-use super::{MatMut, MatRef};
+use super::{ConvPatches, MatMut, MatRef};
 
 /// Columns of a width unit: the kernel takes multiples of 16 (one AVX-512 vector, two AVX2).
 const WIDTH_UNIT: usize = 16;
@@ -62,7 +67,7 @@ const MAX_PACKED_A_ROWS: usize = 8192;
 thread_local! {
     /// The packed depth block of B (strips) and of a column-major A (row-block panels), reused
     /// from call to call on each thread.
-    static PACKED: std::cell::RefCell<(Vec<f32>, Vec<f32>)> = const { std::cell::RefCell::new((Vec::new(), Vec::new())) };
+    static PACKED: std::cell::RefCell<(Vec<f32>, Vec<f32>, Vec<f32>)> = const { std::cell::RefCell::new((Vec::new(), Vec::new(), Vec::new())) };
 }
 
 /// Computes C (+)= A·B and returns true if the views have the shapes this kernel takes and the
@@ -71,17 +76,46 @@ pub(super) fn try_gemm(c: &mut MatMut<'_, f32>, a: &MatRef<'_, f32>, b: &MatRef<
     if !(c.cs == 1 && b.cs == 1 && (a.cs == 1 || (a.rs == 1 && a.rows <= MAX_PACKED_A_ROWS)) && shape(a.cols, c.cols)) {
         return false;
     }
+    run(c, AIn::Mat(*a), BIn::Mat(*b), accumulate)
+}
+
+/// C = P·B for the im2col patch matrix P of `p` (B·P rows × k·k·C columns, never built: each
+/// row block reads its patches' runs of k·C contiguous values in the images) and a row-major
+/// B; true if taken (the shapes and CPU of [`try_gemm`]), false (C untouched) otherwise. The
+/// same sums in the same order as [`try_gemm`] on the patch table, so the same bits.
+pub(super) fn try_conv_forward(c: &mut MatMut<'_, f32>, p: &ConvPatches<'_, f32>, b: &MatRef<'_, f32>) -> bool {
+    if !(c.cs == 1 && b.cs == 1 && shape(p.cols(), c.cols) && p.fits()) {
+        return false;
+    }
+    run(c, AIn::Conv(*p), BIn::Mat(*b), false)
+}
+
+/// C = A·P for A (m × B·P: a transposed view such as dZᵀ, or row-major) and the im2col patch
+/// matrix P of `p` (its depth blocks packed straight from the images); true if taken, false (C
+/// untouched) otherwise. The same bits as [`try_gemm`] on the patch table.
+pub(super) fn try_conv_weight_grad(c: &mut MatMut<'_, f32>, a: &MatRef<'_, f32>, p: &ConvPatches<'_, f32>) -> bool {
+    if !(c.cs == 1 && (a.cs == 1 || (a.rs == 1 && a.rows <= MAX_PACKED_A_ROWS)) && shape(p.rows(), c.cols) && p.fits()) {
+        return false;
+    }
+    run(c, AIn::Mat(*a), BIn::Conv(*p), false)
+}
+
+/// The product if the CPU has a kernel and (without AVX-512) it is large enough; else false.
+fn run(c: &mut MatMut<'_, f32>, a: AIn<'_>, b: BIn<'_>, accumulate: bool) -> bool {
+    let (m, k) = a.dims();
     let (v4, v3) = (V4::try_new(), V3::try_new());
-    if v4.is_none() && (v3.is_none() || a.rows * a.cols * c.cols < MIN_AVX2_PRODUCT) {
+    if v4.is_none() && (v3.is_none() || m * k * c.cols < MIN_AVX2_PRODUCT) {
         return false;
     }
     PACKED.with(|packed| {
-        let (b_pack, a_pack) = &mut *packed.borrow_mut();
+        let (b_pack, a_pack, row) = &mut *packed.borrow_mut();
         b_pack.resize(KC * c.cols, 0.0);
-        if a.cs != 1 {
-            a_pack.resize(KC * a.rows, 0.0);
+        if let AIn::Mat(a) = a {
+            if a.cs != 1 {
+                a_pack.resize(KC * a.rows, 0.0);
+            }
         }
-        let op = Gemm { c: MatMut { data: &mut *c.data, ..*c }, a: *a, b: *b, accumulate, b_pack, a_pack };
+        let op = Gemm { c: MatMut { data: &mut *c.data, ..*c }, a, b, accumulate, b_pack, a_pack, row };
         match (v4, v3) {
             // 6 rows × 4 vectors of 16: 24 accumulators and B's row in the 32 registers.
             (Some(simd), _) => Simd::vectorize(simd, Tiles::<4, 6>(op)),
@@ -96,11 +130,13 @@ pub(super) fn try_gemm(c: &mut MatMut<'_, f32>, a: &MatRef<'_, f32>, b: &MatRef<
 /// One product and its packing buffers.
 struct Gemm<'a> {
     c: MatMut<'a, f32>,
-    a: MatRef<'a, f32>,
-    b: MatRef<'a, f32>,
+    a: AIn<'a>,
+    b: BIn<'a>,
     accumulate: bool,
     b_pack: &'a mut [f32],
     a_pack: &'a mut [f32],
+    /// One patch row of a [`BIn::Conv`] B.
+    row: &'a mut Vec<f32>,
 }
 
 /// Where a row block's A is read: rows of the matrix itself (row-major A, from the depth
@@ -108,8 +144,40 @@ struct Gemm<'a> {
 /// at `i`·kc, element (r, l) at l·R + r).
 #[derive(Clone, Copy)]
 enum ABlock<'a> {
-    Rows { data: &'a [f32], rs: usize },
+    Rows {
+        data: &'a [f32],
+        rs: usize,
+    },
     Packed(&'a [f32]),
+    /// The patch matrix of convolution inputs, from depth `k0`.
+    Patches {
+        p: ConvPatches<'a, f32>,
+        k0: usize,
+    },
+}
+
+/// The A of a product: a strided matrix or an im2col patch matrix.
+#[derive(Clone, Copy)]
+enum AIn<'a> {
+    Mat(MatRef<'a, f32>),
+    Conv(ConvPatches<'a, f32>),
+}
+
+impl AIn<'_> {
+    /// Rows and columns.
+    fn dims(&self) -> (usize, usize) {
+        match self {
+            AIn::Mat(a) => (a.rows, a.cols),
+            AIn::Conv(p) => (p.rows(), p.cols()),
+        }
+    }
+}
+
+/// The B of a product: a row-major matrix or an im2col patch matrix.
+#[derive(Clone, Copy)]
+enum BIn<'a> {
+    Mat(MatRef<'a, f32>),
+    Conv(ConvPatches<'a, f32>),
 }
 
 /// The product by tiles of `MR` rows (then 4, 2, 1) × `NV` vectors (one strip of B): for each
@@ -124,19 +192,24 @@ impl<const NV: usize, const MR: usize> WithSimd for Tiles<'_, NV, MR> {
 
     #[inline(always)]
     fn with_simd<S: Simd>(self, simd: S) {
-        let Gemm { c, a, b, accumulate, b_pack, a_pack } = self.0;
-        let (m, k, n) = (a.rows, a.cols, c.cols);
+        let Gemm { c, a, b, accumulate, b_pack, a_pack, row } = self.0;
+        let ((m, k), n) = (a.dims(), c.cols);
         let w = c_width::<S, NV>();
         let blocks = row_blocks::<MR>(m);
         for k0 in (0..k).step_by(KC) {
             let kc = KC.min(k - k0);
             let accumulate = accumulate || k0 > 0;
-            pack_b::<S>(&b, k0, kc, w, b_pack);
-            let a_block = if a.cs == 1 {
-                ABlock::Rows { data: &a.data[k0..], rs: a.rs }
-            } else {
-                pack_a(&a, k0, kc, &blocks, a_pack);
-                ABlock::Packed(a_pack)
+            match b {
+                BIn::Mat(b) => pack_b::<S>(&b, k0, kc, w, b_pack),
+                BIn::Conv(p) => pack_b_patches::<S>(&p, k0, kc, w, row, b_pack),
+            }
+            let a_block = match a {
+                AIn::Mat(a) if a.cs == 1 => ABlock::Rows { data: &a.data[k0..], rs: a.rs },
+                AIn::Mat(a) => {
+                    pack_a(&a, k0, kc, &blocks, a_pack);
+                    ABlock::Packed(a_pack)
+                }
+                AIn::Conv(p) => ABlock::Patches { p, k0 },
             };
             let mut c = MatMut { data: &mut *c.data, ..c };
             if m >= n {
@@ -178,6 +251,30 @@ fn pack_b<S: Simd>(b: &MatRef<'_, f32>, k0: usize, kc: usize, w: usize, out: &mu
     let n = b.cols;
     for l in 0..kc {
         let row = &b.data[(k0 + l) * b.rs..(k0 + l) * b.rs + n];
+        for j in (0..n).step_by(w) {
+            let width = w.min(n - j);
+            let at = j * kc + l * width;
+            let (src, _) = S::as_simd_f32s(&row[j..j + width]);
+            let (dst, _) = S::as_mut_simd_f32s(&mut out[at..at + width]);
+            for (d, v) in dst.iter_mut().zip(src) {
+                *d = *v;
+            }
+        }
+    }
+}
+
+/// Rows `k0..k0 + kc` of the patch matrix of `p` into strips as [`pack_b`] does: each row is
+/// the patch's k runs of k·C contiguous image values, gathered into `row` and then copied
+/// vector by vector.
+#[inline(always)]
+fn pack_b_patches<S: Simd>(p: &ConvPatches<'_, f32>, k0: usize, kc: usize, w: usize, row: &mut Vec<f32>, out: &mut [f32]) {
+    let (n, run, in_row) = (p.cols(), p.run(), p.in_row());
+    row.resize(n, 0.0);
+    for l in 0..kc {
+        let base = p.base(k0 + l);
+        for (ky, dst) in row.chunks_exact_mut(run).enumerate() {
+            dst.copy_from_slice(&p.images[base + ky * in_row..base + ky * in_row + run]);
+        }
         for j in (0..n).step_by(w) {
             let width = w.min(n - j);
             let at = j * kc + l * width;
@@ -279,6 +376,34 @@ fn micro<S: Simd, const NV: usize, const R: usize>(
                         acc[r][q] = simd.mul_add_e_f32s(av, br[q], acc[r][q]);
                     }
                 }
+            }
+        }
+        ABlock::Patches { p, k0 } => {
+            // Each row is read in runs of the patch's contiguous image values.
+            let (run, in_row) = (p.run(), p.in_row());
+            let mut base = [0usize; R];
+            for r in 0..R {
+                base[r] = p.base(i + r);
+            }
+            let mut l = 0;
+            while l < kc {
+                let (ky, t) = ((k0 + l) / run, (k0 + l) % run);
+                let len = (run - t).min(kc - l);
+                let off = ky * in_row + t;
+                let mut ar: [&[f32]; R] = [&[]; R];
+                for r in 0..R {
+                    ar[r] = &p.images[base[r] + off..base[r] + off + len];
+                }
+                for q in 0..len {
+                    let br = b_row::<S, NV>(strip, (l + q) * n, n);
+                    for r in 0..R {
+                        let av = simd.splat_f32s(ar[r][q]);
+                        for v in 0..NV {
+                            acc[r][v] = simd.mul_add_e_f32s(av, br[v], acc[r][v]);
+                        }
+                    }
+                }
+                l += len;
             }
         }
         ABlock::Packed(panels) => {

@@ -18,7 +18,7 @@ mod direct;
 /// Elsewhere than x86-64 the direct kernel takes nothing (every product goes to matrixmultiply).
 #[cfg(not(target_arch = "x86_64"))]
 mod direct {
-    use super::{MatMut, MatRef};
+    use super::{ConvPatches, MatMut, MatRef};
     pub(super) fn takes(_k: usize, _n: usize) -> bool {
         false
     }
@@ -26,6 +26,12 @@ mod direct {
         false
     }
     pub(super) fn try_transpose(_src: &[f32], _rows: usize, _cols: usize, _dst: &mut [f32]) -> bool {
+        false
+    }
+    pub(super) fn try_conv_forward(_c: &mut MatMut<'_, f32>, _p: &ConvPatches<'_, f32>, _b: &MatRef<'_, f32>) -> bool {
+        false
+    }
+    pub(super) fn try_conv_weight_grad(_c: &mut MatMut<'_, f32>, _a: &MatRef<'_, f32>, _p: &ConvPatches<'_, f32>) -> bool {
         false
     }
 }
@@ -84,6 +90,86 @@ impl<'a, T> MatRef<'a, T> {
         } else {
             (self.rows - 1) * self.rs + (self.cols - 1) * self.cs + 1
         }
+    }
+}
+
+/// A batch of HWC images (one after another) read as the im2col patch matrix of a VALID
+/// convolution: row b·P + oy·out_w + ox is the patch of output position (oy, ox) of image b,
+/// its k·k·C values ordered (ky, kx, c), i.e. k runs of k·C contiguous image values.
+#[derive(Debug, Clone, Copy)]
+pub struct ConvPatches<'a, T> {
+    /// The images (`batch` × height × width × channels values at least).
+    pub images: &'a [T],
+    /// Image rows.
+    pub height: usize,
+    /// Image columns.
+    pub width: usize,
+    /// Image channels.
+    pub channels: usize,
+    /// Kernel size k.
+    pub kernel: usize,
+    /// Stride.
+    pub stride: usize,
+    /// Images.
+    pub batch: usize,
+}
+
+impl<T: Copy> ConvPatches<'_, T> {
+    /// Output rows.
+    pub fn out_h(&self) -> usize {
+        (self.height - self.kernel) / self.stride + 1
+    }
+    /// Output columns.
+    pub fn out_w(&self) -> usize {
+        (self.width - self.kernel) / self.stride + 1
+    }
+    /// Patches per image.
+    pub fn positions(&self) -> usize {
+        self.out_h() * self.out_w()
+    }
+    /// Rows of the patch matrix (every image's patches).
+    pub fn rows(&self) -> usize {
+        self.batch * self.positions()
+    }
+    /// Columns of the patch matrix (k·k·C).
+    pub fn cols(&self) -> usize {
+        self.kernel * self.run()
+    }
+    /// Values of one contiguous run of a patch (k·C).
+    pub fn run(&self) -> usize {
+        self.kernel * self.channels
+    }
+    /// Values of one image row.
+    pub fn in_row(&self) -> usize {
+        self.width * self.channels
+    }
+    /// Where row `row`'s first run starts in `images`.
+    pub fn base(&self, row: usize) -> usize {
+        let p = self.positions();
+        let (b, q) = (row / p, row % p);
+        let (oy, ox) = (q / self.out_w(), q % self.out_w());
+        b * self.height * self.in_row() + oy * self.stride * self.in_row() + ox * self.stride * self.channels
+    }
+    /// The patch matrix written out (rows × cols, row-major): the table that im2col builds.
+    pub fn to_table(&self) -> Vec<T> {
+        let mut out = Vec::with_capacity(self.rows() * self.cols());
+        for r in 0..self.rows() {
+            let b = self.base(r);
+            for ky in 0..self.kernel {
+                out.extend_from_slice(&self.images[b + ky * self.in_row()..b + ky * self.in_row() + self.run()]);
+            }
+        }
+        out
+    }
+
+    /// True if the geometry is valid and `images` holds every image.
+    pub fn fits(&self) -> bool {
+        self.kernel > 0
+            && self.stride > 0
+            && self.channels > 0
+            && self.kernel <= self.height
+            && self.kernel <= self.width
+            && self.images.len() >= self.batch * self.height * self.in_row()
     }
 }
 
@@ -185,6 +271,14 @@ pub trait DirectScalar: Sized {
     fn transpose_fast(_src: &[Self], _rows: usize, _cols: usize, _dst: &mut [Self]) -> bool {
         false
     }
+    /// C = P·B (P the patch matrix of `p`) by the direct kernel; false (C untouched) if not taken.
+    fn direct_conv_forward(_c: &mut MatMut<'_, Self>, _p: &ConvPatches<'_, Self>, _b: &MatRef<'_, Self>) -> bool {
+        false
+    }
+    /// C = A·P (P the patch matrix of `p`) by the direct kernel; false (C untouched) if not taken.
+    fn direct_conv_weight_grad(_c: &mut MatMut<'_, Self>, _a: &MatRef<'_, Self>, _p: &ConvPatches<'_, Self>) -> bool {
+        false
+    }
 }
 impl DirectScalar for f32 {
     fn direct(c: &mut MatMut<'_, f32>, a: &MatRef<'_, f32>, b: &MatRef<'_, f32>, accumulate: bool) -> bool {
@@ -196,6 +290,12 @@ impl DirectScalar for f32 {
     fn transpose_fast(src: &[f32], rows: usize, cols: usize, dst: &mut [f32]) -> bool {
         direct::try_transpose(src, rows, cols, dst)
     }
+    fn direct_conv_forward(c: &mut MatMut<'_, f32>, p: &ConvPatches<'_, f32>, b: &MatRef<'_, f32>) -> bool {
+        direct::try_conv_forward(c, p, b)
+    }
+    fn direct_conv_weight_grad(c: &mut MatMut<'_, f32>, a: &MatRef<'_, f32>, p: &ConvPatches<'_, f32>) -> bool {
+        direct::try_conv_weight_grad(c, a, p)
+    }
 }
 impl DirectScalar for f64 {}
 
@@ -203,6 +303,39 @@ impl DirectScalar for f64 {}
 /// kernel here: scalar type f32, backend `direct`, a CPU with AVX-512 or AVX2+FMA, shapes it takes.
 pub fn direct_takes<T: Float>(k: usize, n: usize) -> bool {
     backend() == Backend::Direct && T::direct_takes(k, n)
+}
+
+/// C (B·P × n) = P·B for the patch matrix P of `p` (B·P × k·k·C, read in the images, never
+/// built) and B (k·k·C × n, row-major: a convolution's Wᵀ copy), if the backend is `direct` and
+/// its kernel takes the product, which it then computes with the bits of [`matmul`] on P's
+/// table; false (C untouched) otherwise, and the caller builds the table. Never for a product
+/// that [`matmul`] would give to its small loops.
+pub fn conv_forward<T: Float>(c: MatMut<'_, T>, p: &ConvPatches<'_, T>, b: MatRef<'_, T>) -> bool {
+    let mut c = c;
+    backend() == Backend::Direct
+        && p.fits()
+        && c.rows == p.rows()
+        && b.rows == p.cols()
+        && c.cols == b.cols
+        && b.span() <= b.data.len()
+        && c.rows.min(c.cols).min(b.rows) > SMALL_DIM
+        && T::direct_conv_forward(&mut c, p, &b)
+}
+
+/// C (m × k·k·C) = A·P for A (m × B·P: dZᵀ as a transposed view) and the patch matrix P of `p`
+/// (a convolution's weight gradient), if the backend is `direct` and its kernel takes the
+/// product, with the bits of [`matmul`] on P's table; false (C untouched) otherwise. Never for
+/// a product that [`matmul`] would give to its small loops.
+pub fn conv_weight_grad<T: Float>(c: MatMut<'_, T>, a: MatRef<'_, T>, p: &ConvPatches<'_, T>) -> bool {
+    let mut c = c;
+    backend() == Backend::Direct
+        && p.fits()
+        && a.cols == p.rows()
+        && c.rows == a.rows
+        && c.cols == p.cols()
+        && a.span() <= a.data.len()
+        && c.rows.min(c.cols).min(a.cols) > SMALL_DIM
+        && T::direct_conv_weight_grad(&mut c, &a, p)
 }
 
 /// C (m×n) = A (m×k)·B (k×n), or C += A·B when `accumulate`. Panics on inconsistent shapes or
