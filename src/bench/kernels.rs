@@ -2,14 +2,16 @@
 //! CNN's update, each one's shape at a minibatch of 64 frames with its GFLOP/s with
 //! matrixmultiply (packing) and with the `direct` kernel, in alternating rounds of one run on
 //! one thread, beside the FMA peak of this core (independent register-only FMA chains); and the
-//! vectorised tanh of the MLP trunks against `f64::tanh`. Together with `bench pixels` it says
+//! vectorised tanh of the MLP trunks against `f64::tanh`. Rows marked ‡ compare each
+//! convolution's products on im2col's table (im2col included) with the products that read the
+//! patches in the images. Together with `bench pixels` it says
 //! how far the update is from the floor of its arithmetic.
 
 use std::time::Instant;
 
 use pulp::{Simd, WithSimd};
 
-use crate::nn::gemm::{matmul_with, Backend, MatMut, MatRef};
+use crate::nn::gemm::{conv_forward, conv_weight_grad, matmul_with, Backend, ConvPatches, MatMut, MatRef};
 use crate::nn::kernels::tanh_slice;
 use crate::nn::{CnnSpec, ImageShape};
 
@@ -88,6 +90,79 @@ pub fn run(batch: usize, rounds: usize, reps: usize) -> Vec<GemmRow> {
     rows
 }
 
+/// The convolutions' products that read the patches in the images, against im2col's table:
+/// per convolution its forward and its weight gradient at a minibatch of `batch` frames, the
+/// "matrixmultiply" column holding im2col (into a table) plus the `direct` product on it (the
+/// path before), the "direct" column the product reading the patches in the images; best of
+/// `rounds` (alternating, `reps` calls each). Needs the `direct` backend (the default).
+pub fn run_patches(batch: usize, rounds: usize, reps: usize) -> Vec<GemmRow> {
+    let frame = ImageShape { height: 60, width: 80, channels: 3 };
+    let cnn = crate::nn::Cnn::new(frame, &CnnSpec::atari(), 0).expect("the Atari CNN fits 80×60 frames");
+    let mut rows = Vec::new();
+    for (l, conv) in cnn.convs.iter().enumerate() {
+        let i = conv.input;
+        let images: Vec<f32> = (0..batch * i.len()).map(|v| ((v * 7 % 13) as f32) * 0.05).collect();
+        let p = ConvPatches {
+            images: &images,
+            height: i.height,
+            width: i.width,
+            channels: i.channels,
+            kernel: conv.kernel,
+            stride: conv.stride,
+            batch,
+        };
+        let (m, k, co) = (p.rows(), p.cols(), conv.output.channels);
+        let wt: Vec<f32> = (0..k * co).map(|v| ((v * 5 % 11) as f32) * 0.1 - 0.5).collect();
+        let dz: Vec<f32> = (0..m * co).map(|v| ((v * 3 % 7) as f32) * 0.1 - 0.3).collect();
+        let (mut table, mut c, mut g) = (vec![0f32; m * k], vec![0f32; m * co], vec![0f32; co * k]);
+        let im2col = |table: &mut [f32]| {
+            for b in 0..batch {
+                let n = conv.positions() * k;
+                conv.im2col(&images[b * i.len()..(b + 1) * i.len()], |v: f32| v, &mut table[b * n..(b + 1) * n]);
+            }
+        };
+        let wtv = MatRef::row_major(&wt, k, co, co);
+        let dzt = MatRef::row_major(&dz, m, co, co).t();
+        let mut best = [f64::MAX; 4];
+        for _ in 0..rounds.max(1) {
+            let mut time = |slot: usize, f: &mut dyn FnMut()| {
+                let t = Instant::now();
+                for _ in 0..reps.max(1) {
+                    f();
+                }
+                best[slot] = best[slot].min(t.elapsed().as_secs_f64() / reps.max(1) as f64);
+            };
+            time(0, &mut || {
+                im2col(&mut table);
+                matmul_with(Backend::Direct, MatMut::row_major(&mut c, m, co), MatRef::row_major(&table, m, k, k), wtv, false);
+            });
+            time(1, &mut || {
+                conv_forward(MatMut::row_major(&mut c, m, co), &p, wtv);
+            });
+            time(2, &mut || {
+                im2col(&mut table);
+                matmul_with(Backend::Direct, MatMut::row_major(&mut g, co, k), dzt, MatRef::row_major(&table, m, k, k), false);
+            });
+            time(3, &mut || {
+                conv_weight_grad(MatMut::row_major(&mut g, co, k), dzt, &p);
+            });
+        }
+        let flop = 2.0 * (m * k * co) as f64 / 1e9;
+        let row = |what: String, m, k, n, a_transposed, before: f64, after: f64| GemmRow {
+            what,
+            m,
+            k,
+            n,
+            a_transposed,
+            matrixmultiply_gflops: flop / before,
+            direct_gflops: flop / after,
+        };
+        rows.push(row(format!("conv {} forward ‡", l + 1), m, k, co, false, best[0], best[1]));
+        rows.push(row(format!("conv {} weight gradient ‡", l + 1), co, m, k, true, best[2], best[3]));
+    }
+    rows
+}
+
 /// GFLOP/s of f32 FMAs on this core with the widest vectors it has: 12 independent chains in
 /// registers (no memory traffic), best of `rounds` — the ceiling of any f32 product here.
 pub fn fma_peak_gflops(rounds: usize) -> f64 {
@@ -124,6 +199,9 @@ impl WithSimd for FmaPeak {
         2.0 * (STEPS * CHAINS * lanes) as f64 / best / 1e9
     }
 }
+
+/// The note under a table with [`run_patches`] rows.
+pub const PATCHES_NOTE: &str = "\n‡ the convolution's im2col patches read in the images: the matrixmultiply column is im2col into a table plus the `direct` product on it (the path before), the direct column the `direct` product reading the patches in the images (the same bits); the GFLOP/s count the product's FLOPs only.\n";
 
 /// Formats the rows and the peak as a Markdown table.
 pub fn table(batch: usize, rows: &[GemmRow], peak: f64) -> String {

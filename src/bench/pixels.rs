@@ -104,17 +104,23 @@ pub struct PixelTrainRow {
     pub update_s_per_iteration: f64,
     /// Microseconds per env step of the env alone (movement, rules and the render).
     pub env_us_per_step: f64,
-    /// Microseconds per step of the network's forward on one frame (CNN and all K heads).
+    /// Microseconds per env step inside the training rollouts (the rollout's own env timer).
+    pub env_in_rollout_us_per_step: f64,
+    /// Microseconds per call of the network's forward on one frame (CNN and all K heads),
+    /// frames cycled with nothing in between.
     pub forward_us_per_step: f64,
+    /// The same forward, each call on the frame of an env step just taken (as in the rollout:
+    /// the render in between has evicted the network's weights from the core's caches).
+    pub forward_after_render_us_per_step: f64,
     /// GFLOP/s of the update's products.
     pub update_gflops: f64,
     /// Peak RSS of the process (MiB) after this row.
     pub peak_rss_mib: f64,
 }
 
-/// Microseconds per call of the network's forward on one frame (`frames` real frames of the
-/// task, cycled), for K options (1 = PPO's network).
-pub fn forward_us(task: &str, num_options: usize, calls: usize, seed: u64) -> Result<f64, crate::bench::train::TrainBenchError> {
+/// Microseconds per call of the network's forward on one frame, for K options (1 = PPO's
+/// network): [16 real frames of the task cycled, each call right after an env step on its frame].
+pub fn forward_us(task: &str, num_options: usize, calls: usize, seed: u64) -> Result<[f64; 2], crate::bench::train::TrainBenchError> {
     use crate::nn::{ActOutputs, CnnSpec, PixelOptionCriticNet, Policy};
     let mut env = make_pixel_env(task, MiniWorldConfig::default()).map_err(crate::envs::EnvError::from)?;
     let spec = env.spec().clone();
@@ -136,7 +142,18 @@ pub fn forward_us(task: &str, num_options: usize, calls: usize, seed: u64) -> Re
     for i in 0..calls {
         net.act_outputs_pixels(&frames[i % frames.len()], &mut out).map_err(crate::algo::learner::TrainError::from)?;
     }
-    Ok(t.elapsed().as_secs_f64() * 1e6 / calls as f64)
+    let alone = t.elapsed().as_secs_f64() * 1e6 / calls as f64;
+    let mut after_render = 0.0;
+    for _ in 0..calls {
+        let o = env.step(rng.gen_range(0..spec.n_actions)).map_err(crate::envs::EnvError::from)?;
+        if o.terminated || o.truncated {
+            env.reset(None).map_err(crate::envs::EnvError::from)?;
+        }
+        let t = Instant::now();
+        net.act_outputs_pixels(env.obs(), &mut out).map_err(crate::algo::learner::TrainError::from)?;
+        after_render += t.elapsed().as_secs_f64();
+    }
+    Ok([alone, after_render * 1e6 / calls as f64])
 }
 
 /// Training rows for `task`: PPO and TDEOC for `iterations` iterations each, with the env's and
@@ -166,7 +183,7 @@ pub fn train_rows(
     let mut rows = Vec::new();
     for algo in [crate::algo::config::Algo::Ppo, crate::algo::config::Algo::Tdeoc] {
         let k = if algo.uses_options() { 2 } else { 1 };
-        let forward = forward_us(task, k, 1000, seed)?;
+        let [forward, forward_after_render] = forward_us(task, k, 1000, seed)?;
         let m = crate::bench::train::training(task, algo, iterations, 10, None)?;
         let it = m.iterations.max(1) as f64;
         rows.push(PixelTrainRow {
@@ -175,7 +192,9 @@ pub fn train_rows(
             rollout_s_per_iteration: m.rollout_s / it,
             update_s_per_iteration: m.update_s / it,
             env_us_per_step: env_us,
+            env_in_rollout_us_per_step: m.env_s * 1e6 / (it * 2048.0),
             forward_us_per_step: forward,
+            forward_after_render_us_per_step: forward_after_render,
             update_gflops: m.update_flops / m.update_s.max(1e-12) / 1e9,
             peak_rss_mib: m.peak_rss_mib,
         });
@@ -216,30 +235,38 @@ pub fn sb3_row(python: &str, iterations: u64) -> Result<Result<PixelTrainRow, St
         rollout_s_per_iteration: m.rollout_s / it,
         update_s_per_iteration: m.update_s / it,
         env_us_per_step: f64::NAN,
+        env_in_rollout_us_per_step: f64::NAN,
         forward_us_per_step: f64::NAN,
+        forward_after_render_us_per_step: f64::NAN,
         update_gflops: f64::NAN,
         peak_rss_mib: m.peak_rss_mib,
     }))
 }
 
-/// Formats the training rows as a Markdown table (the ratio column is to the first row, PPO).
+/// Formats the training rows as a Markdown table: the ratio columns are to the first row and
+/// to the SB3 row (if any); the rollout's rest is what its time per step leaves after its env
+/// steps (timed in the rollout) and the forward after a render.
 pub fn train_table(task: &str, rows: &[PixelTrainRow]) -> String {
     let mut s = format!(
-        "\ntraining on {task}, one thread, 2048 steps per iteration:\n\n| learner | training steps/s | ÷ ppo | rollout s/iter | update s/iter | env µs/step | net forward µs/step | rollout rest µs/step | update GFLOP/s | peak RSS MiB |\n|---|---|---|---|---|---|---|---|---|---|\n"
+        "\ntraining on {task}, one thread, 2048 steps per iteration:\n\n| learner | training steps/s | ÷ first | ÷ sb3 | rollout s/iter | update s/iter | env µs/step alone | env µs/step in rollout | forward µs/step alone | forward µs/step after a render | rollout rest µs/step | update GFLOP/s | peak RSS MiB |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n"
     );
     let base = rows.first().map_or(f64::NAN, |r| r.steps_per_s);
+    let sb3 = rows.iter().find(|r| r.what == "sb3-ppo").map_or(f64::NAN, |r| r.steps_per_s);
     for r in rows {
-        let rest = r.rollout_s_per_iteration * 1e6 / 2048.0 - r.env_us_per_step - r.forward_us_per_step;
+        let rest = r.rollout_s_per_iteration * 1e6 / 2048.0 - r.env_in_rollout_us_per_step - r.forward_after_render_us_per_step;
         let num = |v: f64, d: usize| if v.is_finite() { format!("{v:.d$}") } else { "—".into() };
         s += &format!(
-            "| {} | {:.1} | {:.2} | {:.2} | {:.2} | {} | {} | {} | {} | {:.0} |\n",
+            "| {} | {:.1} | {:.2} | {} | {:.2} | {:.2} | {} | {} | {} | {} | {} | {} | {:.0} |\n",
             r.what,
             r.steps_per_s,
             r.steps_per_s / base,
+            num(r.steps_per_s / sb3, 2),
             r.rollout_s_per_iteration,
             r.update_s_per_iteration,
             num(r.env_us_per_step, 0),
+            num(r.env_in_rollout_us_per_step, 0),
             num(r.forward_us_per_step, 0),
+            num(r.forward_after_render_us_per_step, 0),
             num(rest, 0),
             num(r.update_gflops, 1),
             r.peak_rss_mib

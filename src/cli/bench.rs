@@ -52,8 +52,10 @@ pub enum BenchKind {
         #[arg(long, default_value_t = 0)]
         seed: u64,
         /// GEMM backends of the training rows, comma-separated (rows for each, the first one's
-        /// PPO the ratio base): direct (default), matrixmultiply (the packing kernel the pixel
-        /// learner used before `direct` took the CNN's products), or faer (a `--features faer` build).
+        /// PPO the ratio base): direct (default), direct-tables (`direct` with im2col's patch
+        /// tables, as before it read the patches in the images), matrixmultiply (the packing
+        /// kernel the pixel learner used before `direct` took the CNN's products), or faer (a
+        /// `--features faer` build).
         #[arg(long, default_value = "direct", value_delimiter = ',')]
         gemm: Vec<String>,
     },
@@ -159,14 +161,22 @@ pub fn run(args: BenchArgs) -> CliResult {
             print!("{}", crate::bench::physics::table(&rows));
         }
         BenchKind::Pixels { tasks, steps, rounds, seed, train_iterations, sb3_python, no_sb3, gemm } => {
-            let backends = gemm.iter().map(|g| g.parse::<crate::nn::gemm::Backend>()).collect::<Result<Vec<_>, _>>()?;
+            // "direct-tables": `direct` with im2col's tables (the "before" of its patches in the images).
+            let backends = gemm
+                .iter()
+                .map(|g| match g.as_str() {
+                    "direct-tables" => Ok((crate::nn::gemm::Backend::Direct, true, g.as_str())),
+                    _ => g.parse::<crate::nn::gemm::Backend>().map(|b| (b, false, b.as_str())),
+                })
+                .collect::<Result<Vec<_>, _>>()?;
             let rows = crate::bench::pixels::run(&tasks, steps, rounds, seed)?;
             print!("{}", crate::bench::pixels::table(&rows));
             if train_iterations > 0 {
                 let mut train = Vec::new();
-                for &b in &backends {
+                for &(b, tables, name) in &backends {
                     crate::nn::gemm::set_backend(b)?;
-                    let label = (backends.len() > 1).then_some(b.as_str());
+                    crate::nn::gemm::set_patch_tables(tables);
+                    let label = (backends.len() > 1).then_some(name);
                     train.extend(crate::bench::pixels::train_rows("oneroom", train_iterations, seed, label)?);
                 }
                 let mut note = String::new();
@@ -234,8 +244,10 @@ pub fn run(args: BenchArgs) -> CliResult {
         }
         BenchKind::Kernels { batch, rounds, reps } => {
             let batch = batch as usize;
-            let rows = crate::bench::kernels::run(batch, rounds, reps);
+            let mut rows = crate::bench::kernels::run(batch, rounds, reps);
+            rows.extend(crate::bench::kernels::run_patches(batch, rounds, reps));
             print!("{}", crate::bench::kernels::table(batch, &rows, crate::bench::kernels::fma_peak_gflops(3)));
+            print!("{}", crate::bench::kernels::PATCHES_NOTE);
             print!("{}", crate::bench::kernels::tanh_line(crate::bench::kernels::tanh_ns(20)));
         }
         BenchKind::TrainOne { task, what, iterations, precision, gemm } => {

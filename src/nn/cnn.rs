@@ -1,8 +1,11 @@
 //! The convolutional trunk of PPO for Atari (Mnih et al. 2015's "Nature" network, the original
 //! code's `cnn_policy.py` with `kind='large'`): conv 32×8×8 stride 4, conv 64×4×4 stride 2,
 //! conv 64×3×3 stride 1, dense 512, ReLU after each; inputs are u8 frames scaled to [0, 1]
-//! inside the first im2col. Forward and backward over a whole batch of frames, each layer one
-//! GEMM (`conv.rs`, `gemm.rs`); the layer sizes are a [`CnnSpec`] so tests can use small ones.
+//! (one f32 copy of the batch's frames). Forward and backward over a whole batch of frames,
+//! each layer one GEMM (`conv.rs`, `gemm.rs`); the layer sizes are a [`CnnSpec`] so tests can
+//! use small ones. Where the `direct` GEMM takes a convolution's forward and weight gradient
+//! (f32), they read the im2col patches in the layer's input images
+//! ([`ConvPatches`]); otherwise im2col builds their table. The same bits either way.
 //!
 //! Init (the original's TensorFlow baselines): conv filters uniform ±√(6/(fan_in+fan_out)),
 //! the dense layer normc with gain 1, biases 0.

@@ -36,7 +36,7 @@ mod direct {
     }
 }
 
-use std::sync::atomic::{AtomicU8, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU8, Ordering};
 
 use nalgebra::{Dyn, MatrixView, MatrixViewMut};
 
@@ -241,6 +241,15 @@ pub fn set_backend(b: Backend) -> Result<(), BackendError> {
     Ok(())
 }
 
+static PATCH_TABLES: AtomicBool = AtomicBool::new(false);
+
+/// Makes [`conv_forward`] and [`conv_weight_grad`] refuse every product (process-wide), so that
+/// the CNN builds im2col's patch tables as it did before the `direct` kernel read the patches
+/// in the images: the bench's "before" rows. The same bits either way.
+pub fn set_patch_tables(tables: bool) {
+    PATCH_TABLES.store(tables, Ordering::Relaxed);
+}
+
 /// The backend in use.
 pub fn backend() -> Backend {
     let b = BACKEND.load(Ordering::Relaxed);
@@ -313,6 +322,7 @@ pub fn direct_takes<T: Float>(k: usize, n: usize) -> bool {
 pub fn conv_forward<T: Float>(c: MatMut<'_, T>, p: &ConvPatches<'_, T>, b: MatRef<'_, T>) -> bool {
     let mut c = c;
     backend() == Backend::Direct
+        && !PATCH_TABLES.load(Ordering::Relaxed)
         && p.fits()
         && c.rows == p.rows()
         && b.rows == p.cols()
@@ -329,6 +339,7 @@ pub fn conv_forward<T: Float>(c: MatMut<'_, T>, p: &ConvPatches<'_, T>, b: MatRe
 pub fn conv_weight_grad<T: Float>(c: MatMut<'_, T>, a: MatRef<'_, T>, p: &ConvPatches<'_, T>) -> bool {
     let mut c = c;
     backend() == Backend::Direct
+        && !PATCH_TABLES.load(Ordering::Relaxed)
         && p.fits()
         && a.cols == p.rows()
         && c.rows == a.rows
