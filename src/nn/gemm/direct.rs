@@ -344,9 +344,10 @@ fn tile<S: Simd, const NV: usize, const MR: usize>(
 }
 
 /// The R × `NV` vectors tile of C at rows `i..`, columns `j..`: R·NV accumulators over the
-/// depth block's l, from A's row block and B's packed strip (row l at l·width).
+/// depth block's l, from A's row block and B's packed strip (row l at l·width). Each kind of A
+/// has its own accumulating loop (one function each, so that the accumulators stay in registers).
 #[inline(always)]
-#[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
+#[allow(clippy::too_many_arguments)]
 fn micro<S: Simd, const NV: usize, const R: usize>(
     simd: S,
     c: &mut MatMut<'_, f32>,
@@ -358,68 +359,16 @@ fn micro<S: Simd, const NV: usize, const R: usize>(
     accumulate: bool,
 ) {
     let n = c_width::<S, NV>();
-    let zero = simd.splat_f32s(0.0);
-    let mut acc = [[zero; NV]; R];
     let strip = &strip[..kc * n];
-    match a {
+    let acc = match a {
         ABlock::Rows { data, rs } => {
             // Each of the R rows is a contiguous slice of kc values.
-            let mut ar: [&[f32]; R] = [&[]; R];
-            for r in 0..R {
-                ar[r] = &data[(i + r) * rs..(i + r) * rs + kc];
-            }
-            for l in 0..kc {
-                let br = b_row::<S, NV>(strip, l * n, n);
-                for r in 0..R {
-                    let av = simd.splat_f32s(ar[r][l]);
-                    for q in 0..NV {
-                        acc[r][q] = simd.mul_add_e_f32s(av, br[q], acc[r][q]);
-                    }
-                }
-            }
+            let ar: [&[f32]; R] = core::array::from_fn(|r| &data[(i + r) * rs..(i + r) * rs + kc]);
+            fma_rows::<S, NV, R>(simd, [[simd.splat_f32s(0.0); NV]; R], ar, strip, n)
         }
-        ABlock::Patches { p, k0 } => {
-            // Each row is read in runs of the patch's contiguous image values.
-            let (run, in_row) = (p.run(), p.in_row());
-            let mut base = [0usize; R];
-            for r in 0..R {
-                base[r] = p.base(i + r);
-            }
-            let mut l = 0;
-            while l < kc {
-                let (ky, t) = ((k0 + l) / run, (k0 + l) % run);
-                let len = (run - t).min(kc - l);
-                let off = ky * in_row + t;
-                let mut ar: [&[f32]; R] = [&[]; R];
-                for r in 0..R {
-                    ar[r] = &p.images[base[r] + off..base[r] + off + len];
-                }
-                for q in 0..len {
-                    let br = b_row::<S, NV>(strip, (l + q) * n, n);
-                    for r in 0..R {
-                        let av = simd.splat_f32s(ar[r][q]);
-                        for v in 0..NV {
-                            acc[r][v] = simd.mul_add_e_f32s(av, br[v], acc[r][v]);
-                        }
-                    }
-                }
-                l += len;
-            }
-        }
-        ABlock::Packed(panels) => {
-            let panel = &panels[i * kc..i * kc + R * kc];
-            for l in 0..kc {
-                let br = b_row::<S, NV>(strip, l * n, n);
-                let ac = &panel[l * R..l * R + R];
-                for r in 0..R {
-                    let av = simd.splat_f32s(ac[r]);
-                    for q in 0..NV {
-                        acc[r][q] = simd.mul_add_e_f32s(av, br[q], acc[r][q]);
-                    }
-                }
-            }
-        }
-    }
+        ABlock::Packed(panels) => fma_panel::<S, NV, R>(simd, &panels[i * kc..i * kc + R * kc], strip, kc, n),
+        ABlock::Patches { p, k0 } => fma_patches::<S, NV, R>(simd, &p, k0, strip, kc, i, n),
+    };
     for (r, acc_r) in acc.iter().enumerate() {
         let at = (i + r) * c.rs + j;
         let (cv, _) = S::as_mut_simd_f32s(&mut c.data[at..at + n]);
@@ -427,6 +376,78 @@ fn micro<S: Simd, const NV: usize, const R: usize>(
             *dst = if accumulate { simd.add_f32s(*v, *dst) } else { *v };
         }
     }
+}
+
+/// `acc` plus the products of the R rows `ar` (each `len` values, one per l) with B's rows
+/// (`strip`, row l at l·n), in the order of l.
+#[inline(always)]
+#[allow(clippy::needless_range_loop)]
+fn fma_rows<S: Simd, const NV: usize, const R: usize>(
+    simd: S,
+    mut acc: [[S::f32s; NV]; R],
+    ar: [&[f32]; R],
+    strip: &[f32],
+    n: usize,
+) -> [[S::f32s; NV]; R] {
+    let len = ar[0].len();
+    // Every row `len` long, as the compiler sees it (no bounds check in the loop).
+    let ar: [&[f32]; R] = core::array::from_fn(|r| &ar[r][..len]);
+    let strip = &strip[..len * n];
+    for l in 0..len {
+        let br = b_row::<S, NV>(strip, l * n, n);
+        for r in 0..R {
+            let av = simd.splat_f32s(ar[r][l]);
+            for q in 0..NV {
+                acc[r][q] = simd.mul_add_e_f32s(av, br[q], acc[r][q]);
+            }
+        }
+    }
+    acc
+}
+
+/// The tile's sums from a packed panel of a column-major A (element (r, l) at l·R + r).
+#[inline(always)]
+#[allow(clippy::needless_range_loop)]
+fn fma_panel<S: Simd, const NV: usize, const R: usize>(simd: S, panel: &[f32], strip: &[f32], kc: usize, n: usize) -> [[S::f32s; NV]; R] {
+    let mut acc = [[simd.splat_f32s(0.0); NV]; R];
+    for l in 0..kc {
+        let br = b_row::<S, NV>(strip, l * n, n);
+        let ac = &panel[l * R..l * R + R];
+        for r in 0..R {
+            let av = simd.splat_f32s(ac[r]);
+            for q in 0..NV {
+                acc[r][q] = simd.mul_add_e_f32s(av, br[q], acc[r][q]);
+            }
+        }
+    }
+    acc
+}
+
+/// The tile's sums from the patch matrix of `p` (rows `i..i + R`, depth `k0..k0 + kc`): the
+/// depth block cut where a patch's run of contiguous image values ends, each piece by [`fma_rows`].
+#[inline(always)]
+fn fma_patches<S: Simd, const NV: usize, const R: usize>(
+    simd: S,
+    p: &ConvPatches<'_, f32>,
+    k0: usize,
+    strip: &[f32],
+    kc: usize,
+    i: usize,
+    n: usize,
+) -> [[S::f32s; NV]; R] {
+    let (run, in_row) = (p.run(), p.in_row());
+    let base: [usize; R] = core::array::from_fn(|r| p.base(i + r));
+    let mut acc = [[simd.splat_f32s(0.0); NV]; R];
+    let mut l = 0;
+    while l < kc {
+        let (ky, t) = ((k0 + l) / run, (k0 + l) % run);
+        let len = (run - t).min(kc - l);
+        let off = ky * in_row + t;
+        let ar: [&[f32]; R] = core::array::from_fn(|r| &p.images[base[r] + off..base[r] + off + len]);
+        acc = fma_rows::<S, NV, R>(simd, acc, ar, &strip[l * n..(l + len) * n], n);
+        l += len;
+    }
+    acc
 }
 
 /// Columns of C that `NV` vectors of `S` hold.
