@@ -63,13 +63,14 @@ model = PPO(
     device="cpu", seed=0, verbose=0,
 )
 timer = Timer()
-t0 = time.perf_counter()
+t0, c0 = time.perf_counter(), time.process_time()
 model.learn(total_timesteps=steps, callback=timer)
-total = time.perf_counter() - t0
+total, cpu = time.perf_counter() - t0, time.process_time() - c0
 print(json.dumps({
     "what": "sb3-ppo",
     "steps_per_s": steps / total,
     "rollout_s": timer.rollout_s,
     "update_s": total - timer.rollout_s,
     "peak_rss_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+    "cpu_s": cpu,
 }))

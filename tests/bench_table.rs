@@ -3,7 +3,17 @@
 use deoc::bench::train::{table, TrainMeasurement};
 
 fn row(what: &str, steps_per_s: f64, rollout_s: f64, env_s: f64, update_s: f64, update_flops: f64) -> TrainMeasurement {
-    TrainMeasurement { what: what.into(), steps_per_s, rollout_s, update_s, peak_rss_mib: 14.25, update_flops, iterations: 5, env_s }
+    TrainMeasurement {
+        what: what.into(),
+        steps_per_s,
+        rollout_s,
+        update_s,
+        peak_rss_mib: 14.25,
+        update_flops,
+        iterations: 5,
+        env_s,
+        cpu_s: 0.0,
+    }
 }
 
 #[test]

@@ -15,6 +15,30 @@ use crate::nn::gemm::{conv_forward, conv_weight_grad, matmul_with, Backend, Conv
 use crate::nn::kernels::tanh_slice;
 use crate::nn::{CnnSpec, ImageShape};
 
+/// This thread's time on the CPU (`/proc/thread-self/schedstat`, ns), or wall time where the
+/// file is missing: kernels timed by it are not slowed by other processes taking turns on the
+/// core (a shared machine's load still shares the caches and memory).
+struct CpuClock(Option<u64>, Instant);
+
+/// Nanoseconds this thread has run, if the kernel says.
+fn thread_cpu_ns() -> Option<u64> {
+    std::fs::read_to_string("/proc/thread-self/schedstat").ok()?.split_whitespace().next()?.parse().ok()
+}
+
+impl CpuClock {
+    fn now() -> Self {
+        Self(thread_cpu_ns(), Instant::now())
+    }
+
+    /// Seconds since `now`.
+    fn elapsed_s(&self) -> f64 {
+        match (self.0, thread_cpu_ns()) {
+            (Some(a), Some(b)) => b.saturating_sub(a) as f64 * 1e-9,
+            _ => self.1.elapsed().as_secs_f64(),
+        }
+    }
+}
+
 /// One product of the CNN's update: C (m×n) = A (m×k)·B (k×n).
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct GemmRow {
@@ -69,11 +93,11 @@ pub fn run(batch: usize, rounds: usize, reps: usize) -> Vec<GemmRow> {
         let mut best = [f64::MAX; 2];
         for _ in 0..rounds.max(1) {
             for (slot, backend) in [Backend::Matrixmultiply, Backend::Direct].into_iter().enumerate() {
-                let t = Instant::now();
+                let t = CpuClock::now();
                 for _ in 0..reps.max(1) {
                     matmul_with(backend, MatMut::row_major(&mut c, m, n), av, bv, false);
                 }
-                best[slot] = best[slot].min(t.elapsed().as_secs_f64() / reps.max(1) as f64);
+                best[slot] = best[slot].min(t.elapsed_s() / reps.max(1) as f64);
             }
         }
         let flop = 2.0 * (m * k * n) as f64;
@@ -126,11 +150,11 @@ pub fn run_patches(batch: usize, rounds: usize, reps: usize) -> Vec<GemmRow> {
         let mut best = [f64::MAX; 4];
         for _ in 0..rounds.max(1) {
             let mut time = |slot: usize, f: &mut dyn FnMut()| {
-                let t = Instant::now();
+                let t = CpuClock::now();
                 for _ in 0..reps.max(1) {
                     f();
                 }
-                best[slot] = best[slot].min(t.elapsed().as_secs_f64() / reps.max(1) as f64);
+                best[slot] = best[slot].min(t.elapsed_s() / reps.max(1) as f64);
             };
             time(0, &mut || {
                 im2col(&mut table);
@@ -186,13 +210,13 @@ impl WithSimd for FmaPeak {
         let mut sink = 0.0f32;
         for _ in 0..self.rounds {
             let mut acc = [simd.splat_f32s(0.0); CHAINS];
-            let t = Instant::now();
+            let t = CpuClock::now();
             for _ in 0..STEPS {
                 for v in acc.iter_mut() {
                     *v = simd.mul_add_e_f32s(a, *v, b);
                 }
             }
-            best = best.min(t.elapsed().as_secs_f64());
+            best = best.min(t.elapsed_s());
             sink += acc.iter().map(|v| simd.reduce_sum_f32s(*v)).sum::<f32>();
         }
         std::hint::black_box(sink);
@@ -206,7 +230,7 @@ pub const PATCHES_NOTE: &str = "\n‡ the convolution's im2col patches read in t
 /// Formats the rows and the peak as a Markdown table.
 pub fn table(batch: usize, rows: &[GemmRow], peak: f64) -> String {
     let mut s = format!(
-        "products of the pixel CNN's update (minibatch of {batch} frames), f32, one thread; FMA peak of this core {peak:.1} GFLOP/s\n\n| product | m × k × n | A | matrixmultiply GFLOP/s | direct GFLOP/s | direct ÷ matrixmultiply | direct ÷ peak |\n|---|---|---|---|---|---|---|\n"
+        "products of the pixel CNN's update (minibatch of {batch} frames), f32, one thread, timed by its CPU time; FMA peak of this core {peak:.1} GFLOP/s\n\n| product | m × k × n | A | matrixmultiply GFLOP/s | direct GFLOP/s | direct ÷ matrixmultiply | direct ÷ peak |\n|---|---|---|---|---|---|---|\n"
     );
     for r in rows {
         s += &format!(
@@ -233,12 +257,12 @@ pub fn tanh_ns(rounds: usize) -> [f64; 3] {
     let mut time = |f: &dyn Fn(&mut [f64])| {
         let mut best = f64::INFINITY;
         for _ in 0..rounds.max(1) {
-            let t = Instant::now();
+            let t = CpuClock::now();
             for _ in 0..50 {
                 xs.copy_from_slice(&orig);
                 f(&mut xs);
             }
-            best = best.min(t.elapsed().as_secs_f64() / (50.0 * 4096.0));
+            best = best.min(t.elapsed_s() / (50.0 * 4096.0));
         }
         std::hint::black_box(&xs);
         best * 1e9

@@ -114,6 +114,9 @@ pub struct PixelTrainRow {
     pub forward_after_render_us_per_step: f64,
     /// GFLOP/s of the update's products.
     pub update_gflops: f64,
+    /// Training steps per CPU second of the process (what one core to itself would give on a
+    /// shared machine); NaN where not measured.
+    pub steps_per_cpu_s: f64,
     /// Peak RSS of the process (MiB) after this row.
     pub peak_rss_mib: f64,
 }
@@ -196,10 +199,20 @@ pub fn train_rows(
             forward_us_per_step: forward,
             forward_after_render_us_per_step: forward_after_render,
             update_gflops: m.update_flops / m.update_s.max(1e-12) / 1e9,
+            steps_per_cpu_s: per_cpu_s(&m, m.iterations),
             peak_rss_mib: m.peak_rss_mib,
         });
     }
     Ok(rows)
+}
+
+/// Steps per CPU second of a measurement of `iterations` × 2048 steps (NaN without its CPU time).
+fn per_cpu_s(m: &crate::bench::train::TrainMeasurement, iterations: u64) -> f64 {
+    if m.cpu_s > 0.0 {
+        iterations as f64 * 2048.0 / m.cpu_s
+    } else {
+        f64::NAN
+    }
 }
 
 /// The script of the SB3 row (also in `scripts/`, to run by hand).
@@ -229,6 +242,7 @@ pub fn sb3_row(python: &str, iterations: u64) -> Result<Result<PixelTrainRow, St
     let m: crate::bench::train::TrainMeasurement =
         serde_json::from_str(line).map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidData, format!("SB3 script output: {e}")))?;
     let it = iterations.max(1) as f64;
+    let steps_per_cpu_s = per_cpu_s(&m, iterations);
     Ok(Ok(PixelTrainRow {
         what: m.what,
         steps_per_s: m.steps_per_s,
@@ -239,6 +253,7 @@ pub fn sb3_row(python: &str, iterations: u64) -> Result<Result<PixelTrainRow, St
         forward_us_per_step: f64::NAN,
         forward_after_render_us_per_step: f64::NAN,
         update_gflops: f64::NAN,
+        steps_per_cpu_s,
         peak_rss_mib: m.peak_rss_mib,
     }))
 }
@@ -248,15 +263,16 @@ pub fn sb3_row(python: &str, iterations: u64) -> Result<Result<PixelTrainRow, St
 /// steps (timed in the rollout) and the forward after a render.
 pub fn train_table(task: &str, rows: &[PixelTrainRow]) -> String {
     let mut s = format!(
-        "\ntraining on {task}, one thread, 2048 steps per iteration:\n\n| learner | training steps/s | ÷ first | ÷ sb3 | rollout s/iter | update s/iter | env µs/step alone | env µs/step in rollout | forward µs/step alone | forward µs/step after a render | rollout rest µs/step | update GFLOP/s | peak RSS MiB |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n"
+        "\ntraining on {task}, one thread, 2048 steps per iteration:\n\n| learner | training steps/s | ÷ first | ÷ sb3 | rollout s/iter | update s/iter | env µs/step alone | env µs/step in rollout | forward µs/step alone | forward µs/step after a render | rollout rest µs/step | update GFLOP/s | steps per CPU s | ÷ sb3 per CPU s | peak RSS MiB |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n"
     );
     let base = rows.first().map_or(f64::NAN, |r| r.steps_per_s);
-    let sb3 = rows.iter().find(|r| r.what == "sb3-ppo").map_or(f64::NAN, |r| r.steps_per_s);
+    let sb3_row = rows.iter().find(|r| r.what == "sb3-ppo");
+    let (sb3, sb3_cpu) = sb3_row.map_or((f64::NAN, f64::NAN), |r| (r.steps_per_s, r.steps_per_cpu_s));
     for r in rows {
         let rest = r.rollout_s_per_iteration * 1e6 / 2048.0 - r.env_in_rollout_us_per_step - r.forward_after_render_us_per_step;
         let num = |v: f64, d: usize| if v.is_finite() { format!("{v:.d$}") } else { "—".into() };
         s += &format!(
-            "| {} | {:.1} | {:.2} | {} | {:.2} | {:.2} | {} | {} | {} | {} | {} | {} | {:.0} |\n",
+            "| {} | {:.1} | {:.2} | {} | {:.2} | {:.2} | {} | {} | {} | {} | {} | {} | {} | {} | {:.0} |\n",
             r.what,
             r.steps_per_s,
             r.steps_per_s / base,
@@ -269,6 +285,8 @@ pub fn train_table(task: &str, rows: &[PixelTrainRow]) -> String {
             num(r.forward_after_render_us_per_step, 0),
             num(rest, 0),
             num(r.update_gflops, 1),
+            num(r.steps_per_cpu_s, 1),
+            num(r.steps_per_cpu_s / sb3_cpu, 2),
             r.peak_rss_mib
         );
     }

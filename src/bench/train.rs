@@ -36,6 +36,24 @@ pub struct TrainMeasurement {
     /// physics its whole time; SB3: unknown, 0).
     #[serde(default)]
     pub env_s: f64,
+    /// CPU seconds of the process (every thread) over the measurement; 0 where not measured.
+    #[serde(default)]
+    pub cpu_s: f64,
+}
+
+/// CPU seconds this process has used so far (user + system, every thread: /proc/self/stat,
+/// in clock ticks of 1/100 s); 0 where it cannot be read. On a shared machine, work per CPU
+/// second is what one core to itself would give, whatever the others run.
+pub fn process_cpu_s() -> f64 {
+    std::fs::read_to_string("/proc/self/stat")
+        .ok()
+        .and_then(|s| {
+            // The fields after the command's closing parenthesis: utime and stime are the 12th and 13th.
+            let rest = &s[s.rfind(')')? + 1..];
+            let f: Vec<f64> = rest.split_whitespace().skip(11).take(2).filter_map(|v| v.parse().ok()).collect();
+            (f.len() == 2).then(|| (f[0] + f[1]) / 100.0)
+        })
+        .unwrap_or(0.0)
 }
 
 /// Errors of the benchmark.
@@ -93,6 +111,7 @@ pub fn physics(task: &str, steps: usize, seed: u64) -> Result<TrainMeasurement, 
         update_flops: 0.0,
         iterations: 0,
         env_s: s,
+        cpu_s: 0.0,
     })
 }
 
@@ -114,7 +133,7 @@ pub fn training(
     let env = make_task(task, &EnvOptions::default())?;
     let mut learner = Learner::new(cfg, env)?;
     let (mut rollout_s, mut update_s, mut update_flops, mut env_s) = (0.0, 0.0, 0.0, 0.0);
-    let t = Instant::now();
+    let (t, cpu0) = (Instant::now(), process_cpu_s());
     while !learner.done() {
         let out = learner.iterate()?;
         rollout_s += out.metrics.rollout_s;
@@ -132,6 +151,7 @@ pub fn training(
         update_flops,
         iterations,
         env_s,
+        cpu_s: process_cpu_s() - cpu0,
     })
 }
 
