@@ -17,7 +17,8 @@ use crate::nn::{CnnSpec, ImageShape};
 
 /// This thread's time on the CPU (`/proc/thread-self/schedstat`, ns), or wall time where the
 /// file is missing: kernels timed by it are not slowed by other processes taking turns on the
-/// core (a shared machine's load still shares the caches and memory).
+/// core (a shared machine's load still shares the caches and memory). The kernel updates it at
+/// scheduler ticks of a few ms: time rounds of 100 ms or more (`--reps 40`).
 struct CpuClock(Option<u64>, Instant);
 
 /// Nanoseconds this thread has run, if the kernel says.
