@@ -1,6 +1,6 @@
 //! Replaying an action sequence through a task and printing JSON Lines — how a researcher checks
 //! the tasks against another implementation (`mujoco-train replay`).
-use crate::envs::{Env, EnvError};
+use crate::envs::{EnvError, Task};
 use serde::Serialize;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -138,31 +138,30 @@ pub enum Start {
     Seeded(u64),
 }
 
+/// The observation, qpos and qvel of a physics task (empty for a task without them).
+fn physical_state(env: &dyn Task) -> (&[f64], &[f64], &[f64]) {
+    let obs = env.observation().vector().unwrap_or(&[]);
+    env.physics().map_or((obs, &[], &[]), |d| (obs, d.qpos(), d.qvel()))
+}
+
 /// Replays `actions` and writes JSON Lines to `out`; stops at termination, truncation or the
 /// end of the actions. Returns the number of steps taken.
-pub fn replay(env: &mut dyn Env, actions: &[Vec<f64>], start: Start, out: &mut impl Write) -> Result<usize, ReplayError> {
+pub fn replay(env: &mut dyn Task, actions: &[Vec<f64>], start: Start, out: &mut impl Write) -> Result<usize, ReplayError> {
     let env_err = |step| move |source| ReplayError::Env { step, source };
     match start {
         Start::Exact => env.reset_exact().map_err(env_err(0))?,
         Start::Seeded(s) => env.reset(Some(s)).map_err(env_err(0))?,
     };
-    let first = StartRecord { step: 0, obs: env.obs(), qpos: env.qpos(), qvel: env.qvel() };
+    let (obs, qpos, qvel) = physical_state(env);
+    let first = StartRecord { step: 0, obs, qpos, qvel };
     writeln!(out, "{}", serde_json::to_string(&first).expect("plain data serialises"))?;
     let mut steps = 0;
     for (i, a) in actions.iter().enumerate() {
         let o = env.step(a).map_err(env_err(i + 1))?;
         steps = i + 1;
         let reward_terms = o.terms.iter().map(|(k, v)| (k.to_string(), serde_json::json!(v))).collect();
-        let rec = StepRecord {
-            step: steps,
-            obs: env.obs(),
-            reward: o.reward,
-            terminated: o.terminated,
-            truncated: o.truncated,
-            qpos: env.qpos(),
-            qvel: env.qvel(),
-            reward_terms,
-        };
+        let (obs, qpos, qvel) = physical_state(env);
+        let rec = StepRecord { step: steps, obs, reward: o.reward, terminated: o.terminated, truncated: o.truncated, qpos, qvel, reward_terms };
         writeln!(out, "{}", serde_json::to_string(&rec).expect("plain data serialises"))?;
         if o.terminated || o.truncated {
             break;

@@ -101,7 +101,7 @@ impl<'a, R: OptionRule> EpisodeStepper<'a, R> {
 
     /// Resets `env` (reseeded with `seed` if given) and picks the first option, which it returns.
     pub fn reset(&mut self, env: &mut dyn Task, seed: Option<u64>) -> Result<usize, RolloutError> {
-        env.begin(seed).map_err(|source| RolloutError::Env { step: 0, source })?;
+        env.reset(seed).map(|_| ()).map_err(|source| RolloutError::Env { step: 0, source })?;
         self.length = 0;
         self.observe(env)?;
         self.option = self.rule.pick_option(&self.out);
@@ -114,7 +114,7 @@ impl<'a, R: OptionRule> EpisodeStepper<'a, R> {
     }
 
     fn observe(&mut self, env: &dyn Task) -> Result<(), RolloutError> {
-        Collector::policy_outputs(self.net, self.norm, env.current_obs(), &mut self.buf, &mut self.out)?;
+        Collector::policy_outputs(self.net, self.norm, env.observation(), &mut self.buf, &mut self.out)?;
         Ok(())
     }
 
@@ -124,7 +124,7 @@ impl<'a, R: OptionRule> EpisodeStepper<'a, R> {
         let option = self.option;
         self.rule.action(&self.out, option, &mut self.action);
         self.length += 1;
-        let (reward, end) = match env.act(&self.action) {
+        let (reward, end) = match env.step(&self.action) {
             Ok(s) => (s.reward, s.terminated || s.truncated),
             // A physics warning ends the episode, as in training.
             Err(EnvError::Mujoco(MjError::PhysicsWarning { .. })) => (0.0, true),

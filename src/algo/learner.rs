@@ -233,16 +233,16 @@ pub struct Learner {
 }
 
 impl Learner {
-    /// A learner for `cfg` on `env` (a vector-observation task, `Box<dyn Env>`, or a pixel
+    /// A learner for `cfg` on `env` (any [`Task`]: a physics task from `envs::make`, or a pixel
     /// task); validates the configuration first. The network follows the task: the MLP
     /// option-critic network on vectors, the CNN one with categorical policies on pixels.
     pub fn new<E: Task + 'static>(cfg: TrainConfig, env: E) -> Result<Learner, TrainError> {
         cfg.validate()?;
-        if cfg.task != env.task_name() {
-            return Err(TrainError::TaskMismatch { config: cfg.task.clone(), env: env.task_name().to_string() });
+        if cfg.task != env.spec().name {
+            return Err(TrainError::TaskMismatch { config: cfg.task.clone(), env: env.spec().name.clone() });
         }
         let k = cfg.num_options;
-        let (model, obs_dim) = match (env.obs_shape(), env.action_dist()) {
+        let (model, obs_dim) = match (env.spec().obs, env.spec().actions) {
             (ObsShape::Vector(obs_dim), crate::nn::ActionDist::Gaussian { act_dim }) => (
                 match cfg.precision {
                     Precision::F32 => Models::F32(Model::new(&cfg, obs_dim, act_dim)?),
@@ -393,7 +393,7 @@ impl Learner {
     /// of the task put in the training env's state first; the training streams, env and weights
     /// are untouched.
     pub fn evaluate(&mut self, env: &mut dyn Task, episodes: usize) -> Result<Vec<EvalEpisode>, TrainError> {
-        env.restore_task_state(&self.collector.env().save_task_state()?)?;
+        env.restore_state(&self.collector.env().save_state()?)?;
         let seed = eval_seed(self.cfg.seed, self.iteration);
         let norm = &self.norm;
         Ok(with_model!(&mut self.model, |m| evaluate(&mut m.net, norm, env, episodes, seed))?)
@@ -443,7 +443,7 @@ impl Learner {
             wall_time_s,
             log_std_mean,
             rollout,
-            self.collector.env().action_dist(),
+            self.collector.env().spec().actions,
             &stats,
             rollout_s,
             update_s,

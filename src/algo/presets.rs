@@ -46,8 +46,6 @@ struct TaskRow {
     locomotion: bool,
     bonus_scale: f64,
     total_steps: u64,
-    /// MiniWorld pixel task (Table A.5: 4 epochs, entropy 0.1, linear lr schedule).
-    pixels: bool,
 }
 
 /// Table A.3/A.4 and transfer-tasks.md values of one task, or `None` if unknown.
@@ -62,7 +60,6 @@ fn task_row(task: &str) -> Option<TaskRow> {
         locomotion: true,
         bonus_scale: 0.1,
         total_steps: 1_000_000,
-        pixels: false,
     };
     let pixels = |total_steps: u64| TaskRow {
         tau: 0.0,
@@ -74,7 +71,6 @@ fn task_row(task: &str) -> Option<TaskRow> {
         locomotion: false,
         bonus_scale: 0.01,
         total_steps,
-        pixels: true,
     };
     let transfer = |tau: f64, switch_iterations: u64| TaskRow {
         lr_ppo: 1e-4,
@@ -102,6 +98,8 @@ impl TrainConfig {
     /// Defaults for `task` and `algo` (spec §1, §8; transfer-tasks.md); error lists valid tasks.
     pub fn for_task(task: &str, algo: Algo) -> Result<TrainConfig, ConfigError> {
         let row = task_row(task).ok_or_else(|| ConfigError::UnknownTask { name: task.to_string(), valid: TASK_NAMES.join(", ") })?;
+        // A MiniWorld pixel task (its registry kind): Table A.5's 4 epochs, entropy 0.1, linear lr schedule.
+        let pixels = crate::envs::kind_of(task).is_some_and(crate::envs::TaskKind::observes_pixels);
         let num_options = if algo.uses_options() { 2 } else { 1 };
         let lr = match algo {
             Algo::Ppo => row.lr_ppo,
@@ -119,17 +117,17 @@ impl TrainConfig {
             seed: 10,
             total_steps: row.total_steps,
             steps_per_iteration: 2048,
-            epochs: if row.pixels { 4 } else { 10 },
+            epochs: if pixels { 4 } else { 10 },
             minibatch_size: if algo.uses_options() { 32 } else { 64 },
             clip_eps: row.clip_eps,
             gamma: 0.99,
             gae_lambda: 0.95,
-            ent_coef: if row.pixels { 0.1 } else { 0.0 },
+            ent_coef: if pixels { 0.1 } else { 0.0 },
             vf_coef: 1.0,
             omega_ent_coef: 0.1,
             lr,
             termination_lr: default_termination_lr(lr),
-            lr_schedule: if row.pixels { LrSchedule::Linear } else { LrSchedule::Constant },
+            lr_schedule: if pixels { LrSchedule::Linear } else { LrSchedule::Constant },
             adam_beta1: 0.9,
             adam_beta2: 0.999,
             adam_eps: 1e-5,

@@ -197,8 +197,8 @@ pub struct Collector {
 impl Collector {
     /// A collector on `env`, with its RNG streams derived from the root seed.
     pub fn new(env: Box<dyn Task>, num_options: usize, root_seed: u64) -> Collector {
-        let dist = env.action_dist();
-        let obs_dim = match env.obs_shape() {
+        let dist = env.spec().actions;
+        let obs_dim = match env.spec().obs {
             crate::envs::ObsShape::Vector(d) => d,
             crate::envs::ObsShape::Pixels(_) => 0,
         };
@@ -246,12 +246,12 @@ impl Collector {
 
     /// The state to save between iterations (see [`CollectorState`]).
     pub fn save_state(&self) -> Result<CollectorState, EnvError> {
-        Ok(CollectorState { env: self.env.save_task_state()?, episode: self.episode.clone() })
+        Ok(CollectorState { env: self.env.save_state()?, episode: self.episode.clone() })
     }
 
     /// Continues from a saved state (the network outputs are recomputed at the next collect).
     pub fn restore_state(&mut self, s: &CollectorState) -> Result<(), EnvError> {
-        self.env.restore_task_state(&s.env)?;
+        self.env.restore_state(&s.env)?;
         self.episode = s.episode.clone();
         Ok(())
     }
@@ -277,16 +277,16 @@ impl Collector {
     fn reset_episode(&mut self, net: &mut dyn Policy, norm: &ObsNormalizer, step: u64) -> Result<(), RolloutError> {
         let seed = self.episode.first_reset_seed.take();
         let t = std::time::Instant::now();
-        self.env.begin(seed).map_err(|source| RolloutError::Env { step, source })?;
+        self.env.reset(seed).map(|_| ()).map_err(|source| RolloutError::Env { step, source })?;
         self.buffer.env_s += t.elapsed().as_secs_f64();
-        if let Some(switch) = self.env.task_switch() {
+        if let Some(switch) = self.env.take_task_switch() {
             self.buffer.task_switches.push((step, switch));
             self.episode.task_switched = true;
         }
         if self.recording != TrajectoryRecording::Off {
             self.episode.trajectory = Some(TrajectoryRecord::start(self.env.agent_position(), self.episode.task_switched));
         }
-        Self::policy_outputs(net, norm, self.env.current_obs(), &mut self.obs_norm_buf, &mut self.out)?;
+        Self::policy_outputs(net, norm, self.env.observation(), &mut self.obs_norm_buf, &mut self.out)?;
         self.episode.option = draw(&self.out.pi_omega, &mut self.episode.rng_options);
         self.episode.episode_return = 0.0;
         self.episode.episode_length = 0;
@@ -312,10 +312,10 @@ impl Collector {
             self.reset_episode(net, norm, step)?;
         } else {
             // The weights and the normaliser changed in the last update.
-            Self::policy_outputs(net, norm, self.env.current_obs(), &mut self.obs_norm_buf, &mut self.out)?;
+            Self::policy_outputs(net, norm, self.env.observation(), &mut self.obs_norm_buf, &mut self.out)?;
         }
         self.buffer.option_segments = 1;
-        let mut state = Obs::copy_of(self.env.current_obs());
+        let mut state = Obs::copy_of(self.env.observation());
         for _ in 0..steps {
             let o = self.episode.option;
             self.out.sample_action(o, &mut self.episode.rng_actions, &mut self.action);
@@ -329,13 +329,13 @@ impl Collector {
             b.q.push(self.out.q[o]);
             step += 1;
             let (reward, terminated, truncated) = self.act(step)?;
-            let next = Obs::copy_of(self.env.current_obs());
+            let next = Obs::copy_of(self.env.observation());
             self.buffer.next_obs.push(next.clone());
             self.buffer.airborne.push(self.env.airborne());
             self.buffer.rewards.push(reward);
             self.episode.episode_return += reward;
             self.episode.episode_length += 1;
-            Self::policy_outputs(net, norm, self.env.current_obs(), &mut self.obs_norm_buf, &mut self.next_out)?;
+            Self::policy_outputs(net, norm, self.env.observation(), &mut self.obs_norm_buf, &mut self.next_out)?;
             let bonus = if needs_bonus {
                 policy_diversity_bonus(&self.next_out, cfg.diversity, &bonus_params, &mut self.episode.rng_bonus, &mut self.probs)?
             } else {
@@ -360,7 +360,7 @@ impl Collector {
             }
             if episode_end {
                 self.end_episode(net, norm, step, steps)?;
-                state = Obs::copy_of(self.env.current_obs());
+                state = Obs::copy_of(self.env.observation());
             } else {
                 self.episode.option = next_option;
                 std::mem::swap(&mut self.out, &mut self.next_out);
@@ -376,7 +376,7 @@ impl Collector {
     /// from.
     fn act(&mut self, step: u64) -> Result<(f64, bool, bool), RolloutError> {
         let t = std::time::Instant::now();
-        let acted = self.env.act(&self.action);
+        let acted = self.env.step(&self.action);
         self.buffer.env_s += t.elapsed().as_secs_f64();
         match acted {
             Ok(s) => Ok((s.reward, s.terminated, s.truncated && !s.terminated)),

@@ -52,8 +52,9 @@ fn bench_task(task: &str, steps: usize, rounds: usize, seed: u64) -> Result<Phys
             env.reset(None)?;
         }
     }
-    let model = env.model().clone();
-    let frame_skip = (spec.dt / model.timestep()).round() as usize;
+    let not_physics = || EnvError::UnknownTask { name: task.to_string(), valid: TASK_NAMES.join(", ") };
+    let model = env.physics().ok_or_else(not_physics)?.model().clone();
+    let frame_skip = (spec.dt.ok_or_else(not_physics)? / model.timestep()).round() as usize;
     let mut data = Data::new(model)?;
     let (mut best_env, mut best_bare) = (0.0f64, 0.0f64);
     for _ in 0..rounds {

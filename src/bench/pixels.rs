@@ -2,7 +2,8 @@
 //! included) per task, with MiniWorld's 4 MSAA samples and without MSAA, in alternating rounds
 //! of one run on one thread. Training columns come with the pixel learner.
 use crate::envs::make_pixel_env;
-use crate::envs::miniworld::{MiniWorldConfig, MiniWorldError, PixelEnv};
+use crate::envs::miniworld::MiniWorldConfig;
+use crate::envs::{EnvError, Task};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::time::Instant;
@@ -28,18 +29,18 @@ pub struct PixelRow {
 }
 
 /// Measures `tasks` (default: the three) for `steps` steps and as many frames per round.
-pub fn run(tasks: &[String], steps: usize, rounds: usize, seed: u64) -> Result<Vec<PixelRow>, MiniWorldError> {
+pub fn run(tasks: &[String], steps: usize, rounds: usize, seed: u64) -> Result<Vec<PixelRow>, EnvError> {
     let names: Vec<String> = if tasks.is_empty() { BENCH_TASKS.iter().map(|s| s.to_string()).collect() } else { tasks.to_vec() };
     names.iter().map(|t| bench_task(t, steps, rounds, seed)).collect()
 }
 
-fn bench_task(task: &str, steps: usize, rounds: usize, seed: u64) -> Result<PixelRow, MiniWorldError> {
+fn bench_task(task: &str, steps: usize, rounds: usize, seed: u64) -> Result<PixelRow, EnvError> {
     let t = Instant::now();
     let mut msaa = make_pixel_env(task, MiniWorldConfig::default())?;
     let build_s = t.elapsed().as_secs_f64();
     let mut plain = make_pixel_env(task, MiniWorldConfig { msaa_samples: 0, ..Default::default() })?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let actions: Vec<usize> = (0..steps).map(|_| rng.gen_range(0..msaa.spec().n_actions)).collect();
+    let actions: Vec<usize> = (0..steps).map(|_| rng.gen_range(0..msaa.spec().actions.head_width())).collect();
     let mut best = [0.0f64; 4];
     for _ in 0..rounds {
         for (k, env) in [&mut msaa, &mut plain].into_iter().enumerate() {
@@ -51,7 +52,7 @@ fn bench_task(task: &str, steps: usize, rounds: usize, seed: u64) -> Result<Pixe
             best[2 * k] = best[2 * k].max(steps as f64 / t.elapsed().as_secs_f64());
             let t = Instant::now();
             for &a in &actions {
-                let o = env.step(a)?;
+                let o = env.step(&[a as f64])?;
                 if o.terminated || o.truncated {
                     env.reset(None)?;
                 }
@@ -118,18 +119,19 @@ pub fn forward_us(task: &str, num_options: usize, calls: usize, seed: u64) -> Re
     use crate::nn::{ActOutputs, CnnSpec, PixelOptionCriticNet, Policy};
     let mut env = make_pixel_env(task, MiniWorldConfig::default()).map_err(crate::envs::EnvError::from)?;
     let spec = env.spec().clone();
+    let n_actions = spec.actions.head_width();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut frames = Vec::new();
-    env.reset(Some(seed)).map_err(crate::envs::EnvError::from)?;
+    env.reset(Some(seed))?;
     for _ in 0..16 {
-        let o = env.step(rng.gen_range(0..spec.n_actions)).map_err(crate::envs::EnvError::from)?;
-        frames.push(env.obs().to_vec());
+        let o = env.step(&[rng.gen_range(0..n_actions) as f64])?;
+        frames.push(env.observation().pixels().unwrap_or(&[]).to_vec());
         if o.terminated || o.truncated {
-            env.reset(None).map_err(crate::envs::EnvError::from)?;
+            env.reset(None)?;
         }
     }
-    let frame = crate::nn::ImageShape { height: spec.height, width: spec.width, channels: 3 };
-    let mut net = PixelOptionCriticNet::<f32>::new(frame, &CnnSpec::atari(), spec.n_actions, num_options, &[64, 64], &mut rng)
+    let frame = spec.frame().unwrap_or(crate::nn::ImageShape { height: 0, width: 0, channels: 3 });
+    let mut net = PixelOptionCriticNet::<f32>::new(frame, &CnnSpec::atari(), n_actions, num_options, &[64, 64], &mut rng)
         .map_err(crate::algo::learner::TrainError::from)?;
     let mut out = ActOutputs::with_dist(num_options, net.action_dist());
     let t = Instant::now();
@@ -150,15 +152,15 @@ pub fn train_rows(
 ) -> Result<Vec<PixelTrainRow>, crate::bench::train::TrainBenchError> {
     let env_us = {
         let mut env = make_pixel_env(task, MiniWorldConfig::default()).map_err(crate::envs::EnvError::from)?;
-        let n = env.spec().n_actions;
+        let n = env.spec().actions.head_width();
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        env.reset(Some(seed)).map_err(crate::envs::EnvError::from)?;
+        env.reset(Some(seed))?;
         let steps = 2000;
         let t = Instant::now();
         for _ in 0..steps {
-            let o = env.step(rng.gen_range(0..n)).map_err(crate::envs::EnvError::from)?;
+            let o = env.step(&[rng.gen_range(0..n) as f64])?;
             if o.terminated || o.truncated {
-                env.reset(None).map_err(crate::envs::EnvError::from)?;
+                env.reset(None)?;
             }
         }
         t.elapsed().as_secs_f64() * 1e6 / steps as f64

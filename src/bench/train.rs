@@ -7,7 +7,7 @@
 //! that peak RSS belongs to one configuration.
 use crate::algo::config::{Algo, TrainConfig};
 use crate::algo::learner::{Learner, TrainError};
-use crate::envs::{make, make_task, EnvError, EnvOptions};
+use crate::envs::{make, EnvError, EnvOptions};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -71,7 +71,7 @@ pub fn physics(task: &str, steps: usize, seed: u64) -> Result<TrainMeasurement, 
     let mut env = make(task, &EnvOptions::default())?;
     let spec = env.spec().clone();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut a = vec![0.0; spec.act_dim];
+    let mut a = vec![0.0; spec.act_dim()];
     env.reset(Some(seed))?;
     let t = Instant::now();
     for _ in 0..steps {
@@ -111,7 +111,7 @@ pub fn training(
         cfg.precision = p;
     }
     cfg.total_steps = iterations * cfg.steps_per_iteration as u64;
-    let env = make_task(task, &EnvOptions::default())?;
+    let env = make(task, &EnvOptions::default())?;
     let mut learner = Learner::new(cfg, env)?;
     let (mut rollout_s, mut update_s, mut update_flops, mut env_s) = (0.0, 0.0, 0.0, 0.0);
     let t = Instant::now();

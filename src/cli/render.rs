@@ -3,8 +3,8 @@
 //! PNG, for a person to look at.
 use super::CliResult;
 use crate::algo::seeding::{env_seed, stream_rng, RngStream};
-use crate::envs::miniworld::{Action, ActionSet, MiniWorldConfig, PixelEnv, PlacementVersion};
-use crate::envs::{make_pixel_env, PIXEL_TASK_NAMES};
+use crate::envs::miniworld::{Action, ActionSet, MiniWorldConfig, PlacementVersion};
+use crate::envs::{make_pixel_env, Task, PIXEL_TASK_NAMES};
 use crate::video::canvas::Canvas;
 use clap::Args;
 use rand::Rng;
@@ -84,7 +84,7 @@ pub fn run(args: RenderArgs) -> CliResult {
         ..MiniWorldConfig::default()
     };
     let mut env = make_pixel_env(&args.task, config)?;
-    let n = env.spec().n_actions;
+    let n = env.spec().actions.head_width();
     let actions: Vec<usize> = match args.steps {
         Some(steps) => {
             let mut rng = stream_rng(args.seed, RngStream::Actions);
@@ -97,7 +97,7 @@ pub fn run(args: RenderArgs) -> CliResult {
     let mut total = 0.0;
     let mut ended = None;
     for (i, &a) in actions.iter().enumerate() {
-        let out = env.step(a)?;
+        let out = env.step(&[a as f64])?;
         total += out.reward;
         if out.terminated || out.truncated {
             ended = Some((i + 1, out.terminated, out.truncated));
@@ -105,7 +105,8 @@ pub fn run(args: RenderArgs) -> CliResult {
         }
     }
     let spec = env.spec().clone();
-    write_png(&args.out, spec.width, spec.height, env.obs(), usize::from(args.scale))?;
+    let (width, height) = spec.frame().map_or((0, 0), |f| (f.width, f.height));
+    write_png(&args.out, width, height, env.observation().pixels().unwrap_or(&[]), usize::from(args.scale))?;
     let s = env.state();
     println!("task {} | root seed {} -> reset seed {} | {}", spec.name, args.seed, reset_seed, env.renderer_description());
     println!(
@@ -121,7 +122,7 @@ pub fn run(args: RenderArgs) -> CliResult {
     if let Some((at, terminated, truncated)) = ended {
         println!("the episode ended at step {at} (terminated {terminated}, truncated {truncated}); later actions were not taken");
     }
-    println!("wrote {} ({}x{} observation, scale {})", args.out.display(), spec.width, spec.height, args.scale);
+    println!("wrote {} ({}x{} observation, scale {})", args.out.display(), width, height, args.scale);
     if let Some(top) = &args.top {
         let rgb = env.top_view()?;
         write_png(top, args.top_size.0, args.top_size.1, &rgb, 1)?;

@@ -1,6 +1,6 @@
 //! `mujoco-train replay <task> --actions FILE.csv [--exact-start | --seed N]`.
 use super::CliResult;
-use crate::envs::{make, EnvOptions};
+use crate::envs::{kind_of, make, EnvError, EnvOptions, TaskKind, TASK_NAMES};
 use crate::replay::{read_actions_csv, replay, ReplayError, Start};
 use clap::Args;
 use std::path::PathBuf;
@@ -29,8 +29,12 @@ pub struct ReplayArgs {
 
 /// Runs `replay`.
 pub fn run(args: ReplayArgs) -> CliResult {
+    if kind_of(&args.task).is_none_or(TaskKind::observes_pixels) {
+        // Replays compare physics (qpos, qvel) with another implementation: physics tasks only.
+        return Err(EnvError::UnknownTask { name: args.task, valid: TASK_NAMES.join(", ") }.into());
+    }
     let mut env = make(&args.task, &EnvOptions { contact_forces: args.contact_forces, model_path: args.model, ..Default::default() })?;
-    let actions = read_actions_csv(&args.actions, env.spec().act_dim)?;
+    let actions = read_actions_csv(&args.actions, env.spec().act_dim())?;
     let start = if args.exact_start { Start::Exact } else { Start::Seeded(args.seed) };
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());

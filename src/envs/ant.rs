@@ -1,6 +1,7 @@
 //! Ant-v4 (locomotion-tasks.md §2.4): walk forward in x; optional contact forces.
 use super::core::{alive_reward, expect_sizes, put, put_clipped, sum_squares, TaskRules};
 use super::{EnvError, Noise, RewardTerm};
+use super::shot::Shot;
 use crate::mujoco::{Data, Model, ObjKind};
 
 const CTRL_COST_WEIGHT: f64 = 0.5;
@@ -82,5 +83,9 @@ impl TaskRules for Ant {
     }
     fn reset_noise(&self) -> (Noise, Noise) {
         (Noise::Uniform(0.1), Noise::Normal(0.1))
+    }
+    /// The ant walks in the plane: seen from behind-left and above, so its legs do not hide each other.
+    fn shot(&self) -> Shot {
+        Shot::Tracking { body: "torso", distance: 5.0, azimuth_deg: 45.0, elevation_deg: -35.0, lookat_z: 0.5 }
     }
 }

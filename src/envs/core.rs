@@ -1,8 +1,13 @@
 //! The mechanics shared by the locomotion tasks (locomotion-tasks.md §1): model load, frame
-//! skip, `mj_rnePostConstraint`, reset noise, time limit. Each task supplies its [`TaskRules`].
+//! skip, `mj_rnePostConstraint`, reset noise, time limit. Each task supplies its [`TaskRules`]
+//! (the building block of one file per task); [`LocomotionEnv`] is the [`Task`] over them.
 use super::error::EnvError;
 use super::noise::Noise;
-use super::{Env, EnvSpec, EnvState, RewardTerm, StepOutcome};
+use super::registry::TaskKind;
+use super::shot::Shot;
+use super::task::{physics_snapshot, planar_position, ObsRef, ObsShape, Snapshot, Task, TaskSpec};
+use super::{EnvState, RewardTerm, StepOutcome};
+use crate::nn::ActionDist;
 use crate::mujoco::{Data, Model, PhysicsState};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -35,6 +40,8 @@ pub trait TaskRules: Send + 'static {
     fn terminated(&self, data: &Data) -> bool;
     /// Reset noise for (qpos, qvel).
     fn reset_noise(&self) -> (Noise, Noise);
+    /// The camera its video is filmed from.
+    fn shot(&self) -> Shot;
 }
 
 /// Sum of squares of the action (the control cost's core; Gym uses the raw, unclipped action).
@@ -53,7 +60,7 @@ pub fn alive_reward(forward: f64, healthy: f64, ctrl_cost: f64, terms: &mut Vec<
 pub struct LocomotionEnv<R: TaskRules> {
     rules: R,
     data: Data,
-    spec: EnvSpec,
+    spec: TaskSpec,
     obs: Vec<f64>,
     /// `forward_position` as the last reset or step left the data (the next step's "before").
     position: f64,
@@ -61,7 +68,7 @@ pub struct LocomotionEnv<R: TaskRules> {
     elapsed: usize,
     total_steps: u64,
     needs_reset: bool,
-    /// The geom named `floor`, if the model has one (for [`Env::airborne`]).
+    /// The geom named `floor`, if the model has one (for [`Task::airborne`]).
     floor: Option<usize>,
 }
 
@@ -102,16 +109,17 @@ impl<R: TaskRules> LocomotionEnv<R> {
     pub fn with_model(mut rules: R, model: Arc<Model>) -> Result<Self, EnvError> {
         rules.bind(&model)?;
         let range = model.actuator_ctrlrange();
-        let spec = EnvSpec {
+        let spec = TaskSpec {
             name: rules.name().to_string(),
-            obs_dim: rules.obs_dim(&model),
-            act_dim: model.nu(),
+            kind: TaskKind::Locomotion,
+            obs: ObsShape::Vector(rules.obs_dim(&model)),
+            actions: ActionDist::Gaussian { act_dim: model.nu() },
             action_low: range.chunks(2).map(|r| r[0]).collect(),
             action_high: range.chunks(2).map(|r| r[1]).collect(),
             max_episode_steps: MAX_EPISODE_STEPS,
-            dt: model.timestep() * rules.frame_skip() as f64,
+            dt: Some(model.timestep() * rules.frame_skip() as f64),
         };
-        let obs = vec![0.0; spec.obs_dim];
+        let obs = vec![0.0; spec.obs_dim()];
         let floor = model.id(crate::mujoco::ObjKind::Geom, "floor").ok();
         let data = Data::new(model)?;
         Ok(LocomotionEnv {
@@ -132,7 +140,7 @@ impl<R: TaskRules> LocomotionEnv<R> {
     /// episode must be reset afterwards. The reset-noise RNG stream carries on.
     pub fn replace_model(&mut self, model: Arc<Model>) -> Result<(), EnvError> {
         self.rules.bind(&model)?;
-        if self.rules.obs_dim(&model) != self.spec.obs_dim || model.nu() != self.spec.act_dim {
+        if self.rules.obs_dim(&model) != self.spec.obs_dim() || model.nu() != self.spec.act_dim() {
             return Err(EnvError::ModelMismatch {
                 task: self.rules.name(),
                 origin: model.origin().to_string(),
@@ -159,9 +167,9 @@ impl<R: TaskRules> LocomotionEnv<R> {
         self.total_steps
     }
 
-    /// The simulation data (read-only), e.g. for benchmarks and tests.
-    pub fn data(&self) -> &Data {
-        &self.data
+    /// Marks the task as a kind built on the locomotion mechanics (the obstacle tasks).
+    pub(crate) fn set_kind(&mut self, kind: TaskKind) {
+        self.spec.kind = kind;
     }
 
     /// The saved state (see [`LocomotionState`]).
@@ -184,8 +192,8 @@ impl<R: TaskRules> LocomotionEnv<R> {
         if s.task != self.spec.name {
             return Err(mismatch(format!("it was saved by task {}", s.task)));
         }
-        if s.obs.len() != self.spec.obs_dim {
-            return Err(mismatch(format!("its observation has {} values, the task {}", s.obs.len(), self.spec.obs_dim)));
+        if s.obs.len() != self.spec.obs_dim() {
+            return Err(mismatch(format!("its observation has {} values, the task {}", s.obs.len(), self.spec.obs_dim())));
         }
         self.data.restore_physics_state(&s.physics)?;
         self.obs.copy_from_slice(&s.obs);
@@ -197,14 +205,19 @@ impl<R: TaskRules> LocomotionEnv<R> {
         Ok(())
     }
 
-    fn finish_reset(&mut self) -> Result<&[f64], EnvError> {
+    /// Control interval (s): timestep × frame skip of the model the task was made on.
+    fn dt(&self) -> f64 {
+        self.spec.dt.unwrap_or(f64::NAN)
+    }
+
+    fn finish_reset(&mut self) -> Result<ObsRef<'_>, EnvError> {
         // Gym's set_state: copy qpos/qvel, then mj_forward; the observation reads that data.
         self.data.forward()?;
         self.rules.observe(&self.data, &mut self.obs);
         self.position = self.rules.forward_position(&self.data);
         self.elapsed = 0;
         self.needs_reset = false;
-        Ok(&self.obs)
+        Ok(ObsRef::Vector(&self.obs))
     }
 
     fn simulate(&mut self, action: &[f64]) -> Result<(), EnvError> {
@@ -218,17 +231,17 @@ impl<R: TaskRules> LocomotionEnv<R> {
     }
 }
 
-impl<R: TaskRules> Env for LocomotionEnv<R> {
+impl<R: TaskRules> Task for LocomotionEnv<R> {
     fn airborne(&self) -> Option<bool> {
         let floor = self.floor?;
         Some(!self.data.contact_geoms().any(|(a, b)| a == floor || b == floor))
     }
 
-    fn spec(&self) -> &EnvSpec {
+    fn spec(&self) -> &TaskSpec {
         &self.spec
     }
 
-    fn reset(&mut self, seed: Option<u64>) -> Result<&[f64], EnvError> {
+    fn reset(&mut self, seed: Option<u64>) -> Result<ObsRef<'_>, EnvError> {
         if let Some(s) = seed {
             self.rng = ChaCha8Rng::seed_from_u64(s);
         }
@@ -241,7 +254,7 @@ impl<R: TaskRules> Env for LocomotionEnv<R> {
         self.finish_reset()
     }
 
-    fn reset_exact(&mut self) -> Result<&[f64], EnvError> {
+    fn reset_exact(&mut self) -> Result<ObsRef<'_>, EnvError> {
         self.data.reset();
         self.finish_reset()
     }
@@ -256,7 +269,7 @@ impl<R: TaskRules> Env for LocomotionEnv<R> {
         self.total_steps += 1;
         let after = self.rules.forward_position(&self.data);
         self.position = after;
-        let velocity = (after - before) / self.spec.dt;
+        let velocity = (after - before) / self.dt();
         let mut terms = Vec::with_capacity(4);
         let reward = self.rules.reward(velocity, action, &self.data, &mut terms);
         let terminated = self.rules.terminated(&self.data);
@@ -267,17 +280,20 @@ impl<R: TaskRules> Env for LocomotionEnv<R> {
         Ok(StepOutcome { reward, terminated, truncated, terms })
     }
 
-    fn obs(&self) -> &[f64] {
-        &self.obs
+    fn observation(&self) -> ObsRef<'_> {
+        ObsRef::Vector(&self.obs)
     }
-    fn qpos(&self) -> &[f64] {
-        self.data.qpos()
+    fn physics(&self) -> Option<&Data> {
+        Some(&self.data)
     }
-    fn qvel(&self) -> &[f64] {
-        self.data.qvel()
+    fn agent_position(&self) -> [f64; 2] {
+        planar_position(&self.data)
     }
-    fn model(&self) -> &Arc<Model> {
-        self.data.model()
+    fn snapshot(&self) -> Snapshot {
+        physics_snapshot(&self.data)
+    }
+    fn shot(&self) -> Option<Shot> {
+        Some(self.rules.shot())
     }
     fn save_state(&self) -> Result<EnvState, EnvError> {
         Ok(EnvState::Locomotion(self.save()))
@@ -294,10 +310,10 @@ impl<R: TaskRules> Env for LocomotionEnv<R> {
 
 /// Refuses an action of the wrong length, a NaN or infinite action (before anything is
 /// simulated), and a step outside an episode.
-pub(crate) fn check_action(spec: &EnvSpec, needs_reset: bool, action: &[f64]) -> Result<(), EnvError> {
+pub(crate) fn check_action(spec: &TaskSpec, needs_reset: bool, action: &[f64]) -> Result<(), EnvError> {
     let task = || spec.name.clone();
-    if action.len() != spec.act_dim {
-        return Err(EnvError::ActionLength { task: task(), expected: spec.act_dim, got: action.len() });
+    if action.len() != spec.act_dim() {
+        return Err(EnvError::ActionLength { task: task(), expected: spec.act_dim(), got: action.len() });
     }
     if let Some((index, &value)) = action.iter().enumerate().find(|(_, v)| !v.is_finite()) {
         return Err(EnvError::NonFiniteAction { task: task(), index, value });

@@ -70,9 +70,15 @@ pub enum EnvError {
         /// The task.
         task: String,
     },
-    /// The task does not implement saving its state (`Env::save_state`).
-    #[error("task {task} cannot save its state, so runs on it cannot checkpoint or evaluate on a copy (implement Env::save_state and Env::restore_state)")]
+    /// The task does not implement saving its state (`Task::save_state`).
+    #[error("task {task} cannot save its state, so runs on it cannot checkpoint or evaluate on a copy (implement Task::save_state and Task::restore_state)")]
     NoSavedState {
+        /// The task.
+        task: String,
+    },
+    /// `reset_exact` on a task without a reference pose (the pixel tasks).
+    #[error("task {task} has no reference pose to reset to exactly (only the physics tasks do); use reset")]
+    NoExactReset {
         /// The task.
         task: String,
     },

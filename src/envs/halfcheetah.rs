@@ -1,6 +1,7 @@
 //! HalfCheetah-v4 (locomotion-tasks.md §2.1): run forward; never terminates.
 use super::core::{expect_sizes, planar_obs_dim, planar_observe, sum_squares, TaskRules};
 use super::{EnvError, Noise, RewardTerm};
+use super::shot::Shot;
 use crate::mujoco::{Data, Model};
 
 /// Weight of the control cost.
@@ -46,5 +47,9 @@ impl TaskRules for HalfCheetah {
     }
     fn reset_noise(&self) -> (Noise, Noise) {
         (Noise::Uniform(0.1), Noise::Normal(0.1))
+    }
+    /// Gymnasium v4: distance 4 (which also shows the hurdle ~2 m ahead), look-at height 0.6.
+    fn shot(&self) -> Shot {
+        Shot::side(4.0, 0.6)
     }
 }

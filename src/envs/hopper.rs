@@ -1,6 +1,7 @@
 //! Hopper-v4 (locomotion-tasks.md §2.2): hop forward while healthy.
 use super::core::{alive_reward, expect_sizes, planar_obs_dim, planar_observe, sum_squares, TaskRules};
 use super::{EnvError, Noise, RewardTerm};
+use super::shot::Shot;
 use crate::mujoco::{Data, Model};
 
 const CTRL_COST_WEIGHT: f64 = 1e-3;
@@ -54,5 +55,9 @@ impl TaskRules for Hopper {
     }
     fn reset_noise(&self) -> (Noise, Noise) {
         (Noise::Uniform(5e-3), Noise::Uniform(5e-3))
+    }
+    /// Gymnasium v4: distance 3, look-at height 1.15, 20° above.
+    fn shot(&self) -> Shot {
+        Shot::side(3.0, 1.15)
     }
 }

@@ -1,6 +1,7 @@
 //! Humanoid-v4 (locomotion-tasks.md §2.5): walk forward (centre of mass) while upright.
 use super::core::{alive_reward, expect_sizes, put, sum_squares, TaskRules};
 use super::{EnvError, Noise, RewardTerm};
+use super::shot::Shot;
 use crate::mujoco::{Data, Model};
 
 const FORWARD_REWARD_WEIGHT: f64 = 1.25;
@@ -55,5 +56,9 @@ impl TaskRules for Humanoid {
     }
     fn reset_noise(&self) -> (Noise, Noise) {
         (Noise::Uniform(0.01), Noise::Uniform(0.01))
+    }
+    /// Distance 4, look-at height 1.2.
+    fn shot(&self) -> Shot {
+        Shot::side(4.0, 1.2)
     }
 }

@@ -4,8 +4,12 @@
 //! so far stops paying (and no longer ends the episode).
 use super::noise::Noise;
 use super::transfer::{STEPS_PER_ITERATION, TMAZE_SWITCH_ITERATIONS};
-use super::{Env, EnvError, EnvOptions, EnvSpec, EnvState, StepOutcome, TaskSwitch};
+use super::registry::TaskKind;
+use super::shot::Shot;
+use super::task::{physics_snapshot, planar_position, ObsRef, ObsShape, Snapshot, Task, TaskSpec};
+use super::{EnvError, EnvOptions, EnvState, StepOutcome, TaskSwitch};
 use crate::mujoco::{Data, Model, ObjKind, PhysicsState};
+use crate::nn::ActionDist;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -26,6 +30,9 @@ pub const GOAL_NAMES: [&str; 2] = ["goal_right", "goal_left"];
 pub const GOAL_HALF_WIDTH: f64 = 0.1;
 /// Reward for reaching a rewarded goal.
 pub const GOAL_REWARD: f64 = 1.0;
+/// The camera of its video: straight down at the maze, which spans x ∈ [−0.42, 0.42],
+/// y ∈ [−0.22, 0.47] (`mjcf/tmaze.xml`).
+pub const TMAZE_SHOT: Shot = Shot::Top { centre: [0.0, 0.125, 0.0], distance: 1.0 };
 /// Reset noise U(−0.01, 0.01) on qpos and qvel.
 const RESET_NOISE: f64 = 0.01;
 /// qpos must equal the ball's world (x, y) to within this at the reference pose.
@@ -128,7 +135,7 @@ pub struct TMazeState {
 /// The TMaze task.
 pub struct TMaze {
     data: Data,
-    spec: EnvSpec,
+    spec: TaskSpec,
     obs: [f64; 2],
     rng: ChaCha8Rng,
     elapsed: usize,
@@ -155,14 +162,15 @@ impl TMaze {
         }
         let ball = model.id(ObjKind::Body, "ball")?;
         let range = model.actuator_ctrlrange();
-        let spec = EnvSpec {
+        let spec = TaskSpec {
             name: TMAZE_NAME.to_string(),
-            obs_dim: 2,
-            act_dim: 2,
+            kind: TaskKind::Maze,
+            obs: ObsShape::Vector(2),
+            actions: ActionDist::Gaussian { act_dim: 2 },
             action_low: range.chunks(2).map(|r| r[0]).collect(),
             action_high: range.chunks(2).map(|r| r[1]).collect(),
             max_episode_steps: TMAZE_MAX_EPISODE_STEPS,
-            dt: model.timestep() * TMAZE_FRAME_SKIP as f64,
+            dt: Some(model.timestep() * TMAZE_FRAME_SKIP as f64),
         };
         let mut data = Data::new(Arc::new(model))?;
         data.forward()?;
@@ -241,13 +249,13 @@ impl TMaze {
         });
     }
 
-    fn finish_reset(&mut self) -> Result<&[f64], EnvError> {
+    fn finish_reset(&mut self) -> Result<ObsRef<'_>, EnvError> {
         self.data.forward()?;
         self.observe();
         self.elapsed = 0;
         self.needs_reset = false;
         self.reached_this_episode = [false; 2];
-        Ok(&self.obs)
+        Ok(ObsRef::Vector(&self.obs))
     }
 
     fn observe(&mut self) {
@@ -263,12 +271,12 @@ impl TMaze {
     }
 }
 
-impl Env for TMaze {
-    fn spec(&self) -> &EnvSpec {
+impl Task for TMaze {
+    fn spec(&self) -> &TaskSpec {
         &self.spec
     }
 
-    fn reset(&mut self, seed: Option<u64>) -> Result<&[f64], EnvError> {
+    fn reset(&mut self, seed: Option<u64>) -> Result<ObsRef<'_>, EnvError> {
         if let Some(s) = seed {
             self.rng = ChaCha8Rng::seed_from_u64(s);
         }
@@ -279,7 +287,7 @@ impl Env for TMaze {
         self.finish_reset()
     }
 
-    fn reset_exact(&mut self) -> Result<&[f64], EnvError> {
+    fn reset_exact(&mut self) -> Result<ObsRef<'_>, EnvError> {
         self.apply_due_switch();
         self.data.reset();
         self.finish_reset()
@@ -314,17 +322,20 @@ impl Env for TMaze {
         Ok(StepOutcome { reward, terminated, truncated, terms: vec![("goal", reward)] })
     }
 
-    fn obs(&self) -> &[f64] {
-        &self.obs
+    fn observation(&self) -> ObsRef<'_> {
+        ObsRef::Vector(&self.obs)
     }
-    fn qpos(&self) -> &[f64] {
-        self.data.qpos()
+    fn physics(&self) -> Option<&Data> {
+        Some(&self.data)
     }
-    fn qvel(&self) -> &[f64] {
-        self.data.qvel()
+    fn agent_position(&self) -> [f64; 2] {
+        planar_position(&self.data)
     }
-    fn model(&self) -> &Arc<Model> {
-        self.data.model()
+    fn snapshot(&self) -> Snapshot {
+        physics_snapshot(&self.data)
+    }
+    fn shot(&self) -> Option<Shot> {
+        Some(TMAZE_SHOT)
     }
     fn take_task_switch(&mut self) -> Option<TaskSwitch> {
         self.pending.take()

@@ -9,7 +9,10 @@
 use super::core::{LocomotionEnv, TaskRules};
 use super::halfcheetah::HalfCheetah;
 use super::hopper::Hopper;
-use super::{Env, EnvError, EnvOptions, EnvSpec, EnvState, StepOutcome, TaskSwitch};
+use super::registry::TaskKind;
+use super::shot::Shot;
+use super::task::{ObsRef, Snapshot, Task, TaskSpec};
+use super::{EnvError, EnvOptions, EnvState, StepOutcome, TaskSwitch};
 use crate::mujoco::{Data, Model, ObjKind};
 use serde::{Deserialize, Serialize};
 use serde_json::json;
@@ -152,6 +155,7 @@ impl TransferSwitch {
         if after_iterations.is_none() && obstacle.is_none() {
             return Ok(None);
         }
+        let entry = super::registry::find(task);
         let Some(mut switch) = TransferSwitch::default_for(task) else {
             return Err(bad_option(
                 task,
@@ -163,23 +167,19 @@ impl TransferSwitch {
             switch.switch_after_steps = n * steps_per_iteration as u64;
         }
         if let Some((before, after)) = obstacle {
-            switch.obstacle = Some(match task {
-                "halfcheetah-hurdle" => ObstacleChange::HurdleHeight { before, after },
-                "hopper-icewall" => ObstacleChange::IceWallCentreX { before, after },
-                _ => return Err(bad_option(task, "obstacle_before", "only halfcheetah-hurdle and hopper-icewall have an obstacle")),
+            switch.obstacle = Some(match entry.and_then(|e| e.switch?.obstacle) {
+                Some(ObstacleTask::HalfCheetahHurdle) => ObstacleChange::HurdleHeight { before, after },
+                Some(ObstacleTask::HopperIceWall) => ObstacleChange::IceWallCentreX { before, after },
+                None => return Err(bad_option(task, "obstacle_before", "only halfcheetah-hurdle and hopper-icewall have an obstacle")),
             });
         }
         Ok(Some(switch))
     }
 
-    /// The spec's switch of a transfer task (`None` if `task` is not one).
+    /// The spec's switch of a transfer task, as its registry entry says (`None` if `task` is
+    /// not one).
     pub fn default_for(task: &str) -> Option<TransferSwitch> {
-        let iterations = match task {
-            "halfcheetah-hurdle" => HURDLE_SWITCH_ITERATIONS,
-            "hopper-icewall" => ICE_WALL_SWITCH_ITERATIONS,
-            "tmaze" => TMAZE_SWITCH_ITERATIONS,
-            _ => return None,
-        };
+        let iterations = super::registry::find(task)?.switch?.after_iterations;
         Some(TransferSwitch { switch_after_steps: iterations * STEPS_PER_ITERATION, obstacle: None })
     }
 }
@@ -407,6 +407,9 @@ impl TaskRules for ObstacleRules {
     fn reset_noise(&self) -> (super::Noise, super::Noise) {
         self.base.reset_noise()
     }
+    fn shot(&self) -> Shot {
+        self.base.shot()
+    }
 }
 
 /// A locomotion task with a world-fixed box whose geometry changes once, between episodes.
@@ -438,14 +441,11 @@ impl ObstacleEnv {
         };
         let after_model = task.model(&schedule.after)?;
         let before_model = task.model(&schedule.before)?;
-        let inner = LocomotionEnv::with_model(rules, before_model.clone())?;
+        let mut inner = LocomotionEnv::with_model(rules, before_model.clone())?;
+        inner.set_kind(TaskKind::Obstacle);
         Ok(ObstacleEnv { task, schedule, before_model, after_model, inner, switched: false, pending: None })
     }
 
-    /// The simulation data (read-only).
-    pub fn data(&self) -> &Data {
-        self.inner.data()
-    }
     /// The obstacle currently in the model.
     pub fn obstacle(&self) -> &BoxObstacle {
         if self.switched {
@@ -453,6 +453,10 @@ impl ObstacleEnv {
         } else {
             &self.schedule.before
         }
+    }
+    /// The simulation (on the model before or after the switch).
+    fn data(&self) -> &Data {
+        self.inner.physics().expect("a locomotion task has a simulation")
     }
     /// Whether the switch has been applied.
     pub fn switched(&self) -> bool {
@@ -464,7 +468,7 @@ impl ObstacleEnv {
     }
     /// x of the point the sensor measures from.
     pub fn sensor_reference_x(&self) -> f64 {
-        self.inner.rules().sensor_reference_x(self.inner.data())
+        self.inner.rules().sensor_reference_x(self.data())
     }
 
     /// Puts the model (and the sensor's obstacle) before or after the switch.
@@ -503,32 +507,35 @@ impl ObstacleEnv {
     }
 }
 
-impl Env for ObstacleEnv {
-    fn spec(&self) -> &EnvSpec {
+impl Task for ObstacleEnv {
+    fn spec(&self) -> &TaskSpec {
         self.inner.spec()
     }
-    fn reset(&mut self, seed: Option<u64>) -> Result<&[f64], EnvError> {
+    fn reset(&mut self, seed: Option<u64>) -> Result<ObsRef<'_>, EnvError> {
         self.apply_due_switch()?;
         self.inner.reset(seed)
     }
-    fn reset_exact(&mut self) -> Result<&[f64], EnvError> {
+    fn reset_exact(&mut self) -> Result<ObsRef<'_>, EnvError> {
         self.apply_due_switch()?;
         self.inner.reset_exact()
     }
     fn step(&mut self, action: &[f64]) -> Result<StepOutcome, EnvError> {
         self.inner.step(action)
     }
-    fn obs(&self) -> &[f64] {
-        self.inner.obs()
+    fn observation(&self) -> ObsRef<'_> {
+        self.inner.observation()
     }
-    fn qpos(&self) -> &[f64] {
-        self.inner.qpos()
+    fn physics(&self) -> Option<&Data> {
+        self.inner.physics()
     }
-    fn qvel(&self) -> &[f64] {
-        self.inner.qvel()
+    fn agent_position(&self) -> [f64; 2] {
+        self.inner.agent_position()
     }
-    fn model(&self) -> &Arc<Model> {
-        self.inner.model()
+    fn snapshot(&self) -> Snapshot {
+        self.inner.snapshot()
+    }
+    fn shot(&self) -> Option<Shot> {
+        self.inner.shot()
     }
     fn airborne(&self) -> Option<bool> {
         self.inner.airborne()

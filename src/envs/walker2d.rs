@@ -1,6 +1,7 @@
 //! Walker2d-v4 (locomotion-tasks.md §2.3): walk forward while healthy.
 use super::core::{alive_reward, expect_sizes, planar_obs_dim, planar_observe, sum_squares, TaskRules};
 use super::{EnvError, Noise, RewardTerm};
+use super::shot::Shot;
 use crate::mujoco::{Data, Model};
 
 const CTRL_COST_WEIGHT: f64 = 1e-3;
@@ -49,5 +50,9 @@ impl TaskRules for Walker2d {
     }
     fn reset_noise(&self) -> (Noise, Noise) {
         (Noise::Uniform(5e-3), Noise::Uniform(5e-3))
+    }
+    /// Distance 3 (Gymnasium v4 says 4; closer so the thin legs read at 480×360), look-at height 1.15.
+    fn shot(&self) -> Shot {
+        Shot::side(3.0, 1.15)
     }
 }

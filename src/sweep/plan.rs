@@ -157,7 +157,7 @@ pub fn plan(e: &Experiment) -> Result<Vec<RunPlan>, SweepError> {
                         settings: described(),
                     })?;
                     if !tasks_built.iter().any(|(t, o)| t == task && *o == env_options) {
-                        crate::envs::make_task(task, &env_options).map_err(|err| SweepError::BadRun {
+                        crate::envs::make(task, &env_options).map_err(|err| SweepError::BadRun {
                             file: e.file.clone(),
                             run: name.clone(),
                             reason: err.to_string(),

@@ -23,7 +23,7 @@ pub fn record_path(folder: &RunFolder) -> PathBuf {
 /// What a compact record of a run of `task` keeps: episodes only for the goal tasks, whose
 /// success rate is computed from them.
 pub fn record_options(task: &str) -> CompactOptions {
-    CompactOptions { keep_episodes: crate::envs::is_pixel_task(task) }
+    CompactOptions { keep_episodes: crate::envs::kind_of(task).is_some_and(crate::envs::TaskKind::reports_success) }
 }
 
 /// The first part of the run's log in its folder (`<stem>.mcap`, the stem its checkpoint names).

@@ -15,7 +15,7 @@ use crate::algo::config::TrainConfig;
 use crate::algo::learner::{Learner, TrainError};
 use crate::algo::seeding::RngStream;
 use crate::checkpoint::{self, Checkpoint, CheckpointError, CheckpointHeader, RunSpec};
-use crate::envs::{make_task, EnvError, EnvOptions, ObsShape, Task};
+use crate::envs::{make, EnvError, EnvOptions, ObsShape, Task};
 use crate::log::messages::{EvalEpisodeRecord, Event, EventKind, IterationMetrics, TrajectoryRecord};
 use crate::log::naming::{part_file_stem, run_file_stem, split_part_file_name, unix_time_ns, utc_iso8601};
 use crate::log::provenance::Provenance;
@@ -263,10 +263,10 @@ pub fn run_request(req: &RunRequest, stop: &dyn StopSource) -> Result<RunSummary
         Continue::From(loaded) => Some(*loaded),
         Continue::Fresh => None,
     };
-    let env = make_task(&cfg.task, &req.env_options)?;
+    let env = make(&cfg.task, &req.env_options)?;
     let metadata = task_metadata(env.as_ref(), &req.env_options);
     let mut eval_env = match req.eval {
-        Some(e) if e.every > 0 && e.episodes > 0 => Some((e, make_task(&cfg.task, &req.env_options)?)),
+        Some(e) if e.every > 0 && e.episodes > 0 => Some((e, make(&cfg.task, &req.env_options)?)),
         _ => None,
     };
     let stem = resume
@@ -535,8 +535,8 @@ fn rng_metadata(seed: u64) -> BTreeMap<String, String> {
 
 fn task_metadata(env: &dyn Task, options: &EnvOptions) -> BTreeMap<String, String> {
     let mut m = BTreeMap::new();
-    m.insert("name".into(), env.task_name().to_string());
-    match env.obs_shape() {
+    m.insert("name".into(), env.spec().name.clone());
+    match env.spec().obs {
         ObsShape::Vector(d) => {
             m.insert("obs_dim".into(), d.to_string());
         }
@@ -545,7 +545,7 @@ fn task_metadata(env: &dyn Task, options: &EnvOptions) -> BTreeMap<String, Strin
             m.insert("frame".into(), format!("{}x{}x{} u8", f.width, f.height, f.channels));
         }
     }
-    match env.action_dist() {
+    match env.spec().actions {
         crate::nn::ActionDist::Gaussian { act_dim } => {
             m.insert("act_dim".into(), act_dim.to_string());
         }
@@ -555,10 +555,10 @@ fn task_metadata(env: &dyn Task, options: &EnvOptions) -> BTreeMap<String, Strin
             m.insert("action_set".into(), options.pixel_actions.as_str().to_string());
         }
     }
-    if let Some(dt) = env.control_dt() {
+    if let Some(dt) = env.spec().dt {
         m.insert("dt".into(), dt.to_string());
     }
-    m.insert("max_episode_steps".into(), env.max_episode_steps().to_string());
+    m.insert("max_episode_steps".into(), env.spec().max_episode_steps.to_string());
     m.insert("contact_forces".into(), options.contact_forces.to_string());
     m.insert("model".into(), options.model_path.as_ref().map_or_else(|| "built-in".to_string(), |p| p.display().to_string()));
     if let Some(t) = &options.transfer {

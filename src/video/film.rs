@@ -4,15 +4,15 @@ use super::canvas::{option_rgb, HIGHLIGHT, INK, PAPER};
 use super::encode::{create_output, FrameSink, GifSink, Mp4Sink, VideoFormat};
 use super::error::VideoError;
 use super::filmstrip::{self, FilmstripPick, FilmstripText};
-use super::load::{load_checkpoint, policy_and_env, FilmedTask};
+use super::load::{load_checkpoint, policy_and_env};
 use super::overlay::{self, FrameInfo, FUTURE, REPICK_TICK};
 use super::policy::Sampled;
-use super::trace::{record_episodes, EpisodeTrace, Mark, Recordable};
+use super::trace::{record_episodes, EpisodeTrace, Mark};
 use super::view::{default_size, view_for};
 use crate::algo::evaluate::{Deterministic, EpisodeStepper};
 use crate::algo::learner::Learner;
 use crate::algo::seeding::eval_seed;
-use crate::envs::{is_pixel_task, ALL_TASK_NAMES};
+use crate::envs::{kind_of, Task, TaskKind, ALL_TASK_NAMES};
 use std::path::{Path, PathBuf};
 
 /// Playback rate the default frame stride aims at (frames per second, at most).
@@ -125,7 +125,7 @@ pub fn video_tasks() -> Vec<&'static str> {
 
 /// The kind of a task, as errors name it.
 fn kind(task: &str) -> &'static str {
-    if is_pixel_task(task) {
+    if kind_of(task).is_some_and(TaskKind::observes_pixels) {
         "pixel"
     } else {
         "MuJoCo"
@@ -215,19 +215,16 @@ fn film(
     loaded: &crate::checkpoint::Loaded,
 ) -> Result<VideoSummary, VideoError> {
     let c = &loaded.checkpoint;
-    let (mut learner, env) = policy_and_env(loaded)?;
+    let (mut learner, mut env) = policy_and_env(loaded)?;
     let seed = req.seed.unwrap_or(c.spec.config.seed);
     let reset_seed = eval_seed(seed, c.header.iteration);
     let k = learner.config().num_options;
-    let task_dt = env.task().control_dt();
-    let episodes = match env {
-        FilmedTask::Mujoco(mut e) => record(req, &mut learner, &mut e, seed, reset_seed)?,
-        FilmedTask::Pixels(mut e) => record(req, &mut learner, e.as_mut(), seed, reset_seed)?,
-    };
+    let task_dt = env.spec().dt;
+    let episodes = record(req, &mut learner, env.as_mut(), seed, reset_seed)?;
     let dt = task_dt.unwrap_or(PIXEL_STEP_S);
     let every = req.every.unwrap_or_else(|| default_every(dt)).max(1);
     let (w, h) = req.size;
-    let mut view = view_for(&req.task, &c.spec.env_options, w, h)?;
+    let mut view = view_for(env.as_ref(), &c.spec.env_options, w, h)?;
     let frame_size = overlay::frame_size(w, h);
     // GIF delays are whole centiseconds, and browsers play delays below 2 cs slowly.
     let delay_cs = (100.0 * every as f64 * dt).round().max(2.0) as u16;
@@ -306,10 +303,10 @@ fn film(
 }
 
 /// Runs the request's episodes of the learner's policy (sampled or deterministic) on `env`.
-fn record<E: Recordable>(
+fn record(
     req: &VideoRequest,
     learner: &mut Learner,
-    env: &mut E,
+    env: &mut dyn Task,
     seed: u64,
     reset_seed: u64,
 ) -> Result<Vec<EpisodeTrace>, VideoError> {

@@ -4,9 +4,7 @@
 use super::error::VideoError;
 use crate::algo::learner::Learner;
 use crate::checkpoint::{decode, find_run_stem, load_latest, CheckpointError, Loaded};
-use crate::envs::make_pixel_env;
-use crate::envs::miniworld::MiniWorldEnv;
-use crate::envs::{is_pixel_task, make, make_task, pixel_task_config, Env, Task};
+use crate::envs::{make, Task};
 use std::path::Path;
 
 /// Reads the checkpoint at `path`: a `.ckpt` file, or a run folder holding one run.
@@ -22,39 +20,14 @@ pub fn load_checkpoint(path: &Path) -> Result<Loaded, VideoError> {
     Ok(Loaded { checkpoint: decode(path, &bytes)?, path: path.to_path_buf(), fell_back: None })
 }
 
-/// The task instance a video's episodes run on, by kind (each records its own states).
-pub enum FilmedTask {
-    /// A MuJoCo task (locomotion, transfer, TMaze).
-    Mujoco(Box<dyn Env>),
-    /// A MiniWorld pixel task (boxed: it holds its renderer and buffers).
-    Pixels(Box<MiniWorldEnv>),
-}
-
-impl FilmedTask {
-    /// The task as the policy drives it.
-    pub fn task(&self) -> &dyn Task {
-        match self {
-            FilmedTask::Mujoco(e) => e,
-            FilmedTask::Pixels(e) => e.as_ref(),
-        }
-    }
-}
-
 /// The checkpoint's learner, and a separate instance of its task put in the state the training
 /// env was in (a transfer task's obstacle or goals, a pixel task's RNG stream), as the
 /// evaluation does.
-pub fn policy_and_env(loaded: &Loaded) -> Result<(Learner, FilmedTask), VideoError> {
+pub fn policy_and_env(loaded: &Loaded) -> Result<(Learner, Box<dyn Task>), VideoError> {
     let c = &loaded.checkpoint;
     let (task, options) = (&c.spec.config.task, &c.spec.env_options);
-    let learner = Learner::from_state(c.spec.config.clone(), make_task(task, options)?, &c.learner)?;
-    let mut env = if is_pixel_task(task) {
-        FilmedTask::Pixels(Box::new(make_pixel_env(task, pixel_task_config(task, options)?).map_err(crate::envs::EnvError::from)?))
-    } else {
-        FilmedTask::Mujoco(make(task, options)?)
-    };
-    match &mut env {
-        FilmedTask::Mujoco(e) => e.restore_task_state(&c.learner.collector.env)?,
-        FilmedTask::Pixels(e) => e.restore_task_state(&c.learner.collector.env)?,
-    }
+    let learner = Learner::from_state(c.spec.config.clone(), make(task, options)?, &c.learner)?;
+    let mut env = make(task, options)?;
+    env.restore_state(&c.learner.collector.env)?;
     Ok((learner, env))
 }

@@ -7,9 +7,10 @@
 //! [`EpisodeStepper`](crate::algo::evaluate::EpisodeStepper), deterministic or [`policy::Sampled`]);
 //! [`shot`] and [`view`] turn a recorded state into a picture; [`overlay`] and [`filmstrip`]
 //! compose frames and panels on a [`canvas`]; [`encode`] writes them; [`film`] ties it together.
-//! A pixel task differs only in what a trace keeps of a state ([`trace::Recordable`]: the
-//! observation the network got and the world's state, instead of `qpos`) and in its view
-//! ([`view::PixelView`]: the agent's view enlarged beside the world from above); the stepper,
+//! What differs between tasks is asked of the task ([`crate::envs::Task`]): what a trace keeps
+//! of a state (its [`Snapshot`](crate::envs::Snapshot): `qpos`, or a pixel task's observation
+//! and world state) and how it is filmed (its [`Shot`](shot::Shot), or a pixel task's
+//! [`view::PixelView`]: the agent's view enlarged beside the world from above); the stepper,
 //! policies, overlay, filmstrip and encoders are the same code.
 //!
 //! Decisions the issue left open:
@@ -45,7 +46,7 @@ pub mod ground;
 pub mod load;
 pub mod overlay;
 pub mod policy;
-pub mod shot;
+pub use crate::envs::shot;
 pub mod trace;
 pub mod view;
 

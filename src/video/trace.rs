@@ -9,8 +9,8 @@
 //! and o_t was picked there (it may be o_{t−1} again).
 use super::error::VideoError;
 use crate::algo::evaluate::{EpisodeStepper, OptionRule};
-use crate::envs::miniworld::{MiniWorldEnv, MiniWorldState, PixelEnv};
-use crate::envs::{Env, Task};
+use crate::envs::miniworld::MiniWorldState;
+use crate::envs::{Snapshot, Task};
 use crate::mujoco::Model;
 use std::sync::Arc;
 
@@ -91,35 +91,27 @@ impl Scene {
     }
 }
 
-/// A task whose episodes can be recorded: what it keeps of a state.
-pub trait Recordable: Task {
-    /// The record of one episode's states.
-    type Record: Into<Scene>;
-    /// The record of an episode just reset: its first state.
-    fn first_state(&self) -> Self::Record;
-    /// Adds the current state to `record`.
-    fn add_state(&self, record: &mut Self::Record);
-}
+impl Scene {
+    /// The record of an episode whose first state is `first` ([`Task::snapshot`]).
+    pub fn starting_at(first: Snapshot) -> Scene {
+        match first {
+            Snapshot::Physics { model, qpos } => Scene::Mujoco(MujocoScene { model, qpos: vec![qpos] }),
+            Snapshot::World { size, obs, state } => Scene::Pixels(PixelScene { size, obs: vec![obs], states: vec![*state] }),
+        }
+    }
 
-impl Recordable for Box<dyn Env> {
-    type Record = MujocoScene;
-    fn first_state(&self) -> MujocoScene {
-        MujocoScene { model: self.model().clone(), qpos: vec![self.qpos().to_vec()] }
-    }
-    fn add_state(&self, record: &mut MujocoScene) {
-        record.qpos.push(self.qpos().to_vec());
-    }
-}
-
-impl Recordable for MiniWorldEnv {
-    type Record = PixelScene;
-    fn first_state(&self) -> PixelScene {
-        let spec = PixelEnv::spec(self);
-        PixelScene { size: (spec.width, spec.height), obs: vec![PixelEnv::obs(self).to_vec()], states: vec![self.save_state()] }
-    }
-    fn add_state(&self, record: &mut PixelScene) {
-        record.obs.push(PixelEnv::obs(self).to_vec());
-        record.states.push(self.save_state());
+    /// Adds the next state (a snapshot of the same kind of task; another kind is an error).
+    pub fn push(&mut self, next: Snapshot) -> Result<(), VideoError> {
+        match (self, next) {
+            (Scene::Mujoco(m), Snapshot::Physics { qpos, .. }) => m.qpos.push(qpos),
+            (Scene::Pixels(p), Snapshot::World { obs, state, .. }) => {
+                p.obs.push(obs);
+                p.states.push(*state);
+            }
+            (scene, Snapshot::Physics { .. }) => return Err(VideoError::SceneKind { view: "MuJoCo", scene: scene.kind() }),
+            (scene, Snapshot::World { .. }) => return Err(VideoError::SceneKind { view: "pixel", scene: scene.kind() }),
+        }
+        Ok(())
     }
 }
 
@@ -191,9 +183,9 @@ impl EpisodeTrace {
 /// Runs `episodes` episodes with `stepper` on `env` (the first reset seeded with `seed`, later
 /// ones continuing its stream, as the evaluation does), each stopped after `max_steps` steps if
 /// given, and records them.
-pub fn record_episodes<R: OptionRule, E: Recordable>(
+pub fn record_episodes<R: OptionRule>(
     stepper: &mut EpisodeStepper<'_, R>,
-    env: &mut E,
+    env: &mut dyn Task,
     episodes: usize,
     seed: u64,
     max_steps: Option<usize>,
@@ -202,7 +194,7 @@ pub fn record_episodes<R: OptionRule, E: Recordable>(
     for episode in 0..episodes {
         let reset_seed = (episode == 0).then_some(seed);
         stepper.reset(env, reset_seed)?;
-        let mut states = env.first_state();
+        let mut scene = Scene::starting_at(env.snapshot());
         let (mut options, mut rewards, mut terminated) = (Vec::new(), Vec::new(), vec![false]);
         let mut cut = false;
         loop {
@@ -215,13 +207,13 @@ pub fn record_episodes<R: OptionRule, E: Recordable>(
             let s = stepper.step(env)?;
             options.push(s.option);
             rewards.push(s.reward);
-            env.add_state(&mut states);
+            scene.push(env.snapshot())?;
             terminated.push(s.terminated);
             if s.end {
                 break;
             }
         }
-        out.push(EpisodeTrace { reset_seed, scene: states.into(), options, terminated, rewards, cut });
+        out.push(EpisodeTrace { reset_seed, scene, options, terminated, rewards, cut });
     }
     Ok(out)
 }

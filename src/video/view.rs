@@ -4,11 +4,10 @@
 //! observation, enlarged) beside the world from above with the agent's path so far.
 use super::canvas::{option_rgb, Canvas, INK, PAPER};
 use super::error::VideoError;
-use super::shot::{shot_for, Shot};
+use super::shot::Shot;
 use super::trace::{EpisodeTrace, PixelScene};
-use crate::envs::make_pixel_env;
 use crate::envs::miniworld::{MiniWorldEnv, TopRegion};
-use crate::envs::{is_pixel_task, pixel_task_config, EnvError, EnvOptions};
+use crate::envs::{kind_of, make_pixel_env, pixel_task_config, EnvError, EnvOptions, EnvState, Task, TaskKind};
 use crate::mujoco::render::Renderer;
 use crate::mujoco::{Data, Model, ObjKind};
 use std::sync::Arc;
@@ -16,19 +15,21 @@ use std::sync::Arc;
 /// The picture size of a task's video when none is asked for: 480 × 360, or for a pixel task
 /// 640 × 240 (the 80 × 60 agent's view enlarged 4 times beside a 320 × 240 view from above).
 pub fn default_size(task: &str) -> (usize, usize) {
-    if is_pixel_task(task) {
+    if kind_of(task).is_some_and(TaskKind::observes_pixels) {
         (640, 240)
     } else {
         (480, 360)
     }
 }
 
-/// The view of `task` (made with `options`) at `width` × `height`.
-pub fn view_for(task: &str, options: &EnvOptions, width: usize, height: usize) -> Result<Box<dyn StateView>, VideoError> {
-    if is_pixel_task(task) {
-        Ok(Box::new(PixelView::new(task, options, width, height)?))
-    } else {
-        Ok(Box::new(MujocoView::new(task, width, height)?))
+/// The view of `task` (made with `options`) at `width` × `height`, as the task asks: from its
+/// [`Shot`], or a pixel task's agent view beside the world from above.
+pub fn view_for(task: &dyn Task, options: &EnvOptions, width: usize, height: usize) -> Result<Box<dyn StateView>, VideoError> {
+    let spec = task.spec();
+    match task.shot() {
+        Some(shot) => Ok(Box::new(MujocoView::new(shot, width, height))),
+        None if spec.kind.observes_pixels() => Ok(Box::new(PixelView::new(&spec.name, options, width, height)?)),
+        None => Err(VideoError::NoShot { task: spec.name.clone() }),
     }
 }
 
@@ -61,10 +62,10 @@ pub struct MujocoView {
 }
 
 impl MujocoView {
-    /// The view of `task` at `width` × `height`; the renderer is made for the first model drawn.
-    pub fn new(task: &str, width: usize, height: usize) -> Result<MujocoView, VideoError> {
-        let shot = shot_for(task).ok_or_else(|| VideoError::NoShot { task: task.to_string() })?;
-        Ok(MujocoView { shot, width, height, bound: None, body_pos: [0.0; 3] })
+    /// The view from `shot` ([`Task::shot`]) at `width` × `height`; the renderer is made for
+    /// the first model drawn.
+    pub fn new(shot: Shot, width: usize, height: usize) -> MujocoView {
+        MujocoView { shot, width, height, bound: None, body_pos: [0.0; 3] }
     }
 
     fn bind(&mut self, model: &Arc<Model>) -> Result<&mut Bound, VideoError> {
@@ -189,7 +190,7 @@ impl PixelView {
     /// The view from above of state `t` with the path up to it.
     fn top(&mut self, e: &EpisodeTrace, scene: &PixelScene, t: usize) -> Result<Canvas, VideoError> {
         let state = &scene.states[t];
-        self.env.restore_state(state).map_err(EnvError::from)?;
+        self.env.restore_state(&EnvState::MiniWorld(state.clone()))?;
         let region = top_region(self.env.world().bounds(), state.agent.pos);
         let (rgb, shown) = self.env.top_view_of(region).map_err(EnvError::from)?;
         let (w, h) = (self.width - Self::split(self.width), self.height);

@@ -1,6 +1,6 @@
 //! The MiniWorld engine around a task: reset (placement, camera), step (movement, collision,
 //! rules, reward) and the first-person observation rendered by MuJoCo (pixel-tasks.md §2 "Step
-//! order", "Goal test", "Observation").
+//! order", "Goal test", "Observation"); [`MiniWorldEnv`] is the pixel tasks' [`Task`].
 use super::agent::{Action, Agent, AgentCamera};
 use super::assets::Assets;
 use super::config::MiniWorldConfig;
@@ -8,8 +8,10 @@ use super::error::MiniWorldError;
 use super::mjcf::{to_mujoco, world_xml, MeshModel, WorldModelSpec, AGENT_GROUP, CEILING_GROUP, FAR, NEAR, SKYBOX_FRACTION};
 use super::task::{MiniWorldTask, Placer};
 use super::world::{EntityKind, World, AGENT_RADIUS};
-use super::{EpisodeState, PixelEnv, PixelSpec};
-use crate::envs::StepOutcome;
+use super::EpisodeState;
+use crate::envs::task::{ObsRef, ObsShape, Snapshot, Task, TaskSpec};
+use crate::envs::{EnvError, EnvState, StepOutcome, TaskKind};
+use crate::nn::{ActionDist, ImageShape};
 use crate::mujoco::render::{CameraPose, Renderer};
 use crate::mujoco::{Data, Model};
 use rand::SeedableRng;
@@ -48,7 +50,11 @@ pub struct MiniWorldState {
 pub struct MiniWorldEnv {
     task: Box<dyn MiniWorldTask>,
     config: MiniWorldConfig,
-    spec: PixelSpec,
+    spec: TaskSpec,
+    /// The name, the number of actions and the episode length limit, as the step reads them.
+    name: &'static str,
+    n_actions: usize,
+    max_steps: u32,
     empty_world: World,
     world: World,
     mesh_radii: Vec<f64>,
@@ -101,13 +107,17 @@ impl MiniWorldEnv {
         let model = Arc::new(Model::from_xml_str_named(&xml, &format!("generated MJCF of {}", task.name()))?);
         let data = Data::new(model.clone())?;
         let renderer = Renderer::new(model, config.obs_width, config.obs_height)?;
-        let spec = PixelSpec {
-            name: task.name(),
-            width: config.obs_width,
-            height: config.obs_height,
-            n_actions: config.actions.len(),
-            max_episode_steps: task.max_episode_steps(),
+        let spec = TaskSpec {
+            name: task.name().to_string(),
+            kind: TaskKind::Pixel,
+            obs: ObsShape::Pixels(ImageShape { height: config.obs_height, width: config.obs_width, channels: 3 }),
+            actions: ActionDist::Categorical { n_actions: config.actions.len() },
+            action_low: Vec::new(),
+            action_high: Vec::new(),
+            max_episode_steps: task.max_episode_steps() as usize,
+            dt: None,
         };
+        let (name, n_actions, max_steps) = (task.name(), config.actions.len(), task.max_episode_steps());
         let empty_world = World::new(rooms);
         let p = &config.params;
         let camera = AgentCamera {
@@ -122,6 +132,9 @@ impl MiniWorldEnv {
             empty_world,
             task,
             spec,
+            name,
+            n_actions,
+            max_steps,
             mesh_radii,
             agent: Agent { pos: [0.0, 0.0], dir: 0.0, camera },
             rng: ChaCha8Rng::seed_from_u64(0),
@@ -169,10 +182,15 @@ impl MiniWorldEnv {
             .any(|e| (e.pos[0] - self.agent.pos[0]).hypot(e.pos[1] - self.agent.pos[1]) < threshold(e.radius))
     }
 
-    /// The state to save (see [`MiniWorldState`]).
-    pub fn save_state(&self) -> MiniWorldState {
+    /// Where the agent and the goal are in the current episode.
+    pub fn state(&self) -> EpisodeState {
+        EpisodeState { agent_pos: self.agent.pos, agent_dir: self.agent.dir, goal_pos: self.goal_pos(), step_count: self.step_count }
+    }
+
+    /// The world's state to save (see [`MiniWorldState`]).
+    fn save_world(&self) -> MiniWorldState {
         MiniWorldState {
-            task: self.spec.name.to_string(),
+            task: self.name.to_string(),
             entities: self.world.entities.clone(),
             agent: self.agent,
             rng: self.rng.clone(),
@@ -181,10 +199,10 @@ impl MiniWorldEnv {
         }
     }
 
-    /// Continues from a state saved by the same task; renders its observation.
-    pub fn restore_state(&mut self, s: &MiniWorldState) -> Result<(), MiniWorldError> {
-        if s.task != self.spec.name {
-            return Err(MiniWorldError::BadSetting { setting: "saved state's task", value: s.task.clone(), expected: self.spec.name });
+    /// Continues from a world state saved by the same task; renders its observation.
+    fn restore_world(&mut self, s: &MiniWorldState) -> Result<(), MiniWorldError> {
+        if s.task != self.name {
+            return Err(MiniWorldError::BadSetting { setting: "saved state's task", value: s.task.clone(), expected: self.name });
         }
         let meshes = s.entities.iter().filter(|e| matches!(e.kind, EntityKind::Mesh(_))).count();
         if s.entities.iter().any(|e| matches!(e.kind, EntityKind::Mesh(i) if i >= self.mesh_radii.len()))
@@ -359,14 +377,10 @@ impl TopRegion {
     }
 }
 
-impl PixelEnv for MiniWorldEnv {
-    fn spec(&self) -> &PixelSpec {
-        &self.spec
-    }
-
+impl MiniWorldEnv {
     /// Seeds the RNG if `seed` is given, places everything in MiniWorld's order, draws the
     /// camera parameters (randomisation only) and renders the first observation.
-    fn reset(&mut self, seed: Option<u64>) -> Result<&[u8], MiniWorldError> {
+    fn reset_world(&mut self, seed: Option<u64>) -> Result<(), MiniWorldError> {
         if let Some(s) = seed {
             self.rng = ChaCha8Rng::seed_from_u64(s);
         }
@@ -386,20 +400,20 @@ impl PixelEnv for MiniWorldEnv {
         self.step_count = 0;
         self.render_obs()?;
         self.needs_reset = false;
-        Ok(&self.obs)
+        Ok(())
     }
 
     /// MiniWorld's step: count, sample the movement parameters, act, render, then truncation at
     /// the limit (reward 0), the task's rule (reward 0, terminated), the goal test (reward +=
     /// 1 − 0.2·t/T, terminated). Both flags can be true on the last step.
-    fn step(&mut self, action: usize) -> Result<StepOutcome, MiniWorldError> {
+    fn step_index(&mut self, action: usize) -> Result<StepOutcome, MiniWorldError> {
         if self.needs_reset {
-            return Err(MiniWorldError::NeedsReset { task: self.spec.name });
+            return Err(MiniWorldError::NeedsReset { task: self.name });
         }
-        let act = Action::from_index(action).filter(|_| action < self.spec.n_actions).ok_or(MiniWorldError::BadAction {
-            task: self.spec.name,
+        let act = Action::from_index(action).filter(|_| action < self.n_actions).ok_or(MiniWorldError::BadAction {
+            task: self.name,
             action,
-            n: self.spec.n_actions,
+            n: self.n_actions,
         })?;
         self.step_count += 1;
         let p = self.config.params;
@@ -418,7 +432,7 @@ impl PixelEnv for MiniWorldEnv {
             Action::TurnRight => self.agent.turn(-turn),
         }
         self.render_obs()?;
-        let truncated = self.step_count >= self.spec.max_episode_steps;
+        let truncated = self.step_count >= self.max_steps;
         let mut reward = 0.0;
         let mut terminated = false;
         if self.task.fails(&self.world, self.agent.pos) {
@@ -426,7 +440,7 @@ impl PixelEnv for MiniWorldEnv {
         }
         let mut terms = Vec::new();
         if self.near_goal() {
-            let r = success_reward(self.step_count, self.spec.max_episode_steps);
+            let r = success_reward(self.step_count, self.max_steps);
             reward += r;
             terms.push(("goal", r));
             terminated = true;
@@ -434,16 +448,45 @@ impl PixelEnv for MiniWorldEnv {
         self.needs_reset = terminated || truncated;
         Ok(StepOutcome { reward, terminated, truncated, terms })
     }
+}
 
-    fn obs(&self) -> &[u8] {
-        &self.obs
+impl Task for MiniWorldEnv {
+    fn spec(&self) -> &TaskSpec {
+        &self.spec
     }
-
-    fn state(&self) -> EpisodeState {
-        EpisodeState { agent_pos: self.agent.pos, agent_dir: self.agent.dir, goal_pos: self.goal_pos(), step_count: self.step_count }
+    fn reset(&mut self, seed: Option<u64>) -> Result<ObsRef<'_>, EnvError> {
+        self.reset_world(seed)?;
+        Ok(ObsRef::Pixels(&self.obs))
     }
-
-    fn top_view(&mut self) -> Result<Vec<u8>, MiniWorldError> {
-        MiniWorldEnv::top_view(self)
+    /// The action is one value, the index into the action set.
+    fn step(&mut self, action: &[f64]) -> Result<StepOutcome, EnvError> {
+        let value = action.first().copied().unwrap_or(f64::NAN);
+        let index = crate::nn::dist::action_index(value, self.n_actions).ok_or_else(|| EnvError::BadDiscreteAction {
+            task: self.name.to_string(),
+            value,
+            n_actions: self.n_actions,
+        })?;
+        Ok(self.step_index(index)?)
+    }
+    fn observation(&self) -> ObsRef<'_> {
+        ObsRef::Pixels(&self.obs)
+    }
+    fn agent_position(&self) -> [f64; 2] {
+        self.agent.pos
+    }
+    fn save_state(&self) -> Result<EnvState, EnvError> {
+        Ok(EnvState::MiniWorld(self.save_world()))
+    }
+    fn restore_state(&mut self, state: &EnvState) -> Result<(), EnvError> {
+        match state {
+            EnvState::MiniWorld(s) => Ok(self.restore_world(s)?),
+            other => Err(EnvError::StateMismatch {
+                task: self.name.to_string(),
+                reason: format!("a {} state cannot be restored into a pixel task", other.kind()),
+            }),
+        }
+    }
+    fn snapshot(&self) -> Snapshot {
+        Snapshot::World { size: (self.config.obs_width, self.config.obs_height), obs: self.obs.clone(), state: Box::new(self.save_world()) }
     }
 }

@@ -3,7 +3,8 @@
 //! movement, collision, placement, rewards and episode rules are MiniWorld's, in Rust.
 //! Observations are 80 × 60 × 3 u8 RGB, row 0 at the top.
 //!
-//! These tasks have their own interface, [`PixelEnv`] (pixels and discrete actions), not [`crate::envs::Env`].
+//! [`MiniWorldEnv`] implements [`crate::envs::Task`] (pixels, discrete actions); each world is a
+//! [`task::MiniWorldTask`], its building block (one file per world).
 //!
 //! Decisions the spec left open:
 //! - Placement follows the 2020 release (the thesis's) by default; 2.1.0's regions are
@@ -49,30 +50,6 @@ pub use oneroom::OneRoom;
 pub use sidewalk::Sidewalk;
 pub use tmaze::{MiniWorldTMaze, TMazeGoal};
 
-use crate::envs::StepOutcome;
-
-/// Sizes of a pixel task.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct PixelSpec {
-    /// Task name.
-    pub name: &'static str,
-    /// Observation width (pixels).
-    pub width: usize,
-    /// Observation height (pixels).
-    pub height: usize,
-    /// Number of discrete actions.
-    pub n_actions: usize,
-    /// Episode length limit (truncation).
-    pub max_episode_steps: u32,
-}
-
-impl PixelSpec {
-    /// Bytes of one observation (height × width × 3).
-    pub fn obs_len(&self) -> usize {
-        self.width * self.height * 3
-    }
-}
-
 /// Where things are in the current episode (MiniWorld's frame: (x, z), yaw in rad).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EpisodeState {
@@ -84,21 +61,4 @@ pub struct EpisodeState {
     pub goal_pos: [f64; 2],
     /// Steps taken this episode.
     pub step_count: u32,
-}
-
-/// A task observed through pixels, with discrete actions.
-pub trait PixelEnv {
-    /// Sizes.
-    fn spec(&self) -> &PixelSpec;
-    /// Starts an episode; `Some(seed)` reseeds the task's RNG first, `None` continues its
-    /// stream. Returns the first observation (height × width × 3 RGB, row 0 at the top).
-    fn reset(&mut self, seed: Option<u64>) -> Result<&[u8], MiniWorldError>;
-    /// Applies action `action` (an index into the action set) for one step.
-    fn step(&mut self, action: usize) -> Result<StepOutcome, MiniWorldError>;
-    /// The current observation.
-    fn obs(&self) -> &[u8];
-    /// Agent and goal positions.
-    fn state(&self) -> EpisodeState;
-    /// A top-down view of the whole world at the configured size.
-    fn top_view(&mut self) -> Result<Vec<u8>, MiniWorldError>;
 }

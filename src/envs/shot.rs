@@ -1,5 +1,6 @@
-//! Where the camera of a task's video stands: a tracking camera beside (or behind) the robot for
-//! the locomotion and obstacle tasks, a fixed camera above the maze for the TMaze.
+//! Where the camera of a task's video stands ([`crate::envs::Task::shot`], as Gymnasium's
+//! `DEFAULT_CAMERA_CONFIG` lives with its task): a tracking camera beside (or behind) the robot
+//! for the locomotion and obstacle tasks, a fixed camera above the maze for the TMaze.
 //!
 //! The tracking camera is MuJoCo's `mjCAMERA_TRACKING` geometry (look-at point, distance,
 //! azimuth, elevation; Gymnasium v4's `DEFAULT_CAMERA_CONFIG` distances and elevation) with one
@@ -35,25 +36,13 @@ pub enum Shot {
     },
 }
 
-/// The shot of a task (`None` for a task without a MuJoCo video yet).
-pub fn shot_for(task: &str) -> Option<Shot> {
-    let side = |distance, lookat_z| Shot::Tracking { body: "torso", distance, azimuth_deg: 90.0, elevation_deg: -20.0, lookat_z };
-    Some(match task {
-        // Gymnasium v4: Hopper distance 3 (Walker2d 4, closer here so its thin legs read at
-        // 480×360), lookat height 1.15, elevation −20; HalfCheetah 4, which also shows the
-        // hurdle ~2 m ahead.
-        "hopper" | "hopper-icewall" | "walker2d" => side(3.0, 1.15),
-        "halfcheetah" | "halfcheetah-hurdle" => side(4.0, 0.6),
-        "humanoid" => side(4.0, 1.2),
-        // The ant walks in the plane: seen from behind-left and above, so its legs do not hide each other.
-        "ant" => Shot::Tracking { body: "torso", distance: 5.0, azimuth_deg: 45.0, elevation_deg: -35.0, lookat_z: 0.5 },
-        // The maze spans x ∈ [−0.42, 0.42], y ∈ [−0.22, 0.47] (mjcf/tmaze.xml).
-        "tmaze" => Shot::Top { centre: [0.0, 0.125, 0.0], distance: 1.0 },
-        _ => return None,
-    })
-}
-
 impl Shot {
+    /// The side view of a planar robot: tracks the torso at `distance` m, looking along +y from
+    /// 20° above, at the look-at height `lookat_z` (Gymnasium v4's distances and elevation).
+    pub const fn side(distance: f64, lookat_z: f64) -> Shot {
+        Shot::Tracking { body: "torso", distance, azimuth_deg: 90.0, elevation_deg: -20.0, lookat_z }
+    }
+
     /// The camera for a tracked body at `body_pos` (ignored by a top shot).
     pub fn camera(&self, body_pos: [f64; 3]) -> CameraPose {
         match *self {
