@@ -161,7 +161,8 @@ pub fn replay(env: &mut dyn Task, actions: &[Vec<f64>], start: Start, out: &mut 
         steps = i + 1;
         let reward_terms = o.terms.iter().map(|(k, v)| (k.to_string(), serde_json::json!(v))).collect();
         let (obs, qpos, qvel) = physical_state(env);
-        let rec = StepRecord { step: steps, obs, reward: o.reward, terminated: o.terminated, truncated: o.truncated, qpos, qvel, reward_terms };
+        let rec =
+            StepRecord { step: steps, obs, reward: o.reward, terminated: o.terminated, truncated: o.truncated, qpos, qvel, reward_terms };
         writeln!(out, "{}", serde_json::to_string(&rec).expect("plain data serialises"))?;
         if o.terminated || o.truncated {
             break;

@@ -16,8 +16,7 @@ use deoc::algo::diversity::diversity_bonus;
 use deoc::algo::reward::augmented_reward;
 use deoc::algo::rollout::{Collector, Rollout};
 use deoc::algo::seeding::{env_seed, stream_rng, RngStream};
-use deoc::envs::{Env, EnvError, EnvSpec, StepOutcome, Task};
-use deoc::mujoco::Model;
+use deoc::envs::{EnvError, EnvState, ObsRef, ObsShape, StepOutcome, Task, TaskKind, TaskSpec};
 use deoc::nn::{ActOutputs, ObsNormalizer, ObsNormalizerConfig, OptionCriticNet};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -55,53 +54,47 @@ struct Calls {
 
 /// The scripted env as the collector's task.
 fn boxed(env: ScriptedEnv) -> Box<dyn Task> {
-    let env: Box<dyn Env> = Box::new(env);
     Box::new(env)
 }
 
 struct ScriptedEnv {
-    spec: EnvSpec,
+    spec: TaskSpec,
     episodes: Vec<Episode>,
     episode: Option<usize>,
     t: usize,
     obs: Vec<f64>,
     calls: Arc<Mutex<Calls>>,
-    model: Arc<Model>,
 }
 
 impl ScriptedEnv {
     fn new(episodes: Vec<Episode>) -> (ScriptedEnv, Arc<Mutex<Calls>>) {
         let calls = Arc::new(Mutex::new(Calls::default()));
-        let spec = EnvSpec {
+        let spec = TaskSpec {
             name: "scripted".into(),
-            obs_dim: 2,
-            act_dim: 2,
+            kind: TaskKind::Locomotion,
+            obs: ObsShape::Vector(2),
+            actions: deoc::nn::ActionDist::Gaussian { act_dim: 2 },
             action_low: vec![-1.0; 2],
             action_high: vec![1.0; 2],
             max_episode_steps: 1000,
-            dt: 1.0,
+            dt: Some(1.0),
         };
-        // The trait hands out a model; a real (empty) MuJoCo model serves.
-        let model = Arc::new(Model::from_xml_str("<mujoco/>").unwrap());
-        (ScriptedEnv { spec, episodes, episode: None, t: 0, obs: vec![0.0; 2], calls: calls.clone(), model }, calls)
+        (ScriptedEnv { spec, episodes, episode: None, t: 0, obs: vec![0.0; 2], calls: calls.clone() }, calls)
     }
 }
 
-impl Env for ScriptedEnv {
-    fn spec(&self) -> &EnvSpec {
+impl Task for ScriptedEnv {
+    fn spec(&self) -> &TaskSpec {
         &self.spec
     }
-    fn reset(&mut self, seed: Option<u64>) -> Result<&[f64], EnvError> {
+    fn reset(&mut self, seed: Option<u64>) -> Result<ObsRef<'_>, EnvError> {
         self.calls.lock().unwrap().resets.push(seed);
         let e = self.episode.map_or(0, |e| e + 1);
         assert!(e < self.episodes.len(), "the script has no episode {e}");
         self.episode = Some(e);
         self.t = 0;
         self.obs.copy_from_slice(&self.episodes[e].obs[0]);
-        Ok(&self.obs)
-    }
-    fn reset_exact(&mut self) -> Result<&[f64], EnvError> {
-        self.reset(None)
+        Ok(ObsRef::Vector(&self.obs))
     }
     fn step(&mut self, action: &[f64]) -> Result<StepOutcome, EnvError> {
         self.calls.lock().unwrap().actions.push(action.to_vec());
@@ -119,17 +112,17 @@ impl Env for ScriptedEnv {
         };
         Ok(StepOutcome { reward: 100.0 * e as f64 + self.t as f64, terminated, truncated, terms: Vec::new() })
     }
-    fn obs(&self) -> &[f64] {
-        &self.obs
+    fn observation(&self) -> ObsRef<'_> {
+        ObsRef::Vector(&self.obs)
     }
-    fn qpos(&self) -> &[f64] {
-        &[]
+    fn agent_position(&self) -> [f64; 2] {
+        [0.0; 2]
     }
-    fn qvel(&self) -> &[f64] {
-        &[]
+    fn save_state(&self) -> Result<EnvState, EnvError> {
+        Err(EnvError::NoSavedState { task: self.spec.name.clone() })
     }
-    fn model(&self) -> &Arc<Model> {
-        &self.model
+    fn restore_state(&mut self, _: &EnvState) -> Result<(), EnvError> {
+        Err(EnvError::NoSavedState { task: self.spec.name.clone() })
     }
 }
 

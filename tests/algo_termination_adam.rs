@@ -20,7 +20,7 @@ fn one_iteration(algo: Algo, termination_adam: SpecOrOriginal, termination_lr: f
     cfg.termination_lr = termination_lr;
     cfg.validate().unwrap();
     let mut env = make("hopper", &EnvOptions::default()).unwrap();
-    let (od, ad) = (env.spec().obs_dim, env.spec().act_dim);
+    let (od, ad) = (env.spec().obs_dim(), env.spec().act_dim());
     env.reset(None).unwrap();
     let mut collector = Collector::new(Box::new(env), cfg.num_options, cfg.seed);
     let mut net =

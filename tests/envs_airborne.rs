@@ -33,7 +33,7 @@ fn the_hopper_standing_touches_the_floor_and_lifted_one_metre_does_not() {
     for task in ["halfcheetah", "walker2d", "ant", "humanoid", "halfcheetah-hurdle", "hopper-icewall"] {
         let mut env = make(task, &EnvOptions::default()).unwrap();
         env.reset(Some(3)).unwrap();
-        env.step(&vec![0.0; env.spec().act_dim]).unwrap();
+        env.step(&vec![0.0; env.spec().act_dim()]).unwrap();
         assert!(env.airborne().is_some(), "{task}");
     }
     assert_eq!(make("tmaze", &EnvOptions::default()).unwrap().airborne(), None);

@@ -2,7 +2,7 @@
 use deoc::envs::{make, EnvError, EnvOptions, TASK_NAMES};
 use std::path::PathBuf;
 
-fn env(task: &str) -> Box<dyn deoc::envs::Env> {
+fn env(task: &str) -> Box<dyn deoc::envs::Task> {
     make(task, &EnvOptions::default()).unwrap()
 }
 
@@ -18,13 +18,13 @@ fn observation_and_action_sizes() {
     for (task, obs, act, bound, dt) in expected {
         let e = env(task);
         let s = e.spec();
-        assert_eq!((s.obs_dim, s.act_dim), (obs, act), "{task}");
+        assert_eq!((s.obs_dim(), s.act_dim()), (obs, act), "{task}");
         assert!(s.action_high.iter().all(|&h| h == bound) && s.action_low.iter().all(|&l| l == -bound), "{task}");
-        assert!((s.dt - dt).abs() < 1e-12, "{task} dt {}", s.dt);
+        assert!((s.dt.unwrap() - dt).abs() < 1e-12, "{task} dt {:?}", s.dt);
         assert_eq!(s.max_episode_steps, 1000);
     }
     let ant = make("ant", &EnvOptions { contact_forces: true, ..Default::default() }).unwrap();
-    assert_eq!(ant.spec().obs_dim, 111);
+    assert_eq!(ant.spec().obs_dim(), 111);
 }
 
 /// Zero actions from the exact start (locomotion-tasks.md §6, second table): termination step
@@ -42,7 +42,7 @@ fn zero_action_rollouts_match_the_spec_table() {
     for (task, contact_forces, steps, total, terminates) in table {
         let mut e = make(task, &EnvOptions { contact_forces, ..Default::default() }).unwrap();
         e.reset_exact().unwrap();
-        let zero = vec![0.0; e.spec().act_dim];
+        let zero = vec![0.0; e.spec().act_dim()];
         let (mut sum, mut n) = (0.0, 0);
         loop {
             let o = e.step(&zero).unwrap();
@@ -84,12 +84,12 @@ fn reset_noise_ranges_and_distributions() {
     for (task, qpos_scale, qvel_noise) in table {
         let mut e = env(task);
         e.reset_exact().unwrap();
-        let qpos0 = e.qpos().to_vec();
+        let qpos0 = e.physics().unwrap().qpos().to_vec();
         let (mut dq, mut dv) = (Vec::new(), Vec::new());
         for i in 0..400 {
             e.reset(if i == 0 { Some(7) } else { None }).unwrap();
-            dq.extend(e.qpos().iter().zip(&qpos0).map(|(q, q0)| q - q0));
-            dv.extend_from_slice(e.qvel());
+            dq.extend(e.physics().unwrap().qpos().iter().zip(&qpos0).map(|(q, q0)| q - q0));
+            dv.extend_from_slice(e.physics().unwrap().qvel());
         }
         // Free-joint tasks: mj_forward (Gym's set_state) normalises the noisy quaternion
         // qpos[3..7] in place, so those components are checked for unit norm instead.
@@ -123,10 +123,10 @@ fn reset_noise_ranges_and_distributions() {
 fn seeded_resets_are_reproducible() {
     let mut a = env("hopper");
     let mut b = env("hopper");
-    let first = a.reset(Some(3)).unwrap().to_vec();
-    assert_eq!(first, b.reset(Some(3)).unwrap());
+    let first = a.reset(Some(3)).unwrap().vector().unwrap().to_vec();
+    assert_eq!(first, b.reset(Some(3)).unwrap().vector().unwrap());
     assert_eq!(a.reset(None).unwrap(), b.reset(None).unwrap(), "the stream continues identically");
-    assert_ne!(first, a.reset(Some(4)).unwrap().to_vec());
+    assert_ne!(first, a.reset(Some(4)).unwrap().vector().unwrap().to_vec());
 }
 
 #[test]
@@ -144,7 +144,7 @@ fn unknown_task_lists_valid_names() {
 fn wrong_action_length_and_non_finite_actions_are_refused_before_simulating() {
     let mut e = env("hopper");
     e.reset(Some(0)).unwrap();
-    let before = e.qpos().to_vec();
+    let before = e.physics().unwrap().qpos().to_vec();
     assert!(matches!(e.step(&[0.0; 2]), Err(EnvError::ActionLength { expected: 3, got: 2, .. })));
     for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
         match e.step(&[0.0, bad, 0.0]) {
@@ -152,7 +152,7 @@ fn wrong_action_length_and_non_finite_actions_are_refused_before_simulating() {
             other => panic!("expected NonFiniteAction, got {other:?}"),
         }
     }
-    assert_eq!(e.qpos(), &before[..], "nothing was simulated");
+    assert_eq!(e.physics().unwrap().qpos(), &before[..], "nothing was simulated");
     e.step(&[0.0; 3]).unwrap();
     let mut fresh = env("hopper");
     assert!(matches!(fresh.step(&[0.0; 3]), Err(EnvError::NeedsReset { .. })), "step before the first reset");

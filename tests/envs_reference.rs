@@ -66,17 +66,17 @@ fn check(file: &str, task: &str, contact_forces: bool, expected_obs_dim: usize, 
     let json: Value = serde_json::from_str(&std::fs::read_to_string(reference_dir().join(format!("{file}.json"))).unwrap()).unwrap();
     let steps = json["steps"].as_array().unwrap();
     let mut env = make(task, &EnvOptions { contact_forces, ..Default::default() }).unwrap();
-    assert_eq!(env.spec().obs_dim, expected_obs_dim);
-    let actions = read_actions_csv(&reference_dir().join(format!("{file}.csv")), env.spec().act_dim).unwrap();
+    assert_eq!(env.spec().obs_dim(), expected_obs_dim);
+    let actions = read_actions_csv(&reference_dir().join(format!("{file}.csv")), env.spec().act_dim()).unwrap();
     assert_eq!(actions.len(), steps.len() - 1, "one action per reference step");
     assert_eq!(actions.len(), expected_steps, "{file}: reference length");
 
     env.reset_exact().unwrap();
     for key in ["qpos", "qvel", "obs"] {
         let ours = match key {
-            "qpos" => env.qpos().to_vec(),
-            "qvel" => env.qvel().to_vec(),
-            _ => env.obs().to_vec(),
+            "qpos" => env.physics().unwrap().qpos().to_vec(),
+            "qvel" => env.physics().unwrap().qvel().to_vec(),
+            _ => env.observation().vector().unwrap().to_vec(),
         };
         assert_eq!(first_difference(&ours, &vec_of(&steps[0][key])), None, "{file}: start {key}");
     }
@@ -85,7 +85,9 @@ fn check(file: &str, task: &str, contact_forces: bool, expected_obs_dim: usize, 
     for (k, (a, reference)) in actions.iter().zip(&steps[1..]).enumerate() {
         let step = k + 1;
         let out = env.step(a).unwrap();
-        for (key, ours) in [("qpos", env.qpos()), ("qvel", env.qvel()), ("obs", env.obs())] {
+        for (key, ours) in
+            [("qpos", env.physics().unwrap().qpos()), ("qvel", env.physics().unwrap().qvel()), ("obs", env.observation().vector().unwrap())]
+        {
             if let Some((i, x, y)) = first_difference(ours, &vec_of(&reference[key])) {
                 panic!("{file} step {step}: {key}[{i}] = {x:e}, Gymnasium {y:e} (differ by {:e})", x - y);
             }

@@ -4,7 +4,7 @@
 use clap::Parser;
 use deoc::algo::config::{Algo, TrainConfig};
 use deoc::cli::Cli;
-use deoc::envs::{is_pixel_task, make_task, EnvOptions, ObsShape, TaskKind, ALL_TASK_NAMES, PIXEL_TASK_NAMES, TASKS, TASK_NAMES};
+use deoc::envs::{kind_of, make, EnvOptions, ObsShape, Snapshot, TaskKind, ALL_TASK_NAMES, PIXEL_TASK_NAMES, TASKS, TASK_NAMES};
 use deoc::results::success::is_goal_task;
 
 #[test]
@@ -36,14 +36,23 @@ fn every_task_has_presets_for_every_algorithm() {
 #[test]
 fn every_task_builds_with_the_observations_its_kind_says() {
     for t in &TASKS {
-        let task = make_task(t.name, &EnvOptions::default()).unwrap_or_else(|e| panic!("{}: {e}", t.name));
-        let pixels = matches!(task.obs_shape(), ObsShape::Pixels(_));
+        let task = make(t.name, &EnvOptions::default()).unwrap_or_else(|e| panic!("{}: {e}", t.name));
+        let spec = task.spec();
+        assert_eq!((spec.name.as_str(), spec.kind), (t.name, t.kind), "the task says what its entry says");
+        let pixels = matches!(spec.obs, ObsShape::Pixels(_));
         assert_eq!(pixels, t.kind.observes_pixels(), "{}", t.name);
-        assert_eq!(is_pixel_task(t.name), pixels, "{}", t.name);
+        assert_eq!(kind_of(t.name), Some(t.kind), "{}", t.name);
         assert_eq!(is_goal_task(t.name), t.kind == TaskKind::Pixel, "{}", t.name);
+        // What a video films, asked of the task: a camera and qpos, or the world and its frames.
+        assert_eq!(task.shot().is_none(), pixels, "{}", t.name);
+        assert_eq!(matches!(task.snapshot(), Some(Snapshot::World { .. })), pixels, "{}", t.name);
+        assert_eq!(task.physics().is_none(), pixels, "{}", t.name);
+        assert_eq!(spec.dt.is_none(), pixels, "{}", t.name);
+        // The transfer tasks, and only they, switch mid-run.
+        assert_eq!(t.switch.is_some(), matches!(t.kind, TaskKind::Obstacle | TaskKind::Maze), "{}", t.name);
     }
-    assert!(!is_pixel_task("hoper") && !is_goal_task("hoper"));
-    let err = make_task("hoper", &EnvOptions::default()).err().expect("unknown").to_string();
+    assert!(kind_of("hoper").is_none() && !is_goal_task("hoper"));
+    let err = make("hoper", &EnvOptions::default()).err().expect("unknown").to_string();
     assert!(err.contains("unknown task \"hoper\"") && err.contains("hopper"), "{err}");
 }
 

@@ -2,8 +2,9 @@
 //! sizes, the proximity sensor by hand and in the env, equality with the base task when the
 //! obstacle is out of reach, the switch at the first reset after the switch point (reported
 //! once), the hurdle really blocking the cheetah, and typed option errors.
+use deoc::envs::Task;
 use deoc::envs::{
-    make, proximity, BoxObstacle, Env, EnvError, EnvOptions, ObstacleChange, ObstacleEnv, ObstacleSchedule, ObstacleTask, TransferSwitch,
+    make, proximity, BoxObstacle, EnvError, EnvOptions, ObstacleChange, ObstacleEnv, ObstacleSchedule, ObstacleTask, TransferSwitch,
     SENSOR_RANGE, STEPS_PER_ITERATION, TASK_NAMES,
 };
 use std::f64::consts::PI;
@@ -32,13 +33,13 @@ fn sizes_and_limits() {
     for (name, obs, act) in [("halfcheetah-hurdle", 18, 6), ("hopper-icewall", 12, 3), ("tmaze", 2, 2)] {
         assert!(TASK_NAMES.contains(&name));
         let mut e = make(name, &EnvOptions::default()).unwrap();
-        assert_eq!((e.spec().name.as_str(), e.spec().obs_dim, e.spec().act_dim), (name, obs, act));
-        assert_eq!(e.reset(Some(0)).unwrap().len(), obs);
+        assert_eq!((e.spec().name.as_str(), e.spec().obs_dim(), e.spec().act_dim()), (name, obs, act));
+        assert_eq!(e.reset(Some(0)).unwrap().vector().unwrap().len(), obs);
         let limit = if name == "tmaze" { 500 } else { 1000 };
         assert_eq!(e.spec().max_episode_steps, limit);
     }
-    assert!((make("halfcheetah-hurdle", &EnvOptions::default()).unwrap().spec().dt - 0.05).abs() < 1e-15);
-    assert!((make("hopper-icewall", &EnvOptions::default()).unwrap().spec().dt - 0.008).abs() < 1e-15);
+    assert!((make("halfcheetah-hurdle", &EnvOptions::default()).unwrap().spec().dt.unwrap() - 0.05).abs() < 1e-15);
+    assert!((make("hopper-icewall", &EnvOptions::default()).unwrap().spec().dt.unwrap() - 0.008).abs() < 1e-15);
     let all: Vec<&str> = TASK_NAMES.iter().chain(&deoc::envs::PIXEL_TASK_NAMES).copied().collect();
     assert_eq!(deoc::algo::presets::TASK_NAMES.to_vec(), all, "the env and preset task lists agree (vector tasks, then pixel tasks)");
 }
@@ -78,18 +79,18 @@ fn proximity_by_hand() {
 #[test]
 fn sensor_is_zero_at_the_start_and_reads_the_obstacle_when_near() {
     let mut hurdle = make("halfcheetah-hurdle", &EnvOptions::default()).unwrap();
-    assert_eq!(hurdle.reset(Some(1)).unwrap()[17], 0.0);
+    assert_eq!(hurdle.reset(Some(1)).unwrap().vector().unwrap()[17], 0.0);
     let mut wall = make("hopper-icewall", &EnvOptions::default()).unwrap();
-    assert_eq!(wall.reset(Some(1)).unwrap()[11], 0.0);
+    assert_eq!(wall.reset(Some(1)).unwrap().vector().unwrap()[11], 0.0);
 
     // Wall centred at 0.9 m: near face 0.65 m; the foot capsule's centre is at x = 0.065 at the
     // reference pose, so the sensor reads 1 − (0.65 − 0.065) = 0.415.
     let near = ObstacleChange::IceWallCentreX { before: 0.9, after: 0.9 };
     let mut wall = make("hopper-icewall", &options(TransferSwitch { switch_after_steps: u64::MAX, obstacle: Some(near) })).unwrap();
-    let obs = wall.reset_exact().unwrap().to_vec();
+    let obs = wall.reset_exact().unwrap().vector().unwrap().to_vec();
     assert!((obs[11] - 0.415).abs() < 1e-12, "{}", obs[11]);
-    assert_eq!(&obs[..11], make("hopper", &EnvOptions::default()).unwrap().reset_exact().unwrap(), "base part unchanged");
-    assert!(wall.reset(Some(2)).unwrap()[11] > 0.4);
+    assert_eq!(&obs[..11], make("hopper", &EnvOptions::default()).unwrap().reset_exact().unwrap().vector().unwrap(), "base part unchanged");
+    assert!(wall.reset(Some(2)).unwrap().vector().unwrap()[11] > 0.4);
 }
 
 #[test]
@@ -97,14 +98,14 @@ fn hurdle_sensor_follows_the_torso_during_a_run() {
     let task = ObstacleTask::HalfCheetahHurdle;
     let mut env = ObstacleEnv::new(task, task.default_schedule()).unwrap();
     env.reset(Some(0)).unwrap();
-    let torso = env.model().id(deoc::mujoco::ObjKind::Body, "torso").unwrap();
+    let torso = env.physics().unwrap().model().id(deoc::mujoco::ObjKind::Body, "torso").unwrap();
     let (mut seen_positive, mut max_x) = (0, f64::MIN);
     for k in 0..1000 {
         env.step(&gait(k)).unwrap();
-        let x = env.data().xpos()[3 * torso];
+        let x = env.physics().unwrap().xpos()[3 * torso];
         assert_eq!(env.sensor_reference_x(), x);
-        assert_eq!(env.obs()[17], proximity(9.85, x, 1.0), "step {k}");
-        if env.obs()[17] > 0.0 {
+        assert_eq!(env.observation().vector().unwrap()[17], proximity(9.85, x, 1.0), "step {k}");
+        if env.observation().vector().unwrap()[17] > 0.0 {
             seen_positive += 1;
             assert!((8.85..=9.85).contains(&x), "positive only within 1 m before the face (x = {x})");
         }
@@ -147,22 +148,30 @@ fn with_the_obstacle_out_of_reach_the_dynamics_equal_the_base_task() {
     for (task, base_name) in [(ObstacleTask::HalfCheetahHurdle, "halfcheetah"), (ObstacleTask::HopperIceWall, "hopper")] {
         let mut variant = far_away(task);
         let mut base = make(base_name, &EnvOptions::default()).unwrap();
-        assert_eq!(variant.model().body_mass(), base.model().body_mass(), "{base_name}: the box adds no mass");
-        let n = base.spec().obs_dim;
-        assert_eq!(variant.spec().obs_dim, n + 1);
-        assert_eq!(&variant.reset(Some(11)).unwrap()[..n], base.reset(Some(11)).unwrap());
+        assert_eq!(
+            variant.physics().unwrap().model().body_mass(),
+            base.physics().unwrap().model().body_mass(),
+            "{base_name}: the box adds no mass"
+        );
+        let n = base.spec().obs_dim();
+        assert_eq!(variant.spec().obs_dim(), n + 1);
+        assert_eq!(&variant.reset(Some(11)).unwrap().vector().unwrap()[..n], base.reset(Some(11)).unwrap().vector().unwrap());
         let mut resets = 0;
         for k in 0..100 {
-            let a = &gait(k)[..base.spec().act_dim];
+            let a = &gait(k)[..base.spec().act_dim()];
             let (ov, ob) = (variant.step(a).unwrap(), base.step(a).unwrap());
-            assert_eq!(variant.qpos(), base.qpos(), "{base_name} step {k}: qpos");
-            assert_eq!(variant.qvel(), base.qvel(), "{base_name} step {k}: qvel");
-            assert_eq!(&variant.obs()[..n], base.obs(), "{base_name} step {k}: obs");
-            assert_eq!(variant.obs()[n], 0.0);
+            assert_eq!(variant.physics().unwrap().qpos(), base.physics().unwrap().qpos(), "{base_name} step {k}: qpos");
+            assert_eq!(variant.physics().unwrap().qvel(), base.physics().unwrap().qvel(), "{base_name} step {k}: qvel");
+            assert_eq!(&variant.observation().vector().unwrap()[..n], base.observation().vector().unwrap(), "{base_name} step {k}: obs");
+            assert_eq!(variant.observation().vector().unwrap()[n], 0.0);
             assert_eq!(ov, ob, "{base_name} step {k}: reward, terms, flags");
             if ob.terminated || ob.truncated {
                 resets += 1;
-                assert_eq!(&variant.reset(None).unwrap()[..n], base.reset(None).unwrap(), "the noise stream continues identically");
+                assert_eq!(
+                    &variant.reset(None).unwrap().vector().unwrap()[..n],
+                    base.reset(None).unwrap().vector().unwrap(),
+                    "the noise stream continues identically"
+                );
             }
         }
         if base_name == "hopper" {
@@ -187,11 +196,11 @@ fn the_switch_is_applied_at_the_first_reset_at_or_after_the_switch_point_and_rep
         assert_eq!(env.obstacle().top(), 0.18, "step {k}: never mid-episode (total {})", env.total_steps());
     }
     assert_eq!(env.total_steps(), 79);
-    assert!(env.model().origin().contains("top 0.18"));
+    assert!(env.physics().unwrap().model().origin().contains("top 0.18"));
     env.reset(None).unwrap();
     assert!(env.switched());
     assert!((env.obstacle().top() - 0.30).abs() < 1e-12);
-    assert!(env.model().origin().contains("top 0.3"), "{}", env.model().origin());
+    assert!(env.physics().unwrap().model().origin().contains("top 0.3"), "{}", env.physics().unwrap().model().origin());
     let switch = env.take_task_switch().expect("reported after the reset that applied it");
     assert_eq!(switch.at_env_step, 79);
     assert!(switch.description.contains("0.18") && switch.description.contains("0.3"), "{}", switch.description);
@@ -211,12 +220,12 @@ fn the_switch_is_applied_at_the_first_reset_at_or_after_the_switch_point_and_rep
     // moved wall (near face 1.2 − 0.25 = 0.95; 1 − (0.95 − 0.065) = 0.115).
     let change = ObstacleChange::IceWallCentreX { before: 0.9, after: 1.2 };
     let mut wall = make("hopper-icewall", &options(TransferSwitch { switch_after_steps: 10, obstacle: Some(change) })).unwrap();
-    assert!((wall.reset_exact().unwrap()[11] - 0.415).abs() < 1e-12);
+    assert!((wall.reset_exact().unwrap().vector().unwrap()[11] - 0.415).abs() < 1e-12);
     for _ in 0..10 {
         assert!(!wall.step(&[0.0; 3]).unwrap().terminated);
     }
     assert!(wall.take_task_switch().is_none(), "nothing before the reset");
-    assert!((wall.reset_exact().unwrap()[11] - 0.115).abs() < 1e-12);
+    assert!((wall.reset_exact().unwrap().vector().unwrap()[11] - 0.115).abs() < 1e-12);
     let switch = wall.take_task_switch().unwrap();
     assert_eq!((switch.at_env_step, switch.details["after"]["centre"][0].as_f64()), (10, Some(1.2)));
     assert!(wall.take_task_switch().is_none());
@@ -238,7 +247,7 @@ fn the_hurdle_blocks_the_cheetah() {
         (0..1000)
             .map(|k| {
                 env.step(&gait(k)).unwrap();
-                env.qpos()[0]
+                env.physics().unwrap().qpos()[0]
             })
             .fold(f64::MIN, f64::max)
     };

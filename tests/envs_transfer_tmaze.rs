@@ -1,8 +1,9 @@
 //! The continuous TMaze (transfer-tasks.md): reaching a goal pays +1 and ends the episode, the
 //! walls stop the ball, the 500-step cap, reset noise, and the switch that removes the most
 //! visited goal (ties keep (0.3, 0.3)).
+use deoc::envs::Task;
 use deoc::envs::{
-    goal_reached, goal_to_remove, make, Env, EnvError, EnvOptions, StepOutcome, TMaze, TransferSwitch, GOALS, TMAZE_MAX_EPISODE_STEPS,
+    goal_reached, goal_to_remove, make, EnvError, EnvOptions, StepOutcome, TMaze, TransferSwitch, GOALS, TMAZE_MAX_EPISODE_STEPS,
 };
 
 const RIGHT: usize = 0;
@@ -29,15 +30,15 @@ fn action_towards(obs: &[f64], goal: [f64; 2]) -> [f64; 2] {
 
 /// Drives to `goal` until the episode ends or the ball is inside the goal for `hold` steps;
 /// returns every outcome.
-fn drive(env: &mut dyn Env, goal: [f64; 2], hold: usize) -> Vec<StepOutcome> {
+fn drive(env: &mut dyn Task, goal: [f64; 2], hold: usize) -> Vec<StepOutcome> {
     let mut out = Vec::new();
     let mut inside = 0;
     while out.len() < TMAZE_MAX_EPISODE_STEPS {
-        let a = action_towards(env.obs(), goal);
+        let a = action_towards(env.observation().vector().unwrap(), goal);
         let o = env.step(&a).unwrap();
         let done = o.terminated || o.truncated;
         out.push(o);
-        if goal_reached([env.obs()[0], env.obs()[1]], goal) {
+        if goal_reached([env.observation().vector().unwrap()[0], env.observation().vector().unwrap()[1]], goal) {
             inside += 1;
         }
         if done || inside >= hold {
@@ -66,15 +67,15 @@ fn goal_box_and_tie_rule_by_hand() {
 #[test]
 fn reset_noise_and_observation() {
     let mut e = make("tmaze", &EnvOptions::default()).unwrap();
-    assert_eq!(e.reset_exact().unwrap(), &[0.0, -0.1]);
-    assert_eq!(e.qvel(), &[0.0, 0.0]);
-    let first = e.reset(Some(5)).unwrap().to_vec();
+    assert_eq!(e.reset_exact().unwrap().vector().unwrap(), &[0.0, -0.1]);
+    assert_eq!(e.physics().unwrap().qvel(), &[0.0, 0.0]);
+    let first = e.reset(Some(5)).unwrap().vector().unwrap().to_vec();
     assert!(first != [0.0, -0.1] && first[0].abs() <= 0.01 && (first[1] + 0.1).abs() <= 0.01, "{first:?}");
-    assert!(e.qvel().iter().all(|v| v.abs() <= 0.01 && *v != 0.0), "{:?}", e.qvel());
-    assert_eq!(first, e.qpos(), "obs = ball (x, y) = qpos");
+    assert!(e.physics().unwrap().qvel().iter().all(|v| v.abs() <= 0.01 && *v != 0.0), "{:?}", e.physics().unwrap().qvel());
+    assert_eq!(first, e.physics().unwrap().qpos(), "obs = ball (x, y) = qpos");
     let mut f = make("tmaze", &EnvOptions::default()).unwrap();
-    assert_eq!(f.reset(Some(5)).unwrap(), &first[..]);
-    assert!((e.spec().dt - 0.02).abs() < 1e-15);
+    assert_eq!(f.reset(Some(5)).unwrap().vector().unwrap(), &first[..]);
+    assert!((e.spec().dt.unwrap() - 0.02).abs() < 1e-15);
     assert_eq!((e.spec().action_low.clone(), e.spec().action_high.clone()), (vec![-1.0; 2], vec![1.0; 2]));
 }
 
@@ -89,7 +90,7 @@ fn reaching_a_goal_pays_one_and_ends_the_episode() {
         assert!(out.len() < 100, "{} steps", out.len());
         assert!(out[..out.len() - 1].iter().all(|o| o.reward == 0.0 && !o.terminated), "no time penalty, no other reward");
         assert_eq!(last.terms, vec![("goal", 1.0)]);
-        assert!(goal_reached([e.obs()[0], e.obs()[1]], goal));
+        assert!(goal_reached([e.observation().vector().unwrap()[0], e.observation().vector().unwrap()[1]], goal));
         assert!(matches!(e.step(&[0.0, 0.0]), Err(EnvError::NeedsReset { .. })));
     }
 }
@@ -104,7 +105,7 @@ fn walls_stop_the_ball() {
             let o = e.step(&a).unwrap();
             assert!(!o.terminated && o.reward == 0.0);
         }
-        [e.obs()[0], e.obs()[1]]
+        [e.observation().vector().unwrap()[0], e.observation().vector().unwrap()[1]]
     };
     e.reset_exact().unwrap();
     let [x, _] = push(&mut e, [1.0, 0.0], 100);
@@ -171,7 +172,7 @@ fn the_switch_removes_the_most_visited_goal() {
     // the visit still counts. The other goal pays as before.
     let out = drive(&mut e, GOALS[RIGHT], 20);
     assert!(out.iter().all(|o| o.reward == 0.0 && !o.terminated && !o.truncated));
-    assert!(goal_reached([e.obs()[0], e.obs()[1]], GOALS[RIGHT]));
+    assert!(goal_reached([e.observation().vector().unwrap()[0], e.observation().vector().unwrap()[1]], GOALS[RIGHT]));
     assert_eq!(e.goal_visits(), [3, 1]);
     let last = drive(&mut e, GOALS[LEFT], usize::MAX).pop().unwrap();
     assert!(last.terminated && last.reward == 1.0, "{last:?}");

@@ -220,7 +220,7 @@ fn mjcf_model() {
         let run = || -> Result<(), deoc::envs::EnvError> {
             let mut env = deoc::envs::make(task, &options)?;
             env.reset(Some(0))?;
-            let action = vec![0.0; env.spec().act_dim];
+            let action = vec![0.0; env.spec().act_dim()];
             env.step(&action)?;
             Ok(())
         };

@@ -19,7 +19,7 @@ fn train(task: &str, algo: Algo, backend: Backend, iterations: u64) -> (Vec<f32>
     cfg.seed = 4;
     cfg.steps_per_iteration = 1024;
     let mut env = make(task, &EnvOptions::default()).unwrap();
-    let (od, ad) = (env.spec().obs_dim, env.spec().act_dim);
+    let (od, ad) = (env.spec().obs_dim(), env.spec().act_dim());
     env.reset(None).unwrap();
     let mut collector = Collector::new(Box::new(env), cfg.num_options, cfg.seed);
     let mut net =

@@ -2,7 +2,8 @@
 //! scripted policy, and the `render` command writing valid PNGs of exactly what the agent saw.
 use deoc::algo::seeding::{env_seed, stream_rng, RngStream};
 use deoc::envs::make_pixel_env;
-use deoc::envs::miniworld::{success_reward, MiniWorldConfig, PixelEnv};
+use deoc::envs::miniworld::{success_reward, MiniWorldConfig};
+use deoc::envs::Task;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::process::Command;
@@ -10,15 +11,15 @@ use std::process::Command;
 /// Frames and rewards of `steps` random actions (resetting with `None` when an episode ends).
 fn rollout(task: &str, config: MiniWorldConfig, seed: u64, steps: usize) -> (Vec<u8>, Vec<f64>) {
     let mut env = make_pixel_env(task, config).unwrap();
-    let mut frames = env.reset(Some(seed)).unwrap().to_vec();
+    let mut frames = env.reset(Some(seed)).unwrap().pixels().unwrap().to_vec();
     let mut rewards = Vec::new();
     let mut rng = ChaCha8Rng::seed_from_u64(99);
     for _ in 0..steps {
-        let o = env.step(rng.gen_range(0..env.spec().n_actions)).unwrap();
-        frames.extend_from_slice(env.obs());
+        let o = env.step(&[rng.gen_range(0..env.spec().n_actions().unwrap()) as f64]).unwrap();
+        frames.extend_from_slice(env.observation().pixels().unwrap());
         rewards.push(o.reward);
         if o.terminated || o.truncated {
-            frames.extend_from_slice(env.reset(None).unwrap());
+            frames.extend_from_slice(env.reset(None).unwrap().pixels().unwrap());
         }
     }
     (frames, rewards)
@@ -50,12 +51,12 @@ fn envs_on_two_threads_at_once_render_the_same_episode() {
 #[test]
 fn reset_without_a_seed_continues_the_stream() {
     let mut env = make_pixel_env("oneroom", MiniWorldConfig::default()).unwrap();
-    let first = env.reset(Some(5)).unwrap().to_vec();
+    let first = env.reset(Some(5)).unwrap().pixels().unwrap().to_vec();
     let s1 = env.state();
-    let second = env.reset(None).unwrap().to_vec();
+    let second = env.reset(None).unwrap().pixels().unwrap().to_vec();
     assert_ne!((s1.agent_pos, s1.goal_pos), (env.state().agent_pos, env.state().goal_pos));
     assert_ne!(first, second);
-    assert_eq!(env.reset(Some(5)).unwrap(), &first[..], "reseeding repeats the first episode");
+    assert_eq!(env.reset(Some(5)).unwrap().pixels().unwrap(), &first[..], "reseeding repeats the first episode");
 }
 
 #[test]
@@ -77,7 +78,7 @@ fn a_scripted_agent_reaches_the_box_in_oneroom() {
             } else {
                 1
             };
-            let o = env.step(action).unwrap();
+            let o = env.step(&[action as f64]).unwrap();
             if o.terminated || o.truncated {
                 let t = env.state().step_count;
                 assert!(o.terminated && !o.truncated, "seed {seed}: no success in {t} steps");
@@ -121,12 +122,12 @@ fn render_command_writes_what_the_agent_sees() {
     env.reset(Some(env_seed(3))).unwrap();
     let mut rng = stream_rng(3, RngStream::Actions);
     for _ in 0..12 {
-        let o = env.step(rng.gen_range(0..4)).unwrap();
+        let o = env.step(&[f64::from(rng.gen_range(0..4u8))]).unwrap();
         if o.terminated || o.truncated {
             break;
         }
     }
-    assert!(pixels == env.obs(), "the PNG is not the observation");
+    assert!(pixels == env.observation().pixels().unwrap(), "the PNG is not the observation");
     let out = Command::new(exe)
         .args(["render", "oneroom", "--actions", "left,forward,2,back", "--top"])
         .arg(&top)

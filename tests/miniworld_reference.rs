@@ -1,7 +1,8 @@
 //! Our MuJoCo-rendered observations against MiniWorld's own frames for the same poses
 //! (tests/reference/miniworld/, made by its generate.py with miniworld 2.1.0 on Mesa llvmpipe).
 use deoc::envs::make_pixel_env;
-use deoc::envs::miniworld::{MiniWorldConfig, PixelEnv};
+use deoc::envs::miniworld::MiniWorldConfig;
+use deoc::envs::Task;
 use std::path::Path;
 
 fn read_png(path: &Path) -> (usize, usize, Vec<u8>) {

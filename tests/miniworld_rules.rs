@@ -1,14 +1,15 @@
 //! MiniWorld's movement, collision, goal, reward and episode rules, checked against the numbers
 //! of pixel-tasks.md §2–§5 through the pixel-task interface.
-use deoc::envs::make_pixel_env;
 use deoc::envs::miniworld::world::{AGENT_RADIUS, BOX_RADIUS};
-use deoc::envs::miniworld::{success_reward, ActionSet, MiniWorldConfig, MiniWorldEnv, MiniWorldError, PixelEnv};
+use deoc::envs::miniworld::{success_reward, ActionSet, MiniWorldConfig, MiniWorldEnv, MiniWorldError};
+use deoc::envs::{make_pixel_env, EnvError, Task};
 use std::f64::consts::PI;
 
-const LEFT: usize = 0;
-const RIGHT: usize = 1;
-const FORWARD: usize = 2;
-const BACK: usize = 3;
+// The thesis's 4 actions, as the one-value actions `Task::step` takes.
+const LEFT: &[f64] = &[0.0];
+const RIGHT: &[f64] = &[1.0];
+const FORWARD: &[f64] = &[2.0];
+const BACK: &[f64] = &[3.0];
 
 fn env(task: &str) -> MiniWorldEnv {
     let mut e = make_pixel_env(task, MiniWorldConfig::default()).unwrap();
@@ -116,7 +117,7 @@ fn reward_decays_with_the_step_count_and_ends_the_episode() {
     assert!((o.reward - (1.0 - 0.2 * 26.0 / 180.0)).abs() < 1e-15, "{}", o.reward);
     assert_eq!(o.terms, vec![("goal", o.reward)]);
     let err = e.step(LEFT).unwrap_err();
-    assert!(matches!(err, MiniWorldError::NeedsReset { .. }), "{err:?}");
+    assert!(matches!(&err, EnvError::MiniWorld(e) if matches!(**e, MiniWorldError::NeedsReset { .. })), "{err:?}");
 }
 
 #[test]
@@ -191,12 +192,12 @@ fn tmaze_junction_is_open_and_its_walls_block() {
 #[test]
 fn actions_outside_the_set_are_refused() {
     let mut e = env("oneroom");
-    assert!(matches!(e.step(4), Err(MiniWorldError::BadAction { action: 4, n: 4, .. })));
+    assert!(matches!(e.step(&[4.0]), Err(EnvError::BadDiscreteAction { n_actions: 4, .. })));
     let mut three = make_pixel_env("oneroom", MiniWorldConfig { actions: ActionSet::Miniworld3, ..Default::default() }).unwrap();
     three.reset(Some(0)).unwrap();
-    assert_eq!(three.spec().n_actions, 3);
+    assert_eq!(three.spec().n_actions().unwrap(), 3);
     let err = three.step(BACK).unwrap_err();
-    assert!(err.to_string().contains("it has 3 actions"), "{err}");
+    assert!(err.to_string().contains("index below 3, got 3"), "{err}");
     three.step(FORWARD).unwrap();
     assert!(matches!(make_pixel_env("nope", MiniWorldConfig::default()), Err(MiniWorldError::UnknownTask { .. })));
 }
@@ -204,7 +205,8 @@ fn actions_outside_the_set_are_refused() {
 #[test]
 fn a_step_before_reset_is_refused() {
     let mut e = make_pixel_env("oneroom", MiniWorldConfig::default()).unwrap();
-    assert!(matches!(e.step(0), Err(MiniWorldError::NeedsReset { .. })));
+    let err = e.step(LEFT).unwrap_err();
+    assert!(matches!(&err, EnvError::MiniWorld(e) if matches!(**e, MiniWorldError::NeedsReset { .. })), "{err:?}");
 }
 
 #[test]

@@ -72,9 +72,9 @@ fn differences(model: &Model, reference: &Value) -> Vec<String> {
 fn check(task: &str, file: &str) {
     let env = make(task, &EnvOptions::default()).unwrap();
     let reference = dump(file);
-    let diffs = differences(env.model(), &reference);
+    let diffs = differences(env.physics().unwrap().model(), &reference);
     assert!(diffs.is_empty(), "{task}: the built-in model differs from Gymnasium's {file}.xml:\n  {}", diffs.join("\n  "));
-    let n = env.model().physics_arrays().len();
+    let n = env.physics().unwrap().model().physics_arrays().len();
     assert!(n > 200, "{task}: only {n} arrays compared");
 }
 

@@ -113,7 +113,7 @@ fn original_head_init_saturates_beta_on_many_states() {
     while states.len() < 2000 * 11 {
         let a: Vec<f64> = (0..3).map(|_| rng.gen_range(-1.0..1.0)).collect();
         let out = env.step(&a).unwrap();
-        states.extend_from_slice(env.obs());
+        states.extend_from_slice(env.observation().vector().unwrap());
         if out.terminated || out.truncated {
             env.reset(None).unwrap();
         }

@@ -40,7 +40,7 @@ fn f32_and_f64_updates_agree_on_the_first_iterations() {
         let mut cfg = TrainConfig::for_task("hopper", algo).unwrap();
         cfg.seed = 3;
         let mut env = make("hopper", &EnvOptions::default()).unwrap();
-        let (od, ad) = (env.spec().obs_dim, env.spec().act_dim);
+        let (od, ad) = (env.spec().obs_dim(), env.spec().act_dim());
         env.reset(None).unwrap();
         let mut collector = Collector::new(Box::new(env), cfg.num_options, cfg.seed);
         let mut p64 = parts::<f64>(&cfg, od, ad);

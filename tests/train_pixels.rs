@@ -10,7 +10,7 @@ use deoc::algo::config::{Algo, LrSchedule, TrainConfig};
 use deoc::algo::learner::Learner;
 use deoc::algo::sample::Obs;
 use deoc::checkpoint;
-use deoc::envs::{make_task, EnvError, EnvOptions, EnvState, ObsRef, ObsShape, StepOutcome, Task, TaskSwitch};
+use deoc::envs::{make, EnvError, EnvOptions, EnvState, ObsRef, ObsShape, StepOutcome, Task, TaskKind, TaskSpec};
 use deoc::log::{read_run, IterationMetrics, StopReason, StopSource};
 use deoc::nn::{ActionDist, ImageShape};
 use deoc::train::{run_request, Resume, RunRequest};
@@ -102,7 +102,7 @@ fn same_seed_same_run_other_seed_other_run() {
     let run = |seed: u64| {
         let mut cfg = tiny(Algo::Tdeoc, 2);
         cfg.seed = seed;
-        let mut l = Learner::new(cfg, make_task("oneroom", &EnvOptions::default()).unwrap()).unwrap();
+        let mut l = Learner::new(cfg, make("oneroom", &EnvOptions::default()).unwrap()).unwrap();
         let m: Vec<IterationMetrics> = (0..2).map(|_| l.iterate().unwrap().metrics).collect();
         (without_timing(&m), l.save_state().unwrap().model)
     };
@@ -118,6 +118,7 @@ fn same_seed_same_run_other_seed_other_run() {
 /// A one-step pixel task: the frame is red or blue (one draw), action 0 pays 1 on red, action 1
 /// on blue, every other answer 0. A learner that reads the frame scores ≈ 1; one that does not, ≤ 0.5.
 struct ColourBandit {
+    spec: TaskSpec,
     frame: Vec<u8>,
     red: bool,
     rng: ChaCha8Rng,
@@ -126,6 +127,20 @@ struct ColourBandit {
 const BANDIT_FRAME: ImageShape = ImageShape { height: 36, width: 40, channels: 3 };
 
 impl ColourBandit {
+    fn new() -> ColourBandit {
+        let spec = TaskSpec {
+            name: "colour-bandit".into(),
+            kind: TaskKind::Pixel,
+            obs: ObsShape::Pixels(BANDIT_FRAME),
+            actions: ActionDist::Categorical { n_actions: 4 },
+            action_low: Vec::new(),
+            action_high: Vec::new(),
+            max_episode_steps: 1,
+            dt: None,
+        };
+        ColourBandit { spec, frame: vec![0; BANDIT_FRAME.len()], red: false, rng: ChaCha8Rng::seed_from_u64(0) }
+    }
+
     fn draw(&mut self) {
         self.red = self.rng.gen();
         let px: [u8; 3] = if self.red { [200, 30, 30] } else { [30, 30, 200] };
@@ -136,44 +151,32 @@ impl ColourBandit {
 }
 
 impl Task for ColourBandit {
-    fn task_name(&self) -> &str {
-        "colour-bandit"
+    fn spec(&self) -> &TaskSpec {
+        &self.spec
     }
-    fn action_dist(&self) -> ActionDist {
-        ActionDist::Categorical { n_actions: 4 }
-    }
-    fn obs_shape(&self) -> ObsShape {
-        ObsShape::Pixels(BANDIT_FRAME)
-    }
-    fn max_episode_steps(&self) -> usize {
-        1
-    }
-    fn begin(&mut self, seed: Option<u64>) -> Result<(), EnvError> {
+    fn reset(&mut self, seed: Option<u64>) -> Result<ObsRef<'_>, EnvError> {
         if let Some(s) = seed {
             self.rng = ChaCha8Rng::seed_from_u64(s);
         }
         self.draw();
-        Ok(())
+        Ok(ObsRef::Pixels(&self.frame))
     }
-    fn act(&mut self, action: &[f64]) -> Result<StepOutcome, EnvError> {
+    fn step(&mut self, action: &[f64]) -> Result<StepOutcome, EnvError> {
         let right = if self.red { 0.0 } else { 1.0 };
         let reward = if action[0] == right { 1.0 } else { 0.0 };
         self.draw();
         Ok(StepOutcome { reward, terminated: true, truncated: false, terms: Vec::new() })
     }
-    fn current_obs(&self) -> ObsRef<'_> {
+    fn observation(&self) -> ObsRef<'_> {
         ObsRef::Pixels(&self.frame)
     }
     fn agent_position(&self) -> [f64; 2] {
         [0.0, 0.0]
     }
-    fn task_switch(&mut self) -> Option<TaskSwitch> {
-        None
-    }
-    fn save_task_state(&self) -> Result<EnvState, EnvError> {
+    fn save_state(&self) -> Result<EnvState, EnvError> {
         Err(EnvError::NoSavedState { task: "colour-bandit".into() })
     }
-    fn restore_task_state(&mut self, _: &EnvState) -> Result<(), EnvError> {
+    fn restore_state(&mut self, _: &EnvState) -> Result<(), EnvError> {
         Err(EnvError::NoSavedState { task: "colour-bandit".into() })
     }
 }
@@ -189,7 +192,7 @@ fn cnn_option_learner_learns_which_action_a_colour_pays() {
     cfg.termination_lr = 1e-3 * 2.0 / 3.0;
     cfg.ent_coef = 0.01;
     cfg.reuse_min_samples_few_options = 64;
-    let env = ColourBandit { frame: vec![0; BANDIT_FRAME.len()], red: false, rng: ChaCha8Rng::seed_from_u64(0) };
+    let env = ColourBandit::new();
     let mut l = Learner::new(cfg, env).unwrap();
     let mut rewards = Vec::new();
     while !l.done() {

@@ -15,7 +15,7 @@ fn episode() -> EpisodeTrace {
     let env = make("hopper", &EnvOptions::default()).unwrap();
     EpisodeTrace {
         reset_seed: Some(1),
-        scene: MujocoScene { model: env.model().clone(), qpos: vec![env.qpos().to_vec(); 7] }.into(),
+        scene: MujocoScene { model: env.physics().unwrap().model().clone(), qpos: vec![env.physics().unwrap().qpos().to_vec(); 7] }.into(),
         options: vec![0, 0, 1, 1, 1, 0],
         terminated: vec![false, false, true, true, false, true, false],
         rewards: vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0],

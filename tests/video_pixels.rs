@@ -10,8 +10,8 @@ use deoc::algo::learner::Learner;
 use deoc::algo::seeding::eval_seed;
 use deoc::checkpoint::{find_run_stem, load_latest};
 use deoc::envs::make_pixel_env;
-use deoc::envs::miniworld::{MiniWorldConfig, PixelEnv, TopRegion};
-use deoc::envs::{make_task, EnvOptions, ObsRef, Task};
+use deoc::envs::miniworld::{MiniWorldConfig, TopRegion};
+use deoc::envs::{make, EnvOptions, ObsRef, Task};
 use deoc::log::RunRecord;
 use deoc::nn::ActOutputs;
 use deoc::train::EvalSettings;
@@ -19,7 +19,7 @@ use deoc::video::canvas::{option_rgb, Canvas, INK};
 use deoc::video::film::PIXEL_STEP_S;
 use deoc::video::filmstrip::{CAPTION_HEIGHT, GAP, TITLE_HEIGHT};
 use deoc::video::overlay::BAND_HEIGHT;
-use deoc::video::trace::{EpisodeTrace, PixelScene, Recordable};
+use deoc::video::trace::{EpisodeTrace, PixelScene, Scene};
 use deoc::video::view::{default_size, top_region, MujocoView, PixelView, StateView, MAX_TOP_SPAN, TOP_LABEL};
 use deoc::video::{make_video, VideoError, VideoRequest};
 use std::path::{Path, PathBuf};
@@ -65,20 +65,20 @@ fn independent_episodes() -> Vec<(Vec<Vec<u8>>, Vec<usize>)> {
     let dir = &trained().0;
     let c = load_latest(dir, &find_run_stem(dir).unwrap()).unwrap().checkpoint;
     let cfg = c.spec.config.clone();
-    let mut learner = Learner::from_state(cfg.clone(), make_task("oneroom", &c.spec.env_options).unwrap(), &c.learner).unwrap();
+    let mut learner = Learner::from_state(cfg.clone(), make("oneroom", &c.spec.env_options).unwrap(), &c.learner).unwrap();
     let net = learner.net_mut();
-    let mut env = make_task("oneroom", &c.spec.env_options).unwrap();
-    env.restore_task_state(&c.learner.collector.env).unwrap();
+    let mut env = make("oneroom", &c.spec.env_options).unwrap();
+    env.restore_state(&c.learner.collector.env).unwrap();
     let mut out = ActOutputs::with_dist(2, net.action_dist());
     let mut seen = |env: &dyn Task, out: &mut ActOutputs| {
-        let ObsRef::Pixels(frame) = env.current_obs() else { panic!("pixels") };
+        let ObsRef::Pixels(frame) = env.observation() else { panic!("pixels") };
         net.act_outputs_pixels(frame, out).unwrap();
         frame.to_vec()
     };
     let greedy = |p: &[f64]| if p[1] > p[0] { 1 } else { 0 };
     let mut all = Vec::new();
     for episode in 0..2 {
-        env.begin((episode == 0).then_some(eval_seed(cfg.seed, c.header.iteration))).unwrap();
+        env.reset((episode == 0).then_some(eval_seed(cfg.seed, c.header.iteration))).unwrap();
         let mut frames = vec![seen(&env, &mut out)];
         let mut o = greedy(&out.pi_omega);
         let mut options = Vec::new();
@@ -86,7 +86,7 @@ fn independent_episodes() -> Vec<(Vec<Vec<u8>>, Vec<usize>)> {
             options.push(o);
             let mut a = [0.0];
             out.mode_action(o, &mut a);
-            let s = env.act(&a).unwrap();
+            let s = env.step(&a).unwrap();
             frames.push(seen(&env, &mut out));
             if s.terminated || s.truncated {
                 break;
@@ -208,17 +208,17 @@ fn pixel_view_draws_the_observation_and_the_path_in_option_colours() {
     // A hand-made episode: four steps forward with option 0, then four with option 1.
     let mut env = make_pixel_env("oneroom", MiniWorldConfig::default()).unwrap();
     env.reset(Some(5)).unwrap();
-    let mut scene = env.first_state();
+    let mut scene = Scene::starting_at(env.snapshot().unwrap());
     for _ in 0..8 {
-        env.step(2).unwrap();
-        env.add_state(&mut scene);
+        env.step(&[2.0]).unwrap();
+        scene.push(env.snapshot().unwrap()).unwrap();
     }
-    let start = scene.states[0].agent.pos;
-    let end = scene.states[8].agent.pos;
+    let states = &scene.pixels().unwrap().states;
+    let (start, end) = (states[0].agent.pos, states[8].agent.pos);
     assert!((end[0] - start[0]).hypot(end[1] - start[1]) > 1.1, "the agent walked {start:?} -> {end:?}");
     let e = EpisodeTrace {
         reset_seed: Some(5),
-        scene: scene.into(),
+        scene,
         options: vec![0, 0, 0, 0, 1, 1, 1, 1],
         terminated: vec![false; 9],
         rewards: vec![0.0; 8],
@@ -254,7 +254,8 @@ fn pixel_view_draws_the_observation_and_the_path_in_option_colours() {
     let (tx, ty) = (w / 2 + tip[0].round() as usize, tip[1].round() as usize);
     assert_eq!(&rgb[3 * (ty * w + tx)..][..3], &INK, "heading tick at ({tx}, {ty})");
     // A MuJoCo view refuses a pixel episode (no panic).
-    let e2 = MujocoView::new("hopper", w, h).unwrap().render(&e, 0, &mut rgb).unwrap_err();
+    let shot = make("hopper", &EnvOptions::default()).unwrap().shot().unwrap();
+    let e2 = MujocoView::new(shot, w, h).render(&e, 0, &mut rgb).unwrap_err();
     assert!(matches!(e2, VideoError::SceneKind { view: "MuJoCo", scene: "pixel" }), "{e2:?}");
     assert!(!TOP_LABEL.is_empty());
 }
@@ -267,7 +268,7 @@ fn every_pixel_task_is_seen_with_the_agent_where_it_stands() {
         env.reset(Some(2)).unwrap();
         let e = EpisodeTrace {
             reset_seed: Some(2),
-            scene: env.first_state().into(),
+            scene: Scene::starting_at(env.snapshot().unwrap()),
             options: vec![0],
             terminated: vec![false, false],
             rewards: vec![0.0],
@@ -276,7 +277,7 @@ fn every_pixel_task_is_seen_with_the_agent_where_it_stands() {
         let mut view = PixelView::new(task, &EnvOptions::default(), w, h).unwrap();
         let mut rgb = vec![0; w * h * 3];
         view.render(&e, 0, &mut rgb).unwrap();
-        assert!(panel_by(&rgb, w, 3, [0, 0], 4) == scaled_by(PixelEnv::obs(&env), 4), "{task}: agent panel");
+        assert!(panel_by(&rgb, w, 3, [0, 0], 4) == scaled_by(env.observation().pixels().unwrap(), 4), "{task}: agent panel");
         // The region shown: the world ± 1 m, or (Sidewalk's street) a MAX_TOP_SPAN window
         // around the agent; the agent's red marker is at its position in it.
         let (x0, x1, z0, z1) = env.world().bounds();

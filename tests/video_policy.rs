@@ -56,7 +56,7 @@ fn independent_options(stochastic: bool) -> Vec<Vec<usize>> {
     let mut all = Vec::new();
     for episode in 0..2 {
         env.reset((episode == 0).then_some(eval_seed(cfg.seed, c.header.iteration))).unwrap();
-        norm.normalize_into(env.obs(), &mut buf).unwrap();
+        norm.normalize_into(env.observation().vector().unwrap(), &mut buf).unwrap();
         net.act_outputs(&buf, &mut out).unwrap();
         let greedy = |p: &[f64]| if p[1] > p[0] { 1 } else { 0 };
         let mut o = if stochastic { draw(&out.pi_omega, &mut options) } else { greedy(&out.pi_omega) };
@@ -71,7 +71,7 @@ fn independent_options(stochastic: bool) -> Vec<Vec<usize>> {
             if s.terminated || s.truncated {
                 break;
             }
-            norm.normalize_into(env.obs(), &mut buf).unwrap();
+            norm.normalize_into(env.observation().vector().unwrap(), &mut buf).unwrap();
             net.act_outputs(&buf, &mut out).unwrap();
             let ends = if stochastic { options.gen::<f64>() < out.beta[o] } else { out.beta[o] > 0.5 };
             if ends {

@@ -1,7 +1,7 @@
 //! The cameras of the videos: every task's robot is in the picture, the transfer tasks'
 //! obstacles come into view when the robot is near them, the TMaze is seen from above with the
 //! ball where its position says, and the painted floor checker is fixed to the world.
-use deoc::envs::{make, EnvOptions, TASK_NAMES};
+use deoc::envs::{make, EnvOptions, Task, TASK_NAMES};
 use deoc::video::trace::{EpisodeTrace, MujocoScene, Scene};
 use deoc::video::view::{MujocoView, StateView};
 
@@ -12,11 +12,11 @@ const H: usize = 180;
 fn state(task: &str, dx: f64) -> EpisodeTrace {
     let mut env = make(task, &EnvOptions::default()).unwrap();
     env.reset(Some(3)).unwrap();
-    let mut q = env.qpos().to_vec();
+    let mut q = env.physics().unwrap().qpos().to_vec();
     q[0] += dx;
     EpisodeTrace {
         reset_seed: Some(3),
-        scene: MujocoScene { model: env.model().clone(), qpos: vec![q] }.into(),
+        scene: MujocoScene { model: env.physics().unwrap().model().clone(), qpos: vec![q] }.into(),
         options: vec![0],
         terminated: vec![false],
         rewards: vec![0.0],
@@ -25,7 +25,8 @@ fn state(task: &str, dx: f64) -> EpisodeTrace {
 }
 
 fn render(task: &str, e: &EpisodeTrace) -> Vec<u8> {
-    let mut view = MujocoView::new(task, W, H).unwrap();
+    let shot = make(task, &EnvOptions::default()).unwrap().shot().expect("a physics task has a camera");
+    let mut view = MujocoView::new(shot, W, H);
     let mut rgb = vec![0u8; W * H * 3];
     view.render(e, 0, &mut rgb).unwrap();
     rgb

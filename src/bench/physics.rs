@@ -11,7 +11,7 @@ use std::time::Instant;
 pub struct PhysicsRow {
     /// Task name.
     pub task: String,
-    /// Env steps per second through `Env::step` (best round).
+    /// Env steps per second through `Task::step` (best round).
     pub interface_steps_per_s: f64,
     /// Env steps per second of the bare loop (frame_skip × mj_step; best round).
     pub bare_steps_per_s: f64,

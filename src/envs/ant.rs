@@ -1,7 +1,7 @@
 //! Ant-v4 (locomotion-tasks.md §2.4): walk forward in x; optional contact forces.
 use super::core::{alive_reward, expect_sizes, put, put_clipped, sum_squares, TaskRules};
-use super::{EnvError, Noise, RewardTerm};
 use super::shot::Shot;
+use super::{EnvError, Noise, RewardTerm};
 use crate::mujoco::{Data, Model, ObjKind};
 
 const CTRL_COST_WEIGHT: f64 = 0.5;

@@ -7,8 +7,8 @@ use super::registry::TaskKind;
 use super::shot::Shot;
 use super::task::{physics_snapshot, planar_position, ObsRef, ObsShape, Snapshot, Task, TaskSpec};
 use super::{EnvState, RewardTerm, StepOutcome};
-use crate::nn::ActionDist;
 use crate::mujoco::{Data, Model, PhysicsState};
+use crate::nn::ActionDist;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -289,7 +289,7 @@ impl<R: TaskRules> Task for LocomotionEnv<R> {
     fn agent_position(&self) -> [f64; 2] {
         planar_position(&self.data)
     }
-    fn snapshot(&self) -> Snapshot {
+    fn snapshot(&self) -> Option<Snapshot> {
         physics_snapshot(&self.data)
     }
     fn shot(&self) -> Option<Shot> {

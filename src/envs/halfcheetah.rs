@@ -1,7 +1,7 @@
 //! HalfCheetah-v4 (locomotion-tasks.md §2.1): run forward; never terminates.
 use super::core::{expect_sizes, planar_obs_dim, planar_observe, sum_squares, TaskRules};
-use super::{EnvError, Noise, RewardTerm};
 use super::shot::Shot;
+use super::{EnvError, Noise, RewardTerm};
 use crate::mujoco::{Data, Model};
 
 /// Weight of the control cost.

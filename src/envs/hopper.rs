@@ -1,7 +1,7 @@
 //! Hopper-v4 (locomotion-tasks.md §2.2): hop forward while healthy.
 use super::core::{alive_reward, expect_sizes, planar_obs_dim, planar_observe, sum_squares, TaskRules};
-use super::{EnvError, Noise, RewardTerm};
 use super::shot::Shot;
+use super::{EnvError, Noise, RewardTerm};
 use crate::mujoco::{Data, Model};
 
 const CTRL_COST_WEIGHT: f64 = 1e-3;

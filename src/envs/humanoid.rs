@@ -1,7 +1,7 @@
 //! Humanoid-v4 (locomotion-tasks.md §2.5): walk forward (centre of mass) while upright.
 use super::core::{alive_reward, expect_sizes, put, sum_squares, TaskRules};
-use super::{EnvError, Noise, RewardTerm};
 use super::shot::Shot;
+use super::{EnvError, Noise, RewardTerm};
 use crate::mujoco::{Data, Model};
 
 const FORWARD_REWARD_WEIGHT: f64 = 1.25;

@@ -159,8 +159,11 @@ pub trait Task {
     /// Continues from a state saved by the same task on the same model; the next `step` gives
     /// bit for bit what it would have given without the save.
     fn restore_state(&mut self, state: &EnvState) -> Result<(), EnvError>;
-    /// What a video keeps of the current state.
-    fn snapshot(&self) -> Snapshot;
+    /// What a video keeps of the current state (`None`: a task a video cannot film, e.g. a
+    /// test's scripted task).
+    fn snapshot(&self) -> Option<Snapshot> {
+        None
+    }
     /// The camera a video films this task from (`None` for the pixel tasks, whose video shows
     /// the agent's own view beside the world from above).
     fn shot(&self) -> Option<Shot> {
@@ -202,7 +205,7 @@ impl<T: Task + ?Sized> Task for Box<T> {
     fn restore_state(&mut self, state: &EnvState) -> Result<(), EnvError> {
         self.as_mut().restore_state(state)
     }
-    fn snapshot(&self) -> Snapshot {
+    fn snapshot(&self) -> Option<Snapshot> {
         self.as_ref().snapshot()
     }
     fn shot(&self) -> Option<Shot> {
@@ -217,8 +220,8 @@ pub(crate) fn planar_position(data: &Data) -> [f64; 2] {
 }
 
 /// A physics task's [`Snapshot`].
-pub(crate) fn physics_snapshot(data: &Data) -> Snapshot {
-    Snapshot::Physics { model: data.model().clone(), qpos: data.qpos().to_vec() }
+pub(crate) fn physics_snapshot(data: &Data) -> Option<Snapshot> {
+    Some(Snapshot::Physics { model: data.model().clone(), qpos: data.qpos().to_vec() })
 }
 
 /// Builds any task by name from `options` (its registry entry's constructor); an unknown name

@@ -3,10 +3,10 @@
 //! and ends the episode. At the first reset at or after the switch point, the goal visited most
 //! so far stops paying (and no longer ends the episode).
 use super::noise::Noise;
-use super::transfer::{STEPS_PER_ITERATION, TMAZE_SWITCH_ITERATIONS};
 use super::registry::TaskKind;
 use super::shot::Shot;
 use super::task::{physics_snapshot, planar_position, ObsRef, ObsShape, Snapshot, Task, TaskSpec};
+use super::transfer::{STEPS_PER_ITERATION, TMAZE_SWITCH_ITERATIONS};
 use super::{EnvError, EnvOptions, EnvState, StepOutcome, TaskSwitch};
 use crate::mujoco::{Data, Model, ObjKind, PhysicsState};
 use crate::nn::ActionDist;
@@ -331,7 +331,7 @@ impl Task for TMaze {
     fn agent_position(&self) -> [f64; 2] {
         planar_position(&self.data)
     }
-    fn snapshot(&self) -> Snapshot {
+    fn snapshot(&self) -> Option<Snapshot> {
         physics_snapshot(&self.data)
     }
     fn shot(&self) -> Option<Shot> {

@@ -531,7 +531,7 @@ impl Task for ObstacleEnv {
     fn agent_position(&self) -> [f64; 2] {
         self.inner.agent_position()
     }
-    fn snapshot(&self) -> Snapshot {
+    fn snapshot(&self) -> Option<Snapshot> {
         self.inner.snapshot()
     }
     fn shot(&self) -> Option<Shot> {

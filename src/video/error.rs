@@ -42,8 +42,9 @@ pub enum VideoError {
         /// The episode's kind.
         scene: &'static str,
     },
-    /// The task has no camera set up for it.
-    #[error("no camera is set up for task {task}")]
+    /// The task cannot be filmed: no camera is set up for it, or it keeps no record of a state
+    /// (`Task::shot`, `Task::snapshot`).
+    #[error("no camera is set up for task {task}, or it keeps no record of its states to film")]
     NoShot {
         /// The task.
         task: String,

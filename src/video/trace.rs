@@ -180,6 +180,11 @@ impl EpisodeTrace {
     }
 }
 
+/// What `env` keeps of its current state (an error for a task a video cannot film).
+fn snapshot(env: &dyn Task) -> Result<Snapshot, VideoError> {
+    env.snapshot().ok_or_else(|| VideoError::NoShot { task: env.spec().name.clone() })
+}
+
 /// Runs `episodes` episodes with `stepper` on `env` (the first reset seeded with `seed`, later
 /// ones continuing its stream, as the evaluation does), each stopped after `max_steps` steps if
 /// given, and records them.
@@ -194,7 +199,7 @@ pub fn record_episodes<R: OptionRule>(
     for episode in 0..episodes {
         let reset_seed = (episode == 0).then_some(seed);
         stepper.reset(env, reset_seed)?;
-        let mut scene = Scene::starting_at(env.snapshot());
+        let mut scene = Scene::starting_at(snapshot(env)?);
         let (mut options, mut rewards, mut terminated) = (Vec::new(), Vec::new(), vec![false]);
         let mut cut = false;
         loop {
@@ -207,7 +212,7 @@ pub fn record_episodes<R: OptionRule>(
             let s = stepper.step(env)?;
             options.push(s.option);
             rewards.push(s.reward);
-            scene.push(env.snapshot())?;
+            scene.push(snapshot(env)?)?;
             terminated.push(s.terminated);
             if s.end {
                 break;

@@ -11,9 +11,9 @@ use super::world::{EntityKind, World, AGENT_RADIUS};
 use super::EpisodeState;
 use crate::envs::task::{ObsRef, ObsShape, Snapshot, Task, TaskSpec};
 use crate::envs::{EnvError, EnvState, StepOutcome, TaskKind};
-use crate::nn::{ActionDist, ImageShape};
 use crate::mujoco::render::{CameraPose, Renderer};
 use crate::mujoco::{Data, Model};
+use crate::nn::{ActionDist, ImageShape};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::sync::Arc;
@@ -486,7 +486,8 @@ impl Task for MiniWorldEnv {
             }),
         }
     }
-    fn snapshot(&self) -> Snapshot {
-        Snapshot::World { size: (self.config.obs_width, self.config.obs_height), obs: self.obs.clone(), state: Box::new(self.save_world()) }
+    fn snapshot(&self) -> Option<Snapshot> {
+        let size = (self.config.obs_width, self.config.obs_height);
+        Some(Snapshot::World { size, obs: self.obs.clone(), state: Box::new(self.save_world()) })
     }
 }
