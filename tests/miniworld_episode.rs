@@ -122,7 +122,7 @@ fn render_command_writes_what_the_agent_sees() {
     env.reset(Some(env_seed(3))).unwrap();
     let mut rng = stream_rng(3, RngStream::Actions);
     for _ in 0..12 {
-        let o = env.step(&[f64::from(rng.gen_range(0..4u8))]).unwrap();
+        let o = env.step(&[rng.gen_range(0..4usize) as f64]).unwrap();
         if o.terminated || o.truncated {
             break;
         }
