@@ -150,12 +150,12 @@ pub fn forward_us(task: &str, num_options: usize, calls: usize, seed: u64) -> Re
     let alone = t.elapsed().as_secs_f64() * 1e6 / calls as f64;
     let mut after_render = 0.0;
     for _ in 0..calls {
-        let o = env.step(rng.gen_range(0..spec.n_actions)).map_err(crate::envs::EnvError::from)?;
+        let o = env.step(&[rng.gen_range(0..n_actions) as f64])?;
         if o.terminated || o.truncated {
-            env.reset(None).map_err(crate::envs::EnvError::from)?;
+            env.reset(None)?;
         }
         let t = Instant::now();
-        net.act_outputs_pixels(env.obs(), &mut out).map_err(crate::algo::learner::TrainError::from)?;
+        net.act_outputs_pixels(env.observation().pixels().unwrap_or(&[]), &mut out).map_err(crate::algo::learner::TrainError::from)?;
         after_render += t.elapsed().as_secs_f64();
     }
     Ok([alone, after_render * 1e6 / calls as f64])
