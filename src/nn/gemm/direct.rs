@@ -251,14 +251,21 @@ fn pack_b<S: Simd>(b: &MatRef<'_, f32>, k0: usize, kc: usize, w: usize, out: &mu
     let n = b.cols;
     for l in 0..kc {
         let row = &b.data[(k0 + l) * b.rs..(k0 + l) * b.rs + n];
-        for j in (0..n).step_by(w) {
-            let width = w.min(n - j);
-            let at = j * kc + l * width;
-            let (src, _) = S::as_simd_f32s(&row[j..j + width]);
-            let (dst, _) = S::as_mut_simd_f32s(&mut out[at..at + width]);
-            for (d, v) in dst.iter_mut().zip(src) {
-                *d = *v;
-            }
+        strip_row::<S>(row, l, kc, w, out);
+    }
+}
+
+/// Row `l` (of `kc`) of a B block into its strips of width `w`: the strip of columns
+/// `j..j + w` at j·kc, its row l at l·width, copied vector by vector.
+#[inline(always)]
+fn strip_row<S: Simd>(row: &[f32], l: usize, kc: usize, w: usize, out: &mut [f32]) {
+    for j in (0..row.len()).step_by(w) {
+        let width = w.min(row.len() - j);
+        let at = j * kc + l * width;
+        let (src, _) = S::as_simd_f32s(&row[j..j + width]);
+        let (dst, _) = S::as_mut_simd_f32s(&mut out[at..at + width]);
+        for (d, v) in dst.iter_mut().zip(src) {
+            *d = *v;
         }
     }
 }
@@ -275,15 +282,7 @@ fn pack_b_patches<S: Simd>(p: &ConvPatches<'_, f32>, k0: usize, kc: usize, w: us
         for (ky, dst) in row.chunks_exact_mut(run).enumerate() {
             dst.copy_from_slice(&p.images[base + ky * in_row..base + ky * in_row + run]);
         }
-        for j in (0..n).step_by(w) {
-            let width = w.min(n - j);
-            let at = j * kc + l * width;
-            let (src, _) = S::as_simd_f32s(&row[j..j + width]);
-            let (dst, _) = S::as_mut_simd_f32s(&mut out[at..at + width]);
-            for (d, v) in dst.iter_mut().zip(src) {
-                *d = *v;
-            }
-        }
+        strip_row::<S>(row, l, kc, w, out);
     }
 }
 
